@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Builds pipeflow and runs its test suite (the fast tier: tests labelled `long` are left out).
+#
+#   deploy/test.sh                 build in ./build and run ctest
+#   BUILD_DIR=dir deploy/test.sh   use another build directory
+#   deploy/test.sh -L long         extra arguments go to ctest (here: only the long validation runs;
+#                                  -LE long is then not added)
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${BUILD_DIR:-$root/build}"
+jobs="$(nproc)"
+
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build" -j"$jobs"
+
+ctest_args=(--output-on-failure -j"$jobs" --no-tests=error --timeout 900)
+if [ $# -eq 0 ]; then
+  ctest_args+=(-LE long)
+fi
+cd "$build"
+exec ctest "${ctest_args[@]}" "$@"
