@@ -1,0 +1,98 @@
+#pragma once
+// Contact laws as small stateless pieces, composed once per run by template parameters (PHYSICS.md
+// §3-§5). A slot whose effect the scene does not call for compiles to nothing.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "dem/contact_params.h"
+
+namespace pipeflow::dem {
+
+// --- Normal and tangential damping: gamma_n multiplies dxi/dt, gamma_t the tangential velocity ---
+
+struct NoDamping {  // e = 1
+  static constexpr bool enabled = false;
+  static void coefficients(const ContactParams&, double, double& gn, double& gt) { gn = gt = 0; }
+};
+
+struct ViscoelasticDamping {  // eqn 1: gamma = 1.5 A_n rho_el sqrt(xi), and gamma_t = gamma_n
+  static constexpr bool enabled = true;
+  static void coefficients(const ContactParams& p, double sqrt_xi, double& gn, double& gt) {
+    gn = p.damp_n * sqrt_xi;
+    gt = p.damp_t * sqrt_xi;
+  }
+};
+
+struct ConstantRestitutionDamping {  // LIGGGHTS `model hertz`: gamma proportional to xi^(1/4)
+  static constexpr bool enabled = true;
+  static void coefficients(const ContactParams& p, double sqrt_xi, double& gn, double& gt) {
+    const double quarter = std::sqrt(sqrt_xi);
+    gn = p.damp_n * quarter;
+    gt = p.damp_t * quarter;
+  }
+};
+
+// --- Tangential force from the spring history s, the tangential velocity and the Coulomb cap ---
+
+struct Frictionless {  // mu = 0: no tangential force, no torque, no rotation
+  static constexpr bool enabled = false;
+};
+
+struct CapOnTotal {  // eqn 4: spring plus damping capped at mu f_n (LAMMPS mindlin)
+  static constexpr bool enabled = true;
+  static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt, double gt,
+                               double cap) {
+    const Eigen::Vector3d trial = -kt * s - gt * vt;
+    const double trial_sq = trial.squaredNorm();
+    if (trial_sq <= cap * cap) return trial;
+    const Eigen::Vector3d sliding = (cap / std::sqrt(trial_sq)) * trial;
+    s = -(sliding + gt * vt) / kt;  // the spring that, with the damping, gives the capped force
+    return sliding;
+  }
+};
+
+struct CapOnSpring {  // LIGGGHTS `tangential history`: only the spring is tested; damping while sticking
+  static constexpr bool enabled = true;
+  static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt, double gt,
+                               double cap) {
+    const Eigen::Vector3d spring = -kt * s;
+    const double spring_sq = spring.squaredNorm();
+    if (spring_sq <= cap * cap) return spring - gt * vt;
+    const Eigen::Vector3d sliding = (cap / std::sqrt(spring_sq)) * spring;
+    s = -sliding / kt;
+    return sliding;
+  }
+};
+
+// The force on body i of one contact. n points from the partner to i; xi > 0 is the overlap; v_rel
+// the velocity of i's centre relative to the partner's; spin = a_i w_i + a_j w_j with the lever arms
+// a; shear the contact's history, updated here; dt the step.
+struct ContactForce {
+  Eigen::Vector3d total;
+  Eigen::Vector3d tangential;
+};
+
+template <class Damping, class Tangential>
+inline ContactForce contact_force(const ContactParams& p, const Eigen::Vector3d& n, double xi,
+                                  const Eigen::Vector3d& v_rel, const Eigen::Vector3d& spin,
+                                  Eigen::Vector3d& shear, double dt) {
+  const double sqrt_xi = std::sqrt(xi);
+  double gn, gt;
+  Damping::coefficients(p, sqrt_xi, gn, gt);
+  double fn = p.rho_el * xi * sqrt_xi;
+  // The clip at zero: no attraction at the end of a collision (delayed recovery).
+  if constexpr (Damping::enabled) fn = std::max(0.0, fn - gn * v_rel.dot(n));
+  ContactForce out{fn * n, Eigen::Vector3d::Zero()};
+  if constexpr (Tangential::enabled) {
+    const Eigen::Vector3d v_contact = v_rel - spin.cross(n);
+    const Eigen::Vector3d vt = v_contact - v_contact.dot(n) * n;
+    shear += vt * dt;
+    shear -= shear.dot(n) * n;  // keep the history in the current tangent plane
+    out.tangential = Tangential::force(shear, vt, p.kt_coeff * sqrt_xi, gt, p.friction * fn);
+    out.total += out.tangential;
+  }
+  return out;
+}
+
+}  // namespace pipeflow::dem

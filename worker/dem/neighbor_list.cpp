@@ -1,0 +1,113 @@
+#include "dem/neighbor_list.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pipeflow::dem {
+
+void NeighborList::configure(double extent, double length, double contact_distance, double skin) {
+  extent_ = extent;
+  length_ = length;
+  const double cutoff = contact_distance + skin;
+  cutoff_ = cutoff;
+  skin_half_sq_ = 0.25 * skin * skin;
+  nxy_ = std::max(1, static_cast<int>(std::floor(2.0 * extent / cutoff)));
+  cell_xy_ = 2.0 * extent / nxy_;
+  nz_ = static_cast<int>(std::floor(length / cutoff));
+  if (nz_ < 3) nz_ = 1;  // fewer than three layers: one layer holding everything is exact and simplest
+  cell_z_ = length / nz_;
+  z_offsets_ = nz_ == 1 ? std::vector<int>{0} : std::vector<int>{-1, 0, 1};
+  reference_.clear();  // forces a build
+}
+
+std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) const {
+  // A body pressed past the wall still belongs to the outermost cell.
+  auto xy_index = [&](double c) {
+    return std::clamp(static_cast<int>(std::floor((c + extent_) / cell_xy_)), 0, nxy_ - 1);
+  };
+  return {xy_index(p.x()), xy_index(p.y()),
+          std::clamp(static_cast<int>(std::floor(p.z() / cell_z_)), 0, nz_ - 1)};
+}
+
+NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x) const {
+  Check result;
+  if (reference_.size() != x.size()) {
+    result.rebuild = true;
+  }
+  Eigen::Vector3d mean_drift = Eigen::Vector3d::Zero();
+  auto displacement = [&](std::size_t i) {
+    Eigen::Vector3d d = x[i] - reference_[i];
+    d.z() = wrap_axial(d.z(), length_);
+    return d;
+  };
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!x[i].allFinite()) {
+      result.non_finite_body = static_cast<long>(i);
+      return result;
+    }
+    if (!result.rebuild) mean_drift += displacement(i);
+  }
+  if (result.rebuild || x.empty()) return result;
+  mean_drift /= static_cast<double>(x.size());
+  // Any pair's separation changed by at most twice the largest deviation from the common drift.
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if ((displacement(i) - mean_drift).squaredNorm() > skin_half_sq_) {
+      result.rebuild = true;
+      break;
+    }
+  }
+  return result;
+}
+
+void NeighborList::build(const std::vector<Eigen::Vector3d>& x) {
+  const std::size_t n = x.size();
+  const int cells = nxy_ * nxy_ * nz_;
+  cell_head_.assign(cells, -1);
+  cell_next_.resize(n);
+  for (std::size_t i = n; i-- > 0;) {
+    const auto [cx, cy, cz] = cell_coordinates(x[i]);
+    const int c = (cz * nxy_ + cy) * nxy_ + cx;
+    cell_next_[i] = cell_head_[c];
+    cell_head_[c] = static_cast<int>(i);
+  }
+
+  std::vector<int> new_offsets(n + 1, 0);
+  std::vector<Entry> new_entries;
+  new_entries.reserve(entries_.size() + n);
+  const double cutoff_sq = cutoff_ * cutoff_;
+  const bool keep_history = offsets_.size() == n + 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    new_offsets[i] = static_cast<int>(new_entries.size());
+    const int first = static_cast<int>(new_entries.size());
+    const auto [cx, cy, cz] = cell_coordinates(x[i]);
+    for (int dz : z_offsets_) {
+      const int iz = (cz + dz + nz_) % nz_;
+      for (int iy = std::max(0, cy - 1); iy <= std::min(nxy_ - 1, cy + 1); ++iy)
+        for (int ix = std::max(0, cx - 1); ix <= std::min(nxy_ - 1, cx + 1); ++ix)
+          for (int j = cell_head_[(iz * nxy_ + iy) * nxy_ + ix]; j >= 0; j = cell_next_[j]) {
+            if (j <= static_cast<int>(i)) continue;
+            Eigen::Vector3d d = x[i] - x[j];
+            d.z() = wrap_axial(d.z(), length_);
+            if (d.squaredNorm() < cutoff_sq) new_entries.push_back({j, Eigen::Vector3d::Zero()});
+          }
+    }
+    std::sort(new_entries.begin() + first, new_entries.end(),
+              [](const Entry& a, const Entry& b) { return a.j < b.j; });
+    if (keep_history) {
+      // Both lists of i are sorted by j: carry the tangential history of pairs that stay listed.
+      auto old_it = entries_.begin() + offsets_[i];
+      const auto old_end = entries_.begin() + offsets_[i + 1];
+      for (auto it = new_entries.begin() + first; it != new_entries.end() && old_it != old_end; ++it) {
+        while (old_it != old_end && old_it->j < it->j) ++old_it;
+        if (old_it != old_end && old_it->j == it->j) it->shear = old_it->shear;
+      }
+    }
+  }
+  new_offsets[n] = static_cast<int>(new_entries.size());
+  offsets_ = std::move(new_offsets);
+  entries_ = std::move(new_entries);
+  reference_ = x;
+  ++builds_;
+}
+
+}  // namespace pipeflow::dem

@@ -1,0 +1,59 @@
+#pragma once
+// Verlet neighbour list with a skin, built through a cell grid, periodic in z. Each pair is listed
+// once (j > i) and carries its tangential history, which survives rebuilds while the pair stays listed.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace pipeflow::dem {
+
+class NeighborList {
+ public:
+  struct Entry {
+    int j;
+    Eigen::Vector3d shear;  // accumulated tangential displacement of the contact, m
+  };
+
+  // Particles live within radius `extent` of the axis, z in [0, length). Pairs closer than the
+  // contact distance plus the skin are listed.
+  void configure(double extent, double length, double contact_distance, double skin);
+
+  struct Check {
+    bool rebuild = false;
+    long non_finite_body = -1;  // a body whose position is NaN or Inf, or -1
+  };
+  // Whether the list may have missed a pair: some body moved more than skin/2 relative to the common
+  // drift of all bodies since the last build. A packing falling as a whole needs no rebuild.
+  Check check(const std::vector<Eigen::Vector3d>& x) const;
+  void build(const std::vector<Eigen::Vector3d>& x);
+
+  std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
+  // Entries of body i are entries()[begin(i) .. begin(i + 1)).
+  int begin(std::size_t i) const { return offsets_[i]; }
+  std::vector<Entry>& entries() { return entries_; }
+  const std::vector<Entry>& entries() const { return entries_; }
+  std::int64_t builds() const { return builds_; }
+
+ private:
+  std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
+
+  double extent_ = 0, length_ = 0, cutoff_ = 0, skin_half_sq_ = 0;
+  int nxy_ = 1, nz_ = 1;
+  double cell_xy_ = 0, cell_z_ = 0;
+  std::vector<int> z_offsets_;  // distinct neighbouring z layers (fewer than 3 when the pipe is short)
+  std::vector<int> offsets_;
+  std::vector<Entry> entries_;
+  std::vector<Eigen::Vector3d> reference_;  // positions at the last build
+  std::vector<int> cell_head_, cell_next_;
+  std::int64_t builds_ = 0;
+};
+
+// Minimum-image axial separation for a pipe of length L (|dz| <= L / 2).
+inline double wrap_axial(double dz, double length) {
+  if (dz > 0.5 * length) return dz - length;
+  if (dz < -0.5 * length) return dz + length;
+  return dz;
+}
+
+}  // namespace pipeflow::dem

@@ -1,0 +1,537 @@
+#include "dem/simulation.h"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "dem/bead_grid.h"
+#include "dem/contact_laws.h"
+#include "dem/errors.h"
+#include "dem/neighbor_list.h"
+#include "dem/placement.h"
+#include "dem/restitution.h"
+
+namespace pipeflow::dem {
+
+using Eigen::Vector3d;
+
+// ---------------------------------------------------------------------------------------------
+// Effects and derived constants
+
+Effects Effects::for_scene(const SceneSpec& scene, const WallGeometry& wall) {
+  Effects e;
+  e.normal_damping = scene.material.restitution < 1.0;
+  e.damping_model = scene.material.normal_damping;
+  e.tangential = scene.material.friction > 0.0;
+  e.friction_cap = scene.material.friction_cap;
+  e.beads = !wall.beads.empty();
+  e.gravity = scene.gravity != 0.0;
+  return e;
+}
+
+std::vector<std::string> Effects::names() const {
+  std::vector<std::string> names{"hertz", "wall"};
+  if (normal_damping)
+    names.push_back(damping_model == NormalDamping::viscoelastic ? "damping:viscoelastic"
+                                                                 : "damping:constant_restitution");
+  if (tangential) {
+    names.push_back(friction_cap == FrictionCap::total ? "friction:cap_total" : "friction:cap_spring");
+    names.push_back("rotation");
+  }
+  if (beads) names.push_back("beads");
+  if (gravity) names.push_back("gravity");
+  return names;
+}
+
+namespace {
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw ConfigError(message);
+}
+
+std::string format(const char* fmt, double value) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, fmt, value);
+  return buffer;
+}
+
+ContactParams bead_params(const SceneSpec& scene, const Derived& d, const WallGeometry& wall) {
+  if (wall.beads.empty()) return {};
+  ContactParams p = make_contact_params(scene.material, d.particle_radius, d.particle_mass,
+                                        0.5 * wall.bead_diameter, 0);
+  if (scene.material.bead_damping == BeadDamping::particle_values) {
+    if (scene.material.normal_damping == NormalDamping::viscoelastic) {
+      set_viscoelastic_dissipation(p, d.particle_particle.a_n, scene.material);
+    } else {
+      p.damp_n = d.particle_particle.damp_n;
+      p.damp_t = d.particle_particle.damp_t;
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+Derived derive(const SceneSpec& s) {
+  const Material& m = s.material;
+  require(s.particle_diameter > 0, "particle diameter must be > 0");
+  require(m.density > 0, "density must be > 0");
+  require(m.young_modulus > 0, "Young's modulus must be > 0");
+  require(m.poisson_ratio > -1 && m.poisson_ratio < 0.5, "Poisson ratio must lie in (-1, 0.5)");
+  require(m.friction >= 0, "friction must be >= 0");
+  require(m.restitution > 0 && m.restitution <= 1, "restitution must lie in (0, 1]");
+  require(m.restitution_speed > 0, "restitution speed must be > 0");
+  require(s.pipe_diameter > s.particle_diameter, "the pipe diameter must exceed the particle diameter");
+  require(s.pipe_length >= 4 * s.particle_diameter, "the pipe length must be at least 4 particle diameters");
+  require(s.duration > 0, "the duration must be > 0");
+  require(s.startup_duration >= 0 && s.startup_duration <= s.duration,
+          "the startup must lie within the duration");
+  require(s.neighbor_skin > 0 && s.neighbor_skin <= 1, "the neighbour skin must lie in (0, 1] diameters");
+  require(s.max_overlap > 0 && s.max_overlap <= 1, "the overlap limit must lie in (0, 1] radii");
+  require(std::isfinite(s.gravity), "gravity must be finite");
+  require(s.sample_interval > 0, "the sample interval must be > 0");
+  require(s.snapshot_interval >= 0, "the snapshot interval must be >= 0");
+  require(s.bodies.empty() ? s.count > 0 : true, "a scene needs at least one particle");
+  if (m.restitution < 1 && m.normal_damping == NormalDamping::viscoelastic)
+    require(pade_in_range(m.restitution), "restitution below the range of the Padé approximant");
+
+  Derived d;
+  d.particles = s.bodies.empty() ? s.count : s.bodies.size();
+  d.particle_radius = 0.5 * s.particle_diameter;
+  d.particle_mass = 4.0 / 3.0 * std::numbers::pi * std::pow(d.particle_radius, 3) * m.density;
+  d.particle_inertia = 0.4 * d.particle_mass * d.particle_radius * d.particle_radius;
+  if (m.restitution < 1 && m.normal_damping == NormalDamping::viscoelastic)
+    d.restitution_beta = restitution_beta(m.restitution, m.restitution_speed);
+  const double r = d.particle_radius, mass = d.particle_mass;
+  d.particle_particle = make_contact_params(m, r, mass, r, mass);
+  d.particle_wall = make_contact_params(m, r, mass, 0, 0);
+
+  for (const auto* texture : {&s.texture, &s.startup_texture}) {
+    if (texture->kind == TextureKind::none) continue;
+    require(texture->wavelength > 0, "the texture wavelength must be > 0");
+    require(texture->beads_per_wavelength >= 1, "a texture needs at least one bead per wavelength");
+    require(texture->bead_diameter_ratio > 0, "the bead diameter ratio must be > 0");
+    require(std::isfinite(texture->start_angle), "the texture start angle must be finite");
+  }
+  d.wall = make_wall(s.texture, s.pipe_diameter, s.pipe_length, s.seed);
+  d.startup_wall = s.startup_duration > 0
+                       ? make_wall(s.startup_texture, s.pipe_diameter, s.pipe_length, s.seed)
+                       : d.wall;
+  for (const WallGeometry* wall : {&d.wall, &d.startup_wall})
+    require(wall->diameter - wall->bead_diameter > s.particle_diameter,
+            format("the beads leave no room for a particle: D' - ds = %.6g m is not larger than the particle diameter",
+                   wall->diameter - wall->bead_diameter));
+  d.particle_bead = bead_params(s, d, d.wall.beads.empty() ? d.startup_wall : d.wall);
+
+  // The stiffest contact type sets the timestep: pairs, the wall, and beads where there are any.
+  d.collision_time = collision_time(d.particle_wall, 1.0);
+  if (d.particles > 1) d.collision_time = std::min(d.collision_time, collision_time(d.particle_particle, 1.0));
+  if (d.particle_bead.rho_el > 0) d.collision_time = std::min(d.collision_time, collision_time(d.particle_bead, 1.0));
+  d.max_timestep = d.collision_time / 30.0;
+  if (s.timestep) {
+    require(*s.timestep > 0, "the timestep must be > 0");
+    require(*s.timestep <= d.max_timestep,
+            format("the timestep exceeds the stable limit T_col(1 m/s)/30 = %.4g s for this scene",
+                   d.max_timestep));
+    d.timestep = *s.timestep;
+    d.timestep_rule = "given by the scene";
+  } else {
+    d.timestep = d.collision_time / 84.0;
+    d.timestep_rule = "T_col(1 m/s)/84 of the stiffest contact type (eqn 5)";
+  }
+  d.total_steps = std::llround(s.duration / d.timestep);
+  d.startup_steps = std::llround(s.startup_duration / d.timestep);
+  d.slabs = s.slabs > 0 ? s.slabs : std::max(1, static_cast<int>(std::lround(s.pipe_length / s.particle_diameter)));
+  d.settle_time = s.settle_time.value_or(s.startup_duration);
+  d.neighbor_cutoff = s.particle_diameter * (1.0 + s.neighbor_skin);
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+// State and kernels
+
+class Kernel;
+
+struct BeadContact {
+  int bead;
+  Vector3d shear;
+};
+// More simultaneous bead contacts than this is a pathological overlap, reported as such.
+constexpr int kMaxBeadContacts = 16;
+
+struct SimulationState {
+  std::vector<Vector3d> x, v, w, f, t;
+  std::vector<int> image;
+  double radius = 0, inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
+  double length = 0, dt = 0, gravity = 0;
+  double overlap_limit = 0;  // m
+  ContactParams pp, pw, pb;
+  WallGeometry wall;
+  double wall_radius = 0;
+  BeadGrid beads;
+  NeighborList neighbors;
+  std::vector<Vector3d> wall_shear;
+  std::vector<BeadContact> bead_contacts;  // kMaxBeadContacts slots per body
+  std::vector<int> bead_contact_count;
+  Effects effects;
+  std::unique_ptr<Kernel> kernel;
+  std::int64_t step = 0;
+  double axial_displacement = 0;  // sum over bodies and steps of v_z dt: gravity's work / (-m g)
+  double max_xi = 0;
+  long max_xi_body = -1;
+
+  double time() const { return step * dt; }
+};
+
+namespace {
+
+// Overlap of bodies i and j: xi > 0 and the unit normal from j to i when they touch.
+inline bool pair_overlap(const SimulationState& s, int i, int j, double& xi, Vector3d& n) {
+  Vector3d d = s.x[i] - s.x[j];
+  d.z() = wrap_axial(d.z(), s.length);
+  const double r2 = d.squaredNorm();
+  const double contact = 2.0 * s.radius;
+  if (r2 >= contact * contact) return false;
+  const double r = std::sqrt(r2);
+  xi = contact - r;
+  n = d / r;
+  return true;
+}
+
+// Overlap of body i with the cylinder wall; n points from the wall towards the axis.
+inline bool wall_overlap(const SimulationState& s, int i, double& xi, Vector3d& n) {
+  const Vector3d& p = s.x[i];
+  const double r2 = p.x() * p.x() + p.y() * p.y();
+  const double inner = s.wall_radius - s.radius;
+  if (r2 <= inner * inner) return false;
+  const double r = std::sqrt(r2);
+  xi = r - inner;
+  n = Vector3d(-p.x() / r, -p.y() / r, 0);
+  return true;
+}
+
+// Calls visit(bead_id, xi, n) for every bead body i overlaps.
+template <class Visit>
+inline void for_each_bead_overlap(const SimulationState& s, int i, Visit&& visit) {
+  const Vector3d& p = s.x[i];
+  const double bead_radius = 0.5 * s.wall.bead_diameter;
+  const double reach = s.wall_radius - s.radius - bead_radius;
+  if (p.x() * p.x() + p.y() * p.y() <= reach * reach) return;
+  const double contact = s.radius + bead_radius;
+  s.beads.for_each_near(p.z(), [&](int id, const Vector3d& b) {
+    Vector3d d = p - b;
+    d.z() = wrap_axial(d.z(), s.length);
+    const double r2 = d.squaredNorm();
+    if (r2 >= contact * contact) return;
+    const double r = std::sqrt(r2);
+    visit(id, contact - r, Vector3d(d / r));
+  });
+}
+
+}  // namespace
+
+class Kernel {
+ public:
+  virtual ~Kernel() = default;
+  // Forces and torques at the current positions; history_dt advances the tangential springs (0 for a
+  // re-evaluation that must not count as a step).
+  virtual void compute_forces(SimulationState& s, double history_dt) const = 0;
+  virtual void advance(SimulationState& s, std::int64_t steps) const = 0;
+};
+
+namespace {
+
+template <class Damping, class Tangential, bool kBeads, bool kGravity>
+class KernelFor final : public Kernel {
+ public:
+  void compute_forces(SimulationState& s, double history_dt) const override {
+    const int n_bodies = static_cast<int>(s.x.size());
+    for (int i = 0; i < n_bodies; ++i) s.f[i].setZero();
+    if constexpr (Tangential::enabled)
+      for (int i = 0; i < n_bodies; ++i) s.t[i].setZero();
+    s.max_xi = 0;
+    s.max_xi_body = -1;
+    auto track_overlap = [&](int i, double xi) {
+      if (xi > s.max_xi) {
+        s.max_xi = xi;
+        s.max_xi_body = i;
+      }
+    };
+
+    auto& entries = s.neighbors.entries();
+    for (int i = 0; i < n_bodies; ++i) {
+      for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
+        NeighborList::Entry& e = entries[k];
+        double xi;
+        Vector3d n;
+        if (!pair_overlap(s, i, e.j, xi, n)) {
+          if constexpr (Tangential::enabled) e.shear.setZero();  // contact lost: forget its history
+          continue;
+        }
+        track_overlap(i, xi);
+        const double lever = s.radius - 0.5 * xi;
+        Vector3d spin = Vector3d::Zero();
+        if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
+        const ContactForce c =
+            contact_force<Damping, Tangential>(s.pp, n, xi, s.v[i] - s.v[e.j], spin, e.shear, history_dt);
+        s.f[i] += c.total;
+        s.f[e.j] -= c.total;
+        if constexpr (Tangential::enabled) {
+          const Vector3d torque = -lever * n.cross(c.tangential);
+          s.t[i] += torque;
+          s.t[e.j] += torque;
+        }
+      }
+    }
+
+    for (int i = 0; i < n_bodies; ++i) {
+      double xi;
+      Vector3d n;
+      if (wall_overlap(s, i, xi, n)) {
+        track_overlap(i, xi);
+        apply_fixed_partner(s, i, s.pw, xi, n, s.wall_shear[i], history_dt);
+      } else if constexpr (Tangential::enabled) {
+        s.wall_shear[i].setZero();
+      }
+      if constexpr (kBeads) bead_contacts(s, i, history_dt, track_overlap);
+    }
+  }
+
+  void advance(SimulationState& s, std::int64_t steps) const override {
+    const double dt = s.dt, half = 0.5 * s.dt;
+    const int n_bodies = static_cast<int>(s.x.size());
+    for (std::int64_t step = 0; step < steps; ++step) {
+      double sum_vz = 0;
+      for (int i = 0; i < n_bodies; ++i) {
+        s.v[i] += half * s.inv_mass * s.f[i];
+        if constexpr (kGravity) s.v[i].z() -= half * s.gravity;
+        if constexpr (Tangential::enabled) s.w[i] += half * s.inv_inertia * s.t[i];
+        s.x[i] += dt * s.v[i];
+        if constexpr (kGravity) sum_vz += s.v[i].z();
+        double& z = s.x[i].z();
+        if (z >= s.length) {
+          z -= s.length;
+          ++s.image[i];
+        } else if (z < 0) {
+          z += s.length;
+          --s.image[i];
+        }
+      }
+      s.axial_displacement += sum_vz * dt;
+      ++s.step;
+
+      const NeighborList::Check check = s.neighbors.check(s.x);
+      if (check.non_finite_body >= 0)
+        throw InstabilityError(s.time(), check.non_finite_body, "position is NaN or infinite");
+      if (check.rebuild) s.neighbors.build(s.x);
+
+      compute_forces(s, dt);
+      if (s.max_xi > s.overlap_limit)
+        throw InstabilityError(
+            s.time(), s.max_xi_body,
+            format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
+                   "too fast for this timestep or the material too soft",
+                   s.max_xi / s.radius));
+
+      for (int i = 0; i < n_bodies; ++i) {
+        s.v[i] += half * s.inv_mass * s.f[i];
+        if constexpr (kGravity) s.v[i].z() -= half * s.gravity;
+        if constexpr (Tangential::enabled) s.w[i] += half * s.inv_inertia * s.t[i];
+      }
+    }
+  }
+
+ private:
+  // A contact with a partner of infinite mass at rest (the wall or a bead).
+  static void apply_fixed_partner(SimulationState& s, int i, const ContactParams& p, double xi,
+                                  const Vector3d& n, Vector3d& shear, double history_dt) {
+    const double lever = s.radius - 0.5 * xi;
+    Vector3d spin = Vector3d::Zero();
+    if constexpr (Tangential::enabled) spin = lever * s.w[i];
+    const ContactForce c = contact_force<Damping, Tangential>(p, n, xi, s.v[i], spin, shear, history_dt);
+    s.f[i] += c.total;
+    if constexpr (Tangential::enabled) s.t[i] -= lever * n.cross(c.tangential);
+  }
+
+  template <class Track>
+  static void bead_contacts(SimulationState& s, int i, double history_dt, Track& track_overlap) {
+    BeadContact* slots = &s.bead_contacts[static_cast<std::size_t>(i) * kMaxBeadContacts];
+    int& count = s.bead_contact_count[i];
+    // The previous contacts keep their history; new ones start from zero; lost ones are dropped.
+    BeadContact previous[kMaxBeadContacts];
+    const int previous_count = count;
+    std::copy(slots, slots + previous_count, previous);
+    count = 0;
+    for_each_bead_overlap(s, i, [&](int bead, double xi, const Vector3d& n) {
+      if (count == kMaxBeadContacts)
+        throw InstabilityError(s.time(), i, "touches more than 16 wall beads at once");
+      track_overlap(i, xi);
+      BeadContact& contact = slots[count++];
+      contact = {bead, Vector3d::Zero()};
+      for (int k = 0; k < previous_count; ++k)
+        if (previous[k].bead == bead) contact.shear = previous[k].shear;
+      apply_fixed_partner(s, i, s.pb, xi, n, contact.shear, history_dt);
+    });
+  }
+};
+
+template <class Damping, class Tangential, bool kBeads>
+std::unique_ptr<Kernel> kernel_with_gravity(bool gravity) {
+  if (gravity) return std::make_unique<KernelFor<Damping, Tangential, kBeads, true>>();
+  return std::make_unique<KernelFor<Damping, Tangential, kBeads, false>>();
+}
+
+template <class Damping, class Tangential>
+std::unique_ptr<Kernel> kernel_with_beads(const Effects& e) {
+  if (e.beads) return kernel_with_gravity<Damping, Tangential, true>(e.gravity);
+  return kernel_with_gravity<Damping, Tangential, false>(e.gravity);
+}
+
+template <class Damping>
+std::unique_ptr<Kernel> kernel_with_tangential(const Effects& e) {
+  if (!e.tangential) return kernel_with_beads<Damping, Frictionless>(e);
+  if (e.friction_cap == FrictionCap::total) return kernel_with_beads<Damping, CapOnTotal>(e);
+  return kernel_with_beads<Damping, CapOnSpring>(e);
+}
+
+// Every combination of effects is its own compiled kernel.
+std::unique_ptr<Kernel> make_kernel(const Effects& e) {
+  if (!e.normal_damping) return kernel_with_tangential<NoDamping>(e);
+  if (e.damping_model == NormalDamping::viscoelastic) return kernel_with_tangential<ViscoelasticDamping>(e);
+  return kernel_with_tangential<ConstantRestitutionDamping>(e);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Simulation
+
+Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_override)
+    : scene_(scene), derived_(derive(scene)), effects_override_(effects_override),
+      state_(std::make_unique<SimulationState>()) {
+  SimulationState& s = *state_;
+  const Derived& d = derived_;
+  s.radius = d.particle_radius;
+  s.mass = d.particle_mass;
+  s.inertia = d.particle_inertia;
+  s.inv_mass = 1.0 / d.particle_mass;
+  s.inv_inertia = 1.0 / d.particle_inertia;
+  s.length = scene.pipe_length;
+  s.dt = d.timestep;
+  s.gravity = scene.gravity;
+  s.overlap_limit = scene.max_overlap * d.particle_radius;
+  s.pp = d.particle_particle;
+  s.pw = d.particle_wall;
+
+  const std::vector<BodyState> bodies =
+      scene.bodies.empty() ? place_randomly(scene.count, s.radius, d.startup_wall, s.length,
+                                            scene.radial_speed, scene.seed)
+                           : scene.bodies;
+  for (const BodyState& b : bodies) {
+    Vector3d p = b.position;
+    p.z() -= s.length * std::floor(p.z() / s.length);
+    s.x.push_back(p);
+    s.v.push_back(b.velocity);
+    s.w.push_back(b.angular_velocity);
+  }
+  const std::size_t n = s.x.size();
+  s.f.assign(n, Vector3d::Zero());
+  s.t.assign(n, Vector3d::Zero());
+  s.image.assign(n, 0);
+  s.wall_shear.assign(n, Vector3d::Zero());
+  s.bead_contacts.assign(n * kMaxBeadContacts, BeadContact{-1, Vector3d::Zero()});
+  s.bead_contact_count.assign(n, 0);
+  set_wall(d.startup_wall);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::set_wall(const WallGeometry& wall) {
+  SimulationState& s = *state_;
+  s.wall = wall;
+  s.wall_radius = 0.5 * wall.diameter;
+  s.beads = BeadGrid(wall.beads, s.length, s.radius + 0.5 * wall.bead_diameter);
+  s.pb = bead_params(scene_, derived_, wall);
+  std::fill(s.bead_contact_count.begin(), s.bead_contact_count.end(), 0);
+  s.effects = effects_override_.value_or(Effects::for_scene(scene_, wall));
+  s.kernel = make_kernel(s.effects);
+  s.neighbors.configure(s.wall_radius, s.length, 2.0 * s.radius, scene_.neighbor_skin * scene_.particle_diameter);
+  s.neighbors.build(s.x);
+  s.kernel->compute_forces(s, 0.0);
+}
+
+const Effects& Simulation::effects() const { return state_->effects; }
+const WallGeometry& Simulation::wall() const { return state_->wall; }
+std::size_t Simulation::size() const { return state_->x.size(); }
+std::int64_t Simulation::step() const { return state_->step; }
+double Simulation::time() const { return state_->time(); }
+const std::vector<Vector3d>& Simulation::positions() const { return state_->x; }
+const std::vector<Vector3d>& Simulation::velocities() const { return state_->v; }
+const std::vector<Vector3d>& Simulation::angular_velocities() const { return state_->w; }
+const std::vector<int>& Simulation::images() const { return state_->image; }
+double Simulation::max_overlap() const { return state_->max_xi / state_->radius; }
+std::int64_t Simulation::neighbor_rebuilds() const { return state_->neighbors.builds(); }
+
+double Simulation::kinetic_energy_translational() const {
+  double sum = 0;
+  for (const Vector3d& v : state_->v) sum += v.squaredNorm();
+  return 0.5 * state_->mass * sum;
+}
+
+double Simulation::kinetic_energy_rotational() const {
+  double sum = 0;
+  for (const Vector3d& w : state_->w) sum += w.squaredNorm();
+  return 0.5 * state_->inertia * sum;
+}
+
+double Simulation::elastic_energy() const {
+  const SimulationState& s = *state_;
+  // U = (2/5) rho_el xi^(5/2) for each contact.
+  auto energy = [](const ContactParams& p, double xi) { return 0.4 * p.rho_el * xi * xi * std::sqrt(xi); };
+  double sum = 0;
+  double xi;
+  Vector3d n;
+  for (int i = 0; i < static_cast<int>(s.x.size()); ++i) {
+    for (int k = s.neighbors.begin(i); k < s.neighbors.begin(i + 1); ++k)
+      if (pair_overlap(s, i, s.neighbors.entries()[k].j, xi, n)) sum += energy(s.pp, xi);
+    if (wall_overlap(s, i, xi, n)) sum += energy(s.pw, xi);
+    for_each_bead_overlap(s, i, [&](int, double bead_xi, const Vector3d&) { sum += energy(s.pb, bead_xi); });
+  }
+  return sum;
+}
+
+double Simulation::gravity_work() const {
+  return -state_->mass * state_->gravity * state_->axial_displacement;
+}
+
+void Simulation::advance(std::int64_t steps) { state_->kernel->advance(*state_, steps); }
+
+// ---------------------------------------------------------------------------------------------
+// The run loop with its observers
+
+RunOutcome run(Simulation& sim, const std::vector<Observer*>& observers) {
+  const Derived& d = sim.derived();
+  RunOutcome outcome;
+  auto observe_all = [&](bool due_only) {
+    for (Observer* o : observers) {
+      const std::int64_t every = o->interval();
+      if (every <= 0 || (due_only && sim.step() % every != 0)) continue;
+      if (!o->observe(sim)) outcome.stopped_by_observer = true;
+    }
+  };
+  for (Observer* o : observers) o->start(sim);
+  observe_all(false);
+  while (sim.step() < d.total_steps && !outcome.stopped_by_observer) {
+    std::int64_t next = d.total_steps;
+    if (sim.step() < d.startup_steps) next = std::min(next, d.startup_steps);
+    for (const Observer* o : observers)
+      if (o->interval() > 0) next = std::min(next, (sim.step() / o->interval() + 1) * o->interval());
+    sim.advance(next - sim.step());
+    if (sim.step() == d.startup_steps && d.startup_steps > 0) sim.set_wall(d.wall);
+    observe_all(true);
+  }
+  for (Observer* o : observers) o->finish(sim);
+  return outcome;
+}
+
+}  // namespace pipeflow::dem

@@ -1,0 +1,113 @@
+#pragma once
+// One DEM run of spheres in a periodic vertical pipe: state, derived constants and the time loop.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/contact_params.h"
+#include "dem/observer.h"
+#include "dem/scene_spec.h"
+#include "dem/texture.h"
+
+namespace pipeflow::dem {
+
+// The physical effects a run computes. Chosen once per run (and again when the wall changes); each
+// combination is its own compiled kernel, so no contact branches on them.
+struct Effects {
+  bool normal_damping = true;  // false when e = 1
+  NormalDamping damping_model = NormalDamping::viscoelastic;
+  bool tangential = true;      // friction and rotation; false when mu = 0
+  FrictionCap friction_cap = FrictionCap::total;
+  bool beads = true;           // false without a texture
+  bool gravity = true;         // false when g = 0
+
+  // What the scene calls for on this wall.
+  static Effects for_scene(const SceneSpec& scene, const WallGeometry& wall);
+  // Names for the summary, e.g. "hertz", "damping:viscoelastic", "friction:total", "rotation".
+  std::vector<std::string> names() const;
+  bool operator==(const Effects&) const = default;
+};
+
+// Everything the core derived from the scene, reported with the results.
+struct Derived {
+  std::size_t particles = 0;
+  double particle_radius = 0;   // m
+  double particle_mass = 0;     // kg
+  double particle_inertia = 0;  // kg m^2
+  double restitution_beta = 0;  // (m/s)^(-1/5); 0 unless viscoelastic
+  ContactParams particle_particle, particle_wall, particle_bead;
+  double collision_time = 0;    // s: eqn 5 at 1 m/s for the stiffest contact type
+  double timestep = 0;          // s
+  double max_timestep = 0;      // s: collision_time / 30
+  std::string timestep_rule;    // how the timestep was chosen
+  WallGeometry wall;            // after the startup (or throughout)
+  WallGeometry startup_wall;    // during the startup
+  std::int64_t total_steps = 0;
+  std::int64_t startup_steps = 0;
+  int slabs = 0;
+  double settle_time = 0;       // s
+  double neighbor_cutoff = 0;   // m: 2R + skin
+};
+
+// Derives the constants, checks what the core needs to run safely (ConfigError otherwise).
+Derived derive(const SceneSpec& scene);
+
+// Gather all internal state behind one pointer so the kernels (simulation.cpp) stay private.
+struct SimulationState;
+
+class Simulation {
+ public:
+  // Places the particles (random filling or the scene's bodies) and builds the initial wall.
+  // effects_override replaces Effects::for_scene (tests compare kernels with it).
+  explicit Simulation(const SceneSpec& scene, std::optional<Effects> effects_override = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  const SceneSpec& scene() const { return scene_; }
+  const Derived& derived() const { return derived_; }
+  const Effects& effects() const;
+  const WallGeometry& wall() const;
+
+  std::size_t size() const;
+  std::int64_t step() const;
+  double time() const;
+  const std::vector<Eigen::Vector3d>& positions() const;  // z wrapped into [0, L)
+  const std::vector<Eigen::Vector3d>& velocities() const;
+  const std::vector<Eigen::Vector3d>& angular_velocities() const;
+  // Net number of times each body crossed z = 0 upwards (down: negative), so that the unwrapped z is
+  // z + image L.
+  const std::vector<int>& images() const;
+
+  double kinetic_energy_translational() const;  // J
+  double kinetic_energy_rotational() const;     // J
+  double elastic_energy() const;                // J: sum of (2/5) rho_el xi^(5/2) over contacts
+  double gravity_work() const;                  // J: work done by gravity since the start
+  double max_overlap() const;                   // largest xi / R in the last force evaluation
+  std::int64_t neighbor_rebuilds() const;
+
+  // Advances by `steps` velocity-Verlet steps. Throws InstabilityError on NaN/Inf or an overlap beyond
+  // scene.max_overlap.
+  void advance(std::int64_t steps);
+  // Replaces the wall (the end of the startup phase) and re-selects the kernel.
+  void set_wall(const WallGeometry& wall);
+
+ private:
+  SceneSpec scene_;
+  Derived derived_;
+  std::optional<Effects> effects_override_;
+  std::unique_ptr<SimulationState> state_;
+};
+
+struct RunOutcome {
+  bool stopped_by_observer = false;  // e.g. jammed
+};
+
+// Runs the simulation to the scene's duration: the startup phase, the switch of wall, and the
+// observers at their intervals (and once at the start and at the end).
+RunOutcome run(Simulation& sim, const std::vector<Observer*>& observers);
+
+}  // namespace pipeflow::dem
