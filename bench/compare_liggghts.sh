@@ -1,0 +1,170 @@
+#!/usr/bin/env bash
+# pipeflow against LIGGGHTS 3.8, side by side, single thread, same model, same state, same steps.
+#
+#   bench/compare_liggghts.sh [--steps N] [--repeat R] [--case smooth|helix|all] [--random] [--fresh]
+#                             [--liggghts-only]
+#
+# For each case (bench/scenes/pipe_df3.5.scene: Df = 3.5, Vf = 0.15, N = 2297, L = 1 m, smooth wall;
+# bench/scenes/pipe_df3.5_helix.scene: the same with a helix of wavelength 25 mm, 1760 beads):
+#   1. pipeflow runs the scene to a steady state and saves it (--save-state), cached under
+#      $BUILD_DIR/bench-state/ and reused while the scene file is unchanged (--fresh recomputes);
+#   2. pipeflow_state_to_liggghts turns that state into a LIGGGHTS data file and a pipeflow scene of
+#      exactly N steps from the same bodies;
+#   3. both codes run it, R times each, alternating; the best run of each counts. pipeflow's figure is
+#      the summary's particle_steps_per_second, LIGGGHTS' is grains x steps / its "Loop time".
+# --random starts from grains placed at random (falling at 1 m/s) instead of a steady state;
+# --liggghts-only skips pipeflow (with --random it needs no pipeflow-worker at all).
+#
+# BUILD_DIR (default ./build) is the CMake build directory; it is configured and the two targets
+# built when needed. Needs LIGGGHTS: deploy/install-deps.sh --bench.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${BUILD_DIR:-$root/build}"
+steps=20000
+repeat=3
+cases=(smooth helix)
+random=0
+fresh=0
+pipeflow=1
+
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --steps) steps="$2"; shift 2 ;;
+    --repeat) repeat="$2"; shift 2 ;;
+    --case)
+      case "$2" in
+        smooth|helix) cases=("$2") ;;
+        all) cases=(smooth helix) ;;
+        *) echo "compare_liggghts.sh: --case must be smooth, helix or all" >&2; exit 2 ;;
+      esac
+      shift 2 ;;
+    --random) random=1; shift ;;
+    --fresh) fresh=1; shift ;;
+    --liggghts-only) pipeflow=0; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "compare_liggghts.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+[[ "$steps" =~ ^[1-9][0-9]*$ ]] || { echo "compare_liggghts.sh: --steps must be a positive integer" >&2; exit 2; }
+[[ "$repeat" =~ ^[1-9][0-9]*$ ]] || { echo "compare_liggghts.sh: --repeat must be a positive integer" >&2; exit 2; }
+
+liggghts="$(command -v liggghts || true)"
+if [ -z "$liggghts" ]; then
+  echo "compare_liggghts.sh: liggghts not found; install it with deploy/install-deps.sh --bench" >&2
+  exit 1
+fi
+
+# Build what this needs (only these targets, so the rest of the tree may be mid-edit).
+targets=(pipeflow_state_to_liggghts)
+need_worker=$(( pipeflow == 1 || random == 0 ))
+[ "$need_worker" -eq 1 ] && targets+=(pipeflow-worker)
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+cmake --build "$build" -j"$(nproc)" --target "${targets[@]}" >/dev/null
+convert="$build/bench/pipeflow_state_to_liggghts"
+worker="$build/worker/src/pipeflow-worker"
+
+# Both codes single-threaded.
+export OMP_NUM_THREADS=1
+
+work="$build/bench-run"
+cache="$build/bench-state"
+mkdir -p "$work" "$cache"
+
+json_number() {  # json_number FIELD FILE: the number after "FIELD": in a JSON summary
+  sed -n "s/.*\"$1\"[[:space:]]*:[[:space:]]*\([-+0-9.eE]*\).*/\1/p" "$2" | head -n 1
+}
+
+steady_state() {  # steady_state CASE SCENE: prints the path of the cached steady state
+  local name="$1" scene="$2"
+  local key
+  key="$(sha256sum "$scene" | cut -c1-16)"
+  local state="$cache/$name-$key.scene"
+  if [ "$fresh" -eq 1 ] || [ ! -s "$state" ]; then
+    echo "  [$name] running $scene to its steady state (cached as $state) ..." >&2
+    local t0=$SECONDS
+    if ! "$worker" run "$scene" --save-state "$state.tmp" --json >"$cache/$name.summary.json" \
+        2>"$cache/$name.log"; then
+      echo "compare_liggghts.sh: the steady-state run failed; see $cache/$name.log" >&2
+      tail -n 5 "$cache/$name.log" >&2
+      exit 1
+    fi
+    mv "$state.tmp" "$state"
+    echo "  [$name] steady state after $((SECONDS - t0)) s: mean axial velocity" \
+      "$(json_number mean_axial_velocity "$cache/$name.summary.json") m/s" >&2
+  fi
+  echo "$state"
+}
+
+echo "pipeflow vs LIGGGHTS 3.8: $steps steps, best of $repeat, one thread each" \
+  "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
+printf '%-8s %8s %6s %18s %18s %8s %12s %12s\n' case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" \
+  ratio "pf <v_z>" "lg <v_z>"
+
+for name in "${cases[@]}"; do
+  case "$name" in
+    smooth) scene="$root/bench/scenes/pipe_df3.5.scene" ;;
+    helix) scene="$root/bench/scenes/pipe_df3.5_helix.scene" ;;
+  esac
+  if [ "$random" -eq 1 ]; then
+    "$convert" "$scene" --steps "$steps" --random --data "$work/$name.data" \
+      --vars "$work/$name.vars" --scene "$work/$name.scene" >/dev/null
+  else
+    state="$(steady_state "$name" "$scene")"
+    "$convert" "$state" --steps "$steps" --data "$work/$name.data" --vars "$work/$name.vars" \
+      --scene "$work/$name.scene" >/dev/null
+  fi
+  grains="$(awk '$2 == "grains" { print $4 }' "$work/$name.vars")"
+  beads="$(awk '$2 == "beads" { print $4 }' "$work/$name.vars")"
+
+  best_pf=0 best_lg=0 vz_pf=- vz_lg=-
+  for ((r = 1; r <= repeat; r++)); do
+    if [ "$pipeflow" -eq 1 ]; then
+      if ! "$worker" run "$work/$name.scene" --json >"$work/$name.pipeflow.json" 2>"$work/$name.pipeflow.log"; then
+        echo "compare_liggghts.sh: pipeflow failed; see $work/$name.pipeflow.log" >&2
+        tail -n 5 "$work/$name.pipeflow.log" >&2
+        exit 1
+      fi
+      pf_steps="$(json_number steps "$work/$name.pipeflow.json")"
+      if [ "$pf_steps" != "$steps" ]; then
+        echo "compare_liggghts.sh: pipeflow ran $pf_steps steps, not $steps" >&2
+        exit 1
+      fi
+      pss="$(json_number particle_steps_per_second "$work/$name.pipeflow.json")"
+      best_pf="$(awk -v a="$best_pf" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
+      vz_pf="$(json_number mean_axial_velocity "$work/$name.pipeflow.json")"
+    fi
+
+    (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
+      -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.liggghts.log" 2>&1) || {
+      echo "compare_liggghts.sh: LIGGGHTS failed; see $work/$name.liggghts.log" >&2
+      grep -m 3 -E 'ERROR|Lost' "$work/$name.liggghts.log" >&2 || tail -n 5 "$work/$name.liggghts.log" >&2
+      exit 1
+    }
+    # "Loop time of T on 1 procs for S steps with A atoms"
+    read -r loop lg_steps < <(awk '/^Loop time of/ { print $4, $9 }' "$work/$name.liggghts.log")
+    if [ "$lg_steps" != "$steps" ]; then
+      echo "compare_liggghts.sh: LIGGGHTS ran $lg_steps steps, not $steps" >&2
+      exit 1
+    fi
+    pss="$(awk -v n="$grains" -v s="$steps" -v t="$loop" 'BEGIN { printf "%.6g", n * s / t }')"
+    best_lg="$(awk -v a="$best_lg" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
+    # Downward positive, as pipeflow reports it: minus the last thermo line's mean v_z.
+    vz_lg="$(awk -v s="$steps" '$1 == s && NF == 4 { v = -$4 } END { printf "%.4g", v }' \
+      "$work/$name.liggghts.log")"
+  done
+
+  if [ "$pipeflow" -eq 1 ]; then
+    ratio="$(awk -v a="$best_pf" -v b="$best_lg" 'BEGIN { printf "%.2f", a / b }')"
+    pf_text="$(printf '%.4g' "$best_pf")"
+  else
+    ratio=- pf_text=-
+  fi
+  printf '%-8s %8s %6s %18s %18s %8s %12s %12s\n' "$name" "$grains" "$beads" "$pf_text" \
+    "$(printf '%.4g' "$best_lg")" "$ratio" "$vz_pf" "$vz_lg"
+done
+echo "p-st/s: particle-steps per second (grains x steps / wall time); ratio: pipeflow / LIGGGHTS."
+echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; LIGGGHTS: at its end)."
