@@ -1,0 +1,13 @@
+# pipeflow-worker and its libraries (scene loading, HDF5 output).
+
+# The scene: files, --set overrides, defaults, validation and translation into dem::SceneSpec.
+add_library(pipeflow_scene
+  scene_error.cpp
+  scene_file.cpp
+  scene_defaults.cpp
+  scene_validation.cpp
+  scene_preparation.cpp
+  derived_values.cpp)
+target_include_directories(pipeflow_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_scene PUBLIC pipeflow_proto pipeflow_dem)
+

@@ -1,0 +1,179 @@
+#include "scene_file.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <cctype>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+namespace pipeflow::worker {
+
+namespace {
+namespace pb = google::protobuf;
+
+// Turns the text-format parser's errors into problems named "origin:line:column".
+class ProblemCollector : public pb::io::ErrorCollector {
+ public:
+  explicit ProblemCollector(std::string origin) : origin_(std::move(origin)) {}
+  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
+    // The parser counts lines and columns from 0; line -1 means the error has no position.
+    const std::string where = line < 0 ? origin_ : origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
+    problems_.push_back({where, message});
+  }
+  std::vector<SceneProblem> take() { return std::move(problems_); }
+
+ private:
+  std::string origin_;
+  std::vector<SceneProblem> problems_;
+};
+
+bool looks_like_json(const std::string& content) {
+  for (char c : content)
+    if (!std::isspace(static_cast<unsigned char>(c))) return c == '{';
+  return false;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+[[noreturn]] void fail(const std::string& field, const std::string& message) {
+  throw SceneError(field, message);
+}
+
+std::string field_names(const pb::Descriptor& type) {
+  std::string names;
+  for (int i = 0; i < type.field_count(); ++i) names += (i ? ", " : "") + type.field(i)->name();
+  return names;
+}
+
+std::string describe_type(const pb::FieldDescriptor& field) {
+  if (const pb::EnumDescriptor* type = field.enum_type()) {
+    std::string names;
+    for (int i = 0; i < type->value_count(); ++i) names += (i ? ", " : "") + type->value(i)->name();
+    return type->name() + " (one of " + names + ")";
+  }
+  if (field.message_type() != nullptr) return field.message_type()->name() + " (write {field: value ...})";
+  return field.type_name() + std::string(" value");
+}
+
+// Prints a message on one line (a state holds thousands of bodies).
+class SingleLinePrinter : public pb::TextFormat::MessagePrinter {
+ public:
+  void Print(const pb::Message& message, bool, pb::TextFormat::BaseTextGenerator* generator) const override {
+    pb::TextFormat::Printer printer;
+    printer.SetSingleLineMode(true);
+    std::string line;
+    printer.PrintToString(message, &line);
+    generator->PrintString(line);
+  }
+};
+
+// One step of an override path: a field name with an optional [index] for a repeated field.
+struct PathStep {
+  std::string name;
+  std::optional<int> index;
+};
+
+PathStep parse_step(std::string_view text, const std::string& path) {
+  const auto open = text.find('[');
+  if (open == std::string_view::npos) return {std::string(text), std::nullopt};
+  const std::string_view digits = text.substr(open + 1, text.size() - open - 2);
+  if (text.back() != ']' || digits.empty() || digits.find_first_not_of("0123456789") != std::string_view::npos ||
+      digits.size() > 9)
+    fail(path, "bad index in \"" + std::string(text) + "\": write name[0], name[1], ...");
+  return {std::string(text.substr(0, open)), std::stoi(std::string(digits))};
+}
+
+// The message that `step` names inside `parent`, created if absent (for a repeated field, the element
+// at the index, appended when the index equals the current count).
+pb::Message& sub_message(pb::Message& parent, const pb::FieldDescriptor& field, const PathStep& step,
+                         const std::string& path) {
+  const pb::Reflection& reflection = *parent.GetReflection();
+  if (!field.is_repeated()) return *reflection.MutableMessage(&parent, &field);
+  const int count = reflection.FieldSize(parent, &field);
+  if (*step.index < count) return *reflection.MutableRepeatedMessage(&parent, &field, *step.index);
+  if (*step.index == count) return *reflection.AddMessage(&parent, &field);
+  fail(path, field.name() + " has " + std::to_string(count) + " entries: the index must be at most " +
+                 std::to_string(count) + " (which appends one)");
+}
+}  // namespace
+
+v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json) {
+  v1::Scene scene;
+  if (json) {
+    pb::util::JsonParseOptions options;
+    options.ignore_unknown_fields = false;
+    const auto status = pb::util::JsonStringToMessage(content, &scene, options);
+    if (!status.ok()) fail(origin, "not a valid JSON scene: " + std::string(status.message()));
+    return scene;
+  }
+  ProblemCollector problems(origin);
+  pb::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&problems);
+  if (!parser.ParseFromString(content, &scene)) throw SceneError(problems.take());
+  return scene;
+}
+
+v1::Scene read_scene_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path.string(), "cannot open the scene file");
+  std::ostringstream content;
+  content << in.rdbuf();
+  if (in.bad()) fail(path.string(), "cannot read the scene file");
+  const std::string text = content.str();
+  return parse_scene(text, path.string(), path.extension() == ".json" || looks_like_json(text));
+}
+
+std::string print_scene(const v1::Scene& scene) {
+  pb::TextFormat::Printer printer;
+  printer.RegisterMessagePrinter(v1::Body::descriptor(), new SingleLinePrinter);  // the printer owns it
+  std::string text;
+  printer.PrintToString(scene, &text);
+  return text;
+}
+
+void apply_override(v1::Scene& scene, std::string_view assignment) {
+  const auto equals = assignment.find('=');
+  if (equals == std::string_view::npos) fail(std::string(assignment), "an override is written path=value");
+  const std::string path(trim(assignment.substr(0, equals)));
+  const std::string value(trim(assignment.substr(equals + 1)));
+
+  pb::Message* message = &scene;
+  std::string_view rest = path;
+  while (true) {
+    const auto dot = rest.find('.');
+    const PathStep step = parse_step(rest.substr(0, dot), path);
+    const pb::Descriptor& type = *message->GetDescriptor();
+    const pb::FieldDescriptor* field = type.FindFieldByName(step.name);
+    if (field == nullptr)
+      fail(path, "unknown field \"" + step.name + "\" in " + type.name() + " (its fields: " + field_names(type) + ")");
+    if (field->is_repeated() != step.index.has_value())
+      fail(path, field->is_repeated() ? step.name + " is a list: name an entry, " + step.name + "[0]"
+                                      : step.name + " is not a list: it takes no [index]");
+    if (dot == std::string_view::npos) {
+      if (field->is_repeated()) fail(path, "set the fields of one entry, e.g. " + path + ".position.x");
+      ProblemCollector problems(path);
+      pb::TextFormat::Parser parser;
+      parser.RecordErrorsTo(&problems);
+      message->GetReflection()->ClearField(message, field);
+      if (!parser.ParseFieldValueFromString(value, field, message)) {
+        const std::vector<SceneProblem> details = problems.take();
+        fail(path, "\"" + value + "\" is not a valid " + describe_type(*field) +
+                       (details.empty() ? "" : " (" + details.front().message + ")"));
+      }
+      return;
+    }
+    if (field->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE)
+      fail(path, step.name + " is a " + std::string(field->type_name()) + ", not a message with fields");
+    message = &sub_message(*message, *field, step, path);
+    rest.remove_prefix(dot + 1);
+  }
+}
+
+}  // namespace pipeflow::worker

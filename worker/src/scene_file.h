@@ -1,0 +1,29 @@
+#pragma once
+// Reading a scene from a file (protobuf text format or JSON) and overriding single fields by path.
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "pipeflow/v1/scene.pb.h"
+#include "scene_error.h"
+
+namespace pipeflow::worker {
+
+// Reads a scene in protobuf text format (with # comments) or JSON: JSON when the name ends in .json or
+// the first non-blank character is '{'. Unknown fields and syntax errors throw SceneError naming the
+// line (text format) or the field (JSON).
+v1::Scene read_scene_file(const std::filesystem::path& path);
+// The same for a scene held in memory; `origin` names it in messages.
+v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json);
+
+// The scene in text format, each explicit body on one line.
+std::string print_scene(const v1::Scene& scene);
+
+// Applies one "path=value" override, e.g. "pipe.diameter_ratio=4", "texture.helix.wavelength=0.025"
+// (creates the sub-message, selecting that texture), "material.friction_cap=SPRING" (enum by name),
+// "particles.bodies[1].velocity.z=-2" (an index equal to the count appends a body). A message field
+// takes a text-format value: "run.startup={duration: 0.3 texture {helix {wavelength: 0.025}}}".
+// Throws SceneError naming the path when it or the value is not valid.
+void apply_override(v1::Scene& scene, std::string_view assignment);
+
+}  // namespace pipeflow::worker

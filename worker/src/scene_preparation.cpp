@@ -1,0 +1,134 @@
+#include "scene_preparation.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "dem/errors.h"
+#include "scene_defaults.h"
+#include "scene_validation.h"
+
+namespace pipeflow::worker {
+
+namespace {
+Eigen::Vector3d vector(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+dem::TextureKind texture_kind(v1::Texture::KindCase kind) {
+  switch (kind) {
+    case v1::Texture::kHelix: return dem::TextureKind::helix;
+    case v1::Texture::kRings: return dem::TextureKind::rings;
+    case v1::Texture::kRandom: return dem::TextureKind::random;
+    case v1::Texture::kLine: return dem::TextureKind::line;
+    case v1::Texture::KIND_NOT_SET: break;
+  }
+  return dem::TextureKind::none;
+}
+
+dem::TextureSpec texture_spec(const v1::Texture& texture) {
+  dem::TextureSpec spec;
+  const v1::BeadTexture* beads = selected_beads(texture);
+  if (beads == nullptr) return spec;
+  spec.kind = texture_kind(texture.kind_case());
+  spec.wavelength = beads->wavelength();
+  spec.beads_per_wavelength = static_cast<int>(beads->beads_per_wavelength());
+  spec.bead_diameter_ratio = beads->bead_diameter_ratio();
+  spec.start_angle = beads->start_angle();
+  return spec;
+}
+
+dem::Material material(const v1::Material& m, double density) {
+  dem::Material spec;
+  spec.density = density;
+  spec.young_modulus = m.young_modulus();
+  spec.poisson_ratio = m.poisson_ratio();
+  spec.friction = m.friction();
+  spec.restitution = m.restitution();
+  spec.restitution_speed = m.restitution_speed();
+  spec.normal_damping = m.normal_damping() == v1::CONSTANT_RESTITUTION ? dem::NormalDamping::constant_restitution
+                                                                       : dem::NormalDamping::viscoelastic;
+  spec.friction_cap = m.friction_cap() == v1::SPRING ? dem::FrictionCap::spring : dem::FrictionCap::total;
+  spec.bead_damping = m.bead_damping() == v1::PARTICLE_VALUES ? dem::BeadDamping::particle_values
+                                                              : dem::BeadDamping::same_restitution;
+  return spec;
+}
+
+// What the core refuses is a bad scene too; its message names the quantity, the value and the limit.
+dem::Derived derive_checked(const dem::SceneSpec& spec) {
+  try {
+    return dem::derive(spec);
+  } catch (const dem::ConfigError& e) {
+    throw SceneError("scene", e.what());
+  } catch (const std::invalid_argument& e) {
+    throw SceneError("scene", e.what());
+  }
+}
+}  // namespace
+
+std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
+                                        double particle_diameter) {
+  const double pipe_volume = pipe_diameter * pipe_diameter * pipe_length / 4;  // both volumes over pi
+  const double particle_volume = particle_diameter * particle_diameter * particle_diameter / 6;
+  return static_cast<std::size_t>(std::llround(fill_fraction * pipe_volume / particle_volume));
+}
+
+dem::SceneSpec to_spec(const v1::Scene& s) {
+  dem::SceneSpec spec;
+  spec.seed = s.seed();
+  const v1::Particles& p = s.particles();
+  spec.particle_diameter = p.diameter();
+  spec.material = material(s.material(), p.density());
+  spec.pipe_diameter = s.pipe().has_diameter() ? s.pipe().diameter() : s.pipe().diameter_ratio() * p.diameter();
+  spec.pipe_length = s.pipe().length();
+  if (p.has_fill_fraction())
+    spec.count = particles_for_fill_fraction(p.fill_fraction(), spec.pipe_diameter, spec.pipe_length, p.diameter());
+  else if (p.has_count())
+    spec.count = p.count();
+  spec.radial_speed = p.radial_speed();
+  for (const v1::Body& body : p.bodies())
+    spec.bodies.push_back({vector(body.position()), vector(body.velocity()), vector(body.angular_velocity())});
+  spec.texture = texture_spec(s.texture());
+
+  const v1::Run& run = s.run();
+  spec.duration = run.duration();
+  if (run.has_timestep()) spec.timestep = run.timestep();
+  spec.gravity = run.gravity();
+  if (run.has_startup()) {
+    spec.startup_duration = run.startup().duration();
+    spec.startup_texture = texture_spec(run.startup().texture());
+  }
+  spec.neighbor_skin = run.neighbor_skin();
+  spec.max_overlap = run.max_overlap();
+
+  const v1::Measure& m = s.measure();
+  spec.sample_interval = m.sample_interval();
+  spec.slabs = static_cast<int>(m.slabs());  // 0 (unset): the core's default
+  spec.snapshot_interval = m.snapshot_interval();
+  if (m.has_settle_time()) spec.settle_time = m.settle_time();
+  spec.jam = {m.jam().speed(), m.jam().duration(), !m.jam().continue_after_jam()};
+  return spec;
+}
+
+PreparedScene prepare_scene(const v1::Scene& given) {
+  PreparedScene prepared{given, with_defaults(given), {}, {}};
+  v1::Scene& resolved = prepared.resolved;
+  if (auto problems = find_problems(given, resolved); !problems.empty()) throw SceneError(std::move(problems));
+
+  prepared.spec = to_spec(resolved);
+  // The limit and the default timestep come from the core; a timestep past the limit is checked here
+  // so that the message names run.timestep.
+  dem::SceneSpec at_default_timestep = prepared.spec;
+  at_default_timestep.timestep.reset();
+  prepared.derived = derive_checked(at_default_timestep);
+  const double timestep = prepared.spec.timestep.value_or(prepared.derived.timestep);
+  if (auto problems = find_derived_problems(resolved, prepared.derived, timestep); !problems.empty())
+    throw SceneError(std::move(problems));
+  if (prepared.spec.timestep) prepared.derived = derive_checked(prepared.spec);
+
+  v1::Run& run = *resolved.mutable_run();
+  if (!run.has_timestep()) run.set_timestep(prepared.derived.timestep);
+  v1::Measure& measure = *resolved.mutable_measure();
+  if (!measure.has_slabs()) measure.set_slabs(static_cast<std::uint32_t>(prepared.derived.slabs));
+  if (!measure.has_settle_time()) measure.set_settle_time(prepared.derived.settle_time);
+  return prepared;
+}
+
+}  // namespace pipeflow::worker

@@ -1,0 +1,28 @@
+#pragma once
+// From a scene as the user wrote it to what the core runs: defaults, validation, dem::SceneSpec and
+// the core's derived values.
+#include "dem/scene_spec.h"
+#include "dem/simulation.h"
+#include "pipeflow/v1/scene.pb.h"
+#include "scene_error.h"
+
+namespace pipeflow::worker {
+
+struct PreparedScene {
+  v1::Scene given;     // as read, after the overrides
+  v1::Scene resolved;  // with every default applied, including run.timestep, measure.slabs, settle_time
+  dem::SceneSpec spec;
+  dem::Derived derived;
+};
+
+// Throws SceneError listing every problem, including what the core refuses (dem::ConfigError).
+PreparedScene prepare_scene(const v1::Scene& given);
+
+// The core's description of a validated scene with defaults applied (as in PreparedScene::resolved).
+dem::SceneSpec to_spec(const v1::Scene& resolved);
+
+// N = round(Vf * (pi D^2 L / 4) / (pi d^3 / 6)): the particles of a fill fraction (PHYSICS.md §1).
+std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
+                                        double particle_diameter);
+
+}  // namespace pipeflow::worker

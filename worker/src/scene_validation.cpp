@@ -1,0 +1,309 @@
+#include "scene_validation.h"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "scene_defaults.h"
+
+namespace pipeflow::worker {
+
+namespace {
+namespace pb = google::protobuf;
+
+// Beyond this many problems of one kind (overlapping bodies, say) the rest are counted, not listed.
+constexpr std::size_t kListedBodyProblems = 10;
+// Each sample holds three values per slab; more slabs than this would not fit in memory.
+constexpr double kMaxSlabs = 1e6;
+
+std::string number(double value) {
+  char buffer[32];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value).ptr;
+  return std::string(buffer, end);
+}
+
+std::string with_unit(double value, std::string_view unit) {
+  return unit.empty() ? number(value) : number(value) + " " + std::string(unit);
+}
+
+// Collects problems; each range check names the field, its value and what is allowed. Non-finite
+// values are reported once by the walk over all fields, so the range checks skip them.
+class Checker {
+ public:
+  void add(std::string field, std::string message) { problems_.push_back({std::move(field), std::move(message)}); }
+
+  void check(bool ok, const std::string& field, double value, std::string_view unit, const std::string& allowed) {
+    if (std::isfinite(value) && !ok) add(field, "is " + with_unit(value, unit) + "; " + allowed);
+  }
+  void positive(const std::string& field, double value, std::string_view unit) {
+    check(value > 0, field, value, unit, "must be > 0");
+  }
+  void non_negative(const std::string& field, double value, std::string_view unit) {
+    check(value >= 0, field, value, unit, "must be >= 0");
+  }
+
+  std::vector<SceneProblem> take() { return std::move(problems_); }
+
+ private:
+  std::vector<SceneProblem> problems_;
+};
+
+// Every double that is NaN or Inf and every enum number without a name, anywhere in the message.
+void check_values(const pb::Message& message, const std::string& prefix, Checker& checker) {
+  const pb::Reflection& reflection = *message.GetReflection();
+  std::vector<const pb::FieldDescriptor*> fields;
+  reflection.ListFields(message, &fields);
+  for (const pb::FieldDescriptor* field : fields) {
+    const int count = field->is_repeated() ? reflection.FieldSize(message, field) : 1;
+    for (int i = 0; i < count; ++i) {
+      std::string path = prefix + field->name();
+      if (field->is_repeated()) path += '[' + std::to_string(i) + ']';
+      switch (field->cpp_type()) {
+        case pb::FieldDescriptor::CPPTYPE_DOUBLE: {
+          const double value = field->is_repeated() ? reflection.GetRepeatedDouble(message, field, i)
+                                                    : reflection.GetDouble(message, field);
+          if (!std::isfinite(value)) checker.add(path, "is " + number(value) + "; must be a finite number");
+          break;
+        }
+        case pb::FieldDescriptor::CPPTYPE_ENUM: {
+          const int value = reflection.GetEnumValue(message, field);  // the scene has no repeated enums
+          if (field->enum_type()->FindValueByNumber(value) == nullptr)
+            checker.add(path, "is " + std::to_string(value) + "; not a value of " + field->enum_type()->name());
+          break;
+        }
+        case pb::FieldDescriptor::CPPTYPE_MESSAGE:
+          check_values(field->is_repeated() ? reflection.GetRepeatedMessage(message, field, i)
+                                            : reflection.GetMessage(message, field),
+                       path + ".", checker);
+          break;
+        default:
+          break;
+      }
+    }
+  }
+}
+
+std::string texture_path(const std::string& prefix, const v1::Texture& texture) {
+  return prefix + "." + texture.GetDescriptor()->FindFieldByNumber(texture.kind_case())->name();
+}
+
+// Nominal pipe diameter D of a scene with defaults applied.
+double pipe_diameter(const v1::Scene& s) {
+  return s.pipe().has_diameter() ? s.pipe().diameter() : s.pipe().diameter_ratio() * s.particles().diameter();
+}
+
+void check_texture(const v1::Texture& texture, const std::string& prefix, const v1::Scene& s, Checker& checker) {
+  const v1::BeadTexture* beads = selected_beads(texture);
+  if (beads == nullptr) return;
+  const std::string path = texture_path(prefix, texture);
+  const double d = s.particles().diameter(), D = pipe_diameter(s);
+  if (!beads->has_wavelength()) {
+    checker.add(path + ".wavelength", "is not given; required for a " + path.substr(prefix.size() + 1) + " texture");
+  } else {
+    checker.positive(path + ".wavelength", beads->wavelength(), "m");
+    const double bead_count = beads->beads_per_wavelength() * s.pipe().length() / beads->wavelength();
+    checker.check(!(beads->wavelength() > 0) || bead_count <= kMaxBodies, path + ".wavelength", beads->wavelength(), "m",
+                  "gives " + number(bead_count) + " beads; at most " + number(kMaxBodies) + " are allowed");
+  }
+  if (beads->beads_per_wavelength() < 1) checker.add(path + ".beads_per_wavelength", "is 0; must be at least 1");
+  // A particle must pass between beads on opposite sides: D - ds > d.
+  const double ratio = beads->bead_diameter_ratio();
+  checker.check(ratio > 0 && D * (1 - ratio) > d, path + ".bead_diameter_ratio", ratio, "",
+                "must lie in (0, 1 - d/D) = (0, " + number(1 - d / D) +
+                    "): beads larger than that leave no room for a particle of diameter d = " + with_unit(d, "m") +
+                    " between opposite beads of the pipe of diameter D = " + with_unit(D, "m"));
+}
+
+void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
+  const v1::Particles& p = s.particles();
+  checker.positive("particles.diameter", p.diameter(), "m");
+  checker.positive("particles.density", p.density(), "kg/m^3");
+  checker.non_negative("particles.radial_speed", p.radial_speed(), "m/s");
+
+  const v1::Particles& g = given.particles();
+  std::vector<std::string> sources;
+  if (g.has_fill_fraction()) sources.push_back("fill_fraction");
+  if (g.has_count()) sources.push_back("count");
+  if (!g.bodies().empty()) sources.push_back("bodies");
+  if (sources.size() != 1) {
+    const std::string named = std::accumulate(sources.begin(), sources.end(), std::string(),
+                                              [](std::string a, const std::string& b) { return a.empty() ? b : a + " and " + b; });
+    checker.add("particles", (sources.empty() ? "gives no particles" : "gives " + named) +
+                                 "; give exactly one of fill_fraction, count or bodies");
+  }
+
+  const double d = p.diameter(), D = pipe_diameter(s), L = s.pipe().length();
+  if (!(d > 0 && D > 0 && L > 0)) return;  // the counts below need a valid geometry
+  const double spheres_filling_pipe = 1.5 * D * D * L / (d * d * d);  // pipe volume / sphere volume
+  if (g.has_fill_fraction()) {
+    const double vf = p.fill_fraction();
+    checker.check(vf > 0 && vf <= kMaxFillFraction, "particles.fill_fraction", vf, "",
+                  "must lie in (0, " + number(kMaxFillFraction) + "] (random close packing)");
+    const double n = std::round(vf * spheres_filling_pipe);
+    checker.check(vf <= 0 || n >= 1, "particles.fill_fraction", vf, "",
+                  "gives N = 0 particles in this pipe (N = Vf * pipe volume / particle volume, rounded)");
+    checker.check(n <= kMaxBodies, "particles.fill_fraction", vf, "",
+                  "gives N = " + number(n) + " particles; at most " + number(kMaxBodies) + " are allowed");
+  }
+  if (g.has_count()) {
+    const double vf = p.count() / spheres_filling_pipe;
+    checker.check(p.count() >= 1, "particles.count", p.count(), "", "must be at least 1");
+    checker.check(vf <= kMaxFillFraction, "particles.count", p.count(), "",
+                  "fills " + number(vf) + " of the pipe volume; at most " + number(kMaxFillFraction) +
+                      " (random close packing) is possible");
+  }
+  checker.check(p.bodies_size() <= kMaxBodies, "particles.bodies", p.bodies_size(), "entries",
+                "at most " + number(kMaxBodies) + " are allowed");
+}
+
+// Explicit bodies: inside the pipe and apart from each other. Overlaps up to the run's overlap limit
+// (max_overlap R) are accepted, so that a saved state, whose contacts overlap a little, loads again.
+void check_bodies(const v1::Scene& s, Checker& checker) {
+  const auto& bodies = s.particles().bodies();
+  const double d = s.particles().diameter(), R = 0.5 * d, D = pipe_diameter(s), L = s.pipe().length();
+  const double tolerance = s.run().max_overlap() * R;
+  if (bodies.empty() || !(d > 0 && D > d && L >= 4 * d && tolerance > 0)) return;
+  auto name = [](int i) { return "particles.bodies[" + std::to_string(i) + "]"; };
+  std::size_t listed = 0, unlisted = 0;
+  auto report = [&](std::string field, std::string message) {
+    if (listed++ < kListedBodyProblems) checker.add(std::move(field), std::move(message));
+    else ++unlisted;
+  };
+
+  for (int i = 0; i < bodies.size(); ++i) {
+    const v1::Vec3& x = bodies[i].position();
+    if (!(x.z() >= 0 && x.z() < L))
+      report(name(i) + ".position.z", "is " + with_unit(x.z(), "m") + "; must lie in [0, pipe.length) = [0, " + with_unit(L, "m") + ")");
+    const double reach = std::hypot(x.x(), x.y()) + R;
+    if (!(reach <= 0.5 * D + tolerance))
+      report(name(i) + ".position",
+             "reaches " + with_unit(reach, "m") + " from the axis; a body must lie inside the pipe, radius " +
+                 with_unit(0.5 * D, "m") + " (an overlap with the wall up to max_overlap R = " + with_unit(tolerance, "m") + " is allowed)");
+  }
+
+  // Sweep along z (periodic): sorted by z, each body meets only the next ones within one diameter.
+  std::vector<int> order(bodies.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto z = [&](int i) { return bodies[i].position().z(); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return z(a) < z(b); });
+  const std::size_t n = order.size();
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t k = a + 1; k < a + n; ++k) {
+      const int i = order[a], j = order[k % n];
+      const double dz = z(j) - z(i) + (k >= n ? L : 0);  // past the end: the image one length up
+      if (dz >= d) break;
+      const v1::Vec3 &xi = bodies[i].position(), &xj = bodies[j].position();
+      const double distance = std::sqrt(std::pow(xi.x() - xj.x(), 2) + std::pow(xi.y() - xj.y(), 2) + dz * dz);
+      if (d - distance > tolerance)
+        report(name(std::min(i, j)), "overlaps " + name(std::max(i, j)) + " by " + with_unit(d - distance, "m") +
+                                          " (centres " + with_unit(distance, "m") + " apart); bodies may overlap by at most max_overlap R = " +
+                                          with_unit(tolerance, "m"));
+    }
+  }
+  if (unlisted > 0) checker.add("particles.bodies", "... and " + std::to_string(unlisted) + " more problems of bodies");
+}
+
+void check_material(const v1::Material& m, Checker& checker) {
+  checker.positive("material.young_modulus", m.young_modulus(), "Pa");
+  checker.check(m.poisson_ratio() > -1 && m.poisson_ratio() < 0.5, "material.poisson_ratio", m.poisson_ratio(), "",
+                "must lie in (-1, 0.5)");
+  checker.non_negative("material.friction", m.friction(), "");
+  checker.check(m.restitution() > 0 && m.restitution() <= 1, "material.restitution", m.restitution(), "",
+                "must lie in (0, 1]");
+  checker.positive("material.restitution_speed", m.restitution_speed(), "m/s");
+}
+
+void check_pipe(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
+  const v1::Pipe& pipe = s.pipe();
+  const double d = s.particles().diameter();
+  if (given.pipe().has_diameter() && given.pipe().has_diameter_ratio())
+    checker.add("pipe", "gives both diameter and diameter_ratio; give exactly one");
+  if (pipe.has_diameter())
+    checker.check(pipe.diameter() > d, "pipe.diameter", pipe.diameter(), "m",
+                  "must be larger than a particle, particles.diameter = " + with_unit(d, "m"));
+  else
+    checker.check(pipe.diameter_ratio() > 1, "pipe.diameter_ratio", pipe.diameter_ratio(), "",
+                  "must be > 1: the pipe must be wider than a particle");
+  checker.check(pipe.length() >= 4 * d, "pipe.length", pipe.length(), "m",
+                "must be at least 4 particle diameters = " + with_unit(4 * d, "m"));
+}
+
+void check_run(const v1::Scene& s, Checker& checker) {
+  const v1::Run& run = s.run();
+  if (!run.has_duration()) checker.add("run.duration", "is not given; required (s of simulated time)");
+  else checker.positive("run.duration", run.duration(), "s");
+  if (run.has_timestep()) checker.positive("run.timestep", run.timestep(), "s");
+  checker.check(run.neighbor_skin() > 0 && run.neighbor_skin() <= 1, "run.neighbor_skin", run.neighbor_skin(), "",
+                "must lie in (0, 1] (a fraction of the particle diameter)");
+  checker.check(run.max_overlap() > 0 && run.max_overlap() <= 1, "run.max_overlap", run.max_overlap(), "",
+                "must lie in (0, 1] (a fraction of the particle radius)");
+  if (run.has_startup()) {
+    const v1::Startup& startup = run.startup();
+    if (!startup.has_duration()) checker.add("run.startup.duration", "is not given; required when run.startup is given");
+    else
+      checker.check(startup.duration() > 0 && !(startup.duration() >= run.duration()), "run.startup.duration",
+                    startup.duration(), "s", "must lie in (0, run.duration) = (0, " + with_unit(run.duration(), "s") + ")");
+    check_texture(startup.texture(), "run.startup.texture", s, checker);
+  }
+}
+
+void check_measure(const v1::Scene& s, Checker& checker) {
+  const v1::Measure& m = s.measure();
+  checker.positive("measure.sample_interval", m.sample_interval(), "s");
+  if (m.has_slabs())
+    checker.check(m.slabs() >= 1 && m.slabs() <= kMaxSlabs, "measure.slabs", m.slabs(), "",
+                  "must lie in [1, " + number(kMaxSlabs) + "]");
+  checker.non_negative("measure.snapshot_interval", m.snapshot_interval(), "s");
+  if (m.has_settle_time())
+    checker.check(m.settle_time() >= 0 && !(m.settle_time() >= s.run().duration()), "measure.settle_time",
+                  m.settle_time(), "s", "must lie in [0, run.duration) = [0, " + with_unit(s.run().duration(), "s") + ")");
+  checker.positive("measure.jam.speed", m.jam().speed(), "m/s");
+  checker.positive("measure.jam.duration", m.jam().duration(), "s");
+}
+}  // namespace
+
+std::vector<SceneProblem> find_problems(const v1::Scene& given, const v1::Scene& resolved) {
+  Checker checker;
+  check_values(given, "", checker);
+  check_particles(given, resolved, checker);
+  check_material(resolved.material(), checker);
+  check_pipe(given, resolved, checker);
+  check_texture(resolved.texture(), "texture", resolved, checker);
+  check_run(resolved, checker);
+  check_measure(resolved, checker);
+  check_bodies(resolved, checker);
+  return checker.take();
+}
+
+std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const dem::Derived& derived,
+                                                double timestep) {
+  Checker checker;
+  const double dt = timestep;
+  checker.check(dt <= derived.max_timestep, "run.timestep", dt, "s",
+                "must be at most " + with_unit(derived.max_timestep, "s") +
+                    ", the stable limit T_col(1 m/s) / 30 of the stiffest contact type (T_col = " +
+                    with_unit(derived.collision_time, "s") + ")");
+  const std::string at_least_a_step = "must be at least one timestep, " + with_unit(dt, "s");
+  checker.check(resolved.measure().sample_interval() >= dt, "measure.sample_interval",
+                resolved.measure().sample_interval(), "s", at_least_a_step);
+  const double snapshots = resolved.measure().snapshot_interval();
+  checker.check(snapshots == 0 || snapshots >= dt, "measure.snapshot_interval", snapshots, "s",
+                "must be 0 (final state only) or " + at_least_a_step);
+  auto check_beads = [&](const v1::Texture& texture, const std::string& prefix, const dem::WallGeometry& wall) {
+    if (selected_beads(texture) != nullptr && wall.beads.empty())
+      checker.add(texture_path(prefix, texture) + ".wavelength",
+                  "gives no beads in a pipe of length " + with_unit(resolved.pipe().length(), "m") +
+                      "; it must allow at least one bead (rings: at most the pipe length)");
+  };
+  check_beads(resolved.texture(), "texture", derived.wall);
+  if (resolved.run().has_startup())
+    check_beads(resolved.run().startup().texture(), "run.startup.texture", derived.startup_wall);
+  return checker.take();
+}
+
+}  // namespace pipeflow::worker

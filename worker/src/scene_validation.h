@@ -1,0 +1,27 @@
+#pragma once
+// Validation of a scene at the boundary: every field with a range is checked and every problem is
+// collected, so a user sees all of them at once.
+#include <vector>
+
+#include "dem/simulation.h"
+#include "pipeflow/v1/scene.pb.h"
+#include "scene_error.h"
+
+namespace pipeflow::worker {
+
+// The largest number of particles or beads a scene may ask for: beyond it a run would not fit in
+// memory, and a typo (a wavelength in mm instead of m) should be an error, not an allocation failure.
+inline constexpr double kMaxBodies = 1e7;
+// Random close packing: no sphere packing can be filled beyond it at random.
+inline constexpr double kMaxFillFraction = 0.64;
+
+// Problems of the scene as given (after overrides): structure (exactly one of ..., required fields),
+// NaN or Inf anywhere, and the range of every field. `resolved` is with_defaults(given).
+std::vector<SceneProblem> find_problems(const v1::Scene& given, const v1::Scene& resolved);
+
+// Problems that need the core's derived values: the timestep (given or default) against the stable limit
+// derived.max_timestep, intervals shorter than a step, a texture that yields no beads.
+std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const dem::Derived& derived,
+                                                double timestep);
+
+}  // namespace pipeflow::worker
