@@ -11,3 +11,10 @@ add_library(pipeflow_scene
 target_include_directories(pipeflow_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_scene PUBLIC pipeflow_proto pipeflow_dem)
 
+# The run file: H5MD 1.1 written from observers on the time loop, and read back.
+add_library(pipeflow_h5md
+  h5md_writer.cpp
+  run_file.cpp)
+target_include_directories(pipeflow_h5md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_h5md PUBLIC pipeflow_scene PRIVATE HDF5::HDF5)
+

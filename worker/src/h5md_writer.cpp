@@ -1,0 +1,364 @@
+#include "h5md_writer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <map>
+#include <optional>
+
+#include "h5_handle.h"
+#include "h5md_format.h"
+
+namespace pipeflow::worker {
+
+namespace {
+using h5::check;
+
+static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "positions are written as [N,3] doubles");
+
+// Chunks of about this size: small enough for one snapshot or a few hundred samples per chunk.
+constexpr std::size_t kChunkBytes = 64 * 1024;
+// An open file is flushed at most this often, so that a crash loses little and writing stays cheap.
+constexpr auto kFlushEvery = std::chrono::seconds(2);
+
+h5::Dataspace scalar_space() { return {H5Screate(H5S_SCALAR), "create a scalar dataspace"}; }
+
+h5::Dataspace simple_space(const std::vector<hsize_t>& dims) {
+  return {H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "create a dataspace"};
+}
+
+h5::Datatype string_type(std::size_t length) {
+  h5::Datatype type(H5Tcopy(H5T_C_S1), "copy the string type");
+  check(H5Tset_size(type.get(), std::max<std::size_t>(1, length)), "set a string length");
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "set string padding");
+  return type;
+}
+
+h5::Group create_group(hid_t parent, const std::string& name) {
+  return {H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + name};
+}
+
+void write_attribute(hid_t object, const std::string& name, hid_t type, const h5::Dataspace& space, const void* data) {
+  h5::Attribute attribute(H5Acreate2(object, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                          "create attribute " + name);
+  check(H5Awrite(attribute.get(), type, data), "write attribute " + name);
+}
+
+void write_attribute(hid_t object, const std::string& name, const std::string& value) {
+  write_attribute(object, name, string_type(value.size()).get(), scalar_space(), value.data());
+}
+
+void write_attribute(hid_t object, const std::string& name, int value) {
+  write_attribute(object, name, H5T_NATIVE_INT, scalar_space(), &value);
+}
+
+// Fixed-length strings, padded with NULs to the longest.
+std::vector<char> padded(const std::vector<std::string>& strings, std::size_t& length) {
+  length = 1;
+  for (const std::string& s : strings) length = std::max(length, s.size());
+  std::vector<char> buffer(std::max<std::size_t>(1, strings.size()) * length, '\0');
+  for (std::size_t i = 0; i < strings.size(); ++i) std::copy(strings[i].begin(), strings[i].end(), &buffer[i * length]);
+  return buffer;
+}
+
+void write_attribute(hid_t object, const std::string& name, const std::vector<std::string>& values) {
+  std::size_t length = 0;
+  const std::vector<char> buffer = padded(values, length);
+  write_attribute(object, name, string_type(length).get(), simple_space({values.size()}), buffer.data());
+}
+
+h5::Dataset write_dataset(hid_t parent, const std::string& name, hid_t type, const h5::Dataspace& space,
+                          const void* data) {
+  h5::Dataset dataset(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                      "create dataset " + name);
+  check(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
+  return dataset;
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::string& text) {
+  write_dataset(parent, name, string_type(text.size()).get(), scalar_space(), text.data());
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<std::string>& values) {
+  std::size_t length = 0;
+  const std::vector<char> buffer = padded(values, length);
+  write_dataset(parent, name, string_type(length).get(), simple_space({values.size()}), buffer.data());
+}
+
+void write_dataset(hid_t parent, const std::string& name, double value, const std::string& unit) {
+  const h5::Dataset dataset = write_dataset(parent, name, H5T_NATIVE_DOUBLE, scalar_space(), &value);
+  if (!unit.empty()) write_attribute(dataset.get(), "unit", unit);
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<Eigen::Vector3d>& vectors,
+                   const std::string& unit) {
+  const h5::Dataset dataset =
+      write_dataset(parent, name, H5T_NATIVE_DOUBLE, simple_space({vectors.size(), 3}), vectors.data());
+  write_attribute(dataset.get(), "unit", unit);
+}
+
+// A chunked dataset that grows along its first axis by one row of row_shape values per append.
+class GrowingDataset {
+ public:
+  GrowingDataset(hid_t parent, const std::string& name, hid_t type, const std::vector<hsize_t>& row_shape)
+      : name_(name), type_(type), dims_{0} {
+    dims_.insert(dims_.end(), row_shape.begin(), row_shape.end());
+    std::vector<hsize_t> max_dims = dims_, chunk = dims_;
+    max_dims[0] = H5S_UNLIMITED;
+    std::size_t row_bytes = H5Tget_size(type);
+    for (hsize_t n : row_shape) row_bytes *= n;
+    chunk[0] = std::max<hsize_t>(1, kChunkBytes / std::max<std::size_t>(1, row_bytes));
+    const h5::Dataspace space(H5Screate_simple(rank(), dims_.data(), max_dims.data()), "create a dataspace");
+    const h5::PropertyList properties(H5Pcreate(H5P_DATASET_CREATE), "create dataset properties");
+    check(H5Pset_chunk(properties.get(), rank(), chunk.data()), "set the chunks of " + name);
+    dataset_ = {H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, properties.get(), H5P_DEFAULT),
+                "create dataset " + name};
+  }
+
+  void append(const void* row) {
+    std::vector<hsize_t> start(dims_.size(), 0), count = dims_;
+    start[0] = dims_[0];
+    count[0] = 1;
+    ++dims_[0];
+    check(H5Dset_extent(dataset_.get(), dims_.data()), "extend dataset " + name_);
+    const h5::Dataspace file_space(H5Dget_space(dataset_.get()), "get the dataspace of " + name_);
+    check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+          "select a row of " + name_);
+    const h5::Dataspace memory_space = simple_space(count);
+    check(H5Dwrite(dataset_.get(), type_, memory_space.get(), file_space.get(), H5P_DEFAULT, row),
+          "write a row of " + name_);
+  }
+
+  hid_t id() const { return dataset_.get(); }
+
+ private:
+  int rank() const { return static_cast<int>(dims_.size()); }
+
+  std::string name_;
+  hid_t type_;  // a native type: not owned
+  std::vector<hsize_t> dims_;
+  h5::Dataset dataset_;
+};
+
+// H5MD time-dependent elements sampled together, each a group {step, time, value}: the first element
+// holds step and time, the others hard-link to them (as H5MD allows).
+class ElementGroup {
+ public:
+  explicit ElementGroup(hid_t parent) : parent_(parent) {}
+
+  GrowingDataset& add(const std::string& name, hid_t type, const std::vector<hsize_t>& row_shape,
+                      const std::string& unit) {
+    const h5::Group& group = groups_.emplace_back(create_group(parent_, name));
+    if (!step_) {
+      step_.emplace(group.get(), "step", H5T_NATIVE_INT64, std::vector<hsize_t>{});
+      time_.emplace(group.get(), "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{});
+      write_attribute(time_->id(), "unit", "s");
+    } else {
+      check(H5Lcreate_hard(step_->id(), ".", group.get(), "step", H5P_DEFAULT, H5P_DEFAULT), "link " + name + "/step");
+      check(H5Lcreate_hard(time_->id(), ".", group.get(), "time", H5P_DEFAULT, H5P_DEFAULT), "link " + name + "/time");
+    }
+    GrowingDataset& value = values_.emplace_back(group.get(), "value", type, row_shape);
+    if (!unit.empty()) write_attribute(value.id(), "unit", unit);
+    return value;
+  }
+
+  void append_time(std::int64_t step, double time) {
+    step_->append(&step);
+    time_->append(&time);
+  }
+
+ private:
+  hid_t parent_;
+  std::deque<h5::Group> groups_;
+  std::optional<GrowingDataset> step_, time_;
+  std::deque<GrowingDataset> values_;  // a deque: references handed out stay valid
+};
+
+struct ScalarSeries {
+  const char* name;
+  const char* unit;
+  double dem::FlowSample::*member;
+};
+constexpr ScalarSeries kScalarSeries[] = {
+    {"kinetic_energy_translational", "J", &dem::FlowSample::kinetic_translational},
+    {"kinetic_energy_rotational", "J", &dem::FlowSample::kinetic_rotational},
+    {"elastic_energy", "J", &dem::FlowSample::elastic_energy},
+    {"gravity_work", "J", &dem::FlowSample::gravity_work},
+    {"mean_axial_velocity", "m s-1", &dem::FlowSample::mean_axial_velocity},
+    {"mass_flux", "kg s-1", &dem::FlowSample::mass_flux},
+    {"mass_flux_z0", "kg s-1", &dem::FlowSample::mass_flux_z0},
+    {"seam_flux", "kg s-1", &dem::FlowSample::seam_flux},
+};
+
+struct FieldSeries {
+  const char* name;
+  const char* unit;
+  std::vector<double> dem::FlowSample::*member;
+};
+constexpr FieldSeries kFieldSeries[] = {
+    {"packing_fraction", "", &dem::FlowSample::packing_fraction},
+    {"axial_velocity", "m s-1", &dem::FlowSample::axial_velocity},
+    {"slab_mass_flux", "kg s-1", &dem::FlowSample::slab_mass_flux},
+};
+
+void write_box(hid_t particles, double wall_diameter, double length) {
+  const h5::Group box = create_group(particles, "box");
+  write_attribute(box.get(), "dimension", 3);
+  write_attribute(box.get(), "boundary", std::vector<std::string>{"none", "none", "periodic"});
+  const double edges[3] = {wall_diameter, wall_diameter, length};
+  const h5::Dataset dataset = write_dataset(box.get(), "edges", H5T_NATIVE_DOUBLE, simple_space({3}), edges);
+  write_attribute(dataset.get(), "unit", "m");
+}
+
+void write_beads(hid_t particles_root, const std::string& name, const dem::WallGeometry& wall, double length) {
+  if (wall.beads.empty()) return;
+  const h5::Group beads = create_group(particles_root, name);
+  write_box(beads.get(), wall.diameter, length);
+  write_dataset(beads.get(), "position", wall.beads, "m");
+  write_dataset(beads.get(), "diameter", wall.bead_diameter, "m");
+}
+
+void write_h5md_metadata(hid_t file, const RunDescription& description) {
+  const h5::Group h5md = create_group(file, "h5md");
+  write_attribute(h5md.get(), "version", H5T_NATIVE_INT, simple_space({2}), kH5mdVersion);
+  const h5::Group author = create_group(h5md.get(), "author");
+  write_attribute(author.get(), "name", description.author);
+  const h5::Group creator = create_group(h5md.get(), "creator");
+  write_attribute(creator.get(), "name", "pipeflow-worker");
+  write_attribute(creator.get(), "version", description.creator_version);
+  const h5::Group modules = create_group(h5md.get(), "modules");
+  const h5::Group units = create_group(modules.get(), "units");
+  const int units_version[2] = {1, 0};
+  write_attribute(units.get(), "version", H5T_NATIVE_INT, simple_space({2}), units_version);
+  write_attribute(units.get(), "system", "SI");
+}
+
+void write_parameters(hid_t file, const RunDescription& description) {
+  const h5::Group parameters = create_group(file, "parameters");
+  write_dataset(parameters.get(), "scene_given", description.scene_given);
+  write_dataset(parameters.get(), "scene", description.scene_resolved);
+  write_dataset(parameters.get(), "effects", description.effects);
+  write_dataset(parameters.get(), "startup_effects", description.startup_effects);
+  const h5::Group derived = create_group(parameters.get(), "derived");
+  std::map<std::string, h5::Group> contact_groups;
+  for (const DerivedValue& v : description.derived) {
+    hid_t parent = derived.get();
+    if (!v.group.empty()) {
+      auto [it, created] = contact_groups.try_emplace(v.group);
+      if (created) it->second = create_group(derived.get(), v.group);
+      parent = it->second.get();
+    }
+    if (const double* x = std::get_if<double>(&v.value)) {
+      write_dataset(parent, v.name, *x, v.unit);
+    } else if (const std::int64_t* n = std::get_if<std::int64_t>(&v.value)) {
+      write_dataset(parent, v.name, H5T_NATIVE_INT64, scalar_space(), n);
+    } else {
+      write_dataset(parent, v.name, std::get<std::string>(v.value));
+    }
+  }
+}
+}  // namespace
+
+struct H5mdWriter::File {
+  h5::File file;
+  h5::Group particles, grains, observables;
+  ElementGroup snapshots, samples;
+  GrowingDataset *position, *velocity, *angular_velocity, *image;
+  std::vector<GrowingDataset*> scalar_values, field_values;
+  std::size_t slabs;
+  std::chrono::steady_clock::time_point last_flush = std::chrono::steady_clock::now();
+
+  File(const std::filesystem::path& path, const dem::Simulation& sim, const RunDescription& description)
+      : file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string()),
+        particles(create_group(file.get(), "particles")),
+        grains(create_group(particles.get(), "grains")),
+        observables(create_group(file.get(), "observables")),
+        snapshots(grains.get()),
+        samples(observables.get()),
+        slabs(static_cast<std::size_t>(sim.derived().slabs)) {
+    write_attribute(file.get(), kFormatVersionAttribute, kRunFileFormatVersion);
+    write_h5md_metadata(file.get(), description);
+
+    const dem::Derived& derived = sim.derived();
+    const double length = sim.scene().pipe_length;
+    write_box(grains.get(), derived.wall.diameter, length);
+    write_dataset(grains.get(), "mass", derived.particle_mass, "kg");
+    write_dataset(grains.get(), "diameter", sim.scene().particle_diameter, "m");
+    const std::vector<hsize_t> per_particle{sim.size(), 3};
+    position = &snapshots.add("position", H5T_NATIVE_DOUBLE, per_particle, "m");
+    velocity = &snapshots.add("velocity", H5T_NATIVE_DOUBLE, per_particle, "m s-1");
+    angular_velocity = &snapshots.add("angular_velocity", H5T_NATIVE_DOUBLE, per_particle, "s-1");
+    image = &snapshots.add("image", H5T_NATIVE_INT, per_particle, "");
+    write_beads(particles.get(), "beads", derived.wall, length);
+    if (derived.startup_steps > 0) write_beads(particles.get(), "startup_beads", derived.startup_wall, length);
+
+    for (const ScalarSeries& series : kScalarSeries)
+      scalar_values.push_back(&samples.add(series.name, H5T_NATIVE_DOUBLE, {}, series.unit));
+    for (const FieldSeries& series : kFieldSeries)
+      field_values.push_back(&samples.add(series.name, H5T_NATIVE_DOUBLE, {slabs}, series.unit));
+
+    write_parameters(file.get(), description);
+  }
+};
+
+H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, const RunDescription& description,
+                       std::int64_t snapshot_steps)
+    : path_(std::move(path)), partial_path_(path_.string() + ".partial"), snapshot_steps_(snapshot_steps) {
+  // The exceptions name the failed call; HDF5's own error stack on stderr would only bury that message.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_ = std::make_unique<File>(partial_path_, sim, description);
+}
+
+H5mdWriter::~H5mdWriter() = default;
+
+bool H5mdWriter::observe(const dem::Simulation& sim) {
+  write_snapshot(sim);
+  return true;
+}
+
+void H5mdWriter::finish(const dem::Simulation& sim) {
+  if (sim.step() != last_snapshot_step_) write_snapshot(sim);
+}
+
+void H5mdWriter::write_snapshot(const dem::Simulation& sim) {
+  File& f = *file_;
+  f.snapshots.append_time(sim.step(), sim.time());
+  f.position->append(sim.positions().data());
+  f.velocity->append(sim.velocities().data());
+  f.angular_velocity->append(sim.angular_velocities().data());
+  std::vector<int> images(3 * sim.size(), 0);  // only z is periodic
+  for (std::size_t i = 0; i < sim.size(); ++i) images[3 * i + 2] = sim.images()[i];
+  f.image->append(images.data());
+  last_snapshot_step_ = sim.step();
+  flush_now_and_then();
+}
+
+bool H5mdWriter::on_sample(const dem::FlowSample& sample) {
+  File& f = *file_;
+  f.samples.append_time(sample.step, sample.time);
+  for (std::size_t k = 0; k < std::size(kScalarSeries); ++k) f.scalar_values[k]->append(&(sample.*kScalarSeries[k].member));
+  for (std::size_t k = 0; k < std::size(kFieldSeries); ++k) {
+    const std::vector<double>& field = sample.*kFieldSeries[k].member;
+    if (field.size() != f.slabs)
+      throw h5::Error(std::string("a sample of ") + kFieldSeries[k].name + " has " + std::to_string(field.size()) +
+                      " slabs, the file " + std::to_string(f.slabs));
+    f.field_values[k]->append(field.data());
+  }
+  flush_now_and_then();
+  return true;
+}
+
+void H5mdWriter::flush_now_and_then() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - file_->last_flush < kFlushEvery) return;
+  check(H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL), "flush " + partial_path_.string());
+  file_->last_flush = now;
+}
+
+void H5mdWriter::commit() {
+  check(H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL), "flush " + partial_path_.string());
+  file_.reset();
+  std::filesystem::rename(partial_path_, path_);
+}
+
+}  // namespace pipeflow::worker

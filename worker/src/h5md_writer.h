@@ -1,0 +1,73 @@
+#pragma once
+// Writes one run into an HDF5 file in the H5MD 1.1 layout, as observers on the time loop: particle
+// snapshots (a dem::Observer) and the flow samples (a dem::SampleSink fed by dem::FlowSampler). Every
+// time-dependent dataset is chunked and grows as data arrives, so a long run holds little in memory
+// and a run that fails leaves the data written so far.
+//
+//   /                        attribute pipeflow_format_version
+//   h5md/                    version [1,1], author/name, creator/{name,version}, modules/units
+//   particles/grains/        box (dimension 3, boundary none/none/periodic, edges [D', D', L]),
+//                            position, velocity, angular_velocity, image: {step, time, value[T,N,3]},
+//                            mass, diameter
+//   particles/beads/         box, position [N_b,3], diameter (when the run has a texture)
+//   particles/startup_beads/ the same for the startup texture
+//   observables/             kinetic_energy_translational, kinetic_energy_rotational, elastic_energy,
+//                            gravity_work, mean_axial_velocity, mass_flux, mass_flux_z0, seam_flux:
+//                            {step, time, value[T]}; packing_fraction, axial_velocity, slab_mass_flux:
+//                            {step, time, value[T,slabs]}
+//   parameters/              scene_given, scene (text format), effects, startup_effects,
+//                            derived/<name> and derived/<contact type>/<name> (scalars, attribute unit)
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "derived_values.h"
+#include "dem/measurements.h"
+#include "dem/observer.h"
+#include "dem/simulation.h"
+
+namespace pipeflow::worker {
+
+struct RunDescription {
+  std::string author;           // who ran it (h5md/author/name)
+  std::string creator_version;  // of pipeflow-worker
+  std::string scene_given;      // text format, as read (after overrides)
+  std::string scene_resolved;   // text format, with every default applied
+  std::vector<DerivedValue> derived;
+  std::vector<std::string> effects;          // after the startup (or throughout)
+  std::vector<std::string> startup_effects;  // during the startup; empty without one
+};
+
+class H5mdWriter : public dem::Observer, public dem::SampleSink {
+ public:
+  // Creates the file under a temporary name (partial_path()); commit() gives it its final name.
+  // Snapshots are taken every snapshot_steps steps (0: the final state only).
+  H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, const RunDescription& description,
+             std::int64_t snapshot_steps);
+  // Closes the file; without commit() it stays under partial_path() with what was written.
+  ~H5mdWriter() override;
+  H5mdWriter(const H5mdWriter&) = delete;
+  H5mdWriter& operator=(const H5mdWriter&) = delete;
+
+  std::int64_t interval() const override { return snapshot_steps_; }
+  bool observe(const dem::Simulation& sim) override;
+  void finish(const dem::Simulation& sim) override;
+  bool on_sample(const dem::FlowSample& sample) override;
+
+  // Closes the file and renames it to its final path.
+  void commit();
+  const std::filesystem::path& partial_path() const { return partial_path_; }
+
+ private:
+  void write_snapshot(const dem::Simulation& sim);
+  void flush_now_and_then();
+
+  struct File;  // the HDF5 objects, kept out of this header
+  std::filesystem::path path_, partial_path_;
+  std::int64_t snapshot_steps_;
+  std::int64_t last_snapshot_step_ = -1;
+  std::unique_ptr<File> file_;
+};
+
+}  // namespace pipeflow::worker
