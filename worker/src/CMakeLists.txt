@@ -18,3 +18,17 @@ add_library(pipeflow_h5md
 target_include_directories(pipeflow_h5md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_h5md PUBLIC pipeflow_scene PRIVATE HDF5::HDF5)
 
+# One local run of a prepared scene: progress, output file, summary, saved state.
+add_library(pipeflow_local_run
+  local_run.cpp
+  progress_bar.cpp
+  run_summary.cpp
+  state_file.cpp)
+target_include_directories(pipeflow_local_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md)
+target_compile_definitions(pipeflow_local_run PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
+
+add_executable(pipeflow-worker
+  main.cpp
+  run_command.cpp)
+target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run CLI11::CLI11)

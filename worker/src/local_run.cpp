@@ -1,0 +1,99 @@
+#include "local_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+
+#include "dem/errors.h"
+#include "dem/measurements.h"
+#include "h5md_writer.h"
+#include "progress_bar.h"
+#include "scene_file.h"
+#include "state_file.h"
+
+namespace pipeflow::worker {
+
+namespace {
+// Steps between observations `interval` seconds apart (at least one); 0 stays 0 (start and end only).
+std::int64_t steps_between(double interval, double timestep) {
+  return interval > 0 ? std::max<std::int64_t>(1, std::llround(interval / timestep)) : 0;
+}
+
+RunDescription describe(const PreparedScene& scene) {
+  const char* user = std::getenv("USER");
+  RunDescription d;
+  d.author = user != nullptr ? user : "unknown";
+  d.creator_version = PIPEFLOW_VERSION;
+  d.scene_given = print_scene(scene.given);
+  d.scene_resolved = print_scene(scene.resolved);
+  d.derived = derived_values(scene.derived);
+  d.effects = dem::Effects::for_scene(scene.spec, scene.derived.wall).names();
+  if (scene.derived.startup_steps > 0)
+    d.startup_effects = dem::Effects::for_scene(scene.spec, scene.derived.startup_wall).names();
+  return d;
+}
+}  // namespace
+
+RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options) {
+  // The core places the particles here and refuses a fill it cannot place: a bad scene.
+  std::optional<dem::Simulation> constructed;
+  try {
+    constructed.emplace(scene.spec);
+  } catch (const dem::ConfigError& e) {
+    throw SceneError("particles", e.what());
+  }
+  dem::Simulation& sim = *constructed;
+  const dem::Derived& derived = sim.derived();
+  const RunDescription description = describe(scene);
+
+  H5mdWriter writer(options.output, sim, description, steps_between(scene.spec.snapshot_interval, derived.timestep));
+  dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/true);
+  dem::EnergyGuard energy_guard;
+  // The writer first, so that the file holds the sample on which the energy guard stops a run.
+  dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs,
+                           {&writer, &energy_guard, &statistics});
+  std::vector<dem::Observer*> observers{&sampler, &writer};
+  std::optional<ProgressBar> progress;
+  if (options.log != nullptr) observers.push_back(&progress.emplace(*options.log, options.interactive, sim));
+
+  const auto started = std::chrono::steady_clock::now();
+  dem::RunOutcome outcome;
+  try {
+    outcome = dem::run(sim, observers);
+  } catch (const dem::InstabilityError&) {
+    if (options.log != nullptr) *options.log << "\nthe data written so far is in " << writer.partial_path().string() << '\n';
+    throw;
+  }
+  const double wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  writer.commit();
+
+  RunSummary s;
+  s.particles = static_cast<std::int64_t>(sim.size());
+  s.steps = sim.step();
+  s.simulated_time = sim.time();
+  s.wall_time = wall_time;
+  s.particle_steps_per_second = wall_time > 0 ? static_cast<double>(s.particles) * static_cast<double>(s.steps) / wall_time : 0;
+  s.samples = statistics.samples();
+  s.settle_time = derived.settle_time;
+  s.mean_axial_velocity = statistics.mean_axial_velocity();
+  s.mass_flux = statistics.mean_mass_flux();
+  s.mass_flux_z0 = statistics.mean_mass_flux_z0();
+  s.mass_flux_z0_sigma = statistics.std_mass_flux_z0();
+  s.jammed = statistics.jammed();
+  s.jam_time = statistics.jam_time();
+  s.stopped_early = outcome.stopped_by_observer;
+  s.effects = description.effects;
+  s.startup_effects = description.startup_effects;
+  s.timestep = derived.timestep;
+  s.timestep_rule = derived.timestep_rule;
+  s.neighbor_rebuilds = sim.neighbor_rebuilds();
+  s.derived = description.derived;
+  s.output = options.output.string();
+  if (options.save_state) {
+    save_state(*options.save_state, scene.resolved, sim, options.origin);
+    s.saved_state = options.save_state->string();
+  }
+  return s;
+}
+
+}  // namespace pipeflow::worker

@@ -1,0 +1,25 @@
+#pragma once
+// One run of a prepared scene on this machine: the core's time loop with the flow sampler, the
+// statistics, the energy guard, the HDF5 writer and a progress bar as observers.
+#include <filesystem>
+#include <optional>
+#include <ostream>
+
+#include "run_summary.h"
+#include "scene_preparation.h"
+
+namespace pipeflow::worker {
+
+struct LocalRunOptions {
+  std::filesystem::path output;                     // the HDF5 file
+  std::optional<std::filesystem::path> save_state;  // the final state as a scene
+  std::string origin;                               // the scene's name, for the saved state
+  std::ostream* log = nullptr;                      // progress bar and notes (stderr), or none
+  bool interactive = false;                         // log is a terminal: redraw the bar in place
+};
+
+// Throws SceneError when the core cannot set the scene up (a fill fraction that cannot be placed),
+// dem::InstabilityError when the run becomes unstable (the output stays under its partial name).
+RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options);
+
+}  // namespace pipeflow::worker

@@ -1,0 +1,50 @@
+#include "run_command.h"
+
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+
+#include "local_run.h"
+#include "scene_file.h"
+
+namespace pipeflow::worker {
+
+namespace {
+struct RunOptions {
+  std::string scene;
+  std::vector<std::string> overrides;
+  std::string output;  // default: the scene's name with .h5, in the current directory
+  bool json = false;
+  std::string save_state;
+};
+
+void run_scene(const RunOptions& options) {
+  v1::Scene given = read_scene_file(options.scene);
+  for (const std::string& assignment : options.overrides) apply_override(given, assignment);
+  const PreparedScene prepared = prepare_scene(given);
+
+  LocalRunOptions run;
+  run.output = options.output.empty() ? std::filesystem::path(options.scene).filename().replace_extension(".h5")
+                                      : std::filesystem::path(options.output);
+  if (!options.save_state.empty()) run.save_state = options.save_state;
+  run.origin = options.scene;
+  run.log = &std::cerr;
+  run.interactive = isatty(STDERR_FILENO) != 0;
+  const RunSummary summary = run_local(prepared, run);
+  std::cout << (options.json ? to_json(summary) : to_text(summary)) << std::flush;
+}
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand("run", "Run one scene on this machine and write its HDF5 (H5MD) file");
+  run->add_option("scene", options->scene, "Scene file: protobuf text format or JSON")->required();
+  run->add_option("--set", options->overrides, "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)");
+  run->add_option("--out", options->output, "HDF5 output file (default: the scene's name with .h5)");
+  run->add_flag("--json", options->json, "Print the summary as JSON");
+  run->add_option("--save-state", options->save_state, "Write the final state as a scene with explicit bodies");
+  run->callback([options] { run_scene(*options); });
+}
+
+}  // namespace pipeflow::worker
