@@ -40,7 +40,10 @@ struct SceneSpec {
 
   double duration = 0;                  // s
   std::optional<double> timestep;       // s; default_timestep() when unset
-  double gravity = 9.81;                // m/s^2 along -z
+  double gravity = 9.81;                // m/s^2, magnitude
+  // Unit direction of gravity: the pipe axis downwards. Tests turn it across the pipe to press a
+  // sphere onto the wall.
+  Eigen::Vector3d gravity_direction = -Eigen::Vector3d::UnitZ();
   double startup_duration = 0;          // s
   TextureSpec startup_texture;          // texture during the startup
   double neighbor_skin = 0.3;           // fraction of the particle diameter

@@ -117,10 +117,11 @@ Derived derive(const SceneSpec& s) {
   d.startup_wall = s.startup_duration > 0
                        ? make_wall(s.startup_texture, s.pipe_diameter, s.pipe_length, s.seed)
                        : d.wall;
+  // Beads that narrow the pipe below a particle diameter are allowed (a sieve); beads that fill it are not.
   for (const WallGeometry* wall : {&d.wall, &d.startup_wall})
-    require(wall->diameter - wall->bead_diameter > s.particle_diameter,
-            format("the beads leave no room for a particle: D' - ds = %.6g m is not larger than the particle diameter",
-                   wall->diameter - wall->bead_diameter));
+    require(wall->bead_diameter < wall->diameter,
+            format("the beads fill the pipe: bead diameter %.6g m is not smaller than the pipe diameter",
+                   wall->bead_diameter));
   d.particle_bead = bead_params(s, d, d.wall.beads.empty() ? d.startup_wall : d.wall);
 
   // The stiffest contact type sets the timestep: pairs, the wall, and beads where there are any.
@@ -163,7 +164,8 @@ struct SimulationState {
   std::vector<Vector3d> x, v, w, f, t;
   std::vector<int> image;
   double radius = 0, inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
-  double length = 0, dt = 0, gravity = 0;
+  double length = 0, dt = 0;
+  Vector3d gravity = Vector3d::Zero();  // m/s^2
   double overlap_limit = 0;  // m
   ContactParams pp, pw, pb;
   WallGeometry wall;
@@ -176,7 +178,7 @@ struct SimulationState {
   Effects effects;
   std::unique_ptr<Kernel> kernel;
   std::int64_t step = 0;
-  double axial_displacement = 0;  // sum over bodies and steps of v_z dt: gravity's work / (-m g)
+  double gravity_displacement = 0;  // sum over bodies and steps of g.v dt: gravity's work / m
   double max_xi = 0;
   long max_xi_body = -1;
 
@@ -301,13 +303,13 @@ class KernelFor final : public Kernel {
     const double dt = s.dt, half = 0.5 * s.dt;
     const int n_bodies = static_cast<int>(s.x.size());
     for (std::int64_t step = 0; step < steps; ++step) {
-      double sum_vz = 0;
+      Vector3d sum_v = Vector3d::Zero();
       for (int i = 0; i < n_bodies; ++i) {
         s.v[i] += half * s.inv_mass * s.f[i];
-        if constexpr (kGravity) s.v[i].z() -= half * s.gravity;
+        if constexpr (kGravity) s.v[i] += half * s.gravity;
         if constexpr (Tangential::enabled) s.w[i] += half * s.inv_inertia * s.t[i];
         s.x[i] += dt * s.v[i];
-        if constexpr (kGravity) sum_vz += s.v[i].z();
+        if constexpr (kGravity) sum_v += s.v[i];
         double& z = s.x[i].z();
         if (z >= s.length) {
           z -= s.length;
@@ -317,7 +319,7 @@ class KernelFor final : public Kernel {
           --s.image[i];
         }
       }
-      s.axial_displacement += sum_vz * dt;
+      if constexpr (kGravity) s.gravity_displacement += s.gravity.dot(sum_v) * dt;
       ++s.step;
 
       const NeighborList::Check check = s.neighbors.check(s.x);
@@ -335,7 +337,7 @@ class KernelFor final : public Kernel {
 
       for (int i = 0; i < n_bodies; ++i) {
         s.v[i] += half * s.inv_mass * s.f[i];
-        if constexpr (kGravity) s.v[i].z() -= half * s.gravity;
+        if constexpr (kGravity) s.v[i] += half * s.gravity;
         if constexpr (Tangential::enabled) s.w[i] += half * s.inv_inertia * s.t[i];
       }
     }
@@ -418,7 +420,7 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
   s.inv_inertia = 1.0 / d.particle_inertia;
   s.length = scene.pipe_length;
   s.dt = d.timestep;
-  s.gravity = scene.gravity;
+  s.gravity = scene.gravity * scene.gravity_direction.normalized();
   s.overlap_limit = scene.max_overlap * d.particle_radius;
   s.pp = d.particle_particle;
   s.pw = d.particle_wall;
@@ -469,6 +471,8 @@ const std::vector<Vector3d>& Simulation::positions() const { return state_->x; }
 const std::vector<Vector3d>& Simulation::velocities() const { return state_->v; }
 const std::vector<Vector3d>& Simulation::angular_velocities() const { return state_->w; }
 const std::vector<int>& Simulation::images() const { return state_->image; }
+const std::vector<Vector3d>& Simulation::forces() const { return state_->f; }
+const std::vector<Vector3d>& Simulation::torques() const { return state_->t; }
 double Simulation::max_overlap() const { return state_->max_xi / state_->radius; }
 std::int64_t Simulation::neighbor_rebuilds() const { return state_->neighbors.builds(); }
 
@@ -501,7 +505,7 @@ double Simulation::elastic_energy() const {
 }
 
 double Simulation::gravity_work() const {
-  return -state_->mass * state_->gravity * state_->axial_displacement;
+  return state_->mass * state_->gravity_displacement;
 }
 
 void Simulation::advance(std::int64_t steps) { state_->kernel->advance(*state_, steps); }

@@ -81,6 +81,8 @@ class Simulation {
   // Net number of times each body crossed z = 0 upwards (down: negative), so that the unwrapped z is
   // z + image L.
   const std::vector<int>& images() const;
+  const std::vector<Eigen::Vector3d>& forces() const;   // contact forces at the current positions, N
+  const std::vector<Eigen::Vector3d>& torques() const;  // N m (zero without friction)
 
   double kinetic_energy_translational() const;  // J
   double kinetic_energy_rotational() const;     // J

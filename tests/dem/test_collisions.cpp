@@ -1,0 +1,118 @@
+// Head-on collisions against PHYSICS.md §12.1 (viscoelastic) and §12.2 (elastic limit).
+#include <gtest/gtest.h>
+
+#include "scenes.h"
+
+namespace pipeflow::dem {
+namespace {
+
+using testing::CollisionResult;
+
+struct ImpactCase {
+  double speed;        // m/s
+  double restitution;  // exact ODE, PHYSICS.md §12.1
+  double time_pp;      // us
+  double time_pw;      // us
+  double compression;  // um, particle-particle
+};
+
+class HeadOn : public ::testing::TestWithParam<ImpactCase> {};
+
+// dt = 1e-7 s resolves every collision of the table with > 250 steps.
+constexpr double kFineStep = 1e-7;
+
+TEST_P(HeadOn, ParticleParticleMatchesTheViscoelasticTable) {
+  const ImpactCase c = GetParam();
+  const CollisionResult r = testing::head_on_pair(testing::open_space({}, kFineStep), c.speed);
+  EXPECT_NEAR(r.restitution, c.restitution, 1e-3);
+  EXPECT_NEAR(r.contact_time, c.time_pp * 1e-6, 0.005 * c.time_pp * 1e-6 + 2 * kFineStep);
+  EXPECT_NEAR(r.max_compression, c.compression * 1e-6, 0.005 * c.compression * 1e-6);
+}
+
+TEST_P(HeadOn, ParticleWallMatchesTheViscoelasticTable) {
+  const ImpactCase c = GetParam();
+  const CollisionResult r = testing::wall_impact(testing::open_space({}, kFineStep), c.speed);
+  // Both contact types use the same beta, so the same restitution curve.
+  EXPECT_NEAR(r.restitution, c.restitution, 1e-3);
+  EXPECT_NEAR(r.contact_time, c.time_pw * 1e-6, 0.005 * c.time_pw * 1e-6 + 2 * kFineStep);
+}
+
+INSTANTIATE_TEST_SUITE_P(Speeds, HeadOn,
+                         ::testing::Values(ImpactCase{0.01, 0.73848, 120.7, 138.7, 0.384},
+                                           ImpactCase{0.1, 0.62927, 74.16, 85.18, 2.278},
+                                           ImpactCase{0.3, 0.56941, 58.54, 67.24, 5.283},
+                                           ImpactCase{0.5, 0.54032, 52.39, 60.18, 7.795},
+                                           ImpactCase{1.0, 0.49996, 45.02, 51.71, 13.18},
+                                           ImpactCase{2.0, 0.45902, 38.63, 44.37, 22.23},
+                                           ImpactCase{5.0, 0.40489, 31.49, 36.17, 44.15},
+                                           ImpactCase{10.0, 0.36464, 26.92, 30.93, 73.91}));
+
+TEST(HeadOnAtThePapersStep, RestitutionAtOneMeterPerSecond) {
+  // Velocity Verlet with the half-step velocity in the damping: 0.49955 (pp), 0.49956 (pw).
+  const CollisionResult pp = testing::head_on_pair(testing::open_space({}), 1.0);
+  const CollisionResult pw = testing::wall_impact(testing::open_space({}), 1.0);
+  EXPECT_NEAR(pp.restitution, 0.49996, 1e-3);
+  EXPECT_NEAR(pw.restitution, 0.49996, 1e-3);
+}
+
+TEST(HeadOnAtThePapersStep, RestitutionFallsWithImpactSpeed) {
+  double previous = 1.0;
+  for (double v : {0.001, 0.01, 0.1, 1.0, 10.0}) {
+    const double e = testing::head_on_pair(testing::open_space({}), v).restitution;
+    EXPECT_LT(e, previous) << "v = " << v;
+    previous = e;
+  }
+}
+
+SceneSpec elastic(double timestep) {
+  SceneSpec s = testing::open_space({}, timestep);
+  s.material.restitution = 1.0;
+  s.material.friction = 0.0;
+  return s;
+}
+
+TEST(ElasticLimit, ConservesEnergyWithTheHertzContactTimeAndCompression) {
+  const CollisionResult pp = testing::head_on_pair(elastic(kFineStep), 1.0);
+  const CollisionResult pw = testing::wall_impact(elastic(kFineStep), 1.0);
+  EXPECT_NEAR(pp.restitution, 1.0, 1e-4);
+  EXPECT_NEAR(pw.restitution, 1.0, 1e-4);
+  // 3.2181 (M_eff / rho_el)^(2/5) v^(-1/5).
+  EXPECT_NEAR(pp.contact_time, 50.56e-6, 0.2e-6);
+  EXPECT_NEAR(pw.contact_time, 58.08e-6, 0.2e-6);
+  // (5 M_eff v^2 / (4 rho_el))^(2/5).
+  EXPECT_NEAR(pp.max_compression, 17.18e-6, 0.02e-6);
+  EXPECT_NEAR(pw.max_compression, 19.73e-6, 0.02e-6);
+  // Kinetic plus elastic energy stays constant through the contact (velocity Verlet: O(dt^2)).
+  EXPECT_LT(pp.max_energy_error, 1e-4);
+  EXPECT_LT(pw.max_energy_error, 1e-4);
+}
+
+TEST(ElasticLimit, RestitutionIsOneAtThePapersStep) {
+  EXPECT_NEAR(testing::head_on_pair(elastic(6e-7), 1.0).restitution, 1.0, 1e-4);
+  EXPECT_NEAR(testing::wall_impact(elastic(6e-7), 1.0).restitution, 1.0, 1e-4);
+}
+
+TEST(ElasticLimit, ManyBodiesConserveEnergy) {
+  // Frictionless elastic spheres rattling in a short pipe: no source, no sink.
+  SceneSpec s;
+  s.material.restitution = 1.0;
+  s.material.friction = 0.0;
+  s.gravity = 0;
+  s.pipe_diameter = 4.8e-3;
+  s.pipe_length = 0.02;
+  s.count = 80;  // Vf = 0.2
+  s.radial_speed = 1.0;
+  s.duration = 1;
+  Simulation sim(s);
+  auto energy = [&] { return sim.kinetic_energy_translational() + sim.elastic_energy(); };
+  const double e0 = energy();
+  const std::int64_t rebuilds0 = sim.neighbor_rebuilds();
+  for (int k = 0; k < 20; ++k) {
+    sim.advance(1000);
+    ASSERT_NEAR(energy(), e0, 2e-4 * e0) << "t = " << sim.time();
+  }
+  EXPECT_GT(sim.neighbor_rebuilds(), rebuilds0);  // bodies really moved among each other
+}
+
+}  // namespace
+}  // namespace pipeflow::dem

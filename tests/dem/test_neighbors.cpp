@@ -1,0 +1,156 @@
+// The Verlet list finds every pair a brute-force O(N^2) pass finds: across the periodic seam, near the
+// wall, and while the packing falls as a whole.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "dem/contact_laws.h"
+#include "dem/neighbor_list.h"
+#include "dem/random.h"
+#include "scenes.h"
+
+namespace pipeflow::dem {
+namespace {
+
+using testing::kRadius;
+constexpr double kLength = 0.02, kPipeRadius = 2.4e-3;
+
+// Random centres in the pipe, allowed to overlap each other and the wall by up to 0.3 R, with a third
+// of them crowded at the seam.
+std::vector<BodyState> crowded_bodies(int count, std::uint64_t seed) {
+  Random random(seed, RandomStream::placement);
+  std::vector<BodyState> bodies;
+  while (static_cast<int>(bodies.size()) < count) {
+    const double r = (kPipeRadius - 0.7 * kRadius) * std::sqrt(random.uniform());
+    const double angle = random.uniform(0, 2 * M_PI);
+    const double z = bodies.size() % 3 == 0 ? std::fmod(kLength + random.uniform(-2e-3, 2e-3), kLength)
+                                            : random.uniform(0, kLength);
+    const Eigen::Vector3d p(r * std::cos(angle), r * std::sin(angle), z);
+    bool acceptable = true;
+    for (const BodyState& b : bodies) {
+      Eigen::Vector3d d = p - b.position;
+      d.z() = wrap_axial(d.z(), kLength);
+      acceptable = acceptable && d.norm() > 1.7 * kRadius;
+    }
+    if (!acceptable) continue;
+    bodies.push_back(testing::body(p, {random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)},
+                                   {random.uniform(-1e3, 1e3), random.uniform(-1e3, 1e3), random.uniform(-1e3, 1e3)}));
+  }
+  return bodies;
+}
+
+std::vector<Eigen::Vector3d> positions(const std::vector<BodyState>& bodies) {
+  std::vector<Eigen::Vector3d> x;
+  for (const BodyState& b : bodies) x.push_back(b.position);
+  return x;
+}
+
+std::set<std::pair<int, int>> brute_force_pairs(const std::vector<Eigen::Vector3d>& x, double distance) {
+  std::set<std::pair<int, int>> pairs;
+  for (int i = 0; i < static_cast<int>(x.size()); ++i)
+    for (int j = i + 1; j < static_cast<int>(x.size()); ++j) {
+      Eigen::Vector3d d = x[i] - x[j];
+      d.z() = wrap_axial(d.z(), kLength);
+      if (d.norm() < distance) pairs.insert({i, j});
+    }
+  return pairs;
+}
+
+std::set<std::pair<int, int>> listed_pairs(const NeighborList& list) {
+  std::set<std::pair<int, int>> pairs;
+  for (int i = 0; i < static_cast<int>(list.size()); ++i)
+    for (int k = list.begin(i); k < list.begin(i + 1); ++k) pairs.insert({i, list.entries()[k].j});
+  return pairs;
+}
+
+constexpr double kSkin = 0.3 * 2 * kRadius;
+
+TEST(NeighborList, ListsExactlyThePairsWithinTheCutoff) {
+  const std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 1));
+  NeighborList list;
+  list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+  list.build(x);
+  const auto expected = brute_force_pairs(x, 2 * kRadius + kSkin);
+  EXPECT_EQ(listed_pairs(list), expected);
+  int across_seam = 0;
+  for (auto [i, j] : expected) across_seam += std::abs(x[i].z() - x[j].z()) > 0.5 * kLength;
+  EXPECT_GT(across_seam, 5);  // the case really crosses the seam
+}
+
+TEST(NeighborList, CommonDriftNeedsNoRebuildAndMissesNoContact) {
+  std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 2));
+  NeighborList list;
+  list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+  list.build(x);
+  // A fall of ten skins as a whole, with individual jitter just under half the skin.
+  Random random(9, RandomStream::placement);
+  for (auto& p : x) {
+    const Eigen::Vector3d jitter(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+    p += Eigen::Vector3d(0, 0, -10 * kSkin) + 0.45 * kSkin * jitter.normalized();
+    p.z() -= kLength * std::floor(p.z() / kLength);
+  }
+  EXPECT_FALSE(list.check(x).rebuild);
+  const auto listed = listed_pairs(list);
+  for (auto pair : brute_force_pairs(x, 2 * kRadius)) EXPECT_TRUE(listed.count(pair)) << pair.first << "-" << pair.second;
+
+  x[7] += Eigen::Vector3d(0.6 * kSkin, 0, 0);
+  EXPECT_TRUE(list.check(x).rebuild);
+}
+
+TEST(NeighborList, ReportsANonFiniteBody) {
+  std::vector<Eigen::Vector3d> x = positions(crowded_bodies(20, 3));
+  NeighborList list;
+  list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+  list.build(x);
+  x[11].y() = std::nan("");
+  EXPECT_EQ(list.check(x).non_finite_body, 11);
+}
+
+TEST(NeighborList, ForcesEqualABruteForcePass) {
+  SceneSpec s;
+  s.pipe_diameter = 2 * kPipeRadius;
+  s.pipe_length = kLength;
+  s.duration = 1;
+  s.gravity = 0;
+  s.bodies = crowded_bodies(120, 4);
+  Simulation sim(s);  // forces at t = 0, with no tangential history yet
+  const Derived& d = sim.derived();
+
+  std::vector<Eigen::Vector3d> expected(sim.size(), Eigen::Vector3d::Zero());
+  const auto& x = sim.positions();
+  const auto& v = sim.velocities();
+  const auto& w = sim.angular_velocities();
+  int pair_contacts = 0, wall_contacts = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      Eigen::Vector3d dx = x[i] - x[j];
+      dx.z() = wrap_axial(dx.z(), kLength);
+      const double xi = 2 * kRadius - dx.norm();
+      if (xi <= 0) continue;
+      ++pair_contacts;
+      Eigen::Vector3d shear = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d n = dx.normalized();
+      const auto c = contact_force<ViscoelasticDamping, CapOnTotal>(d.particle_particle, n, xi, v[i] - v[j],
+                                                                    (kRadius - 0.5 * xi) * (w[i] + w[j]), shear, 0);
+      expected[i] += c.total;
+      expected[j] -= c.total;
+    }
+    const double r = std::hypot(x[i].x(), x[i].y());
+    const double xi = r + kRadius - kPipeRadius;
+    if (xi > 0) {
+      ++wall_contacts;
+      Eigen::Vector3d shear = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d n(-x[i].x() / r, -x[i].y() / r, 0);
+      expected[i] += contact_force<ViscoelasticDamping, CapOnTotal>(d.particle_wall, n, xi, v[i],
+                                                                    (kRadius - 0.5 * xi) * w[i], shear, 0)
+                         .total;
+    }
+  }
+  EXPECT_GT(pair_contacts, 20);
+  EXPECT_GT(wall_contacts, 10);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    EXPECT_LT((sim.forces()[i] - expected[i]).norm(), 1e-12 * (1 + expected[i].norm())) << "body " << i;
+}
+
+}  // namespace
+}  // namespace pipeflow::dem
