@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     std::cerr << "bad scene: " << e.what() << '\n';
     return kBadScene;
   } catch (const pipeflow::dem::InstabilityError& e) {
-    std::cerr << "numerically unstable: " << e.what() << '\n';
+    std::cerr << e.what() << '\n';  // names the time, the body and the reason
     return kUnstable;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';

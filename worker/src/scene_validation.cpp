@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <numeric>
 
@@ -21,14 +22,22 @@ constexpr std::size_t kListedBodyProblems = 10;
 // Each sample holds three values per slab; more slabs than this would not fit in memory.
 constexpr double kMaxSlabs = 1e6;
 
+// A value as given: the shortest text that reads back the same.
 std::string number(double value) {
   char buffer[32];
-  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value).ptr;
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general).ptr;
   return std::string(buffer, end);
 }
 
 std::string with_unit(double value, std::string_view unit) {
   return unit.empty() ? number(value) : number(value) + " " + std::string(unit);
+}
+
+// A computed value (a distance, an overlap), to six digits: free of rounding noise.
+std::string approx(double value, std::string_view unit = "") {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return unit.empty() ? buffer : std::string(buffer) + " " + std::string(unit);
 }
 
 // Collects problems; each range check names the field, its value and what is allowed. Non-finite
@@ -108,15 +117,15 @@ void check_texture(const v1::Texture& texture, const std::string& prefix, const 
     checker.positive(path + ".wavelength", beads->wavelength(), "m");
     const double bead_count = beads->beads_per_wavelength() * s.pipe().length() / beads->wavelength();
     checker.check(!(beads->wavelength() > 0) || bead_count <= kMaxBodies, path + ".wavelength", beads->wavelength(), "m",
-                  "gives " + number(bead_count) + " beads; at most " + number(kMaxBodies) + " are allowed");
+                  "gives " + approx(bead_count) + " beads; at most " + number(kMaxBodies) + " are allowed");
   }
   if (beads->beads_per_wavelength() < 1) checker.add(path + ".beads_per_wavelength", "is 0; must be at least 1");
   // A particle must pass between beads on opposite sides: D - ds > d.
   const double ratio = beads->bead_diameter_ratio();
   checker.check(ratio > 0 && D * (1 - ratio) > d, path + ".bead_diameter_ratio", ratio, "",
-                "must lie in (0, 1 - d/D) = (0, " + number(1 - d / D) +
+                "must lie in (0, 1 - d/D) = (0, " + approx(1 - d / D) +
                     "): beads larger than that leave no room for a particle of diameter d = " + with_unit(d, "m") +
-                    " between opposite beads of the pipe of diameter D = " + with_unit(D, "m"));
+                    " between opposite beads of the pipe of diameter D = " + approx(D, "m"));
 }
 
 void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
@@ -154,7 +163,7 @@ void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checke
     const double vf = p.count() / spheres_filling_pipe;
     checker.check(p.count() >= 1, "particles.count", p.count(), "", "must be at least 1");
     checker.check(vf <= kMaxFillFraction, "particles.count", p.count(), "",
-                  "fills " + number(vf) + " of the pipe volume; at most " + number(kMaxFillFraction) +
+                  "fills " + approx(vf) + " of the pipe volume; at most " + number(kMaxFillFraction) +
                       " (random close packing) is possible");
   }
   checker.check(p.bodies_size() <= kMaxBodies, "particles.bodies", p.bodies_size(), "entries",
@@ -182,8 +191,8 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
     const double reach = std::hypot(x.x(), x.y()) + R;
     if (!(reach <= 0.5 * D + tolerance))
       report(name(i) + ".position",
-             "reaches " + with_unit(reach, "m") + " from the axis; a body must lie inside the pipe, radius " +
-                 with_unit(0.5 * D, "m") + " (an overlap with the wall up to max_overlap R = " + with_unit(tolerance, "m") + " is allowed)");
+             "reaches " + approx(reach, "m") + " from the axis; a body must lie inside the pipe, radius " +
+                 approx(0.5 * D, "m") + " (an overlap with the wall up to max_overlap R = " + approx(tolerance, "m") + " is allowed)");
   }
 
   // Sweep along z (periodic): sorted by z, each body meets only the next ones within one diameter.
@@ -200,9 +209,9 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
       const v1::Vec3 &xi = bodies[i].position(), &xj = bodies[j].position();
       const double distance = std::sqrt(std::pow(xi.x() - xj.x(), 2) + std::pow(xi.y() - xj.y(), 2) + dz * dz);
       if (d - distance > tolerance)
-        report(name(std::min(i, j)), "overlaps " + name(std::max(i, j)) + " by " + with_unit(d - distance, "m") +
-                                          " (centres " + with_unit(distance, "m") + " apart); bodies may overlap by at most max_overlap R = " +
-                                          with_unit(tolerance, "m"));
+        report(name(std::min(i, j)), "overlaps " + name(std::max(i, j)) + " by " + approx(d - distance, "m") +
+                                          " (centres " + approx(distance, "m") + " apart); bodies may overlap by at most max_overlap R = " +
+                                          approx(tolerance, "m"));
     }
   }
   if (unlisted > 0) checker.add("particles.bodies", "... and " + std::to_string(unlisted) + " more problems of bodies");
@@ -230,7 +239,7 @@ void check_pipe(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
     checker.check(pipe.diameter_ratio() > 1, "pipe.diameter_ratio", pipe.diameter_ratio(), "",
                   "must be > 1: the pipe must be wider than a particle");
   checker.check(pipe.length() >= 4 * d, "pipe.length", pipe.length(), "m",
-                "must be at least 4 particle diameters = " + with_unit(4 * d, "m"));
+                "must be at least 4 particle diameters = " + approx(4 * d, "m"));
 }
 
 void check_run(const v1::Scene& s, Checker& checker) {

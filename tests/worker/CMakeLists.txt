@@ -1,0 +1,15 @@
+# Tests of the worker: scene files, validation, HDF5 output and the command line.
+pipeflow_test(worker_scene_test
+  SOURCES scene_file_test.cpp scene_validation_test.cpp
+  LIBS pipeflow_scene)
+
+pipeflow_test(worker_run_file_test
+  SOURCES run_file_test.cpp
+  LIBS pipeflow_local_run pipeflow_h5md HDF5::HDF5)
+
+# Runs the real executable: exit codes, messages, the summary and --save-state.
+pipeflow_test(worker_cli_test
+  SOURCES cli_test.cpp
+  LIBS pipeflow_h5md pipeflow_scene)
+add_dependencies(worker_cli_test pipeflow-worker)
+target_compile_definitions(worker_cli_test PRIVATE PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>")

@@ -1,0 +1,211 @@
+// The real pipeflow-worker binary: exit codes (0 done, 1 usage, 2 bad scene, 3 unstable), messages
+// that name the field, the JSON summary, and the --save-state round trip.
+#include <gtest/gtest.h>
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "run_file.h"
+#include "scene_file.h"
+#include "test_support.h"
+
+namespace pipeflow::worker {
+namespace {
+
+using testing::ScratchDir;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// Runs the worker in `dir` with the given arguments (already quoted for the shell).
+Outcome run_worker(const ScratchDir& dir, const std::string& arguments) {
+  const std::string command = "cd '" + (dir / "").string() + "' && exec '" PIPEFLOW_WORKER "' " + arguments + " 2>stderr.txt";
+  Outcome outcome;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot start the worker");
+  char buffer[4096];
+  for (std::size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) outcome.out.append(buffer, n);
+  const int status = pclose(pipe);
+  EXPECT_TRUE(WIFEXITED(status)) << "the worker crashed: " << command;  // a signal is a crash
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream err(dir / "stderr.txt");
+  outcome.err.assign(std::istreambuf_iterator<char>(err), {});
+  return outcome;
+}
+
+google::protobuf::Struct parse_json(const std::string& json) {
+  google::protobuf::Struct parsed;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json, &parsed).ok()) << json;
+  return parsed;
+}
+
+const google::protobuf::Value& field(const google::protobuf::Struct& s, const std::string& name) {
+  static const google::protobuf::Value missing;
+  const auto it = s.fields().find(name);
+  EXPECT_NE(it, s.fields().end()) << "no " << name;
+  return it == s.fields().end() ? missing : it->second;
+}
+
+TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
+  ScratchDir dir;
+  dir.write("tiny.scene", testing::kTinyFlowScene);
+  const Outcome run = run_worker(dir, "run tiny.scene --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const google::protobuf::Struct summary = parse_json(run.out);
+  EXPECT_EQ(field(summary, "particles").number_value(), 30);
+  const double timestep = field(summary, "timestep").number_value();
+  EXPECT_NEAR(timestep, 6.0e-7, 0.01e-7);
+  EXPECT_EQ(field(summary, "steps").number_value(), std::llround(0.002 / timestep));
+  EXPECT_NEAR(field(summary, "simulated_time").number_value(), 0.002, timestep);
+  EXPECT_GT(field(summary, "wall_time").number_value(), 0);
+  EXPECT_GT(field(summary, "particle_steps_per_second").number_value(), 0);
+  EXPECT_GT(field(summary, "mean_axial_velocity").number_value(), 0);
+  EXPECT_GT(field(summary, "mass_flux").number_value(), 0);
+  EXPECT_TRUE(field(summary, "mass_flux_z0").has_number_value());
+  EXPECT_TRUE(field(summary, "mass_flux_z0_sigma").has_number_value());
+  EXPECT_FALSE(field(summary, "jammed").bool_value());
+  EXPECT_TRUE(field(summary, "jam_time").has_null_value());
+  EXPECT_TRUE(field(summary, "neighbor_rebuilds").has_number_value());
+  std::vector<std::string> effects;
+  for (const auto& e : field(summary, "effects").list_value().values()) effects.push_back(e.string_value());
+  EXPECT_EQ(effects, (std::vector<std::string>{"hertz", "wall", "damping:viscoelastic", "friction:cap_total", "rotation", "gravity"}));
+  const auto& derived = field(summary, "derived").struct_value();
+  EXPECT_NEAR(field(field(derived, "particle_particle").struct_value(), "a_n").number_value(), 7.3124e-6, 1e-10);
+  EXPECT_EQ(field(derived, "slabs").number_value(), 8);
+  EXPECT_EQ(field(summary, "output").string_value(), "tiny.h5");
+  // The output file agrees with the summary.
+  const RunFile file(dir / "tiny.h5");
+  EXPECT_EQ(file.read("particles/grains/position/value").shape.at(1), 30u);
+  // Without a terminal the progress bar writes one line per tenth of the run.
+  EXPECT_NE(run.err.find("100% [########################] t = 0.002"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(" 50% ["), std::string::npos) << run.err;
+}
+
+TEST(Cli, PrintsAReadableSummaryAndTakesOverrides) {
+  ScratchDir dir;
+  dir.write("tiny.scene", testing::kTinyFlowScene);
+  const Outcome run = run_worker(dir, "run tiny.scene --set material.friction=0 --set run.duration=0.001 --out other.h5");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("particles                   30"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("jammed                      no"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("effects                     hertz wall damping:viscoelastic gravity"), std::string::npos)
+      << run.out;  // no friction: no tangential or rotation work
+  EXPECT_TRUE(std::filesystem::exists(dir / "other.h5"));
+}
+
+TEST(Cli, ReadsJsonScenes) {
+  ScratchDir dir;
+  dir.write("tiny.json", R"({"particles": {"count": 5}, "pipe": {"length": 0.01}, "run": {"duration": 0.0005}})");
+  const Outcome run = run_worker(dir, "run tiny.json --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(field(parse_json(run.out), "particles").number_value(), 5);
+}
+
+// A bad scene: exit 2, a message that names the field, no output file.
+struct BadScene {
+  const char* name;
+  const char* scene;      // file content ("" for the tiny flow)
+  const char* arguments;  // after the scene file
+  const char* says;
+};
+
+void PrintTo(const BadScene& c, std::ostream* out) { *out << c.name; }
+
+class CliRejects : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(CliRejects, WithExitCode2) {
+  ScratchDir dir;
+  dir.write("bad.scene", *GetParam().scene ? GetParam().scene : testing::kTinyFlowScene);
+  const Outcome run = run_worker(dir, std::string("run bad.scene ") + GetParam().arguments);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find(GetParam().says), std::string::npos) << run.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.h5"));
+}
+
+const BadScene kBadScenes[] = {
+    {"malformed_file", "particles { fill_fraction: 0.15 }\nrun { duration: 0.1 ]\n", "", "bad.scene:2:"},
+    {"unknown_field", "particles { fill_fraction: 0.15 colour: 3 }\n", "", "bad.scene:1:"},
+    {"nan", "", "--set particles.density=nan", "particles.density: is nan; must be a finite number"},
+    {"negative_size", "", "--set pipe.length=-0.1", "pipe.length: is -0.1 m; must be at least 4 particle diameters"},
+    {"unplaceable_fill_fraction", "", "--set particles.fill_fraction=0.5", "particles: could place only"},
+    {"beads_larger_than_pipe", "", "--set texture.helix.wavelength=0.005 --set texture.helix.bead_diameter_ratio=1.2",
+     "texture.helix.bead_diameter_ratio: is 1.2; must lie in (0, 1 - d/D)"},
+    {"timestep_past_the_limit", "", "--set run.timestep=1e-5", "run.timestep: is 1e-05 s; must be at most"},
+    {"unknown_override", "", "--set pipe.diameter_ration=3", "pipe.diameter_ration: unknown field"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Scenes, CliRejects, ::testing::ValuesIn(kBadScenes),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Cli, RejectsAMissingSceneFileWithExitCode2) {
+  ScratchDir dir;
+  const Outcome run = run_worker(dir, "run nowhere.scene");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("nowhere.scene: cannot open the scene file"), std::string::npos) << run.err;
+}
+
+TEST(Cli, UsageErrorsExitWith1) {
+  ScratchDir dir;
+  EXPECT_EQ(run_worker(dir, "run").exit_code, 1);
+  EXPECT_EQ(run_worker(dir, "fly x.scene").exit_code, 1);
+  EXPECT_EQ(run_worker(dir, "run --help").exit_code, 0);
+}
+
+TEST(Cli, AnExplodingCollisionExitsWith3NamingTimeBodyAndReason) {
+  // Head-on at +-150 m/s: the overlap passes the limit within a few steps.
+  ScratchDir dir;
+  dir.write("collision.scene", R"(
+particles {
+  bodies { position { x: -0.001 z: 0.005 } velocity { x: 150 } }
+  bodies { position { x: 0.001 z: 0.005 } velocity { x: -150 } }
+}
+pipe { diameter_ratio: 4 length: 0.01 }
+run { duration: 0.0001 gravity: 0 }
+measure { sample_interval: 0.00001 }
+)");
+  const Outcome run = run_worker(dir, "run collision.scene");
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_NE(run.err.find("at t = "), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("body "), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("overlap"), std::string::npos) << run.err;
+  // What was written so far stays under the partial name; the final name never appears.
+  EXPECT_FALSE(std::filesystem::exists(dir / "collision.h5"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "collision.h5.partial"));
+}
+
+TEST(Cli, SavedStateContinuesTheRun) {
+  ScratchDir dir;
+  dir.write("tiny.scene", testing::kTinyFlowScene);
+  const Outcome first = run_worker(dir, "run tiny.scene --out first.h5 --save-state state.scene --json");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_EQ(field(parse_json(first.out), "saved_state").string_value(), "state.scene");
+
+  const v1::Scene state = read_scene_file(dir / "state.scene");
+  ASSERT_EQ(state.particles().bodies_size(), 30);
+  EXPECT_FALSE(state.particles().has_fill_fraction());
+  EXPECT_FALSE(state.run().has_startup());
+
+  const Outcome second = run_worker(dir, "run state.scene --out second.h5 --set run.duration=0.0005 --json");
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_EQ(field(parse_json(second.out), "particles").number_value(), 30);
+
+  // The second run starts exactly where the first ended.
+  const RunFile::Array end = RunFile(dir / "first.h5").read("particles/grains/position/value");
+  const RunFile::Array start = RunFile(dir / "second.h5").read("particles/grains/position/value");
+  const RunFile::Array end_v = RunFile(dir / "first.h5").read("particles/grains/velocity/value");
+  const RunFile::Array start_v = RunFile(dir / "second.h5").read("particles/grains/velocity/value");
+  const std::size_t row = 30 * 3, last = end.values.size() - row;
+  for (std::size_t k = 0; k < row; ++k) {
+    EXPECT_EQ(start.values[k], end.values[last + k]) << k;
+    EXPECT_EQ(start_v.values[k], end_v.values[last + k]) << k;
+  }
+}
+
+}  // namespace
+}  // namespace pipeflow::worker

@@ -1,0 +1,195 @@
+// The HDF5 run file: its H5MD layout read back with the HDF5 C API, its values against the summary,
+// and the reader's refusal of unknown versions.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <numeric>
+
+#include "h5_handle.h"
+#include "local_run.h"
+#include "run_file.h"
+#include "scene_file.h"
+#include "test_support.h"
+
+namespace pipeflow::worker {
+namespace {
+
+using testing::ScratchDir;
+
+RunSummary run_tiny(const ScratchDir& dir, const std::vector<std::string>& overrides = {}) {
+  v1::Scene scene = parse_scene(testing::kTinyFlowScene, "tiny", false);
+  for (const std::string& o : overrides) apply_override(scene, o);
+  LocalRunOptions options;
+  options.output = dir / "run.h5";
+  options.save_state = dir / "state.scene";
+  options.origin = "tiny";
+  return run_local(prepare_scene(scene), options);
+}
+
+std::vector<hsize_t> shape_of(hid_t file, const char* path) {
+  const h5::Dataset dataset(H5Dopen2(file, path, H5P_DEFAULT), std::string("open ") + path);
+  const h5::Dataspace space(H5Dget_space(dataset.get()), "space");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+std::vector<int> int_attribute(hid_t file, const char* object, const char* name) {
+  const h5::Attribute attribute(H5Aopen_by_name(file, object, name, H5P_DEFAULT, H5P_DEFAULT), name);
+  const h5::Dataspace space(H5Aget_space(attribute.get()), "space");
+  std::vector<int> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())));
+  h5::check(H5Aread(attribute.get(), H5T_NATIVE_INT, values.data()), name);
+  return values;
+}
+
+std::string string_attribute(hid_t file, const char* object, const char* name) {
+  const h5::Attribute attribute(H5Aopen_by_name(file, object, name, H5P_DEFAULT, H5P_DEFAULT), name);
+  const h5::Datatype type(H5Aget_type(attribute.get()), "type");
+  std::string value(H5Tget_size(type.get()), '\0');
+  h5::check(H5Aread(attribute.get(), type.get(), value.data()), name);
+  return value.substr(0, value.find('\0'));
+}
+
+bool has_link(hid_t file, const char* path) { return H5Lexists(file, path, H5P_DEFAULT) > 0; }
+
+double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / v.size(); }
+
+TEST(RunFile, HasTheH5mdLayout) {
+  ScratchDir dir;
+  const RunSummary summary = run_tiny(dir);
+  ASSERT_TRUE(std::filesystem::exists(dir / "run.h5"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "run.h5.partial"));  // renamed once complete
+
+  const h5::File file(H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open");
+  const hid_t f = file.get();
+  EXPECT_EQ(int_attribute(f, "/", "pipeflow_format_version"), std::vector<int>{1});
+  EXPECT_EQ(int_attribute(f, "h5md", "version"), (std::vector<int>{1, 1}));
+  EXPECT_EQ(string_attribute(f, "h5md/creator", "name"), "pipeflow-worker");
+  EXPECT_FALSE(string_attribute(f, "h5md/author", "name").empty());
+  EXPECT_EQ(int_attribute(f, "particles/grains/box", "dimension"), std::vector<int>{3});
+  EXPECT_TRUE(has_link(f, "particles/grains/box/edges"));
+  EXPECT_FALSE(has_link(f, "particles/beads"));  // no texture
+
+  // Snapshots every 1 ms of a 2 ms run, plus the final state.
+  const auto N = static_cast<hsize_t>(summary.particles);
+  EXPECT_EQ(N, 30u);  // Vf 0.15 of a 4 d x 10 mm pipe
+  const std::int64_t every = std::llround(1e-3 / summary.timestep);
+  const auto snapshots = static_cast<hsize_t>(summary.steps / every + 1 + (summary.steps % every != 0));
+  for (const char* element : {"position", "velocity", "angular_velocity", "image"}) {
+    const std::string group = std::string("particles/grains/") + element;
+    EXPECT_EQ(shape_of(f, (group + "/value").c_str()), (std::vector<hsize_t>{snapshots, N, 3})) << element;
+    EXPECT_EQ(shape_of(f, (group + "/step").c_str()), std::vector<hsize_t>{snapshots}) << element;
+    EXPECT_EQ(shape_of(f, (group + "/time").c_str()), std::vector<hsize_t>{snapshots}) << element;
+  }
+
+  const auto samples = static_cast<hsize_t>(summary.samples);  // settle time 0: every sample counts
+  EXPECT_EQ(samples, 11u);  // every 0.2 ms from 0 to 2 ms
+  for (const char* series : {"kinetic_energy_translational", "kinetic_energy_rotational", "elastic_energy",
+                             "gravity_work", "mean_axial_velocity", "mass_flux", "mass_flux_z0", "seam_flux"}) {
+    const std::string group = std::string("observables/") + series;
+    EXPECT_EQ(shape_of(f, (group + "/value").c_str()), std::vector<hsize_t>{samples}) << series;
+    EXPECT_EQ(shape_of(f, (group + "/step").c_str()), std::vector<hsize_t>{samples}) << series;
+  }
+  const auto slabs = static_cast<hsize_t>(std::llround(0.01 / 1.2e-3));
+  for (const char* field : {"packing_fraction", "axial_velocity", "slab_mass_flux"})
+    EXPECT_EQ(shape_of(f, (std::string("observables/") + field + "/value").c_str()), (std::vector<hsize_t>{samples, slabs}))
+        << field;
+  for (const char* parameter : {"parameters/scene_given", "parameters/scene", "parameters/effects",
+                                "parameters/derived/timestep", "parameters/derived/particle_particle/a_n"})
+    EXPECT_TRUE(has_link(f, parameter)) << parameter;
+}
+
+TEST(RunFile, ValuesMatchTheSummary) {
+  ScratchDir dir;
+  const RunSummary summary = run_tiny(dir);
+  const RunFile file(dir / "run.h5");
+
+  EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux, 1e-12 * std::abs(summary.mass_flux));
+  EXPECT_NEAR(mean(file.read("observables/mass_flux_z0/value").values), summary.mass_flux_z0, 1e-15);
+  EXPECT_NEAR(mean(file.read("observables/mean_axial_velocity/value").values), summary.mean_axial_velocity, 1e-12);
+  EXPECT_GT(summary.mean_axial_velocity, 0);  // falling
+
+  // Steps and times are shared by every series and agree with the timestep.
+  const auto steps = file.read("observables/mass_flux/step").values;
+  const auto times = file.read("observables/packing_fraction/time").values;
+  EXPECT_EQ(steps, file.read("observables/seam_flux/step").values);
+  ASSERT_EQ(steps.size(), times.size());
+  for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_NEAR(times[k], steps[k] * summary.timestep, 1e-15);
+  EXPECT_EQ(file.read("particles/grains/position/step").values.back(), summary.steps);
+
+  // The slabs hold all the particle volume: their mean packing fraction is Vf = 0.15.
+  const RunFile::Array phi = file.read("observables/packing_fraction/value");
+  const std::size_t slabs = phi.shape[1];
+  for (std::size_t k = 0; k < phi.shape[0]; ++k)
+    EXPECT_NEAR(std::accumulate(&phi.values[k * slabs], &phi.values[(k + 1) * slabs], 0.0) / slabs, 0.15, 1e-9);
+
+  // The first samples: at rest but for the radial agitation, energy (1/2) m v^2 of |v_r| <= 0.01 m/s.
+  const double kinetic0 = file.read("observables/kinetic_energy_translational/value").values.front();
+  EXPECT_LE(kinetic0, 30 * 0.5 * 2.3977e-6 * 1e-4);
+
+  EXPECT_DOUBLE_EQ(file.read("parameters/derived/timestep").values.at(0), summary.timestep);
+  EXPECT_NEAR(file.read("parameters/derived/particle_particle/a_n").values.at(0), 7.3124e-6, 0.0001e-6);
+  EXPECT_NEAR(file.read("parameters/derived/particle_wall/a_t").values.at(0), 891.31, 0.01);
+  EXPECT_EQ(file.read("parameters/derived/particles").values.at(0), 30);
+  EXPECT_EQ(file.read_strings("parameters/effects"), summary.effects);
+  EXPECT_EQ(file.read_strings("parameters/derived/timestep_rule").at(0), summary.timestep_rule);
+  const std::string given = file.read_strings("parameters/scene_given").at(0);
+  const std::string resolved = file.read_strings("parameters/scene").at(0);
+  EXPECT_NE(given.find("fill_fraction: 0.15"), std::string::npos) << given;
+  EXPECT_EQ(given.find("young_modulus"), std::string::npos) << given;  // as given: no defaults
+  EXPECT_NE(resolved.find("young_modulus: 100000000"), std::string::npos) << resolved;
+  EXPECT_EQ(parse_scene(resolved, "resolved", false).run().timestep(), summary.timestep);
+
+  // The last snapshot is the saved state.
+  const v1::Scene state = read_scene_file(dir / "state.scene");
+  const RunFile::Array position = file.read("particles/grains/position/value");
+  const std::size_t last = (position.shape[0] - 1) * position.shape[1] * 3;
+  ASSERT_EQ(state.particles().bodies_size(), 30);
+  for (int i = 0; i < 30; ++i) {
+    EXPECT_EQ(state.particles().bodies(i).position().x(), position.values[last + 3 * i]);
+    EXPECT_EQ(state.particles().bodies(i).position().z(), position.values[last + 3 * i + 2]);
+  }
+}
+
+TEST(RunFile, HoldsTheBeadsOfTheTextures) {
+  ScratchDir dir;
+  run_tiny(dir, {"texture.helix.wavelength=0.005", "run.startup.duration=0.0005",
+                 "run.startup.texture.rings.wavelength=0.0025"});
+  const RunFile file(dir / "run.h5");
+  // Helix: 44 beads per 5 mm over 10 mm; rings: 4 rings of 44.
+  EXPECT_EQ(file.read("particles/beads/position").shape, (std::vector<std::uint64_t>{88, 3}));
+  EXPECT_EQ(file.read("particles/startup_beads/position").shape, (std::vector<std::uint64_t>{176, 3}));
+  EXPECT_NEAR(file.read("particles/beads/diameter").values.at(0), 0.1 * 4.8e-3, 1e-15);
+  const auto effects = file.read_strings("parameters/startup_effects");
+  EXPECT_NE(std::find(effects.begin(), effects.end(), "beads"), effects.end());
+}
+
+void write_fake_run_file(const std::filesystem::path& path, int format_version) {
+  const h5::File file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create");
+  const h5::Dataspace scalar(H5Screate(H5S_SCALAR), "scalar");
+  const h5::Attribute version(H5Acreate2(file.get(), "pipeflow_format_version", H5T_NATIVE_INT, scalar.get(),
+                                         H5P_DEFAULT, H5P_DEFAULT), "attribute");
+  h5::check(H5Awrite(version.get(), H5T_NATIVE_INT, &format_version), "write");
+}
+
+TEST(RunFile, RefusesAnUnknownVersion) {
+  ScratchDir dir;
+  write_fake_run_file(dir / "future.h5", 99);
+  try {
+    RunFile file(dir / "future.h5");
+    FAIL() << "opened";
+  } catch (const RunFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("format version 99; this reader knows version 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RunFile, RefusesFilesThatAreNotRunFiles) {
+  ScratchDir dir;
+  { const h5::File plain(H5Fcreate((dir / "plain.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create"); }
+  EXPECT_THROW(RunFile(dir / "plain.h5"), RunFileError);
+  dir.write("text.h5", "not hdf5");
+  EXPECT_THROW(RunFile(dir / "text.h5"), RunFileError);
+}
+
+}  // namespace
+}  // namespace pipeflow::worker

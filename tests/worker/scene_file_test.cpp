@@ -1,0 +1,166 @@
+// Reading scenes (text format and JSON) and overriding fields with --set.
+#include <gtest/gtest.h>
+
+#include "scene_file.h"
+#include "test_support.h"
+
+namespace pipeflow::worker {
+namespace {
+
+using testing::ScratchDir;
+
+// The first problem's field and message, joined, for matching.
+std::string problem_of(const SceneError& e) { return e.problems().front().field + ": " + e.problems().front().message; }
+
+template <class F>
+std::string scene_error(F&& f) {
+  try {
+    f();
+  } catch (const SceneError& e) {
+    return problem_of(e);
+  }
+  ADD_FAILURE() << "no SceneError";
+  return "";
+}
+
+TEST(SceneFile, ReadsTextFormatWithComments) {
+  ScratchDir dir;
+  const auto path = dir.write("a.scene", R"(# Df = 3.5
+seed: 7  # any seed
+particles { diameter: 0.0012 fill_fraction: 0.15 }
+pipe { diameter_ratio: 3.5 length: 1 }
+texture { helix { wavelength: 0.025 } }
+material { friction_cap: SPRING }
+)");
+  const v1::Scene scene = read_scene_file(path);
+  EXPECT_EQ(scene.seed(), 7u);
+  EXPECT_DOUBLE_EQ(scene.particles().fill_fraction(), 0.15);
+  EXPECT_DOUBLE_EQ(scene.pipe().diameter_ratio(), 3.5);
+  EXPECT_DOUBLE_EQ(scene.texture().helix().wavelength(), 0.025);
+  EXPECT_EQ(scene.material().friction_cap(), v1::SPRING);
+  EXPECT_FALSE(scene.particles().has_count());
+}
+
+TEST(SceneFile, ReadsJsonByExtensionAndByFirstCharacter) {
+  ScratchDir dir;
+  const std::string json = R"({"seed": "5", "pipe": {"diameterRatio": 2.5}, "material": {"normal_damping": "CONSTANT_RESTITUTION"}})";
+  for (const auto& path : {dir.write("a.json", json), dir.write("b.scene", "\n  " + json)}) {
+    const v1::Scene scene = read_scene_file(path);
+    EXPECT_EQ(scene.seed(), 5u) << path;
+    EXPECT_DOUBLE_EQ(scene.pipe().diameter_ratio(), 2.5) << path;
+    EXPECT_EQ(scene.material().normal_damping(), v1::CONSTANT_RESTITUTION) << path;
+  }
+}
+
+TEST(SceneFile, UnknownTextFieldNamesTheLineAndField) {
+  ScratchDir dir;
+  const auto path = dir.write("a.scene", "seed: 1\nparticles {\n  diamter: 0.001\n}\n");
+  const std::string problem = scene_error([&] { read_scene_file(path); });
+  EXPECT_NE(problem.find("a.scene:3:"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("diamter"), std::string::npos) << problem;
+}
+
+TEST(SceneFile, MalformedTextNamesTheLine) {
+  ScratchDir dir;
+  const auto path = dir.write("a.scene", "seed: 1\n\npipe { length: }\n");
+  const std::string problem = scene_error([&] { read_scene_file(path); });
+  EXPECT_NE(problem.find("a.scene:3:16: Expected double"), std::string::npos) << problem;
+}
+
+TEST(SceneFile, UnknownJsonFieldIsNamed) {
+  const std::string problem = scene_error([] { parse_scene(R"({"pipe": {"lenght": 1}})", "x.json", true); });
+  EXPECT_NE(problem.find("lenght"), std::string::npos) << problem;
+}
+
+TEST(SceneFile, MalformedJsonIsAnError) {
+  const std::string problem = scene_error([] { parse_scene(R"({"pipe": {"length": 1})", "x.json", true); });
+  EXPECT_NE(problem.find("x.json"), std::string::npos) << problem;
+}
+
+TEST(SceneFile, MissingFileIsAnError) {
+  const std::string problem = scene_error([] { read_scene_file("/nonexistent/scene"); });
+  EXPECT_NE(problem.find("cannot open"), std::string::npos) << problem;
+}
+
+TEST(SceneFile, PrintedSceneReadsBackEqual) {
+  v1::Scene scene;
+  scene.set_seed(9);
+  auto* body = scene.mutable_particles()->add_bodies();
+  body->mutable_position()->set_x(1e-3);
+  body->mutable_velocity()->set_z(-0.1234567890123456789);
+  scene.mutable_texture()->mutable_rings()->set_wavelength(0.023);
+  const std::string text = print_scene(scene);
+  const v1::Scene back = parse_scene(text, "printed", false);
+  EXPECT_EQ(back.SerializeAsString(), scene.SerializeAsString()) << text;
+  EXPECT_NE(text.find("bodies {"), std::string::npos);
+}
+
+TEST(Override, SetsNumbersEnumsAndSeed) {
+  v1::Scene scene;
+  apply_override(scene, "pipe.diameter_ratio=4");
+  apply_override(scene, "seed = 7");
+  apply_override(scene, "material.friction_cap=SPRING");
+  apply_override(scene, "particles.count=12");
+  EXPECT_DOUBLE_EQ(scene.pipe().diameter_ratio(), 4);
+  EXPECT_EQ(scene.seed(), 7u);
+  EXPECT_EQ(scene.material().friction_cap(), v1::SPRING);
+  EXPECT_EQ(scene.particles().count(), 12u);
+}
+
+TEST(Override, CreatesTheSubMessageAndSelectsTheTexture) {
+  v1::Scene scene;
+  scene.mutable_texture()->mutable_rings()->set_wavelength(0.023);
+  apply_override(scene, "texture.helix.wavelength=0.025");
+  EXPECT_EQ(scene.texture().kind_case(), v1::Texture::kHelix);
+  EXPECT_DOUBLE_EQ(scene.texture().helix().wavelength(), 0.025);
+  apply_override(scene, "run.startup.texture.helix.wavelength=0.025");
+  EXPECT_TRUE(scene.run().has_startup());
+  EXPECT_DOUBLE_EQ(scene.run().startup().texture().helix().wavelength(), 0.025);
+}
+
+TEST(Override, SetsAMessageFromTextFormat) {
+  v1::Scene scene;
+  apply_override(scene, "run.startup={duration: 0.3 texture {helix {wavelength: 0.025}}}");
+  EXPECT_DOUBLE_EQ(scene.run().startup().duration(), 0.3);
+  EXPECT_DOUBLE_EQ(scene.run().startup().texture().helix().wavelength(), 0.025);
+}
+
+TEST(Override, IndexesAndAppendsBodies) {
+  v1::Scene scene;
+  apply_override(scene, "particles.bodies[0].velocity.z=-2");
+  apply_override(scene, "particles.bodies[1].position.x=0.001");
+  apply_override(scene, "particles.bodies[0].position.z=0.5");
+  ASSERT_EQ(scene.particles().bodies_size(), 2);
+  EXPECT_DOUBLE_EQ(scene.particles().bodies(0).velocity().z(), -2);
+  EXPECT_DOUBLE_EQ(scene.particles().bodies(0).position().z(), 0.5);
+  EXPECT_DOUBLE_EQ(scene.particles().bodies(1).position().x(), 0.001);
+  const std::string problem = scene_error([&] { apply_override(scene, "particles.bodies[5].position.x=0"); });
+  EXPECT_NE(problem.find("at most 2"), std::string::npos) << problem;
+}
+
+TEST(Override, UnknownPathIsNamed) {
+  v1::Scene scene;
+  const std::string problem = scene_error([&] { apply_override(scene, "pipe.lenght=1"); });
+  EXPECT_EQ(problem.rfind("pipe.lenght: unknown field \"lenght\"", 0), 0u) << problem;
+  EXPECT_NE(problem.find("length"), std::string::npos) << problem;  // lists the fields there are
+}
+
+TEST(Override, BadValuesAreNamed) {
+  v1::Scene scene;
+  struct Case {
+    const char* assignment;
+    const char* expected;
+  };
+  for (const Case& c : {Case{"pipe.length=abc", "pipe.length: \"abc\" is not a valid double"},
+                        Case{"material.friction_cap=SOMETIMES", "one of FRICTION_CAP_UNSPECIFIED, TOTAL, SPRING"},
+                        Case{"particles.count=-3", "particles.count: \"-3\" is not a valid uint32"},
+                        Case{"pipe.length.x=1", "length is a double, not a message"},
+                        Case{"particles.bodies=1", "particles.bodies: bodies is a list"},
+                        Case{"seed", "an override is written path=value"}}) {
+    const std::string problem = scene_error([&] { apply_override(scene, c.assignment); });
+    EXPECT_NE(problem.find(c.expected), std::string::npos) << c.assignment << " -> " << problem;
+  }
+}
+
+}  // namespace
+}  // namespace pipeflow::worker
