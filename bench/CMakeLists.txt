@@ -1,8 +1,9 @@
 # Benchmarks.
 
-# Prepares one timed run from a pipeflow state for both pipeflow and LIGGGHTS (bench/compare_liggghts.sh).
+# Prepares one timed run from a pipeflow state for both pipeflow and LIGGGHTS (bench/compare_liggghts.sh);
+# it reads scenes as pipeflow-worker does (pipeflow_scene: pipeflow_proto and pipeflow_dem).
 add_executable(pipeflow_state_to_liggghts state_to_liggghts.cpp)
-target_link_libraries(pipeflow_state_to_liggghts PRIVATE pipeflow_proto pipeflow_dem CLI11::CLI11)
+target_link_libraries(pipeflow_state_to_liggghts PRIVATE pipeflow_scene CLI11::CLI11)
 
 # The DEM core through its own API (Google Benchmark).
 find_package(benchmark CONFIG REQUIRED)

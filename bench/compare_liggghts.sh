@@ -12,7 +12,8 @@
 #      exactly N steps from the same bodies;
 #   3. both codes run it, R times each, alternating; the best run of each counts. pipeflow's figure is
 #      the summary's particle_steps_per_second, LIGGGHTS' is grains x steps / its "Loop time".
-# --random starts from grains placed at random (falling at 1 m/s) instead of a steady state;
+# --random starts from the scene's random initial state (pipeflow's placement, v_z = 0) instead of a
+# steady state;
 # --liggghts-only skips pipeflow (with --random it needs no pipeflow-worker at all).
 #
 # BUILD_DIR (default ./build) is the CMake build directory; it is configured and the two targets
@@ -20,7 +21,7 @@
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${BUILD_DIR:-$root/build}"
+build="$(realpath -m "${BUILD_DIR:-$root/build}")"
 steps=20000
 repeat=3
 cases=(smooth helix)
@@ -28,7 +29,7 @@ random=0
 fresh=0
 pipeflow=1
 
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -86,7 +87,8 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
   if [ "$fresh" -eq 1 ] || [ ! -s "$state" ]; then
     echo "  [$name] running $scene to its steady state (cached as $state) ..." >&2
     local t0=$SECONDS
-    if ! "$worker" run "$scene" --save-state "$state.tmp" --json >"$cache/$name.summary.json" \
+    if ! "$worker" run "$scene" --save-state "$state.tmp" --out "$cache/$name.h5" --json \
+        >"$cache/$name.summary.json" \
         2>"$cache/$name.log"; then
       echo "compare_liggghts.sh: the steady-state run failed; see $cache/$name.log" >&2
       tail -n 5 "$cache/$name.log" >&2
@@ -123,7 +125,8 @@ for name in "${cases[@]}"; do
   best_pf=0 best_lg=0 vz_pf=- vz_lg=-
   for ((r = 1; r <= repeat; r++)); do
     if [ "$pipeflow" -eq 1 ]; then
-      if ! "$worker" run "$work/$name.scene" --json >"$work/$name.pipeflow.json" 2>"$work/$name.pipeflow.log"; then
+      if ! "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.pipeflow.json" \
+          2>"$work/$name.pipeflow.log"; then
         echo "compare_liggghts.sh: pipeflow failed; see $work/$name.pipeflow.log" >&2
         tail -n 5 "$work/$name.pipeflow.log" >&2
         exit 1
@@ -135,7 +138,7 @@ for name in "${cases[@]}"; do
       fi
       pss="$(json_number particle_steps_per_second "$work/$name.pipeflow.json")"
       best_pf="$(awk -v a="$best_pf" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
-      vz_pf="$(json_number mean_axial_velocity "$work/$name.pipeflow.json")"
+      vz_pf="$(printf '%.4g' "$(json_number mean_axial_velocity "$work/$name.pipeflow.json")")"
     fi
 
     (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
