@@ -77,9 +77,12 @@ TEST(SceneFile, MalformedJsonIsAnError) {
   EXPECT_NE(problem.find("x.json"), std::string::npos) << problem;
 }
 
-TEST(SceneFile, MissingFileIsAnError) {
-  const std::string problem = scene_error([] { read_scene_file("/nonexistent/scene"); });
-  EXPECT_NE(problem.find("cannot open"), std::string::npos) << problem;
+TEST(SceneFile, MissingFileOrADirectoryIsAnError) {
+  const std::string missing = scene_error([] { read_scene_file("/nonexistent/scene"); });
+  EXPECT_EQ(missing, "/nonexistent/scene: cannot open the scene file");
+  ScratchDir dir;
+  const std::string directory = scene_error([&] { read_scene_file(dir / ""); });
+  EXPECT_NE(directory.find("is a directory"), std::string::npos) << directory;
 }
 
 TEST(SceneFile, PrintedSceneReadsBackEqual) {

@@ -233,6 +233,8 @@ const BadInput kBadInputs[] = {
     {"zero_restitution", set({"material.restitution=0"}), "material.restitution", "must lie in (0, 1]"},
     {"restitution_above_one", set({"material.restitution=1.2"}), "material.restitution", "must lie in (0, 1]"},
     {"zero_restitution_speed", set({"material.restitution_speed=0"}), "material.restitution_speed", "must be > 0"},
+    {"unknown_enum_value", set({"material.friction_cap=7"}), "material.friction_cap",
+     "is 7; must be one of FRICTION_CAP_UNSPECIFIED, TOTAL, SPRING"},
     {"negative_friction", set({"material.friction=-0.1"}), "material.friction", "must be >= 0"},
     {"pipe_not_wider_than_particle", set({"pipe.diameter_ratio=1"}), "pipe.diameter_ratio", "must be > 1"},
     {"pipe_diameter_below_particle",

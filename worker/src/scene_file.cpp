@@ -53,11 +53,7 @@ std::string field_names(const pb::Descriptor& type) {
 }
 
 std::string describe_type(const pb::FieldDescriptor& field) {
-  if (const pb::EnumDescriptor* type = field.enum_type()) {
-    std::string names;
-    for (int i = 0; i < type->value_count(); ++i) names += (i ? ", " : "") + type->value(i)->name();
-    return type->name() + " (one of " + names + ")";
-  }
+  if (const pb::EnumDescriptor* type = field.enum_type()) return type->name() + " (one of " + value_names(*type) + ")";
   if (field.message_type() != nullptr) return field.message_type()->name() + " (write {field: value ...})";
   return field.type_name() + std::string(" value");
 }
@@ -121,6 +117,7 @@ v1::Scene parse_scene(const std::string& content, const std::string& origin, boo
 }
 
 v1::Scene read_scene_file(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) fail(path.string(), "is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path.string(), "cannot open the scene file");
   std::ostringstream content;
@@ -128,6 +125,12 @@ v1::Scene read_scene_file(const std::filesystem::path& path) {
   if (in.bad()) fail(path.string(), "cannot read the scene file");
   const std::string text = content.str();
   return parse_scene(text, path.string(), path.extension() == ".json" || looks_like_json(text));
+}
+
+std::string value_names(const pb::EnumDescriptor& type) {
+  std::string names;
+  for (int i = 0; i < type.value_count(); ++i) names += (i ? ", " : "") + type.value(i)->name();
+  return names;
 }
 
 std::string print_scene(const v1::Scene& scene) {

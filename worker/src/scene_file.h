@@ -16,6 +16,9 @@ v1::Scene read_scene_file(const std::filesystem::path& path);
 // The same for a scene held in memory; `origin` names it in messages.
 v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json);
 
+// "A, B, C": the names of an enum's values, for messages.
+std::string value_names(const google::protobuf::EnumDescriptor& type);
+
 // The scene in text format, each explicit body on one line.
 std::string print_scene(const v1::Scene& scene);
 

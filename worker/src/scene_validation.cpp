@@ -11,6 +11,7 @@
 #include <numeric>
 
 #include "scene_defaults.h"
+#include "scene_file.h"
 
 namespace pipeflow::worker {
 
@@ -82,7 +83,7 @@ void check_values(const pb::Message& message, const std::string& prefix, Checker
         case pb::FieldDescriptor::CPPTYPE_ENUM: {
           const int value = reflection.GetEnumValue(message, field);  // the scene has no repeated enums
           if (field->enum_type()->FindValueByNumber(value) == nullptr)
-            checker.add(path, "is " + std::to_string(value) + "; not a value of " + field->enum_type()->name());
+            checker.add(path, "is " + std::to_string(value) + "; must be one of " + value_names(*field->enum_type()));
           break;
         }
         case pb::FieldDescriptor::CPPTYPE_MESSAGE:
