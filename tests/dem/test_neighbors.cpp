@@ -69,7 +69,7 @@ TEST(NeighborList, ListsExactlyThePairsWithinTheCutoff) {
   const std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 1));
   NeighborList list;
   list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
-  list.build(x);
+  list.build(x, std::vector<int>(x.size(), 0));
   const auto expected = brute_force_pairs(x, 2 * kRadius + kSkin);
   EXPECT_EQ(listed_pairs(list), expected);
   int across_seam = 0;
@@ -79,31 +79,34 @@ TEST(NeighborList, ListsExactlyThePairsWithinTheCutoff) {
 
 TEST(NeighborList, CommonDriftNeedsNoRebuildAndMissesNoContact) {
   std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 2));
+  std::vector<int> images(x.size(), 0);
   NeighborList list;
   list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
-  list.build(x);
+  list.build(x, images);
   // A fall of ten skins as a whole, with individual jitter just under half the skin.
   Random random(9, RandomStream::placement);
-  for (auto& p : x) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
     const Eigen::Vector3d jitter(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
-    p += Eigen::Vector3d(0, 0, -10 * kSkin) + 0.45 * kSkin * jitter.normalized();
-    p.z() -= kLength * std::floor(p.z() / kLength);
+    x[i] += Eigen::Vector3d(0, 0, -10 * kSkin) + 0.45 * kSkin * jitter.normalized();
+    const double wraps = std::floor(x[i].z() / kLength);
+    x[i].z() -= kLength * wraps;
+    images[i] += static_cast<int>(wraps);
   }
-  EXPECT_FALSE(list.check(x).rebuild);
+  EXPECT_FALSE(list.check(x, images).rebuild);
   const auto listed = listed_pairs(list);
   for (auto pair : brute_force_pairs(x, 2 * kRadius)) EXPECT_TRUE(listed.count(pair)) << pair.first << "-" << pair.second;
 
   x[7] += Eigen::Vector3d(0.6 * kSkin, 0, 0);
-  EXPECT_TRUE(list.check(x).rebuild);
+  EXPECT_TRUE(list.check(x, images).rebuild);
 }
 
 TEST(NeighborList, ReportsANonFiniteBody) {
   std::vector<Eigen::Vector3d> x = positions(crowded_bodies(20, 3));
   NeighborList list;
   list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
-  list.build(x);
+  list.build(x, std::vector<int>(x.size(), 0));
   x[11].y() = std::nan("");
-  EXPECT_EQ(list.check(x).non_finite_body, 11);
+  EXPECT_EQ(list.check(x, std::vector<int>(x.size(), 0)).non_finite_body, 11);
 }
 
 TEST(NeighborList, ForcesEqualABruteForcePass) {
@@ -150,6 +153,40 @@ TEST(NeighborList, ForcesEqualABruteForcePass) {
   EXPECT_GT(wall_contacts, 10);
   for (std::size_t i = 0; i < x.size(); ++i)
     EXPECT_LT((sim.forces()[i] - expected[i]).norm(), 1e-12 * (1 + expected[i].norm())) << "body " << i;
+}
+
+TEST(NeighborList, PackingFallingAt90MetersPerSecondNeedsNoExtraRebuilds) {
+  // A frictional cluster clear of the wall, once at rest and once falling at 90 m/s through the seam
+  // many times: the same relative motion, the same rebuilds (Galilean invariance along the axis).
+  SceneSpec s;
+  s.pipe_diameter = 0.02;
+  s.pipe_length = kLength;
+  s.duration = 1;
+  s.gravity = 0;
+  Random random(5, RandomStream::placement);
+  while (s.bodies.size() < 60) {
+    const Eigen::Vector3d p(random.uniform(-2e-3, 2e-3), random.uniform(-2e-3, 2e-3), random.uniform(0, kLength));
+    bool clear = true;
+    for (const BodyState& b : s.bodies) {
+      Eigen::Vector3d d = p - b.position;
+      d.z() = wrap_axial(d.z(), kLength);
+      clear = clear && d.norm() > 2.05 * kRadius;
+    }
+    if (clear) s.bodies.push_back(testing::body(p, {random.uniform(-0.3, 0.3), random.uniform(-0.3, 0.3), random.uniform(-0.3, 0.3)}));
+  }
+  SceneSpec falling = s;
+  for (BodyState& b : falling.bodies) b.velocity.z() -= 90.0;
+  Simulation rest(s), fall(falling);
+  rest.advance(5000);  // 3 ms: 0.27 m of fall, 13 passes through the seam
+  fall.advance(5000);
+  // Rounding may move a rebuild by a step, never add many.
+  EXPECT_NEAR(static_cast<double>(fall.neighbor_rebuilds()), static_cast<double>(rest.neighbor_rebuilds()), 2);
+  EXPECT_LT(fall.neighbor_rebuilds(), 50);
+  for (std::size_t i = 0; i < s.bodies.size(); ++i) {
+    Eigen::Vector3d d = fall.positions()[i] - rest.positions()[i];
+    d.z() = std::remainder(d.z() + 90.0 * fall.time(), kLength);
+    EXPECT_LT(d.norm(), 1e-9) << "body " << i;
+  }
 }
 
 }  // namespace

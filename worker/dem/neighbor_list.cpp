@@ -29,7 +29,7 @@ std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) cons
           std::clamp(static_cast<int>(std::floor(p.z() / cell_z_)), 0, nz_ - 1)};
 }
 
-NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x) const {
+NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) const {
   Check result;
   if (reference_.size() != x.size()) {
     result.rebuild = true;
@@ -37,7 +37,7 @@ NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x) c
   Eigen::Vector3d mean_drift = Eigen::Vector3d::Zero();
   auto displacement = [&](std::size_t i) {
     Eigen::Vector3d d = x[i] - reference_[i];
-    d.z() = wrap_axial(d.z(), length_);
+    d.z() += images[i] * length_;
     return d;
   };
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -59,7 +59,7 @@ NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x) c
   return result;
 }
 
-void NeighborList::build(const std::vector<Eigen::Vector3d>& x) {
+void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
   const std::size_t n = x.size();
   const int cells = nxy_ * nxy_ * nz_;
   cell_head_.assign(cells, -1);
@@ -107,6 +107,7 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x) {
   offsets_ = std::move(new_offsets);
   entries_ = std::move(new_entries);
   reference_ = x;
+  for (std::size_t i = 0; i < n; ++i) reference_[i].z() += images[i] * length_;
   ++builds_;
 }
 

@@ -25,8 +25,9 @@ class NeighborList {
   };
   // Whether the list may have missed a pair: some body moved more than skin/2 relative to the common
   // drift of all bodies since the last build. A packing falling as a whole needs no rebuild.
-  Check check(const std::vector<Eigen::Vector3d>& x) const;
-  void build(const std::vector<Eigen::Vector3d>& x);
+  // images counts each body's crossings of the periodic seam, so that any distance travelled counts.
+  Check check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) const;
+  void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
 
   std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
   // Entries of body i are entries()[begin(i) .. begin(i + 1)).
@@ -44,7 +45,7 @@ class NeighborList {
   std::vector<int> z_offsets_;  // distinct neighbouring z layers (fewer than 3 when the pipe is short)
   std::vector<int> offsets_;
   std::vector<Entry> entries_;
-  std::vector<Eigen::Vector3d> reference_;  // positions at the last build
+  std::vector<Eigen::Vector3d> reference_;  // unwrapped positions at the last build
   std::vector<int> cell_head_, cell_next_;
   std::int64_t builds_ = 0;
 };

@@ -322,10 +322,10 @@ class KernelFor final : public Kernel {
       if constexpr (kGravity) s.gravity_displacement += s.gravity.dot(sum_v) * dt;
       ++s.step;
 
-      const NeighborList::Check check = s.neighbors.check(s.x);
+      const NeighborList::Check check = s.neighbors.check(s.x, s.image);
       if (check.non_finite_body >= 0)
         throw InstabilityError(s.time(), check.non_finite_body, "position is NaN or infinite");
-      if (check.rebuild) s.neighbors.build(s.x);
+      if (check.rebuild) s.neighbors.build(s.x, s.image);
 
       compute_forces(s, dt);
       if (s.max_xi > s.overlap_limit)
@@ -458,7 +458,7 @@ void Simulation::set_wall(const WallGeometry& wall) {
   s.effects = effects_override_.value_or(Effects::for_scene(scene_, wall));
   s.kernel = make_kernel(s.effects);
   s.neighbors.configure(s.wall_radius, s.length, 2.0 * s.radius, scene_.neighbor_skin * scene_.particle_diameter);
-  s.neighbors.build(s.x);
+  s.neighbors.build(s.x, s.image);
   s.kernel->compute_forces(s, 0.0);
 }
 
