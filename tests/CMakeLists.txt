@@ -11,3 +11,4 @@ endfunction()
 
 add_subdirectory(dem)
 add_subdirectory(worker)
+add_subdirectory(validation)
