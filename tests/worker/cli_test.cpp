@@ -1,8 +1,8 @@
 // The real pipeflow-worker binary: exit codes (0 done, 1 usage, 2 bad scene, 3 unstable), messages
 // that name the field, the JSON summary, and the --save-state round trip.
-#include <gtest/gtest.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -25,7 +25,8 @@ struct Outcome {
 
 // Runs the worker in `dir` with the given arguments (already quoted for the shell).
 Outcome run_worker(const ScratchDir& dir, const std::string& arguments) {
-  const std::string command = "cd '" + (dir / "").string() + "' && exec '" PIPEFLOW_WORKER "' " + arguments + " 2>stderr.txt";
+  const std::string command =
+      "cd '" + (dir / "").string() + "' && exec '" PIPEFLOW_WORKER "' " + arguments + " 2>stderr.txt";
   Outcome outcome;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) throw std::runtime_error("cannot start the worker");
@@ -74,9 +75,11 @@ TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
   EXPECT_TRUE(field(summary, "neighbor_rebuilds").has_number_value());
   std::vector<std::string> effects;
   for (const auto& e : field(summary, "effects").list_value().values()) effects.push_back(e.string_value());
-  EXPECT_EQ(effects, (std::vector<std::string>{"hertz", "wall", "damping:viscoelastic", "friction:cap_total", "rotation", "gravity"}));
+  EXPECT_EQ(effects, (std::vector<std::string>{"hertz", "wall", "damping:viscoelastic", "friction:cap_total",
+                                               "rotation", "gravity"}));
   const auto& derived = field(summary, "derived").struct_value();
-  EXPECT_NEAR(field(field(derived, "particle_particle").struct_value(), "a_n").number_value(), 7.3124e-6, 1e-10);
+  EXPECT_NEAR(field(field(derived, "particle_particle").struct_value(), "a_n").number_value(), 7.3124e-6,
+              1e-10);
   EXPECT_EQ(field(derived, "slabs").number_value(), 8);
   EXPECT_EQ(field(summary, "output").string_value(), "tiny.h5");
   // The output file agrees with the summary.
@@ -90,18 +93,21 @@ TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
 TEST(Cli, PrintsAReadableSummaryAndTakesOverrides) {
   ScratchDir dir;
   dir.write("tiny.scene", testing::kTinyFlowScene);
-  const Outcome run = run_worker(dir, "run tiny.scene --set material.friction=0 --set run.duration=0.001 --out other.h5");
+  const Outcome run =
+      run_worker(dir, "run tiny.scene --set material.friction=0 --set run.duration=0.001 --out other.h5");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("particles                   30"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("jammed                      no"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("effects                     hertz wall damping:viscoelastic gravity"), std::string::npos)
+  EXPECT_NE(run.out.find("effects                     hertz wall damping:viscoelastic gravity"),
+            std::string::npos)
       << run.out;  // no friction: no tangential or rotation work
   EXPECT_TRUE(std::filesystem::exists(dir / "other.h5"));
 }
 
 TEST(Cli, ReadsJsonScenes) {
   ScratchDir dir;
-  dir.write("tiny.json", R"({"particles": {"count": 5}, "pipe": {"length": 0.01}, "run": {"duration": 0.0005}})");
+  dir.write("tiny.json",
+            R"({"particles": {"count": 5}, "pipe": {"length": 0.01}, "run": {"duration": 0.0005}})");
   const Outcome run = run_worker(dir, "run tiny.json --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(field(parse_json(run.out), "particles").number_value(), 5);
@@ -132,9 +138,11 @@ const BadScene kBadScenes[] = {
     {"malformed_file", "particles { fill_fraction: 0.15 }\nrun { duration: 0.1 ]\n", "", "bad.scene:2:"},
     {"unknown_field", "particles { fill_fraction: 0.15 colour: 3 }\n", "", "bad.scene:1:"},
     {"nan", "", "--set particles.density=nan", "particles.density: is nan; must be a finite number"},
-    {"negative_size", "", "--set pipe.length=-0.1", "pipe.length: is -0.1 m; must be at least 4 particle diameters"},
+    {"negative_size", "", "--set pipe.length=-0.1",
+     "pipe.length: is -0.1 m; must be at least 4 particle diameters"},
     {"unplaceable_fill_fraction", "", "--set particles.fill_fraction=0.5", "particles: could place only"},
-    {"beads_larger_than_pipe", "", "--set texture.helix.wavelength=0.005 --set texture.helix.bead_diameter_ratio=1.2",
+    {"beads_larger_than_pipe", "",
+     "--set texture.helix.wavelength=0.005 --set texture.helix.bead_diameter_ratio=1.2",
      "texture.helix.bead_diameter_ratio: is 1.2; must lie in (0, 1 - d/D)"},
     {"timestep_past_the_limit", "", "--set run.timestep=1e-5", "run.timestep: is 1e-05 s; must be at most"},
     {"unknown_override", "", "--set pipe.diameter_ration=3", "pipe.diameter_ration: unknown field"},

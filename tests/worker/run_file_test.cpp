@@ -1,5 +1,7 @@
 // The HDF5 run file: its H5MD layout read back with the HDF5 C API, its values against the summary,
 // and the reader's refusal of unknown versions.
+#include "run_file.h"
+
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -7,7 +9,6 @@
 
 #include "h5_handle.h"
 #include "local_run.h"
-#include "run_file.h"
 #include "scene_file.h"
 #include "test_support.h"
 
@@ -83,16 +84,18 @@ TEST(RunFile, HasTheH5mdLayout) {
   }
 
   const auto samples = static_cast<hsize_t>(summary.samples);  // settle time 0: every sample counts
-  EXPECT_EQ(samples, 11u);  // every 0.2 ms from 0 to 2 ms
-  for (const char* series : {"kinetic_energy_translational", "kinetic_energy_rotational", "elastic_energy",
-                             "gravity_work", "mean_axial_velocity", "mass_flux", "mass_flux_z0", "seam_flux"}) {
+  EXPECT_EQ(samples, 11u);                                     // every 0.2 ms from 0 to 2 ms
+  for (const char* series :
+       {"kinetic_energy_translational", "kinetic_energy_rotational", "elastic_energy", "gravity_work",
+        "mean_axial_velocity", "mass_flux", "mass_flux_z0", "seam_flux"}) {
     const std::string group = std::string("observables/") + series;
     EXPECT_EQ(shape_of(f, (group + "/value").c_str()), std::vector<hsize_t>{samples}) << series;
     EXPECT_EQ(shape_of(f, (group + "/step").c_str()), std::vector<hsize_t>{samples}) << series;
   }
   const auto slabs = static_cast<hsize_t>(std::llround(0.01 / 1.2e-3));
   for (const char* field : {"packing_fraction", "axial_velocity", "slab_mass_flux"})
-    EXPECT_EQ(shape_of(f, (std::string("observables/") + field + "/value").c_str()), (std::vector<hsize_t>{samples, slabs}))
+    EXPECT_EQ(shape_of(f, (std::string("observables/") + field + "/value").c_str()),
+              (std::vector<hsize_t>{samples, slabs}))
         << field;
   for (const char* parameter : {"parameters/scene_given", "parameters/scene", "parameters/effects",
                                 "parameters/derived/timestep", "parameters/derived/particle_particle/a_n"})
@@ -104,9 +107,11 @@ TEST(RunFile, ValuesMatchTheSummary) {
   const RunSummary summary = run_tiny(dir);
   const RunFile file(dir / "run.h5");
 
-  EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux, 1e-12 * std::abs(summary.mass_flux));
+  EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux,
+              1e-12 * std::abs(summary.mass_flux));
   EXPECT_NEAR(mean(file.read("observables/mass_flux_z0/value").values), summary.mass_flux_z0, 1e-15);
-  EXPECT_NEAR(mean(file.read("observables/mean_axial_velocity/value").values), summary.mean_axial_velocity, 1e-12);
+  EXPECT_NEAR(mean(file.read("observables/mean_axial_velocity/value").values), summary.mean_axial_velocity,
+              1e-12);
   EXPECT_GT(summary.mean_axial_velocity, 0);  // falling
 
   // Steps and times are shared by every series and agree with the timestep.
@@ -121,7 +126,8 @@ TEST(RunFile, ValuesMatchTheSummary) {
   const RunFile::Array phi = file.read("observables/packing_fraction/value");
   const std::size_t slabs = phi.shape[1];
   for (std::size_t k = 0; k < phi.shape[0]; ++k)
-    EXPECT_NEAR(std::accumulate(&phi.values[k * slabs], &phi.values[(k + 1) * slabs], 0.0) / slabs, 0.15, 1e-9);
+    EXPECT_NEAR(std::accumulate(&phi.values[k * slabs], &phi.values[(k + 1) * slabs], 0.0) / slabs, 0.15,
+                1e-9);
 
   // The first samples: at rest but for the radial agitation, energy (1/2) m v^2 of |v_r| <= 0.01 m/s.
   const double kinetic0 = file.read("observables/kinetic_energy_translational/value").values.front();
@@ -168,7 +174,8 @@ void write_fake_run_file(const std::filesystem::path& path, int format_version) 
   const h5::File file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create");
   const h5::Dataspace scalar(H5Screate(H5S_SCALAR), "scalar");
   const h5::Attribute version(H5Acreate2(file.get(), "pipeflow_format_version", H5T_NATIVE_INT, scalar.get(),
-                                         H5P_DEFAULT, H5P_DEFAULT), "attribute");
+                                         H5P_DEFAULT, H5P_DEFAULT),
+                              "attribute");
   h5::check(H5Awrite(version.get(), H5T_NATIVE_INT, &format_version), "write");
 }
 
@@ -179,13 +186,17 @@ TEST(RunFile, RefusesAnUnknownVersion) {
     RunFile file(dir / "future.h5");
     FAIL() << "opened";
   } catch (const RunFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 99; this reader knows version 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("format version 99; this reader knows version 1"), std::string::npos)
+        << e.what();
   }
 }
 
 TEST(RunFile, RefusesFilesThatAreNotRunFiles) {
   ScratchDir dir;
-  { const h5::File plain(H5Fcreate((dir / "plain.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create"); }
+  {
+    const h5::File plain(H5Fcreate((dir / "plain.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                         "create");
+  }
   EXPECT_THROW(RunFile(dir / "plain.h5"), RunFileError);
   dir.write("text.h5", "not hdf5");
   EXPECT_THROW(RunFile(dir / "text.h5"), RunFileError);

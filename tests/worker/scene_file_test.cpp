@@ -1,7 +1,8 @@
 // Reading scenes (text format and JSON) and overriding fields with --set.
+#include "scene_file.h"
+
 #include <gtest/gtest.h>
 
-#include "scene_file.h"
 #include "test_support.h"
 
 namespace pipeflow::worker {
@@ -10,7 +11,9 @@ namespace {
 using testing::ScratchDir;
 
 // The first problem's field and message, joined, for matching.
-std::string problem_of(const SceneError& e) { return e.problems().front().field + ": " + e.problems().front().message; }
+std::string problem_of(const SceneError& e) {
+  return e.problems().front().field + ": " + e.problems().front().message;
+}
 
 template <class F>
 std::string scene_error(F&& f) {
@@ -43,7 +46,8 @@ material { friction_cap: SPRING }
 
 TEST(SceneFile, ReadsJsonByExtensionAndByFirstCharacter) {
   ScratchDir dir;
-  const std::string json = R"({"seed": "5", "pipe": {"diameterRatio": 2.5}, "material": {"normal_damping": "CONSTANT_RESTITUTION"}})";
+  const std::string json =
+      R"({"seed": "5", "pipe": {"diameterRatio": 2.5}, "material": {"normal_damping": "CONSTANT_RESTITUTION"}})";
   for (const auto& path : {dir.write("a.json", json), dir.write("b.scene", "\n  " + json)}) {
     const v1::Scene scene = read_scene_file(path);
     EXPECT_EQ(scene.seed(), 5u) << path;
@@ -154,12 +158,13 @@ TEST(Override, BadValuesAreNamed) {
     const char* assignment;
     const char* expected;
   };
-  for (const Case& c : {Case{"pipe.length=abc", "pipe.length: \"abc\" is not a valid double"},
-                        Case{"material.friction_cap=SOMETIMES", "one of FRICTION_CAP_UNSPECIFIED, TOTAL, SPRING"},
-                        Case{"particles.count=-3", "particles.count: \"-3\" is not a valid uint32"},
-                        Case{"pipe.length.x=1", "length is a double, not a message"},
-                        Case{"particles.bodies=1", "particles.bodies: bodies is a list"},
-                        Case{"seed", "an override is written path=value"}}) {
+  for (const Case& c :
+       {Case{"pipe.length=abc", "pipe.length: \"abc\" is not a valid double"},
+        Case{"material.friction_cap=SOMETIMES", "one of FRICTION_CAP_UNSPECIFIED, TOTAL, SPRING"},
+        Case{"particles.count=-3", "particles.count: \"-3\" is not a valid uint32"},
+        Case{"pipe.length.x=1", "length is a double, not a message"},
+        Case{"particles.bodies=1", "particles.bodies: bodies is a list"},
+        Case{"seed", "an override is written path=value"}}) {
     const std::string problem = scene_error([&] { apply_override(scene, c.assignment); });
     EXPECT_NE(problem.find(c.expected), std::string::npos) << c.assignment << " -> " << problem;
   }

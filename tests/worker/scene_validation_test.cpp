@@ -65,12 +65,12 @@ TEST(SceneDefaults, FillTheSelectedTextures) {
 TEST(SceneTranslation, CountFollowsTheFillFraction) {
   // N = 1250 Vf Df^2 for L = 1 m and d = 1.2 mm (PHYSICS.md §1), to the nearest integer.
   EXPECT_EQ(particles_for_fill_fraction(0.15, 4 * 1.2e-3, 1.0, 1.2e-3), 3000u);
-  EXPECT_EQ(particles_for_fill_fraction(0.15, 3.5 * 1.2e-3, 1.0, 1.2e-3), 2297u);  // 2296.875
+  EXPECT_EQ(particles_for_fill_fraction(0.15, 3.5 * 1.2e-3, 1.0, 1.2e-3), 2297u);   // 2296.875
   EXPECT_EQ(particles_for_fill_fraction(0.175, 2.5 * 1.2e-3, 1.0, 1.2e-3), 1367u);  // 1367.19
 }
 
 TEST(SceneTranslation, MapsEveryField) {
-  v1::Scene given = parse_scene(R"(
+  const char* const every_field = R"(
     seed: 11
     particles { diameter: 0.001 density: 2000 count: 50 radial_speed: 0.1 }
     material { young_modulus: 2e8 poisson_ratio: 0.3 friction: 0.4 restitution: 0.7 restitution_speed: 2
@@ -81,8 +81,8 @@ TEST(SceneTranslation, MapsEveryField) {
           startup { duration: 0.1 texture { rings { wavelength: 0.01 } } } }
     measure { sample_interval: 0.002 slabs: 10 snapshot_interval: 0.1 settle_time: 0.2
               jam { speed: 0.01 duration: 0.3 continue_after_jam: true } }
-  )", "all", false);
-  const dem::SceneSpec spec = prepare_scene(given).spec;
+  )";
+  const dem::SceneSpec spec = prepare_scene(parse_scene(every_field, "every field", false)).spec;
   EXPECT_EQ(spec.seed, 11u);
   EXPECT_DOUBLE_EQ(spec.particle_diameter, 0.001);
   EXPECT_DOUBLE_EQ(spec.material.density, 2000);
@@ -121,13 +121,13 @@ TEST(SceneTranslation, MapsEveryField) {
 }
 
 TEST(SceneTranslation, ExplicitBodiesAndTheHelixOfThePaper) {
-  v1::Scene given = parse_scene(R"(
+  const char* const with_bodies = R"(
     particles { bodies { position { x: 0.001 z: 0.2 } velocity { z: -1 } angular_velocity { y: 3 } } }
     pipe { diameter_ratio: 3.5 }
     texture { helix { wavelength: 0.025 } }
     run { duration: 0.01 }
-  )", "bodies", false);
-  const PreparedScene p = prepare_scene(given);
+  )";
+  const PreparedScene p = prepare_scene(parse_scene(with_bodies, "bodies", false));
   ASSERT_EQ(p.spec.bodies.size(), 1u);
   EXPECT_EQ(p.spec.bodies[0].position, Eigen::Vector3d(0.001, 0, 0.2));
   EXPECT_EQ(p.spec.bodies[0].velocity, Eigen::Vector3d(0, 0, -1));
@@ -138,8 +138,10 @@ TEST(SceneTranslation, ExplicitBodiesAndTheHelixOfThePaper) {
 }
 
 TEST(SceneTranslation, TextAndJsonGiveTheSameScene) {
-  const v1::Scene text = parse_scene("pipe { diameter_ratio: 3.5 } texture { line { wavelength: 0.023 } }", "t", false);
-  const v1::Scene json = parse_scene(R"({"pipe": {"diameter_ratio": 3.5}, "texture": {"line": {"wavelength": 0.023}}})", "j", true);
+  const v1::Scene text =
+      parse_scene("pipe { diameter_ratio: 3.5 } texture { line { wavelength: 0.023 } }", "t", false);
+  const v1::Scene json = parse_scene(
+      R"({"pipe": {"diameter_ratio": 3.5}, "texture": {"line": {"wavelength": 0.023}}})", "j", true);
   EXPECT_EQ(with_defaults(text).SerializeAsString(), with_defaults(json).SerializeAsString());
 }
 
@@ -157,7 +159,8 @@ TEST(SceneValidation, CollectsEveryProblem) {
     EXPECT_NE(std::find(fields.begin(), fields.end(), "particles.diameter"), fields.end());
     EXPECT_NE(std::find(fields.begin(), fields.end(), "material.poisson_ratio"), fields.end());
     EXPECT_NE(std::find(fields.begin(), fields.end(), "measure.jam.speed"), fields.end());
-    EXPECT_NE(std::string(e.what()).find("material.poisson_ratio: is 0.7; must lie in (-1, 0.5)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("material.poisson_ratio: is 0.7; must lie in (-1, 0.5)"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -190,7 +193,8 @@ TEST_P(RejectsBadInput, NamingTheField) {
     bool named = false;
     for (const SceneProblem& p : e.problems())
       named = named || (p.field == GetParam().field && p.message.find(GetParam().says) != std::string::npos);
-    EXPECT_TRUE(named) << "expected " << GetParam().field << ": ..." << GetParam().says << "...\ngot " << e.what();
+    EXPECT_TRUE(named) << "expected " << GetParam().field << ": ..." << GetParam().says << "...\ngot "
+                       << e.what();
   }
 }
 
@@ -210,76 +214,115 @@ std::function<void(v1::Scene&)> bodies(std::vector<v1::Body> list) {
 }
 
 const BadInput kBadInputs[] = {
-    {"negative_diameter", set({"particles.diameter=-0.001"}), "particles.diameter", "is -0.001 m; must be > 0"},
+    {"negative_diameter", set({"particles.diameter=-0.001"}), "particles.diameter",
+     "is -0.001 m; must be > 0"},
     {"zero_diameter", set({"particles.diameter=0"}), "particles.diameter", "must be > 0"},
     {"zero_density", set({"particles.density=0"}), "particles.density", "must be > 0"},
-    {"nan_diameter", set({"particles.diameter=nan"}), "particles.diameter", "is nan; must be a finite number"},
+    {"nan_diameter", set({"particles.diameter=nan"}), "particles.diameter",
+     "is nan; must be a finite number"},
     {"infinite_gravity", set({"run.gravity=inf"}), "run.gravity", "is inf; must be a finite number"},
-    {"nan_body_velocity", [](v1::Scene& s) { bodies({body_at(0, 0, 0.005)})(s); apply_override(s, "particles.bodies[0].velocity.x=nan"); },
+    {"nan_body_velocity",
+     [](v1::Scene& s) {
+       bodies({body_at(0, 0, 0.005)})(s);
+       apply_override(s, "particles.bodies[0].velocity.x=nan");
+     },
      "particles.bodies[0].velocity.x", "must be a finite number"},
-    {"zero_fill_fraction", set({"particles.fill_fraction=0"}), "particles.fill_fraction", "must lie in (0, 0.64]"},
-    {"absurd_fill_fraction", set({"particles.fill_fraction=0.9"}), "particles.fill_fraction", "random close packing"},
-    {"fill_fraction_of_no_particle", set({"particles.fill_fraction=1e-6"}), "particles.fill_fraction", "N = 0"},
-    {"count_and_fill_fraction", set({"particles.count=10"}), "particles", "give exactly one of fill_fraction, count or bodies"},
-    {"no_particles", [](v1::Scene& s) { s.mutable_particles()->clear_fill_fraction(); }, "particles", "gives no particles"},
-    {"zero_count", [](v1::Scene& s) { s.mutable_particles()->clear_fill_fraction(); s.mutable_particles()->set_count(0); },
+    {"zero_fill_fraction", set({"particles.fill_fraction=0"}), "particles.fill_fraction",
+     "must lie in (0, 0.64]"},
+    {"absurd_fill_fraction", set({"particles.fill_fraction=0.9"}), "particles.fill_fraction",
+     "random close packing"},
+    {"fill_fraction_of_no_particle", set({"particles.fill_fraction=1e-6"}), "particles.fill_fraction",
+     "N = 0"},
+    {"count_and_fill_fraction", set({"particles.count=10"}), "particles",
+     "give exactly one of fill_fraction, count or bodies"},
+    {"no_particles", [](v1::Scene& s) { s.mutable_particles()->clear_fill_fraction(); }, "particles",
+     "gives no particles"},
+    {"zero_count",
+     [](v1::Scene& s) {
+       s.mutable_particles()->clear_fill_fraction();
+       s.mutable_particles()->set_count(0);
+     },
      "particles.count", "must be at least 1"},
-    {"count_beyond_packing", [](v1::Scene& s) { s.mutable_particles()->clear_fill_fraction(); s.mutable_particles()->set_count(1000); },
+    {"count_beyond_packing",
+     [](v1::Scene& s) {
+       s.mutable_particles()->clear_fill_fraction();
+       s.mutable_particles()->set_count(1000);
+     },
      "particles.count", "random close packing"},
     {"negative_radial_speed", set({"particles.radial_speed=-1"}), "particles.radial_speed", "must be >= 0"},
     {"negative_young_modulus", set({"material.young_modulus=-1e8"}), "material.young_modulus", "must be > 0"},
-    {"poisson_ratio_half", set({"material.poisson_ratio=0.5"}), "material.poisson_ratio", "must lie in (-1, 0.5)"},
-    {"poisson_ratio_minus_one", set({"material.poisson_ratio=-1"}), "material.poisson_ratio", "must lie in (-1, 0.5)"},
+    {"poisson_ratio_half", set({"material.poisson_ratio=0.5"}), "material.poisson_ratio",
+     "must lie in (-1, 0.5)"},
+    {"poisson_ratio_minus_one", set({"material.poisson_ratio=-1"}), "material.poisson_ratio",
+     "must lie in (-1, 0.5)"},
     {"zero_restitution", set({"material.restitution=0"}), "material.restitution", "must lie in (0, 1]"},
-    {"restitution_above_one", set({"material.restitution=1.2"}), "material.restitution", "must lie in (0, 1]"},
-    {"zero_restitution_speed", set({"material.restitution_speed=0"}), "material.restitution_speed", "must be > 0"},
+    {"restitution_above_one", set({"material.restitution=1.2"}), "material.restitution",
+     "must lie in (0, 1]"},
+    {"zero_restitution_speed", set({"material.restitution_speed=0"}), "material.restitution_speed",
+     "must be > 0"},
     {"unknown_enum_value", set({"material.friction_cap=7"}), "material.friction_cap",
      "is 7; must be one of FRICTION_CAP_UNSPECIFIED, TOTAL, SPRING"},
     {"negative_friction", set({"material.friction=-0.1"}), "material.friction", "must be >= 0"},
     {"pipe_not_wider_than_particle", set({"pipe.diameter_ratio=1"}), "pipe.diameter_ratio", "must be > 1"},
     {"pipe_diameter_below_particle",
-     [](v1::Scene& s) { s.mutable_pipe()->clear_diameter_ratio(); s.mutable_pipe()->set_diameter(0.001); },
+     [](v1::Scene& s) {
+       s.mutable_pipe()->clear_diameter_ratio();
+       s.mutable_pipe()->set_diameter(0.001);
+     },
      "pipe.diameter", "must be larger than a particle"},
     {"diameter_and_ratio", set({"pipe.diameter=0.005"}), "pipe", "gives both diameter and diameter_ratio"},
     {"negative_length", set({"pipe.length=-1"}), "pipe.length", "must be at least 4 particle diameters"},
-    {"short_pipe", set({"pipe.length=0.004"}), "pipe.length", "must be at least 4 particle diameters = 0.0048 m"},
-    {"beads_larger_than_pipe", set({"texture.helix.wavelength=0.005", "texture.helix.bead_diameter_ratio=1.5"}),
+    {"short_pipe", set({"pipe.length=0.004"}), "pipe.length",
+     "must be at least 4 particle diameters = 0.0048 m"},
+    {"beads_larger_than_pipe",
+     set({"texture.helix.wavelength=0.005", "texture.helix.bead_diameter_ratio=1.5"}),
      "texture.helix.bead_diameter_ratio", "leave no room for a particle"},
-    {"beads_leaving_no_room", set({"texture.helix.wavelength=0.005", "texture.helix.bead_diameter_ratio=0.8"}),
+    {"beads_leaving_no_room",
+     set({"texture.helix.wavelength=0.005", "texture.helix.bead_diameter_ratio=0.8"}),
      "texture.helix.bead_diameter_ratio", "(0, 0.75)"},
     {"texture_without_wavelength", set({"texture.rings.beads_per_wavelength=10"}), "texture.rings.wavelength",
      "is not given; required"},
     {"negative_wavelength", set({"texture.line.wavelength=-0.02"}), "texture.line.wavelength", "must be > 0"},
-    {"absurd_bead_count", set({"texture.helix.wavelength=1e-9"}), "texture.helix.wavelength", "beads; at most 1e+07"},
-    {"no_bead_per_wavelength", set({"texture.helix.wavelength=0.005", "texture.helix.beads_per_wavelength=0"}),
+    {"absurd_bead_count", set({"texture.helix.wavelength=1e-9"}), "texture.helix.wavelength",
+     "beads; at most 1e+07"},
+    {"no_bead_per_wavelength",
+     set({"texture.helix.wavelength=0.005", "texture.helix.beads_per_wavelength=0"}),
      "texture.helix.beads_per_wavelength", "must be at least 1"},
-    {"rings_longer_than_pipe", set({"texture.rings.wavelength=0.02"}), "texture.rings.wavelength", "gives no beads"},
-    {"startup_bead_too_large", set({"run.startup.duration=0.001", "run.startup.texture.random.wavelength=0.005",
-                                    "run.startup.texture.random.bead_diameter_ratio=2"}),
+    {"rings_longer_than_pipe", set({"texture.rings.wavelength=0.02"}), "texture.rings.wavelength",
+     "gives no beads"},
+    {"startup_bead_too_large",
+     set({"run.startup.duration=0.001", "run.startup.texture.random.wavelength=0.005",
+          "run.startup.texture.random.bead_diameter_ratio=2"}),
      "run.startup.texture.random.bead_diameter_ratio", "leave no room"},
-    {"no_duration", [](v1::Scene& s) { s.mutable_run()->clear_duration(); }, "run.duration", "is not given; required"},
+    {"no_duration", [](v1::Scene& s) { s.mutable_run()->clear_duration(); }, "run.duration",
+     "is not given; required"},
     {"zero_duration", set({"run.duration=0"}), "run.duration", "must be > 0"},
     {"negative_timestep", set({"run.timestep=-1e-7"}), "run.timestep", "must be > 0"},
     {"timestep_past_the_limit", set({"run.timestep=2e-6"}), "run.timestep", "must be at most 1.68"},
     {"startup_without_duration", set({"run.startup.texture.helix.wavelength=0.005"}), "run.startup.duration",
      "required when run.startup is given"},
-    {"startup_longer_than_run", set({"run.startup.duration=0.01"}), "run.startup.duration", "must lie in (0, run.duration)"},
+    {"startup_longer_than_run", set({"run.startup.duration=0.01"}), "run.startup.duration",
+     "must lie in (0, run.duration)"},
     {"zero_skin", set({"run.neighbor_skin=0"}), "run.neighbor_skin", "must lie in (0, 1]"},
     {"overlap_limit_above_one", set({"run.max_overlap=2"}), "run.max_overlap", "must lie in (0, 1]"},
     {"zero_sample_interval", set({"measure.sample_interval=0"}), "measure.sample_interval", "must be > 0"},
     {"sample_interval_below_a_step", set({"measure.sample_interval=1e-9"}), "measure.sample_interval",
      "must be at least one timestep"},
     {"zero_slabs", set({"measure.slabs=0"}), "measure.slabs", "must lie in [1, 1e+06]"},
-    {"negative_snapshot_interval", set({"measure.snapshot_interval=-1"}), "measure.snapshot_interval", "must be >= 0"},
-    {"settle_after_the_end", set({"measure.settle_time=0.002"}), "measure.settle_time", "must lie in [0, run.duration)"},
+    {"negative_snapshot_interval", set({"measure.snapshot_interval=-1"}), "measure.snapshot_interval",
+     "must be >= 0"},
+    {"settle_after_the_end", set({"measure.settle_time=0.002"}), "measure.settle_time",
+     "must lie in [0, run.duration)"},
     {"zero_jam_speed", set({"measure.jam.speed=0"}), "measure.jam.speed", "must be > 0"},
     {"negative_jam_duration", set({"measure.jam.duration=-1"}), "measure.jam.duration", "must be > 0"},
-    {"body_outside_the_pipe", bodies({body_at(0.003, 0, 0.005)}), "particles.bodies[0].position", "must lie inside the pipe"},
-    {"body_below_the_pipe", bodies({body_at(0, 0, -0.001)}), "particles.bodies[0].position.z", "must lie in [0, pipe.length)"},
+    {"body_outside_the_pipe", bodies({body_at(0.003, 0, 0.005)}), "particles.bodies[0].position",
+     "must lie inside the pipe"},
+    {"body_below_the_pipe", bodies({body_at(0, 0, -0.001)}), "particles.bodies[0].position.z",
+     "must lie in [0, pipe.length)"},
     {"overlapping_bodies", bodies({body_at(0, 0, 0.005), body_at(0.0005, 0, 0.005)}), "particles.bodies[0]",
      "overlaps particles.bodies[1] by 0.0007"},
-    {"bodies_overlapping_across_the_seam", bodies({body_at(0, 0, 0.0001), body_at(0, 0, 0.0099)}), "particles.bodies[0]",
-     "overlaps particles.bodies[1]"},
+    {"bodies_overlapping_across_the_seam", bodies({body_at(0, 0, 0.0001), body_at(0, 0, 0.0099)}),
+     "particles.bodies[0]", "overlaps particles.bodies[1]"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, RejectsBadInput, ::testing::ValuesIn(kBadInputs),

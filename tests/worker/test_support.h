@@ -1,13 +1,12 @@
 #pragma once
 // Helpers of the worker tests: a scratch directory per test and tiny scenes that run in milliseconds.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 namespace pipeflow::worker::testing {
 

@@ -5,14 +5,10 @@ namespace pipeflow::worker {
 namespace {
 void add_contact(std::vector<DerivedValue>& values, const std::string& type, const dem::ContactParams& p) {
   const std::vector<DerivedValue> contact{
-      {type, "r_eff", p.r_eff, "m"},
-      {type, "m_eff", p.m_eff, "kg"},
-      {type, "rho_el", p.rho_el, "N m^-3/2"},
-      {type, "a_n", p.a_n, "s"},
-      {type, "a_t", p.a_t, "Pa s"},
-      {type, "kt_coeff", p.kt_coeff, "N m^-3/2"},
-      {type, "damp_n", p.damp_n, ""},
-      {type, "damp_t", p.damp_t, ""},
+      {type, "r_eff", p.r_eff, "m"},          {type, "m_eff", p.m_eff, "kg"},
+      {type, "rho_el", p.rho_el, "N m^-3/2"}, {type, "a_n", p.a_n, "s"},
+      {type, "a_t", p.a_t, "Pa s"},           {type, "kt_coeff", p.kt_coeff, "N m^-3/2"},
+      {type, "damp_n", p.damp_n, ""},         {type, "damp_t", p.damp_t, ""},
       {type, "friction", p.friction, ""},
   };
   values.insert(values.end(), contact.begin(), contact.end());

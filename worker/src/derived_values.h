@@ -14,7 +14,7 @@ struct DerivedValue {
   std::string group;  // "" or the contact type ("particle_particle", "particle_wall", "particle_bead")
   std::string name;   // e.g. "a_n"
   std::variant<double, std::int64_t, std::string> value;
-  std::string unit;   // SI, "" when dimensionless or a count
+  std::string unit;  // SI, "" when dimensionless or a count
 };
 
 std::vector<DerivedValue> derived_values(const dem::Derived& derived);

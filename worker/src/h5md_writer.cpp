@@ -38,7 +38,8 @@ h5::Group create_group(hid_t parent, const std::string& name) {
   return {H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + name};
 }
 
-void write_attribute(hid_t object, const std::string& name, hid_t type, const h5::Dataspace& space, const void* data) {
+void write_attribute(hid_t object, const std::string& name, hid_t type, const h5::Dataspace& space,
+                     const void* data) {
   h5::Attribute attribute(H5Acreate2(object, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
                           "create attribute " + name);
   check(H5Awrite(attribute.get(), type, data), "write attribute " + name);
@@ -57,7 +58,8 @@ std::vector<char> padded(const std::vector<std::string>& strings, std::size_t& l
   length = 1;
   for (const std::string& s : strings) length = std::max(length, s.size());
   std::vector<char> buffer(std::max<std::size_t>(1, strings.size()) * length, '\0');
-  for (std::size_t i = 0; i < strings.size(); ++i) std::copy(strings[i].begin(), strings[i].end(), &buffer[i * length]);
+  for (std::size_t i = 0; i < strings.size(); ++i)
+    std::copy(strings[i].begin(), strings[i].end(), &buffer[i * length]);
   return buffer;
 }
 
@@ -69,8 +71,9 @@ void write_attribute(hid_t object, const std::string& name, const std::vector<st
 
 h5::Dataset write_dataset(hid_t parent, const std::string& name, hid_t type, const h5::Dataspace& space,
                           const void* data) {
-  h5::Dataset dataset(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                      "create dataset " + name);
+  h5::Dataset dataset(
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      "create dataset " + name);
   check(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
   return dataset;
 }
@@ -111,8 +114,9 @@ class GrowingDataset {
     const h5::Dataspace space(H5Screate_simple(rank(), dims_.data(), max_dims.data()), "create a dataspace");
     const h5::PropertyList properties(H5Pcreate(H5P_DATASET_CREATE), "create dataset properties");
     check(H5Pset_chunk(properties.get(), rank(), chunk.data()), "set the chunks of " + name);
-    dataset_ = {H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, properties.get(), H5P_DEFAULT),
-                "create dataset " + name};
+    dataset_ = {
+        H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, properties.get(), H5P_DEFAULT),
+        "create dataset " + name};
   }
 
   void append(const void* row) {
@@ -154,8 +158,10 @@ class ElementGroup {
       time_.emplace(group.get(), "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{});
       write_attribute(time_->id(), "unit", "s");
     } else {
-      check(H5Lcreate_hard(step_->id(), ".", group.get(), "step", H5P_DEFAULT, H5P_DEFAULT), "link " + name + "/step");
-      check(H5Lcreate_hard(time_->id(), ".", group.get(), "time", H5P_DEFAULT, H5P_DEFAULT), "link " + name + "/time");
+      check(H5Lcreate_hard(step_->id(), ".", group.get(), "step", H5P_DEFAULT, H5P_DEFAULT),
+            "link " + name + "/step");
+      check(H5Lcreate_hard(time_->id(), ".", group.get(), "time", H5P_DEFAULT, H5P_DEFAULT),
+            "link " + name + "/time");
     }
     GrowingDataset& value = values_.emplace_back(group.get(), "value", type, row_shape);
     if (!unit.empty()) write_attribute(value.id(), "unit", unit);
@@ -210,7 +216,8 @@ void write_box(hid_t particles, double wall_diameter, double length) {
   write_attribute(dataset.get(), "unit", "m");
 }
 
-void write_beads(hid_t particles_root, const std::string& name, const dem::WallGeometry& wall, double length) {
+void write_beads(hid_t particles_root, const std::string& name, const dem::WallGeometry& wall,
+                 double length) {
   if (wall.beads.empty()) return;
   const h5::Group beads = create_group(particles_root, name);
   write_box(beads.get(), wall.diameter, length);
@@ -290,7 +297,8 @@ struct H5mdWriter::File {
     angular_velocity = &snapshots.add("angular_velocity", H5T_NATIVE_DOUBLE, per_particle, "s-1");
     image = &snapshots.add("image", H5T_NATIVE_INT, per_particle, "");
     write_beads(particles.get(), "beads", derived.wall, length);
-    if (derived.startup_steps > 0) write_beads(particles.get(), "startup_beads", derived.startup_wall, length);
+    if (derived.startup_steps > 0)
+      write_beads(particles.get(), "startup_beads", derived.startup_wall, length);
 
     for (const ScalarSeries& series : kScalarSeries)
       scalar_values.push_back(&samples.add(series.name, H5T_NATIVE_DOUBLE, {}, series.unit));
@@ -301,8 +309,8 @@ struct H5mdWriter::File {
   }
 };
 
-H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, const RunDescription& description,
-                       std::int64_t snapshot_steps)
+H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim,
+                       const RunDescription& description, std::int64_t snapshot_steps)
     : path_(std::move(path)), partial_path_(path_.string() + ".partial"), snapshot_steps_(snapshot_steps) {
   // The exceptions name the failed call; HDF5's own error stack on stderr would only bury that message.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -336,12 +344,13 @@ void H5mdWriter::write_snapshot(const dem::Simulation& sim) {
 bool H5mdWriter::on_sample(const dem::FlowSample& sample) {
   File& f = *file_;
   f.samples.append_time(sample.step, sample.time);
-  for (std::size_t k = 0; k < std::size(kScalarSeries); ++k) f.scalar_values[k]->append(&(sample.*kScalarSeries[k].member));
+  for (std::size_t k = 0; k < std::size(kScalarSeries); ++k)
+    f.scalar_values[k]->append(&(sample.*kScalarSeries[k].member));
   for (std::size_t k = 0; k < std::size(kFieldSeries); ++k) {
     const std::vector<double>& field = sample.*kFieldSeries[k].member;
     if (field.size() != f.slabs)
-      throw h5::Error(std::string("a sample of ") + kFieldSeries[k].name + " has " + std::to_string(field.size()) +
-                      " slabs, the file " + std::to_string(f.slabs));
+      throw h5::Error(std::string("a sample of ") + kFieldSeries[k].name + " has " +
+                      std::to_string(field.size()) + " slabs, the file " + std::to_string(f.slabs));
     f.field_values[k]->append(field.data());
   }
   flush_now_and_then();

@@ -22,10 +22,10 @@
 #include <string>
 #include <vector>
 
-#include "derived_values.h"
 #include "dem/measurements.h"
 #include "dem/observer.h"
 #include "dem/simulation.h"
+#include "derived_values.h"
 
 namespace pipeflow::worker {
 

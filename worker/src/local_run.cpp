@@ -46,7 +46,8 @@ RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options)
   const dem::Derived& derived = sim.derived();
   const RunDescription description = describe(scene);
 
-  H5mdWriter writer(options.output, sim, description, steps_between(scene.spec.snapshot_interval, derived.timestep));
+  H5mdWriter writer(options.output, sim, description,
+                    steps_between(scene.spec.snapshot_interval, derived.timestep));
   dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/true);
   dem::EnergyGuard energy_guard;
   // The writer first, so that the file holds the sample on which the energy guard stops a run.
@@ -61,7 +62,8 @@ RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options)
   try {
     outcome = dem::run(sim, observers);
   } catch (const dem::InstabilityError&) {
-    if (options.log != nullptr) *options.log << "\nthe data written so far is in " << writer.partial_path().string() << '\n';
+    if (options.log != nullptr)
+      *options.log << "\nthe data written so far is in " << writer.partial_path().string() << '\n';
     throw;
   }
   const double wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -72,7 +74,8 @@ RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options)
   s.steps = sim.step();
   s.simulated_time = sim.time();
   s.wall_time = wall_time;
-  s.particle_steps_per_second = wall_time > 0 ? static_cast<double>(s.particles) * static_cast<double>(s.steps) / wall_time : 0;
+  s.particle_steps_per_second =
+      wall_time > 0 ? static_cast<double>(s.particles) * static_cast<double>(s.steps) / wall_time : 0;
   s.samples = statistics.samples();
   s.settle_time = derived.settle_time;
   s.mean_axial_velocity = statistics.mean_axial_velocity();

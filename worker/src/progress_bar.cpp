@@ -29,7 +29,8 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 ProgressBar::ProgressBar(std::ostream& out, bool interactive, const dem::Simulation& sim)
     : out_(out), interactive_(interactive) {
   const std::int64_t total = sim.derived().total_steps;
-  const auto by_work = static_cast<std::int64_t>(kParticleStepsPerCall / static_cast<double>(std::max<std::size_t>(1, sim.size())));
+  const auto by_work = static_cast<std::int64_t>(kParticleStepsPerCall /
+                                                 static_cast<double>(std::max<std::size_t>(1, sim.size())));
   interval_ = std::max<std::int64_t>(1, std::min(by_work, total / 100));
 }
 
@@ -56,7 +57,8 @@ void ProgressBar::finish(const dem::Simulation& sim) {
 
 void ProgressBar::draw(const dem::Simulation& sim) {
   const dem::Derived& d = sim.derived();
-  const double fraction = std::clamp(static_cast<double>(sim.step()) / std::max<std::int64_t>(1, d.total_steps), 0.0, 1.0);
+  const double fraction =
+      std::clamp(static_cast<double>(sim.step()) / std::max<std::int64_t>(1, d.total_steps), 0.0, 1.0);
   const double elapsed = seconds_since(started_);
   const double steps_done = static_cast<double>(sim.step() - first_step_);
   const double steps_per_second = elapsed > 0 ? steps_done / elapsed : 0;
@@ -67,10 +69,13 @@ void ProgressBar::draw(const dem::Simulation& sim) {
   std::snprintf(line, sizeof line, "%3d%% [%s%s] t = %.4g / %.4g s  %.3g particle-steps/s  ETA %s",
                 static_cast<int>(100 * fraction), std::string(filled, '#').c_str(),
                 std::string(kBarWidth - filled, '.').c_str(), sim.time(), d.total_steps * d.timestep,
-                steps_per_second * static_cast<double>(sim.size()), steps_done > 0 ? clock_time(eta).c_str() : "--:--:--");
+                steps_per_second * static_cast<double>(sim.size()),
+                steps_done > 0 ? clock_time(eta).c_str() : "--:--:--");
   // On a terminal: back to the line start, then clear to its end.
-  if (interactive_) out_ << '\r' << line << "\x1b[K" << std::flush;
-  else out_ << line << '\n';
+  if (interactive_)
+    out_ << '\r' << line << "\x1b[K" << std::flush;
+  else
+    out_ << line << '\n';
   last_drawn_ = Clock::now();
   last_drawn_step_ = sim.step();
 }

@@ -25,8 +25,9 @@ void run_scene(const RunOptions& options) {
   const PreparedScene prepared = prepare_scene(given);
 
   LocalRunOptions run;
-  run.output = options.output.empty() ? std::filesystem::path(options.scene).filename().replace_extension(".h5")
-                                      : std::filesystem::path(options.output);
+  run.output = options.output.empty()
+                   ? std::filesystem::path(options.scene).filename().replace_extension(".h5")
+                   : std::filesystem::path(options.output);
   if (!options.save_state.empty()) run.save_state = options.save_state;
   run.origin = options.scene;
   run.log = &std::cerr;
@@ -40,10 +41,12 @@ void add_run_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* run = app.add_subcommand("run", "Run one scene on this machine and write its HDF5 (H5MD) file");
   run->add_option("scene", options->scene, "Scene file: protobuf text format or JSON")->required();
-  run->add_option("--set", options->overrides, "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)");
+  run->add_option("--set", options->overrides,
+                  "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)");
   run->add_option("--out", options->output, "HDF5 output file (default: the scene's name with .h5)");
   run->add_flag("--json", options->json, "Print the summary as JSON");
-  run->add_option("--save-state", options->save_state, "Write the final state as a scene with explicit bodies");
+  run->add_option("--save-state", options->save_state,
+                  "Write the final state as a scene with explicit bodies");
   run->callback([options] { run_scene(*options); });
 }
 

@@ -42,7 +42,8 @@ RunFile::RunFile(const std::filesystem::path& path) {
   const std::vector<int> h5md = read_int_attribute(file, "h5md", "version", 2);
   if (h5md[0] != kH5mdVersion[0] || h5md[1] != kH5mdVersion[1])
     throw RunFileError(path.string() + " is H5MD " + std::to_string(h5md[0]) + "." + std::to_string(h5md[1]) +
-                       "; this reader knows H5MD " + std::to_string(kH5mdVersion[0]) + "." + std::to_string(kH5mdVersion[1]));
+                       "; this reader knows H5MD " + std::to_string(kH5mdVersion[0]) + "." +
+                       std::to_string(kH5mdVersion[1]));
 }
 
 RunFile::~RunFile() = default;
@@ -58,12 +59,14 @@ bool RunFile::exists(const std::string& path) const {
 
 RunFile::Array RunFile::read(const std::string& path) const {
   if (!exists(path)) throw RunFileError("no dataset " + path);
-  const h5::Dataset dataset(H5Dopen2(handles_->file.get(), path.c_str(), H5P_DEFAULT), "open dataset " + path);
+  const h5::Dataset dataset(H5Dopen2(handles_->file.get(), path.c_str(), H5P_DEFAULT),
+                            "open dataset " + path);
   const h5::Dataspace space(H5Dget_space(dataset.get()), "get the dataspace of " + path);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  Array array{{dims.begin(), dims.end()}, std::vector<double>(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())))};
+  Array array{{dims.begin(), dims.end()},
+              std::vector<double>(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())))};
   h5::check(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.values.data()),
             "read " + path + " as numbers");
   return array;
@@ -71,7 +74,8 @@ RunFile::Array RunFile::read(const std::string& path) const {
 
 std::vector<std::string> RunFile::read_strings(const std::string& path) const {
   if (!exists(path)) throw RunFileError("no dataset " + path);
-  const h5::Dataset dataset(H5Dopen2(handles_->file.get(), path.c_str(), H5P_DEFAULT), "open dataset " + path);
+  const h5::Dataset dataset(H5Dopen2(handles_->file.get(), path.c_str(), H5P_DEFAULT),
+                            "open dataset " + path);
   const h5::Datatype type(H5Dget_type(dataset.get()), "get the type of " + path);
   if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
     throw RunFileError(path + " is not a fixed-length string dataset");
@@ -80,7 +84,8 @@ std::vector<std::string> RunFile::read_strings(const std::string& path) const {
   const auto count = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get()));
   std::vector<char> buffer(count * length);
   if (!buffer.empty())
-    h5::check(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "read " + path);
+    h5::check(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()),
+              "read " + path);
   std::vector<std::string> strings;
   for (std::size_t i = 0; i < count; ++i) {
     const char* begin = buffer.data() + i * length;

@@ -77,7 +77,8 @@ std::string to_json(const RunSummary& s) {
       derived.emplace_back(d.name, json_value(d));
       continue;
     }
-    if (contact_types.empty() || contact_types.back().first != d.group) contact_types.emplace_back(d.group, Members{});
+    if (contact_types.empty() || contact_types.back().first != d.group)
+      contact_types.emplace_back(d.group, Members{});
     contact_types.back().second.emplace_back(d.name, json_value(d));
   }
   for (const auto& [type, members] : contact_types) derived.emplace_back(type, json_object(members, 4));
@@ -111,7 +112,9 @@ std::string to_json(const RunSummary& s) {
 
 std::string to_text(const RunSummary& s) {
   std::ostringstream out;
-  auto row = [&out](const char* name, const std::string& value) { out << "  " << name << std::string(28 - std::string(name).size(), ' ') << value << '\n'; };
+  auto row = [&out](const char* name, const std::string& value) {
+    out << "  " << name << std::string(28 - std::string(name).size(), ' ') << value << '\n';
+  };
   out << "pipeflow run summary\n";
   row("particles", std::to_string(s.particles));
   row("steps", std::to_string(s.steps));
@@ -122,18 +125,25 @@ std::string to_text(const RunSummary& s) {
   row("statistics", std::to_string(s.samples) + " samples from t = " + format("%.4g s", s.settle_time));
   row("mean axial velocity", format("%.5g m/s (downward positive)", s.mean_axial_velocity));
   row("mass flux Q = N m <v_z>/L", format("%.5g kg/s", s.mass_flux));
-  row("mass flux at z = 0", format("%.5g kg/s", s.mass_flux_z0) + format(", sigma %.4g kg/s", s.mass_flux_z0_sigma));
-  row("jammed", s.jam_time ? format("yes, from t = %.4g s", *s.jam_time) + (s.stopped_early ? " (run stopped)" : "") : "no");
+  row("mass flux at z = 0",
+      format("%.5g kg/s", s.mass_flux_z0) + format(", sigma %.4g kg/s", s.mass_flux_z0_sigma));
+  row("jammed", s.jam_time
+                    ? format("yes, from t = %.4g s", *s.jam_time) + (s.stopped_early ? " (run stopped)" : "")
+                    : "no");
   row("effects", join(s.effects));
   if (!s.startup_effects.empty()) row("effects during startup", join(s.startup_effects));
   row("neighbour list rebuilds", std::to_string(s.neighbor_rebuilds));
   out << "  derived:\n";
   for (const DerivedValue& d : s.derived) {
     std::string value;
-    if (const double* x = std::get_if<double>(&d.value)) value = format("%.6g", *x);
-    else if (const std::int64_t* n = std::get_if<std::int64_t>(&d.value)) value = std::to_string(*n);
-    else value = std::get<std::string>(d.value);
-    out << "    " << (d.group.empty() ? "" : d.group + ".") << d.name << " = " << value << (d.unit.empty() ? "" : " " + d.unit) << '\n';
+    if (const double* x = std::get_if<double>(&d.value))
+      value = format("%.6g", *x);
+    else if (const std::int64_t* n = std::get_if<std::int64_t>(&d.value))
+      value = std::to_string(*n);
+    else
+      value = std::get<std::string>(d.value);
+    out << "    " << (d.group.empty() ? "" : d.group + ".") << d.name << " = " << value
+        << (d.unit.empty() ? "" : " " + d.unit) << '\n';
   }
   row("output", s.output);
   if (!s.saved_state.empty()) row("saved state", s.saved_state);

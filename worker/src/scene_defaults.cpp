@@ -52,7 +52,8 @@ v1::Scene with_defaults(const v1::Scene& given) {
   v1::Particles& particles = *scene.mutable_particles();
   if (!particles.has_diameter()) particles.set_diameter(kCore.particle_diameter);
   if (!particles.has_density()) particles.set_density(kCore.material.density);
-  if (!particles.has_radial_speed() && particles.bodies().empty()) particles.set_radial_speed(kCore.radial_speed);
+  if (!particles.has_radial_speed() && particles.bodies().empty())
+    particles.set_radial_speed(kCore.radial_speed);
 
   fill(*scene.mutable_material());
 

@@ -4,7 +4,8 @@ namespace pipeflow::worker {
 
 namespace {
 std::string describe(const std::vector<SceneProblem>& problems) {
-  std::string text = problems.size() == 1 ? "bad scene:" : "bad scene (" + std::to_string(problems.size()) + " problems):";
+  std::string text =
+      problems.size() == 1 ? "bad scene:" : "bad scene (" + std::to_string(problems.size()) + " problems):";
   for (const SceneProblem& p : problems) text += "\n  " + p.field + ": " + p.message;
   return text;
 }

@@ -20,7 +20,8 @@ class ProblemCollector : public pb::io::ErrorCollector {
   explicit ProblemCollector(std::string origin) : origin_(std::move(origin)) {}
   void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
     // The parser counts lines and columns from 0; line -1 means the error has no position.
-    const std::string where = line < 0 ? origin_ : origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
+    const std::string where =
+        line < 0 ? origin_ : origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
     problems_.push_back({where, message});
   }
   std::vector<SceneProblem> take() { return std::move(problems_); }
@@ -53,7 +54,8 @@ std::string field_names(const pb::Descriptor& type) {
 }
 
 std::string describe_type(const pb::FieldDescriptor& field) {
-  if (const pb::EnumDescriptor* type = field.enum_type()) return type->name() + " (one of " + value_names(*type) + ")";
+  if (const pb::EnumDescriptor* type = field.enum_type())
+    return type->name() + " (one of " + value_names(*type) + ")";
   if (field.message_type() != nullptr) return field.message_type()->name() + " (write {field: value ...})";
   return field.type_name() + std::string(" value");
 }
@@ -80,8 +82,8 @@ PathStep parse_step(std::string_view text, const std::string& path) {
   const auto open = text.find('[');
   if (open == std::string_view::npos) return {std::string(text), std::nullopt};
   const std::string_view digits = text.substr(open + 1, text.size() - open - 2);
-  if (text.back() != ']' || digits.empty() || digits.find_first_not_of("0123456789") != std::string_view::npos ||
-      digits.size() > 9)
+  if (text.back() != ']' || digits.empty() ||
+      digits.find_first_not_of("0123456789") != std::string_view::npos || digits.size() > 9)
     fail(path, "bad index in \"" + std::string(text) + "\": write name[0], name[1], ...");
   return {std::string(text.substr(0, open)), std::stoi(std::string(digits))};
 }
@@ -155,7 +157,8 @@ void apply_override(v1::Scene& scene, std::string_view assignment) {
     const pb::Descriptor& type = *message->GetDescriptor();
     const pb::FieldDescriptor* field = type.FindFieldByName(step.name);
     if (field == nullptr)
-      fail(path, "unknown field \"" + step.name + "\" in " + type.name() + " (its fields: " + field_names(type) + ")");
+      fail(path, "unknown field \"" + step.name + "\" in " + type.name() +
+                     " (its fields: " + field_names(type) + ")");
     if (field->is_repeated() != step.index.has_value())
       fail(path, field->is_repeated() ? step.name + " is a list: name an entry, " + step.name + "[0]"
                                       : step.name + " is not a list: it takes no [index]");

@@ -43,8 +43,9 @@ dem::Material material(const v1::Material& m, double density) {
   spec.friction = m.friction();
   spec.restitution = m.restitution();
   spec.restitution_speed = m.restitution_speed();
-  spec.normal_damping = m.normal_damping() == v1::CONSTANT_RESTITUTION ? dem::NormalDamping::constant_restitution
-                                                                       : dem::NormalDamping::viscoelastic;
+  spec.normal_damping = m.normal_damping() == v1::CONSTANT_RESTITUTION
+                            ? dem::NormalDamping::constant_restitution
+                            : dem::NormalDamping::viscoelastic;
   spec.friction_cap = m.friction_cap() == v1::SPRING ? dem::FrictionCap::spring : dem::FrictionCap::total;
   spec.bead_damping = m.bead_damping() == v1::PARTICLE_VALUES ? dem::BeadDamping::particle_values
                                                               : dem::BeadDamping::same_restitution;
@@ -63,11 +64,20 @@ dem::Derived derive_checked(const dem::SceneSpec& spec) {
 }
 }  // namespace
 
-std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
-                                        double particle_diameter) {
+double nominal_pipe_diameter(const v1::Scene& s) {
+  return s.pipe().has_diameter() ? s.pipe().diameter() : s.pipe().diameter_ratio() * s.particles().diameter();
+}
+
+double pipe_volume_in_particles(double pipe_diameter, double pipe_length, double particle_diameter) {
   const double pipe_volume = pipe_diameter * pipe_diameter * pipe_length / 4;  // both volumes over pi
   const double particle_volume = particle_diameter * particle_diameter * particle_diameter / 6;
-  return static_cast<std::size_t>(std::llround(fill_fraction * pipe_volume / particle_volume));
+  return pipe_volume / particle_volume;
+}
+
+std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
+                                        double particle_diameter) {
+  return static_cast<std::size_t>(
+      std::llround(fill_fraction * pipe_volume_in_particles(pipe_diameter, pipe_length, particle_diameter)));
 }
 
 dem::SceneSpec to_spec(const v1::Scene& s) {
@@ -76,15 +86,17 @@ dem::SceneSpec to_spec(const v1::Scene& s) {
   const v1::Particles& p = s.particles();
   spec.particle_diameter = p.diameter();
   spec.material = material(s.material(), p.density());
-  spec.pipe_diameter = s.pipe().has_diameter() ? s.pipe().diameter() : s.pipe().diameter_ratio() * p.diameter();
+  spec.pipe_diameter = nominal_pipe_diameter(s);
   spec.pipe_length = s.pipe().length();
   if (p.has_fill_fraction())
-    spec.count = particles_for_fill_fraction(p.fill_fraction(), spec.pipe_diameter, spec.pipe_length, p.diameter());
+    spec.count =
+        particles_for_fill_fraction(p.fill_fraction(), spec.pipe_diameter, spec.pipe_length, p.diameter());
   else if (p.has_count())
     spec.count = p.count();
   spec.radial_speed = p.radial_speed();
   for (const v1::Body& body : p.bodies())
-    spec.bodies.push_back({vector(body.position()), vector(body.velocity()), vector(body.angular_velocity())});
+    spec.bodies.push_back(
+        {vector(body.position()), vector(body.velocity()), vector(body.angular_velocity())});
   spec.texture = texture_spec(s.texture());
 
   const v1::Run& run = s.run();
@@ -110,7 +122,8 @@ dem::SceneSpec to_spec(const v1::Scene& s) {
 PreparedScene prepare_scene(const v1::Scene& given) {
   PreparedScene prepared{given, with_defaults(given), {}, {}};
   v1::Scene& resolved = prepared.resolved;
-  if (auto problems = find_problems(given, resolved); !problems.empty()) throw SceneError(std::move(problems));
+  if (auto problems = find_problems(given, resolved); !problems.empty())
+    throw SceneError(std::move(problems));
 
   prepared.spec = to_spec(resolved);
   // The limit and the default timestep come from the core; a timestep past the limit is checked here

@@ -21,7 +21,13 @@ PreparedScene prepare_scene(const v1::Scene& given);
 // The core's description of a validated scene with defaults applied (as in PreparedScene::resolved).
 dem::SceneSpec to_spec(const v1::Scene& resolved);
 
-// N = round(Vf * (pi D^2 L / 4) / (pi d^3 / 6)): the particles of a fill fraction (PHYSICS.md §1).
+// The nominal pipe diameter D of a scene with defaults applied: pipe.diameter or diameter_ratio * d.
+double nominal_pipe_diameter(const v1::Scene& resolved);
+
+// (pi D^2 L / 4) / (pi d^3 / 6): how many particle volumes the pipe holds.
+double pipe_volume_in_particles(double pipe_diameter, double pipe_length, double particle_diameter);
+
+// N = round(Vf * pipe volume / particle volume): the particles of a fill fraction (PHYSICS.md §1).
 std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
                                         double particle_diameter);
 

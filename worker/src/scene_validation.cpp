@@ -12,6 +12,7 @@
 
 #include "scene_defaults.h"
 #include "scene_file.h"
+#include "scene_preparation.h"
 
 namespace pipeflow::worker {
 
@@ -45,9 +46,12 @@ std::string approx(double value, std::string_view unit = "") {
 // values are reported once by the walk over all fields, so the range checks skip them.
 class Checker {
  public:
-  void add(std::string field, std::string message) { problems_.push_back({std::move(field), std::move(message)}); }
+  void add(std::string field, std::string message) {
+    problems_.push_back({std::move(field), std::move(message)});
+  }
 
-  void check(bool ok, const std::string& field, double value, std::string_view unit, const std::string& allowed) {
+  void check(bool ok, const std::string& field, double value, std::string_view unit,
+             const std::string& allowed) {
     if (std::isfinite(value) && !ok) add(field, "is " + with_unit(value, unit) + "; " + allowed);
   }
   void positive(const std::string& field, double value, std::string_view unit) {
@@ -83,7 +87,8 @@ void check_values(const pb::Message& message, const std::string& prefix, Checker
         case pb::FieldDescriptor::CPPTYPE_ENUM: {
           const int value = reflection.GetEnumValue(message, field);  // the scene has no repeated enums
           if (field->enum_type()->FindValueByNumber(value) == nullptr)
-            checker.add(path, "is " + std::to_string(value) + "; must be one of " + value_names(*field->enum_type()));
+            checker.add(
+                path, "is " + std::to_string(value) + "; must be one of " + value_names(*field->enum_type()));
           break;
         }
         case pb::FieldDescriptor::CPPTYPE_MESSAGE:
@@ -91,8 +96,7 @@ void check_values(const pb::Message& message, const std::string& prefix, Checker
                                             : reflection.GetMessage(message, field),
                        path + ".", checker);
           break;
-        default:
-          break;
+        default: break;
       }
     }
   }
@@ -102,31 +106,31 @@ std::string texture_path(const std::string& prefix, const v1::Texture& texture) 
   return prefix + "." + texture.GetDescriptor()->FindFieldByNumber(texture.kind_case())->name();
 }
 
-// Nominal pipe diameter D of a scene with defaults applied.
-double pipe_diameter(const v1::Scene& s) {
-  return s.pipe().has_diameter() ? s.pipe().diameter() : s.pipe().diameter_ratio() * s.particles().diameter();
-}
-
-void check_texture(const v1::Texture& texture, const std::string& prefix, const v1::Scene& s, Checker& checker) {
+void check_texture(const v1::Texture& texture, const std::string& prefix, const v1::Scene& s,
+                   Checker& checker) {
   const v1::BeadTexture* beads = selected_beads(texture);
   if (beads == nullptr) return;
   const std::string path = texture_path(prefix, texture);
-  const double d = s.particles().diameter(), D = pipe_diameter(s);
+  const double d = s.particles().diameter(), D = nominal_pipe_diameter(s);
   if (!beads->has_wavelength()) {
-    checker.add(path + ".wavelength", "is not given; required for a " + path.substr(prefix.size() + 1) + " texture");
+    checker.add(path + ".wavelength",
+                "is not given; required for a " + path.substr(prefix.size() + 1) + " texture");
   } else {
     checker.positive(path + ".wavelength", beads->wavelength(), "m");
     const double bead_count = beads->beads_per_wavelength() * s.pipe().length() / beads->wavelength();
-    checker.check(!(beads->wavelength() > 0) || bead_count <= kMaxBodies, path + ".wavelength", beads->wavelength(), "m",
+    checker.check(!(beads->wavelength() > 0) || bead_count <= kMaxBodies, path + ".wavelength",
+                  beads->wavelength(), "m",
                   "gives " + approx(bead_count) + " beads; at most " + number(kMaxBodies) + " are allowed");
   }
-  if (beads->beads_per_wavelength() < 1) checker.add(path + ".beads_per_wavelength", "is 0; must be at least 1");
+  if (beads->beads_per_wavelength() < 1)
+    checker.add(path + ".beads_per_wavelength", "is 0; must be at least 1");
   // A particle must pass between beads on opposite sides: D - ds > d.
   const double ratio = beads->bead_diameter_ratio();
-  checker.check(ratio > 0 && D * (1 - ratio) > d, path + ".bead_diameter_ratio", ratio, "",
-                "must lie in (0, 1 - d/D) = (0, " + approx(1 - d / D) +
-                    "): beads larger than that leave no room for a particle of diameter d = " + with_unit(d, "m") +
-                    " between opposite beads of the pipe of diameter D = " + approx(D, "m"));
+  checker.check(
+      ratio > 0 && D * (1 - ratio) > d, path + ".bead_diameter_ratio", ratio, "",
+      "must lie in (0, 1 - d/D) = (0, " + approx(1 - d / D) +
+          "): beads larger than that leave no room for a particle of diameter d = " + with_unit(d, "m") +
+          " between opposite beads of the pipe of diameter D = " + approx(D, "m"));
 }
 
 void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
@@ -141,15 +145,16 @@ void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checke
   if (g.has_count()) sources.push_back("count");
   if (!g.bodies().empty()) sources.push_back("bodies");
   if (sources.size() != 1) {
-    const std::string named = std::accumulate(sources.begin(), sources.end(), std::string(),
-                                              [](std::string a, const std::string& b) { return a.empty() ? b : a + " and " + b; });
+    const std::string named =
+        std::accumulate(sources.begin(), sources.end(), std::string(),
+                        [](std::string a, const std::string& b) { return a.empty() ? b : a + " and " + b; });
     checker.add("particles", (sources.empty() ? "gives no particles" : "gives " + named) +
                                  "; give exactly one of fill_fraction, count or bodies");
   }
 
-  const double d = p.diameter(), D = pipe_diameter(s), L = s.pipe().length();
+  const double d = p.diameter(), D = nominal_pipe_diameter(s), L = s.pipe().length();
   if (!(d > 0 && D > 0 && L > 0)) return;  // the counts below need a valid geometry
-  const double spheres_filling_pipe = 1.5 * D * D * L / (d * d * d);  // pipe volume / sphere volume
+  const double spheres_filling_pipe = pipe_volume_in_particles(D, L, d);
   if (g.has_fill_fraction()) {
     const double vf = p.fill_fraction();
     checker.check(vf > 0 && vf <= kMaxFillFraction, "particles.fill_fraction", vf, "",
@@ -175,25 +180,29 @@ void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checke
 // (max_overlap R) are accepted, so that a saved state, whose contacts overlap a little, loads again.
 void check_bodies(const v1::Scene& s, Checker& checker) {
   const auto& bodies = s.particles().bodies();
-  const double d = s.particles().diameter(), R = 0.5 * d, D = pipe_diameter(s), L = s.pipe().length();
+  const double d = s.particles().diameter(), R = 0.5 * d, D = nominal_pipe_diameter(s), L = s.pipe().length();
   const double tolerance = s.run().max_overlap() * R;
   if (bodies.empty() || !(d > 0 && D > d && L >= 4 * d && tolerance > 0)) return;
   auto name = [](int i) { return "particles.bodies[" + std::to_string(i) + "]"; };
   std::size_t listed = 0, unlisted = 0;
   auto report = [&](std::string field, std::string message) {
-    if (listed++ < kListedBodyProblems) checker.add(std::move(field), std::move(message));
-    else ++unlisted;
+    if (listed++ < kListedBodyProblems)
+      checker.add(std::move(field), std::move(message));
+    else
+      ++unlisted;
   };
 
   for (int i = 0; i < bodies.size(); ++i) {
     const v1::Vec3& x = bodies[i].position();
     if (!(x.z() >= 0 && x.z() < L))
-      report(name(i) + ".position.z", "is " + with_unit(x.z(), "m") + "; must lie in [0, pipe.length) = [0, " + with_unit(L, "m") + ")");
+      report(name(i) + ".position.z", "is " + with_unit(x.z(), "m") +
+                                          "; must lie in [0, pipe.length) = [0, " + with_unit(L, "m") + ")");
     const double reach = std::hypot(x.x(), x.y()) + R;
     if (!(reach <= 0.5 * D + tolerance))
       report(name(i) + ".position",
              "reaches " + approx(reach, "m") + " from the axis; a body must lie inside the pipe, radius " +
-                 approx(0.5 * D, "m") + " (an overlap with the wall up to max_overlap R = " + approx(tolerance, "m") + " is allowed)");
+                 approx(0.5 * D, "m") + " (an overlap with the wall up to max_overlap R = " +
+                 approx(tolerance, "m") + " is allowed)");
   }
 
   // Sweep along z (periodic): sorted by z, each body meets only the next ones within one diameter.
@@ -208,20 +217,23 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
       const double dz = z(j) - z(i) + (k >= n ? L : 0);  // past the end: the image one length up
       if (dz >= d) break;
       const v1::Vec3 &xi = bodies[i].position(), &xj = bodies[j].position();
-      const double distance = std::sqrt(std::pow(xi.x() - xj.x(), 2) + std::pow(xi.y() - xj.y(), 2) + dz * dz);
+      const double distance =
+          std::sqrt(std::pow(xi.x() - xj.x(), 2) + std::pow(xi.y() - xj.y(), 2) + dz * dz);
       if (d - distance > tolerance)
-        report(name(std::min(i, j)), "overlaps " + name(std::max(i, j)) + " by " + approx(d - distance, "m") +
-                                          " (centres " + approx(distance, "m") + " apart); bodies may overlap by at most max_overlap R = " +
-                                          approx(tolerance, "m"));
+        report(name(std::min(i, j)),
+               "overlaps " + name(std::max(i, j)) + " by " + approx(d - distance, "m") + " (centres " +
+                   approx(distance, "m") +
+                   " apart); bodies may overlap by at most max_overlap R = " + approx(tolerance, "m"));
     }
   }
-  if (unlisted > 0) checker.add("particles.bodies", "... and " + std::to_string(unlisted) + " more problems of bodies");
+  if (unlisted > 0)
+    checker.add("particles.bodies", "... and " + std::to_string(unlisted) + " more problems of bodies");
 }
 
 void check_material(const v1::Material& m, Checker& checker) {
   checker.positive("material.young_modulus", m.young_modulus(), "Pa");
-  checker.check(m.poisson_ratio() > -1 && m.poisson_ratio() < 0.5, "material.poisson_ratio", m.poisson_ratio(), "",
-                "must lie in (-1, 0.5)");
+  checker.check(m.poisson_ratio() > -1 && m.poisson_ratio() < 0.5, "material.poisson_ratio",
+                m.poisson_ratio(), "", "must lie in (-1, 0.5)");
   checker.non_negative("material.friction", m.friction(), "");
   checker.check(m.restitution() > 0 && m.restitution() <= 1, "material.restitution", m.restitution(), "",
                 "must lie in (0, 1]");
@@ -245,19 +257,23 @@ void check_pipe(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
 
 void check_run(const v1::Scene& s, Checker& checker) {
   const v1::Run& run = s.run();
-  if (!run.has_duration()) checker.add("run.duration", "is not given; required (s of simulated time)");
-  else checker.positive("run.duration", run.duration(), "s");
+  if (!run.has_duration())
+    checker.add("run.duration", "is not given; required (s of simulated time)");
+  else
+    checker.positive("run.duration", run.duration(), "s");
   if (run.has_timestep()) checker.positive("run.timestep", run.timestep(), "s");
-  checker.check(run.neighbor_skin() > 0 && run.neighbor_skin() <= 1, "run.neighbor_skin", run.neighbor_skin(), "",
-                "must lie in (0, 1] (a fraction of the particle diameter)");
+  checker.check(run.neighbor_skin() > 0 && run.neighbor_skin() <= 1, "run.neighbor_skin", run.neighbor_skin(),
+                "", "must lie in (0, 1] (a fraction of the particle diameter)");
   checker.check(run.max_overlap() > 0 && run.max_overlap() <= 1, "run.max_overlap", run.max_overlap(), "",
                 "must lie in (0, 1] (a fraction of the particle radius)");
   if (run.has_startup()) {
     const v1::Startup& startup = run.startup();
-    if (!startup.has_duration()) checker.add("run.startup.duration", "is not given; required when run.startup is given");
+    if (!startup.has_duration())
+      checker.add("run.startup.duration", "is not given; required when run.startup is given");
     else
       checker.check(startup.duration() > 0 && !(startup.duration() >= run.duration()), "run.startup.duration",
-                    startup.duration(), "s", "must lie in (0, run.duration) = (0, " + with_unit(run.duration(), "s") + ")");
+                    startup.duration(), "s",
+                    "must lie in (0, run.duration) = (0, " + with_unit(run.duration(), "s") + ")");
     check_texture(startup.texture(), "run.startup.texture", s, checker);
   }
 }
@@ -271,7 +287,8 @@ void check_measure(const v1::Scene& s, Checker& checker) {
   checker.non_negative("measure.snapshot_interval", m.snapshot_interval(), "s");
   if (m.has_settle_time())
     checker.check(m.settle_time() >= 0 && !(m.settle_time() >= s.run().duration()), "measure.settle_time",
-                  m.settle_time(), "s", "must lie in [0, run.duration) = [0, " + with_unit(s.run().duration(), "s") + ")");
+                  m.settle_time(), "s",
+                  "must lie in [0, run.duration) = [0, " + with_unit(s.run().duration(), "s") + ")");
   checker.positive("measure.jam.speed", m.jam().speed(), "m/s");
   checker.positive("measure.jam.duration", m.jam().duration(), "s");
 }
@@ -304,7 +321,8 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
   const double snapshots = resolved.measure().snapshot_interval();
   checker.check(snapshots == 0 || snapshots >= dt, "measure.snapshot_interval", snapshots, "s",
                 "must be 0 (final state only) or " + at_least_a_step);
-  auto check_beads = [&](const v1::Texture& texture, const std::string& prefix, const dem::WallGeometry& wall) {
+  auto check_beads = [&](const v1::Texture& texture, const std::string& prefix,
+                         const dem::WallGeometry& wall) {
     if (selected_beads(texture) != nullptr && wall.beads.empty())
       checker.add(texture_path(prefix, texture) + ".wavelength",
                   "gives no beads in a pipe of length " + with_unit(resolved.pipe().length(), "m") +

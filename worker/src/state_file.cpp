@@ -46,7 +46,8 @@ void save_state(const std::filesystem::path& path, const v1::Scene& resolved, co
   {
     std::ofstream out(partial, std::ios::binary | std::ios::trunc);
     out << header
-        << "# Every default is written out; the startup is over and dropped. Contact spring history is not kept.\n"
+        << "# Every default is written out; the startup is over and dropped. Contact spring history is not "
+           "kept.\n"
         << text;
     if (!out.flush()) throw std::runtime_error("cannot write " + partial.string());
   }
