@@ -103,8 +103,9 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
 
 echo "pipeflow vs LIGGGHTS 3.8: $steps steps, best of $repeat, one thread each" \
   "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
-printf '%-8s %8s %6s %18s %18s %8s %12s %12s\n' case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" \
-  ratio "pf <v_z>" "lg <v_z>"
+row='%-8s %7s %6s %16s %16s %7s %9s %9s %8s %8s\n'
+printf "$row" case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" ratio "pf <v_z>" "lg <v_z>" \
+  "pf lists" "lg lists"
 
 for name in "${cases[@]}"; do
   case "$name" in
@@ -122,7 +123,7 @@ for name in "${cases[@]}"; do
   grains="$(awk '$2 == "grains" { print $4 }' "$work/$name.vars")"
   beads="$(awk '$2 == "beads" { print $4 }' "$work/$name.vars")"
 
-  best_pf=0 best_lg=0 vz_pf=- vz_lg=-
+  best_pf=0 best_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
   for ((r = 1; r <= repeat; r++)); do
     if [ "$pipeflow" -eq 1 ]; then
       if ! "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.pipeflow.json" \
@@ -139,6 +140,7 @@ for name in "${cases[@]}"; do
       pss="$(json_number particle_steps_per_second "$work/$name.pipeflow.json")"
       best_pf="$(awk -v a="$best_pf" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
       vz_pf="$(printf '%.4g' "$(json_number mean_axial_velocity "$work/$name.pipeflow.json")")"
+      lists_pf="$(json_number neighbor_rebuilds "$work/$name.pipeflow.json")"
     fi
 
     (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
@@ -158,6 +160,7 @@ for name in "${cases[@]}"; do
     # Downward positive, as pipeflow reports it: minus the last thermo line's mean v_z.
     vz_lg="$(awk -v s="$steps" '$1 == s && NF == 4 { v = -$4 } END { printf "%.4g", v }' \
       "$work/$name.liggghts.log")"
+    lists_lg="$(awk '/^Neighbor list builds/ { print $5 }' "$work/$name.liggghts.log")"
   done
 
   if [ "$pipeflow" -eq 1 ]; then
@@ -166,8 +169,9 @@ for name in "${cases[@]}"; do
   else
     ratio=- pf_text=-
   fi
-  printf '%-8s %8s %6s %18s %18s %8s %12s %12s\n' "$name" "$grains" "$beads" "$pf_text" \
-    "$(printf '%.4g' "$best_lg")" "$ratio" "$vz_pf" "$vz_lg"
+  printf "$row" "$name" "$grains" "$beads" "$pf_text" "$(printf '%.4g' "$best_lg")" "$ratio" \
+    "$vz_pf" "$vz_lg" "$lists_pf" "$lists_lg"
 done
 echo "p-st/s: particle-steps per second (grains x steps / wall time); ratio: pipeflow / LIGGGHTS."
 echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; LIGGGHTS: at its end)."
+echo "lists: neighbour list builds during the timed run (of the last repeat)."
