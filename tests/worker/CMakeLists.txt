@@ -3,6 +3,10 @@ pipeflow_test(worker_scene_test
   SOURCES scene_file_test.cpp scene_validation_test.cpp
   LIBS pipeflow_scene)
 
+pipeflow_test(worker_summary_test
+  SOURCES run_summary_test.cpp
+  LIBS pipeflow_local_run)
+
 pipeflow_test(worker_run_file_test
   SOURCES run_file_test.cpp
   LIBS pipeflow_local_run pipeflow_h5md HDF5::HDF5)

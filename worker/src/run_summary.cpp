@@ -83,6 +83,7 @@ std::string to_json(const RunSummary& s) {
   }
   for (const auto& [type, members] : contact_types) derived.emplace_back(type, json_object(members, 4));
 
+  auto statistic = [&s](double x) { return s.samples > 0 ? json_number(x) : "null"; };
   Members summary{
       {"particles", std::to_string(s.particles)},
       {"steps", std::to_string(s.steps)},
@@ -91,10 +92,10 @@ std::string to_json(const RunSummary& s) {
       {"particle_steps_per_second", json_number(s.particle_steps_per_second)},
       {"samples", std::to_string(s.samples)},
       {"settle_time", json_number(s.settle_time)},
-      {"mean_axial_velocity", json_number(s.mean_axial_velocity)},
-      {"mass_flux", json_number(s.mass_flux)},
-      {"mass_flux_z0", json_number(s.mass_flux_z0)},
-      {"mass_flux_z0_sigma", json_number(s.mass_flux_z0_sigma)},
+      {"mean_axial_velocity", statistic(s.mean_axial_velocity)},
+      {"mass_flux", statistic(s.mass_flux)},
+      {"mass_flux_z0", statistic(s.mass_flux_z0)},
+      {"mass_flux_z0_sigma", statistic(s.mass_flux_z0_sigma)},
       {"jammed", s.jammed ? "true" : "false"},
       {"jam_time", s.jam_time ? json_number(*s.jam_time) : "null"},
       {"stopped_early", s.stopped_early ? "true" : "false"},
@@ -122,11 +123,15 @@ std::string to_text(const RunSummary& s) {
   row("wall time", format("%.3f s", s.wall_time));
   row("particle-steps per second", format("%.4g", s.particle_steps_per_second));
   row("timestep", format("%.4g s", s.timestep) + " (" + s.timestep_rule + ")");
-  row("statistics", std::to_string(s.samples) + " samples from t = " + format("%.4g s", s.settle_time));
-  row("mean axial velocity", format("%.5g m/s (downward positive)", s.mean_axial_velocity));
-  row("mass flux Q = N m <v_z>/L", format("%.5g kg/s", s.mass_flux));
-  row("mass flux at z = 0",
-      format("%.5g kg/s", s.mass_flux_z0) + format(", sigma %.4g kg/s", s.mass_flux_z0_sigma));
+  if (s.samples > 0) {
+    row("statistics", std::to_string(s.samples) + " samples from t = " + format("%.4g s", s.settle_time));
+    row("mean axial velocity", format("%.5g m/s (downward positive)", s.mean_axial_velocity));
+    row("mass flux Q = N m <v_z>/L", format("%.5g kg/s", s.mass_flux));
+    row("mass flux at z = 0",
+        format("%.5g kg/s", s.mass_flux_z0) + format(", sigma %.4g kg/s", s.mass_flux_z0_sigma));
+  } else {
+    row("statistics", "none: the run ended before the settle time, t = " + format("%.4g s", s.settle_time));
+  }
   row("jammed", s.jam_time
                     ? format("yes, from t = %.4g s", *s.jam_time) + (s.stopped_early ? " (run stopped)" : "")
                     : "no");

@@ -16,7 +16,8 @@ struct RunSummary {
   double simulated_time = 0;  // s
   double wall_time = 0;       // s
   double particle_steps_per_second = 0;
-  std::int64_t samples = 0;        // samples after the settle time, behind the means below
+  // Samples after the settle time, behind the means below (which are null in JSON without samples).
+  std::int64_t samples = 0;
   double settle_time = 0;          // s
   double mean_axial_velocity = 0;  // m/s
   double mass_flux = 0;            // kg/s, Q = N m <v_z> / L
