@@ -11,7 +11,8 @@
 #   2. pipeflow_state_to_liggghts turns that state into a LIGGGHTS data file and a pipeflow scene of
 #      exactly N steps from the same bodies;
 #   3. both codes run it, R times each, alternating; the best run of each counts. pipeflow's figure is
-#      the summary's particle_steps_per_second, LIGGGHTS' is grains x steps / its "Loop time".
+#      the summary's particle_steps_per_second, LIGGGHTS' is grains x steps / its "Loop time"; the
+#      ratio is also given from each process's CPU time, which other load on the machine disturbs less.
 # --random starts from the scene's random initial state (pipeflow's placement, v_z = 0) instead of a
 # steady state;
 # --liggghts-only skips pipeflow (with --random it needs no pipeflow-worker at all).
@@ -29,7 +30,7 @@ random=0
 fresh=0
 pipeflow=1
 
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -75,6 +76,12 @@ work="$build/bench-run"
 cache="$build/bench-state"
 mkdir -p "$work" "$cache"
 
+# CPU time of the commands below, as "user sys" seconds (bash's `time`).
+TIMEFORMAT='%3U %3S'
+min_cpu() {  # min_cpu BEST FILE: the smaller of BEST (0 = none yet) and the user + sys time in FILE
+  awk -v best="$1" '{ t = $1 + $2 } END { print (best == 0 || t < best ? t : best) }' "$2"
+}
+
 json_number() {  # json_number FIELD FILE: the number after "FIELD": in a JSON summary
   sed -n "s/.*\"$1\"[[:space:]]*:[[:space:]]*\([-+0-9.eE]*\).*/\1/p" "$2" | head -n 1
 }
@@ -103,8 +110,8 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
 
 echo "pipeflow vs LIGGGHTS 3.8: $steps steps, best of $repeat, one thread each" \
   "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
-row='%-8s %7s %6s %16s %16s %7s %9s %9s %8s %8s\n'
-printf "$row" case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" ratio "pf <v_z>" "lg <v_z>" \
+row='%-8s %7s %6s %16s %16s %6s %6s %9s %9s %8s %8s\n'
+printf "$row" case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" ratio cpu "pf <v_z>" "lg <v_z>" \
   "pf lists" "lg lists"
 
 for name in "${cases[@]}"; do
@@ -123,11 +130,11 @@ for name in "${cases[@]}"; do
   grains="$(awk '$2 == "grains" { print $4 }' "$work/$name.vars")"
   beads="$(awk '$2 == "beads" { print $4 }' "$work/$name.vars")"
 
-  best_pf=0 best_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
+  best_pf=0 best_lg=0 cpu_pf=0 cpu_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
   for ((r = 1; r <= repeat; r++)); do
     if [ "$pipeflow" -eq 1 ]; then
-      if ! "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.pipeflow.json" \
-          2>"$work/$name.pipeflow.log"; then
+      if ! { time "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json \
+          >"$work/$name.pipeflow.json" 2>"$work/$name.pipeflow.log"; } 2>"$work/$name.pipeflow.cpu"; then
         echo "compare_liggghts.sh: pipeflow failed; see $work/$name.pipeflow.log" >&2
         tail -n 5 "$work/$name.pipeflow.log" >&2
         exit 1
@@ -141,10 +148,12 @@ for name in "${cases[@]}"; do
       best_pf="$(awk -v a="$best_pf" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
       vz_pf="$(printf '%.4g' "$(json_number mean_axial_velocity "$work/$name.pipeflow.json")")"
       lists_pf="$(json_number neighbor_rebuilds "$work/$name.pipeflow.json")"
+      cpu_pf="$(min_cpu "$cpu_pf" "$work/$name.pipeflow.cpu")"
     fi
 
-    (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
-      -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.liggghts.log" 2>&1) || {
+    { time (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
+      -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.liggghts.log" 2>&1)
+    } 2>"$work/$name.liggghts.cpu" || {
       echo "compare_liggghts.sh: LIGGGHTS failed; see $work/$name.liggghts.log" >&2
       grep -m 3 -E 'ERROR|Lost' "$work/$name.liggghts.log" >&2 || tail -n 5 "$work/$name.liggghts.log" >&2
       exit 1
@@ -161,17 +170,21 @@ for name in "${cases[@]}"; do
     vz_lg="$(awk -v s="$steps" '$1 == s && NF == 4 { v = -$4 } END { printf "%.4g", v }' \
       "$work/$name.liggghts.log")"
     lists_lg="$(awk '/^Neighbor list builds/ { print $5 }' "$work/$name.liggghts.log")"
+    cpu_lg="$(min_cpu "$cpu_lg" "$work/$name.liggghts.cpu")"
   done
 
   if [ "$pipeflow" -eq 1 ]; then
     ratio="$(awk -v a="$best_pf" -v b="$best_lg" 'BEGIN { printf "%.2f", a / b }')"
+    cpu_ratio="$(awk -v a="$cpu_pf" -v b="$cpu_lg" 'BEGIN { printf "%.2f", b / a }')"
     pf_text="$(printf '%.4g' "$best_pf")"
   else
-    ratio=- pf_text=-
+    ratio=- cpu_ratio=- pf_text=-
   fi
-  printf "$row" "$name" "$grains" "$beads" "$pf_text" "$(printf '%.4g' "$best_lg")" "$ratio" \
+  printf "$row" "$name" "$grains" "$beads" "$pf_text" "$(printf '%.4g' "$best_lg")" "$ratio" "$cpu_ratio" \
     "$vz_pf" "$vz_lg" "$lists_pf" "$lists_lg"
 done
-echo "p-st/s: particle-steps per second (grains x steps / wall time); ratio: pipeflow / LIGGGHTS."
+echo "p-st/s: particle-steps per second (grains x steps / the code's own wall time of its time loop);"
+echo "ratio: pipeflow / LIGGGHTS of those; cpu: the same ratio from each process's CPU time (user + sys,"
+echo "start-up included), less disturbed by other load on the machine."
 echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; LIGGGHTS: at its end)."
 echo "lists: neighbour list builds during the timed run (of the last repeat)."
