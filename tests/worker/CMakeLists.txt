@@ -11,6 +11,11 @@ pipeflow_test(worker_run_file_test
   SOURCES run_file_test.cpp
   LIBS pipeflow_local_run pipeflow_h5md HDF5::HDF5)
 
+pipeflow_test(worker_examples_test
+  SOURCES examples_test.cpp
+  LIBS pipeflow_local_run pipeflow_h5md)
+target_compile_definitions(worker_examples_test PRIVATE PIPEFLOW_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
 # Runs the real executable: exit codes, messages, the summary and --save-state.
 pipeflow_test(worker_cli_test
   SOURCES cli_test.cpp
