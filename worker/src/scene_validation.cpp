@@ -23,6 +23,8 @@ namespace pb = google::protobuf;
 constexpr std::size_t kListedBodyProblems = 10;
 // Each sample holds three values per slab; more slabs than this would not fit in memory.
 constexpr double kMaxSlabs = 1e6;
+// A run of more steps would not end: 1e12 steps of 3000 particles take years on one core.
+constexpr double kMaxSteps = 1e12;
 
 // A value as given: the shortest text that reads back the same.
 std::string number(double value) {
@@ -155,6 +157,11 @@ void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checke
   const double d = p.diameter(), D = nominal_pipe_diameter(s), L = s.pipe().length();
   if (!(d > 0 && D > 0 && L > 0)) return;  // the counts below need a valid geometry
   const double spheres_filling_pipe = pipe_volume_in_particles(D, L, d);
+  if (!std::isfinite(spheres_filling_pipe)) {
+    checker.add("particles.diameter", "is " + with_unit(d, "m") + ", so small that the pipe holds " +
+                                          approx(spheres_filling_pipe) + " particle volumes: sizes are in m");
+    return;
+  }
   if (g.has_fill_fraction()) {
     const double vf = p.fill_fraction();
     checker.check(vf > 0 && vf <= kMaxFillFraction, "particles.fill_fraction", vf, "",
@@ -281,9 +288,16 @@ void check_run(const v1::Scene& s, Checker& checker) {
 void check_measure(const v1::Scene& s, Checker& checker) {
   const v1::Measure& m = s.measure();
   checker.positive("measure.sample_interval", m.sample_interval(), "s");
-  if (m.has_slabs())
+  if (m.has_slabs()) {
     checker.check(m.slabs() >= 1 && m.slabs() <= kMaxSlabs, "measure.slabs", m.slabs(), "",
                   "must lie in [1, " + number(kMaxSlabs) + "]");
+  } else {
+    const double default_slabs = std::round(s.pipe().length() / s.particles().diameter());
+    if (default_slabs > kMaxSlabs)
+      checker.add("measure.slabs", "is not given, and its default round(pipe.length / particles.diameter) = " +
+                                       approx(default_slabs) + " exceeds " + number(kMaxSlabs) +
+                                       ": give measure.slabs");
+  }
   checker.non_negative("measure.snapshot_interval", m.snapshot_interval(), "s");
   if (m.has_settle_time())
     checker.check(m.settle_time() >= 0 && !(m.settle_time() >= s.run().duration()), "measure.settle_time",
@@ -315,6 +329,10 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
                 "must be at most " + with_unit(derived.max_timestep, "s") +
                     ", the stable limit T_col(1 m/s) / 30 of the stiffest contact type (T_col = " +
                     with_unit(derived.collision_time, "s") + ")");
+  const double steps = resolved.run().duration() / dt;
+  checker.check(steps <= kMaxSteps, "run.duration", resolved.run().duration(), "s",
+                "gives " + approx(steps) + " steps of " + with_unit(dt, "s") + "; at most " + number(kMaxSteps) +
+                    " are allowed");
   const std::string at_least_a_step = "must be at least one timestep, " + with_unit(dt, "s");
   checker.check(resolved.measure().sample_interval() >= dt, "measure.sample_interval",
                 resolved.measure().sample_interval(), "s", at_least_a_step);
