@@ -94,7 +94,7 @@ TEST(Cli, PrintsAReadableSummaryAndTakesOverrides) {
   ScratchDir dir;
   dir.write("tiny.scene", testing::kTinyFlowScene);
   const Outcome run =
-      run_worker(dir, "run tiny.scene --set material.friction=0 --set run.duration=0.001 --out other.h5");
+      run_worker(dir, "run --set material.friction=0 tiny.scene --set run.duration=0.001 --out other.h5");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("particles                   30"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("jammed                      no"), std::string::npos) << run.out;

@@ -42,7 +42,8 @@ void add_run_command(CLI::App& app) {
   CLI::App* run = app.add_subcommand("run", "Run one scene on this machine and write its HDF5 (H5MD) file");
   run->add_option("scene", options->scene, "Scene file: protobuf text format or JSON")->required();
   run->add_option("--set", options->overrides,
-                  "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)");
+                  "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)")
+      ->allow_extra_args(false);  // one path=value per --set, so that a scene after it stays the scene
   run->add_option("--out", options->output, "HDF5 output file (default: the scene's name with .h5)");
   run->add_flag("--json", options->json, "Print the summary as JSON");
   run->add_option("--save-state", options->save_state,
