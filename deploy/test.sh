@@ -11,7 +11,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 jobs="$(nproc)"
 
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DPIPEFLOW_BUILD_TESTS=ON
 cmake --build "$build" -j"$jobs"
 
 ctest_args=(--output-on-failure -j"$jobs" --no-tests=error --timeout 900)
