@@ -184,7 +184,12 @@ measure { sample_interval: 0.00001 }
   EXPECT_NE(run.err.find("overlap"), std::string::npos) << run.err;
   // What was written so far stays under the partial name; the final name never appears.
   EXPECT_FALSE(std::filesystem::exists(dir / "collision.h5"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "collision.h5.partial"));
+  // It is a complete file, holding the samples so far and the state that failed.
+  const RunFile partial(dir / "collision.h5.partial");
+  EXPECT_GT(partial.read("observables/kinetic_energy_translational/value").values.size(), 0u);
+  const std::vector<double> steps = partial.read("particles/grains/position/step").values;
+  ASSERT_EQ(steps.size(), 1u);  // snapshot_interval 0: only the last state, here the one that failed
+  EXPECT_GT(steps.back(), 0);
 }
 
 TEST(Cli, SavedStateContinuesTheRun) {

@@ -62,6 +62,7 @@ RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options)
   try {
     outcome = dem::run(sim, observers);
   } catch (const dem::InstabilityError&) {
+    writer.finish(sim);  // the state that failed, for inspection
     if (options.log != nullptr)
       *options.log << "\nthe data written so far is in " << writer.partial_path().string() << '\n';
     throw;

@@ -19,7 +19,8 @@ struct LocalRunOptions {
 };
 
 // Throws SceneError when the core cannot set the scene up (a fill fraction that cannot be placed),
-// dem::InstabilityError when the run becomes unstable (the output stays under its partial name).
+// dem::InstabilityError when the run becomes unstable (the output stays under its partial name, with
+// the samples so far and a snapshot of the state that failed).
 RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options);
 
 }  // namespace pipeflow::worker
