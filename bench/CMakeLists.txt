@@ -9,3 +9,9 @@ target_link_libraries(pipeflow_state_to_liggghts PRIVATE pipeflow_scene CLI11::C
 find_package(benchmark CONFIG REQUIRED)
 add_executable(pipeflow_bench_core bench_core.cpp)
 target_link_libraries(pipeflow_bench_core PRIVATE pipeflow_dem benchmark::benchmark)
+
+# A quick check that converter, worker and LIGGGHTS input fit together (LIGGGHTS half only if installed).
+add_test(NAME bench_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:pipeflow_state_to_liggghts>
+                 $<TARGET_FILE:pipeflow-worker> ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
