@@ -168,6 +168,8 @@ TEST(RunFile, HoldsTheBeadsOfTheTextures) {
   EXPECT_NEAR(file.read("particles/beads/diameter").values.at(0), 0.1 * 4.8e-3, 1e-15);
   const auto effects = file.read_strings("parameters/startup_effects");
   EXPECT_NE(std::find(effects.begin(), effects.end(), "beads"), effects.end());
+  // The saved state, among the helix's beads, loads again: its contacts overlap less than the limit.
+  EXPECT_EQ(prepare_scene(read_scene_file(dir / "state.scene")).spec.bodies.size(), 30u);
 }
 
 void write_fake_run_file(const std::filesystem::path& path, int format_version) {

@@ -328,6 +328,14 @@ const BadInput kBadInputs[] = {
      "overlaps particles.bodies[1] by 0.0007"},
     {"bodies_overlapping_across_the_seam", bodies({body_at(0, 0, 0.0001), body_at(0, 0, 0.0099)}),
      "particles.bodies[0]", "overlaps particles.bodies[1]"},
+    {"body_in_a_bead",
+     [](v1::Scene& s) {
+       bodies({body_at(0.0022, 0, 0.0001)})(s);  // inside the pipe, but on the helix's first bead
+       apply_override(s, "texture.helix.wavelength=0.005");
+     },
+     "particles.bodies[0]", "overlaps the bead at (0.0024"},
+    {"many_overlapping_bodies", bodies(std::vector<v1::Body>(12, body_at(0, 0, 0.005))), "particles.bodies",
+     "... and 56 more problems"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, RejectsBadInput, ::testing::ValuesIn(kBadInputs),

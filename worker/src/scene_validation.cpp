@@ -183,6 +183,25 @@ void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checke
                 "at most " + number(kMaxBodies) + " are allowed");
 }
 
+// Problems of explicit bodies: the first few listed, the rest counted (a bad state has thousands).
+class BodyReport {
+ public:
+  explicit BodyReport(Checker& checker) : checker_(checker) {}
+  static std::string name(int i) { return "particles.bodies[" + std::to_string(i) + "]"; }
+  void operator()(std::string field, std::string message) {
+    if (reported_++ < kListedBodyProblems) checker_.add(std::move(field), std::move(message));
+  }
+  void finish() {
+    if (reported_ > kListedBodyProblems)
+      checker_.add("particles.bodies",
+                   "... and " + std::to_string(reported_ - kListedBodyProblems) + " more problems of bodies");
+  }
+
+ private:
+  Checker& checker_;
+  std::size_t reported_ = 0;
+};
+
 // Explicit bodies: inside the pipe and apart from each other. Overlaps up to the run's overlap limit
 // (max_overlap R) are accepted, so that a saved state, whose contacts overlap a little, loads again.
 void check_bodies(const v1::Scene& s, Checker& checker) {
@@ -190,23 +209,17 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
   const double d = s.particles().diameter(), R = 0.5 * d, D = nominal_pipe_diameter(s), L = s.pipe().length();
   const double tolerance = s.run().max_overlap() * R;
   if (bodies.empty() || !(d > 0 && D > d && L >= 4 * d && tolerance > 0)) return;
-  auto name = [](int i) { return "particles.bodies[" + std::to_string(i) + "]"; };
-  std::size_t listed = 0, unlisted = 0;
-  auto report = [&](std::string field, std::string message) {
-    if (listed++ < kListedBodyProblems)
-      checker.add(std::move(field), std::move(message));
-    else
-      ++unlisted;
-  };
+  BodyReport report(checker);
 
   for (int i = 0; i < bodies.size(); ++i) {
     const v1::Vec3& x = bodies[i].position();
     if (!(x.z() >= 0 && x.z() < L))
-      report(name(i) + ".position.z", "is " + with_unit(x.z(), "m") +
-                                          "; must lie in [0, pipe.length) = [0, " + with_unit(L, "m") + ")");
+      report(
+          BodyReport::name(i) + ".position.z",
+          "is " + with_unit(x.z(), "m") + "; must lie in [0, pipe.length) = [0, " + with_unit(L, "m") + ")");
     const double reach = std::hypot(x.x(), x.y()) + R;
     if (!(reach <= 0.5 * D + tolerance))
-      report(name(i) + ".position",
+      report(BodyReport::name(i) + ".position",
              "reaches " + approx(reach, "m") + " from the axis; a body must lie inside the pipe, radius " +
                  approx(0.5 * D, "m") + " (an overlap with the wall up to max_overlap R = " +
                  approx(tolerance, "m") + " is allowed)");
@@ -227,14 +240,42 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
       const double distance =
           std::sqrt(std::pow(xi.x() - xj.x(), 2) + std::pow(xi.y() - xj.y(), 2) + dz * dz);
       if (d - distance > tolerance)
-        report(name(std::min(i, j)),
-               "overlaps " + name(std::max(i, j)) + " by " + approx(d - distance, "m") + " (centres " +
-                   approx(distance, "m") +
+        report(BodyReport::name(std::min(i, j)),
+               "overlaps " + BodyReport::name(std::max(i, j)) + " by " + approx(d - distance, "m") +
+                   " (centres " + approx(distance, "m") +
                    " apart); bodies may overlap by at most max_overlap R = " + approx(tolerance, "m"));
     }
   }
-  if (unlisted > 0)
-    checker.add("particles.bodies", "... and " + std::to_string(unlisted) + " more problems of bodies");
+  report.finish();
+}
+
+// Explicit bodies against the beads of the wall they start with, with the same tolerance.
+void check_bodies_against_beads(const v1::Scene& s, const dem::WallGeometry& wall, Checker& checker) {
+  const auto& bodies = s.particles().bodies();
+  if (bodies.empty() || wall.beads.empty()) return;
+  const double R = 0.5 * s.particles().diameter(), L = s.pipe().length();
+  const double contact = R + 0.5 * wall.bead_diameter, tolerance = s.run().max_overlap() * R;
+  std::vector<Eigen::Vector3d> beads = wall.beads;
+  auto below = [](const Eigen::Vector3d& bead, double z) { return bead.z() < z; };
+  std::sort(beads.begin(), beads.end(), [](const auto& a, const auto& b) { return a.z() < b.z(); });
+  BodyReport report(checker);
+  for (int i = 0; i < bodies.size(); ++i) {
+    const v1::Vec3& p = bodies[i].position();
+    const Eigen::Vector3d x(p.x(), p.y(), p.z());
+    for (const double image : {-L, 0.0, L}) {  // the beads one length below, in place and above
+      const Eigen::Vector3d shift(0, 0, image);
+      for (auto bead = std::lower_bound(beads.begin(), beads.end(), x.z() - image - contact, below);
+           bead != beads.end() && bead->z() < x.z() - image + contact; ++bead) {
+        const double overlap = contact - (x - (*bead + shift)).norm();
+        if (overlap > tolerance)
+          report(BodyReport::name(i),
+                 "overlaps the bead at (" + approx(bead->x(), "") + ", " + approx(bead->y(), "") + ", " +
+                     approx(bead->z(), "m") + ") by " + approx(overlap, "m") +
+                     "; bodies may overlap by at most max_overlap R = " + approx(tolerance, "m"));
+      }
+    }
+  }
+  report.finish();
 }
 
 void check_material(const v1::Material& m, Checker& checker) {
@@ -294,9 +335,9 @@ void check_measure(const v1::Scene& s, Checker& checker) {
   } else {
     const double default_slabs = std::round(s.pipe().length() / s.particles().diameter());
     if (default_slabs > kMaxSlabs)
-      checker.add("measure.slabs", "is not given, and its default round(pipe.length / particles.diameter) = " +
-                                       approx(default_slabs) + " exceeds " + number(kMaxSlabs) +
-                                       ": give measure.slabs");
+      checker.add("measure.slabs",
+                  "is not given, and its default round(pipe.length / particles.diameter) = " +
+                      approx(default_slabs) + " exceeds " + number(kMaxSlabs) + ": give measure.slabs");
   }
   checker.non_negative("measure.snapshot_interval", m.snapshot_interval(), "s");
   if (m.has_settle_time())
@@ -331,8 +372,8 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
                     with_unit(derived.collision_time, "s") + ")");
   const double steps = resolved.run().duration() / dt;
   checker.check(steps <= kMaxSteps, "run.duration", resolved.run().duration(), "s",
-                "gives " + approx(steps) + " steps of " + with_unit(dt, "s") + "; at most " + number(kMaxSteps) +
-                    " are allowed");
+                "gives " + approx(steps) + " steps of " + with_unit(dt, "s") + "; at most " +
+                    number(kMaxSteps) + " are allowed");
   const std::string at_least_a_step = "must be at least one timestep, " + with_unit(dt, "s");
   checker.check(resolved.measure().sample_interval() >= dt, "measure.sample_interval",
                 resolved.measure().sample_interval(), "s", at_least_a_step);
@@ -346,6 +387,8 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
                   "gives no beads in a pipe of length " + with_unit(resolved.pipe().length(), "m") +
                       "; it must allow at least one bead (rings: at most the pipe length)");
   };
+  check_bodies_against_beads(resolved, derived.startup_steps > 0 ? derived.startup_wall : derived.wall,
+                             checker);
   check_beads(resolved.texture(), "texture", derived.wall);
   if (resolved.run().has_startup())
     check_beads(resolved.run().startup().texture(), "run.startup.texture", derived.startup_wall);

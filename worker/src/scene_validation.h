@@ -20,7 +20,8 @@ inline constexpr double kMaxFillFraction = 0.64;
 std::vector<SceneProblem> find_problems(const v1::Scene& given, const v1::Scene& resolved);
 
 // Problems that need the core's derived values: the timestep (given or default) against the stable limit
-// derived.max_timestep, intervals shorter than a step, a texture that yields no beads.
+// derived.max_timestep, the number of steps, intervals shorter than a step, a texture that yields no
+// beads, explicit bodies overlapping the beads they start among.
 std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const dem::Derived& derived,
                                                 double timestep);
 
