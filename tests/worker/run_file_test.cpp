@@ -106,6 +106,7 @@ TEST(RunFile, ValuesMatchTheSummary) {
   ScratchDir dir;
   const RunSummary summary = run_tiny(dir);
   const RunFile file(dir / "run.h5");
+  EXPECT_EQ(file.format_version(), 1);
 
   EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux,
               1e-12 * std::abs(summary.mass_flux));
@@ -163,6 +164,8 @@ TEST(RunFile, HoldsTheBeadsOfTheTextures) {
                  "run.startup.texture.rings.wavelength=0.0025"});
   const RunFile file(dir / "run.h5");
   // Helix: 44 beads per 5 mm over 10 mm; rings: 4 rings of 44.
+  EXPECT_TRUE(file.exists("particles/beads/box/edges"));
+  EXPECT_FALSE(file.exists("particles/beads/velocity"));  // the beads are fixed
   EXPECT_EQ(file.read("particles/beads/position").shape, (std::vector<std::uint64_t>{88, 3}));
   EXPECT_EQ(file.read("particles/startup_beads/position").shape, (std::vector<std::uint64_t>{176, 3}));
   EXPECT_NEAR(file.read("particles/beads/diameter").values.at(0), 0.1 * 4.8e-3, 1e-15);

@@ -14,7 +14,6 @@ void set(v1::Vec3& out, const Eigen::Vector3d& v) {
   out.set_y(v.y());
   out.set_z(v.z());
 }
-}  // namespace
 
 v1::Scene state_scene(const v1::Scene& resolved, const dem::Simulation& sim) {
   v1::Scene scene = resolved;
@@ -33,6 +32,7 @@ v1::Scene state_scene(const v1::Scene& resolved, const dem::Simulation& sim) {
   scene.mutable_measure()->clear_settle_time();  // statistics start at once: the state is the start
   return scene;
 }
+}  // namespace
 
 void save_state(const std::filesystem::path& path, const v1::Scene& resolved, const dem::Simulation& sim,
                 const std::string& origin) {

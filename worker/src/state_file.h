@@ -10,9 +10,7 @@
 
 namespace pipeflow::worker {
 
-v1::Scene state_scene(const v1::Scene& resolved, const dem::Simulation& sim);
-
-// Writes state_scene in text format, with a header naming where the state comes from; the file
+// Writes the state scene in text format, with a header naming where the state comes from; the file
 // appears only once complete.
 void save_state(const std::filesystem::path& path, const v1::Scene& resolved, const dem::Simulation& sim,
                 const std::string& origin);
