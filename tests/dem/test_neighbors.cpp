@@ -83,16 +83,21 @@ TEST(NeighborList, CommonDriftNeedsNoRebuildAndMissesNoContact) {
   NeighborList list;
   list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
   list.build(x, images);
-  // A fall of ten skins as a whole, with individual jitter just under half the skin.
+  // A fall of ten skins as a whole in 100 steps, checked every step as the time loop does, with
+  // individual jitter that ends just under half the skin.
   Random random(9, RandomStream::placement);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const Eigen::Vector3d jitter(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
-    x[i] += Eigen::Vector3d(0, 0, -10 * kSkin) + 0.45 * kSkin * jitter.normalized();
-    const double wraps = std::floor(x[i].z() / kLength);
-    x[i].z() -= kLength * wraps;
-    images[i] += static_cast<int>(wraps);
+  std::vector<Eigen::Vector3d> jitter;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    jitter.push_back(Eigen::Vector3d(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)).normalized());
+  for (int step = 0; step < 100; ++step) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      x[i] += Eigen::Vector3d(0, 0, -0.1 * kSkin) + 0.0045 * kSkin * jitter[i];
+      const double wraps = std::floor(x[i].z() / kLength);
+      x[i].z() -= kLength * wraps;
+      images[i] += static_cast<int>(wraps);
+    }
+    ASSERT_FALSE(list.check(x, images).rebuild) << "step " << step;
   }
-  EXPECT_FALSE(list.check(x, images).rebuild);
   const auto listed = listed_pairs(list);
   for (auto pair : brute_force_pairs(x, 2 * kRadius)) EXPECT_TRUE(listed.count(pair)) << pair.first << "-" << pair.second;
 

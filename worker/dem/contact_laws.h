@@ -41,8 +41,8 @@ struct Frictionless {  // mu = 0: no tangential force, no torque, no rotation
 
 struct CapOnTotal {  // eqn 4: spring plus damping capped at mu f_n (LAMMPS mindlin)
   static constexpr bool enabled = true;
-  static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt, double gt,
-                               double cap) {
+  [[gnu::always_inline]] static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt,
+                                                      double gt, double cap) {
     const Eigen::Vector3d trial = -kt * s - gt * vt;
     const double trial_sq = trial.squaredNorm();
     if (trial_sq <= cap * cap) return trial;
@@ -54,8 +54,8 @@ struct CapOnTotal {  // eqn 4: spring plus damping capped at mu f_n (LAMMPS mind
 
 struct CapOnSpring {  // LIGGGHTS `tangential history`: only the spring is tested; damping while sticking
   static constexpr bool enabled = true;
-  static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt, double gt,
-                               double cap) {
+  [[gnu::always_inline]] static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt,
+                                                      double gt, double cap) {
     const Eigen::Vector3d spring = -kt * s;
     const double spring_sq = spring.squaredNorm();
     if (spring_sq <= cap * cap) return spring - gt * vt;
@@ -73,8 +73,9 @@ struct ContactForce {
   Eigen::Vector3d tangential;
 };
 
+// Always inlined: it is the body of the innermost loops.
 template <class Damping, class Tangential>
-inline ContactForce contact_force(const ContactParams& p, const Eigen::Vector3d& n, double xi,
+[[gnu::always_inline]] inline ContactForce contact_force(const ContactParams& p, const Eigen::Vector3d& n, double xi,
                                   const Eigen::Vector3d& v_rel, const Eigen::Vector3d& spin,
                                   Eigen::Vector3d& shear, double dt) {
   const double sqrt_xi = std::sqrt(xi);

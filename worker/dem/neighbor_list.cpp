@@ -29,34 +29,33 @@ std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) cons
           std::clamp(static_cast<int>(std::floor(p.z() / cell_z_)), 0, nz_ - 1)};
 }
 
-NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) const {
+NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
   Check result;
-  if (reference_.size() != x.size()) {
-    result.rebuild = true;
-  }
-  Eigen::Vector3d mean_drift = Eigen::Vector3d::Zero();
-  auto displacement = [&](std::size_t i) {
-    Eigen::Vector3d d = x[i] - reference_[i];
-    d.z() += images[i] * length_;
-    return d;
-  };
-  for (std::size_t i = 0; i < x.size(); ++i) {
+  for (std::size_t i = 0; i < x.size(); ++i)
     if (!x[i].allFinite()) {
       result.non_finite_body = static_cast<long>(i);
       return result;
     }
-    if (!result.rebuild) mean_drift += displacement(i);
+  if (!built_for(x.size())) {
+    result.rebuild = true;
+    return result;
   }
-  if (result.rebuild || x.empty()) return result;
-  mean_drift /= static_cast<double>(x.size());
-  // Any pair's separation changed by at most twice the largest deviation from the common drift.
+  double max_deviation_sq = 0;
+  const Eigen::Vector3d centre = drift();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if ((displacement(i) - mean_drift).squaredNorm() > skin_half_sq_) {
-      result.rebuild = true;
-      break;
-    }
+    const Eigen::Vector3d d = displacement(i, x[i], images[i]);
+    max_deviation_sq = std::max(max_deviation_sq, (d - centre).squaredNorm());
+    sum += d;
   }
+  result.rebuild = needs_rebuild(max_deviation_sq, x.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(x.size())));
   return result;
+}
+
+bool NeighborList::needs_rebuild(double max_deviation_sq, const Eigen::Vector3d& mean_displacement) {
+  drift_step_ = mean_displacement - drift_;
+  drift_ = mean_displacement;
+  return max_deviation_sq > skin_half_sq_;
 }
 
 void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
@@ -88,18 +87,18 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
             if (j <= static_cast<int>(i)) continue;
             Eigen::Vector3d d = x[i] - x[j];
             d.z() = wrap_axial(d.z(), length_);
-            if (d.squaredNorm() < cutoff_sq) new_entries.push_back({j, Eigen::Vector3d::Zero()});
+            if (d.squaredNorm() < cutoff_sq) new_entries.push_back({j, false, Eigen::Vector3d::Zero()});
           }
     }
     std::sort(new_entries.begin() + first, new_entries.end(),
               [](const Entry& a, const Entry& b) { return a.j < b.j; });
     if (keep_history) {
-      // Both lists of i are sorted by j: carry the tangential history of pairs that stay listed.
+      // Both lists of i are sorted by j: carry the contact state of pairs that stay listed.
       auto old_it = entries_.begin() + offsets_[i];
       const auto old_end = entries_.begin() + offsets_[i + 1];
       for (auto it = new_entries.begin() + first; it != new_entries.end() && old_it != old_end; ++it) {
         while (old_it != old_end && old_it->j < it->j) ++old_it;
-        if (old_it != old_end && old_it->j == it->j) it->shear = old_it->shear;
+        if (old_it != old_end && old_it->j == it->j) *it = *old_it;
       }
     }
   }
@@ -108,6 +107,8 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
   entries_ = std::move(new_entries);
   reference_ = x;
   for (std::size_t i = 0; i < n; ++i) reference_[i].z() += images[i] * length_;
+  drift_.setZero();
+  drift_step_.setZero();
   ++builds_;
 }
 

@@ -12,6 +12,7 @@ class NeighborList {
  public:
   struct Entry {
     int j;
+    bool touching;          // in contact at the last force evaluation; false: shear is stale
     Eigen::Vector3d shear;  // accumulated tangential displacement of the contact, m
   };
 
@@ -23,11 +24,27 @@ class NeighborList {
     bool rebuild = false;
     long non_finite_body = -1;  // a body whose position is NaN or Inf, or -1
   };
-  // Whether the list may have missed a pair: some body moved more than skin/2 relative to the common
-  // drift of all bodies since the last build. A packing falling as a whole needs no rebuild.
+  // Whether the list may have missed a pair: some body moved more than skin/2 away from the drift
+  // point since the last build, so that a pair's separation may have changed by more than the skin.
+  // Measured from the packing's mean drift, a packing falling as a whole needs no rebuild.
   // images counts each body's crossings of the periodic seam, so that any distance travelled counts.
-  Check check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) const;
+  Check check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
+
+  // The pieces of check() for a caller that visits every body anyway (the time loop):
+  // displacement of body i since the last build,
+  Eigen::Vector3d displacement(std::size_t i, const Eigen::Vector3d& x, int image) const {
+    Eigen::Vector3d d = x - reference_[i];
+    d.z() += image * length_;
+    return d;
+  }
+  // the point deviations are measured from (any point gives a valid bound; this one extrapolates
+  // the mean displacement of the last two checks, so a steady drift costs no skin),
+  Eigen::Vector3d drift() const { return drift_ + drift_step_; }
+  // and the verdict from the largest squared deviation and the mean displacement, which becomes the
+  // next drift point.
+  bool needs_rebuild(double max_deviation_sq, const Eigen::Vector3d& mean_displacement);
+  bool built_for(std::size_t bodies) const { return reference_.size() == bodies; }
 
   std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
   // Entries of body i are entries()[begin(i) .. begin(i + 1)).
@@ -46,6 +63,8 @@ class NeighborList {
   std::vector<int> offsets_;
   std::vector<Entry> entries_;
   std::vector<Eigen::Vector3d> reference_;  // unwrapped positions at the last build
+  Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();       // mean displacement at the last check
+  Eigen::Vector3d drift_step_ = Eigen::Vector3d::Zero();  // its change over the last check
   std::vector<int> cell_head_, cell_next_;
   std::int64_t builds_ = 0;
 };

@@ -157,6 +157,10 @@ struct BeadContact {
   int bead;
   Vector3d shear;
 };
+struct WallContact {
+  bool touching = false;
+  Vector3d shear = Vector3d::Zero();
+};
 // More simultaneous bead contacts than this is a pathological overlap, reported as such.
 constexpr int kMaxBeadContacts = 16;
 
@@ -172,7 +176,7 @@ struct SimulationState {
   double wall_radius = 0;
   BeadGrid beads;
   NeighborList neighbors;
-  std::vector<Vector3d> wall_shear;
+  std::vector<WallContact> wall_contacts;
   std::vector<BeadContact> bead_contacts;  // kMaxBeadContacts slots per body
   std::vector<int> bead_contact_count;
   Effects effects;
@@ -243,14 +247,98 @@ class Kernel {
 
 namespace {
 
+// The tangential history of a contact that may have just begun: it starts from zero.
+inline Vector3d& current_history(bool& touching, Vector3d& shear) {
+  if (!touching) {
+    shear.setZero();
+    touching = true;
+  }
+  return shear;
+}
+
 template <class Damping, class Tangential, bool kBeads, bool kGravity>
 class KernelFor final : public Kernel {
  public:
   void compute_forces(SimulationState& s, double history_dt) const override {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      s.f[i].setZero();
+      s.t[i].setZero();
+    }
+    accumulate_forces(s, history_dt);
+  }
+
+  // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
+  // full kick, fused with the next drift into one pass over the bodies; the velocities are
+  // synchronised again at the end of every call (where observers look at them).
+  void advance(SimulationState& s, std::int64_t steps) const override {
+    if (steps <= 0) return;
+    kick_and_drift(s, 0.5 * s.dt);
+    for (std::int64_t step = 0; step < steps; ++step) {
+      accumulate_forces(s, s.dt);
+      if (s.max_xi > s.overlap_limit)
+        throw InstabilityError(
+            s.time(), s.max_xi_body,
+            format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
+                   "too fast for this timestep or the material too soft",
+                   s.max_xi / s.radius));
+      if (step + 1 < steps) {
+        kick_and_drift(s, s.dt);
+      } else {
+        kick(s, 0.5 * s.dt);
+      }
+    }
+  }
+
+ private:
+  [[gnu::always_inline]] static void kick_body(SimulationState& s, std::size_t i, double tau) {
+    s.v[i] += tau * s.inv_mass * s.f[i];
+    if constexpr (kGravity) s.v[i] += tau * s.gravity;
+    if constexpr (Tangential::enabled) s.w[i] += tau * s.inv_inertia * s.t[i];
+  }
+
+  static void kick(SimulationState& s, double tau) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, tau);
+  }
+
+  // Kicks by tau, moves the bodies one step, clears the forces for the next evaluation and checks
+  // the neighbour list, all in one pass.
+  static void kick_and_drift(SimulationState& s, double tau) {
+    const double dt = s.dt;
+    const std::size_t n = s.x.size();
+    const Vector3d centre = s.neighbors.drift();
+    Vector3d sum_v = Vector3d::Zero(), sum_displacement = Vector3d::Zero();
+    double max_deviation_sq = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      kick_body(s, i, tau);
+      Vector3d& x = s.x[i];
+      x += dt * s.v[i];
+      if constexpr (kGravity) sum_v += s.v[i];
+      if (x.z() >= s.length) {
+        x.z() -= s.length;
+        ++s.image[i];
+      } else if (x.z() < 0) {
+        x.z() += s.length;
+        --s.image[i];
+      }
+      s.f[i].setZero();
+      if constexpr (Tangential::enabled) s.t[i].setZero();
+      const Vector3d d = s.neighbors.displacement(i, x, s.image[i]);
+      max_deviation_sq = std::max(max_deviation_sq, (d - centre).squaredNorm());
+      sum_displacement += d;
+    }
+    if constexpr (kGravity) s.gravity_displacement += s.gravity.dot(sum_v) * dt;
+    ++s.step;
+    if (!sum_displacement.allFinite()) {  // NaN propagates into the sum, not through std::max
+      long body = 0;
+      while (body + 1 < static_cast<long>(n) && s.x[body].allFinite()) ++body;
+      throw InstabilityError(s.time(), body, "position is NaN or infinite");
+    }
+    if (s.neighbors.needs_rebuild(max_deviation_sq, sum_displacement / static_cast<double>(n)))
+      s.neighbors.build(s.x, s.image);
+  }
+
+  static void accumulate_forces(SimulationState& s, double history_dt) {
     const int n_bodies = static_cast<int>(s.x.size());
-    for (int i = 0; i < n_bodies; ++i) s.f[i].setZero();
-    if constexpr (Tangential::enabled)
-      for (int i = 0; i < n_bodies; ++i) s.t[i].setZero();
     s.max_xi = 0;
     s.max_xi_body = -1;
     auto track_overlap = [&](int i, double xi) {
@@ -267,15 +355,15 @@ class KernelFor final : public Kernel {
         double xi;
         Vector3d n;
         if (!pair_overlap(s, i, e.j, xi, n)) {
-          if constexpr (Tangential::enabled) e.shear.setZero();  // contact lost: forget its history
+          if (e.touching) e.touching = false;  // contact lost: its history goes
           continue;
         }
         track_overlap(i, xi);
         const double lever = s.radius - 0.5 * xi;
         Vector3d spin = Vector3d::Zero();
         if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
-        const ContactForce c =
-            contact_force<Damping, Tangential>(s.pp, n, xi, s.v[i] - s.v[e.j], spin, e.shear, history_dt);
+        const ContactForce c = contact_force<Damping, Tangential>(
+            s.pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
         s.f[i] += c.total;
         s.f[e.j] -= c.total;
         if constexpr (Tangential::enabled) {
@@ -289,63 +377,19 @@ class KernelFor final : public Kernel {
     for (int i = 0; i < n_bodies; ++i) {
       double xi;
       Vector3d n;
+      WallContact& wall = s.wall_contacts[i];
       if (wall_overlap(s, i, xi, n)) {
         track_overlap(i, xi);
-        apply_fixed_partner(s, i, s.pw, xi, n, s.wall_shear[i], history_dt);
-      } else if constexpr (Tangential::enabled) {
-        s.wall_shear[i].setZero();
+        apply_fixed_partner(s, i, s.pw, xi, n, current_history(wall.touching, wall.shear), history_dt);
+      } else if (wall.touching) {
+        wall.touching = false;
       }
       if constexpr (kBeads) bead_contacts(s, i, history_dt, track_overlap);
     }
   }
 
-  void advance(SimulationState& s, std::int64_t steps) const override {
-    const double dt = s.dt, half = 0.5 * s.dt;
-    const int n_bodies = static_cast<int>(s.x.size());
-    for (std::int64_t step = 0; step < steps; ++step) {
-      Vector3d sum_v = Vector3d::Zero();
-      for (int i = 0; i < n_bodies; ++i) {
-        s.v[i] += half * s.inv_mass * s.f[i];
-        if constexpr (kGravity) s.v[i] += half * s.gravity;
-        if constexpr (Tangential::enabled) s.w[i] += half * s.inv_inertia * s.t[i];
-        s.x[i] += dt * s.v[i];
-        if constexpr (kGravity) sum_v += s.v[i];
-        double& z = s.x[i].z();
-        if (z >= s.length) {
-          z -= s.length;
-          ++s.image[i];
-        } else if (z < 0) {
-          z += s.length;
-          --s.image[i];
-        }
-      }
-      if constexpr (kGravity) s.gravity_displacement += s.gravity.dot(sum_v) * dt;
-      ++s.step;
-
-      const NeighborList::Check check = s.neighbors.check(s.x, s.image);
-      if (check.non_finite_body >= 0)
-        throw InstabilityError(s.time(), check.non_finite_body, "position is NaN or infinite");
-      if (check.rebuild) s.neighbors.build(s.x, s.image);
-
-      compute_forces(s, dt);
-      if (s.max_xi > s.overlap_limit)
-        throw InstabilityError(
-            s.time(), s.max_xi_body,
-            format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
-                   "too fast for this timestep or the material too soft",
-                   s.max_xi / s.radius));
-
-      for (int i = 0; i < n_bodies; ++i) {
-        s.v[i] += half * s.inv_mass * s.f[i];
-        if constexpr (kGravity) s.v[i] += half * s.gravity;
-        if constexpr (Tangential::enabled) s.w[i] += half * s.inv_inertia * s.t[i];
-      }
-    }
-  }
-
- private:
   // A contact with a partner of infinite mass at rest (the wall or a bead).
-  static void apply_fixed_partner(SimulationState& s, int i, const ContactParams& p, double xi,
+  [[gnu::always_inline]] static void apply_fixed_partner(SimulationState& s, int i, const ContactParams& p, double xi,
                                   const Vector3d& n, Vector3d& shear, double history_dt) {
     const double lever = s.radius - 0.5 * xi;
     Vector3d spin = Vector3d::Zero();
@@ -440,7 +484,7 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
   s.f.assign(n, Vector3d::Zero());
   s.t.assign(n, Vector3d::Zero());
   s.image.assign(n, 0);
-  s.wall_shear.assign(n, Vector3d::Zero());
+  s.wall_contacts.assign(n, WallContact{});
   s.bead_contacts.assign(n * kMaxBeadContacts, BeadContact{-1, Vector3d::Zero()});
   s.bead_contact_count.assign(n, 0);
   set_wall(d.startup_wall);
