@@ -153,16 +153,17 @@ Derived derive(const SceneSpec& s) {
 
 class Kernel;
 
-struct BeadContact {
-  int bead;
-  Vector3d shear;
-};
 struct WallContact {
   bool touching = false;
   Vector3d shear = Vector3d::Zero();
 };
-// More simultaneous bead contacts than this is a pathological overlap, reported as such.
-constexpr int kMaxBeadContacts = 16;
+// The beads a body may touch while it stays within half a skin of `reference`: beads are fixed, so
+// each body's list is rebuilt on its own when that body has moved.
+struct BeadList {
+  bool valid = false;
+  Vector3d reference = Vector3d::Zero();
+  std::vector<NeighborList::Entry> entries;  // j is the bead's index
+};
 
 struct SimulationState {
   std::vector<Vector3d> x, v, w, f, t;
@@ -177,8 +178,10 @@ struct SimulationState {
   BeadGrid beads;
   NeighborList neighbors;
   std::vector<WallContact> wall_contacts;
-  std::vector<BeadContact> bead_contacts;  // kMaxBeadContacts slots per body
-  std::vector<int> bead_contact_count;
+  std::vector<BeadList> bead_lists;
+  std::vector<NeighborList::Entry> bead_scratch;  // the list being replaced, reused between rebuilds
+  double bead_radius = 0;
+  double skin = 0;
   Effects effects;
   std::unique_ptr<Kernel> kernel;
   std::int64_t step = 0;
@@ -216,22 +219,24 @@ inline bool wall_overlap(const SimulationState& s, int i, double& xi, Vector3d& 
   return true;
 }
 
-// Calls visit(bead_id, xi, n) for every bead body i overlaps.
-template <class Visit>
-inline void for_each_bead_overlap(const SimulationState& s, int i, Visit&& visit) {
+// Whether body i (outside `reach` from the axis) can touch a bead at all.
+inline bool near_beads(const SimulationState& s, int i) {
   const Vector3d& p = s.x[i];
-  const double bead_radius = 0.5 * s.wall.bead_diameter;
-  const double reach = s.wall_radius - s.radius - bead_radius;
-  if (p.x() * p.x() + p.y() * p.y() <= reach * reach) return;
-  const double contact = s.radius + bead_radius;
-  s.beads.for_each_near(p.z(), [&](int id, const Vector3d& b) {
-    Vector3d d = p - b;
-    d.z() = wrap_axial(d.z(), s.length);
-    const double r2 = d.squaredNorm();
-    if (r2 >= contact * contact) return;
-    const double r = std::sqrt(r2);
-    visit(id, contact - r, Vector3d(d / r));
-  });
+  const double reach = s.wall_radius - s.radius - s.bead_radius;
+  return p.x() * p.x() + p.y() * p.y() > reach * reach;
+}
+
+// Overlap of body i with the bead at b; n points from the bead to the body.
+inline bool bead_overlap(const SimulationState& s, int i, const Vector3d& b, double& xi, Vector3d& n) {
+  Vector3d d = s.x[i] - b;
+  d.z() = wrap_axial(d.z(), s.length);
+  const double r2 = d.squaredNorm();
+  const double contact = s.radius + s.bead_radius;
+  if (r2 >= contact * contact) return false;
+  const double r = std::sqrt(r2);
+  xi = contact - r;
+  n = d / r;
+  return true;
 }
 
 }  // namespace
@@ -401,23 +406,41 @@ class KernelFor final : public Kernel {
 
   template <class Track>
   static void bead_contacts(SimulationState& s, int i, double history_dt, Track& track_overlap) {
-    BeadContact* slots = &s.bead_contacts[static_cast<std::size_t>(i) * kMaxBeadContacts];
-    int& count = s.bead_contact_count[i];
-    // The previous contacts keep their history; new ones start from zero; lost ones are dropped.
-    BeadContact previous[kMaxBeadContacts];
-    const int previous_count = count;
-    std::copy(slots, slots + previous_count, previous);
-    count = 0;
-    for_each_bead_overlap(s, i, [&](int bead, double xi, const Vector3d& n) {
-      if (count == kMaxBeadContacts)
-        throw InstabilityError(s.time(), i, "touches more than 16 wall beads at once");
+    if (!near_beads(s, i)) return;
+    BeadList& list = s.bead_lists[i];
+    Vector3d moved = s.x[i] - list.reference;
+    moved.z() = wrap_axial(moved.z(), s.length);
+    if (!list.valid || moved.squaredNorm() > 0.25 * s.skin * s.skin) rebuild_bead_list(s, i);
+    for (NeighborList::Entry& e : list.entries) {
+      double xi;
+      Vector3d n;
+      if (!bead_overlap(s, i, s.wall.beads[e.j], xi, n)) {
+        if (e.touching) e.touching = false;
+        continue;
+      }
       track_overlap(i, xi);
-      BeadContact& contact = slots[count++];
-      contact = {bead, Vector3d::Zero()};
-      for (int k = 0; k < previous_count; ++k)
-        if (previous[k].bead == bead) contact.shear = previous[k].shear;
-      apply_fixed_partner(s, i, s.pb, xi, n, contact.shear, history_dt);
+      apply_fixed_partner(s, i, s.pb, xi, n, current_history(e.touching, e.shear), history_dt);
+    }
+  }
+
+  // The beads within contact distance plus the skin, keeping the history of those still listed.
+  static void rebuild_bead_list(SimulationState& s, int i) {
+    BeadList& list = s.bead_lists[i];
+    std::swap(list.entries, s.bead_scratch);
+    list.entries.clear();
+    const Vector3d& p = s.x[i];
+    const double cutoff = s.radius + s.bead_radius + s.skin;
+    s.beads.for_each_near(p.z(), [&](int id, const Vector3d& b) {
+      Vector3d d = p - b;
+      d.z() = wrap_axial(d.z(), s.length);
+      if (d.squaredNorm() >= cutoff * cutoff) return;
+      NeighborList::Entry entry{id, false, Vector3d::Zero()};
+      for (const NeighborList::Entry& old : s.bead_scratch)
+        if (old.j == id) entry = old;
+      list.entries.push_back(entry);
     });
+    list.reference = p;
+    list.valid = true;
   }
 };
 
@@ -485,8 +508,8 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
   s.t.assign(n, Vector3d::Zero());
   s.image.assign(n, 0);
   s.wall_contacts.assign(n, WallContact{});
-  s.bead_contacts.assign(n * kMaxBeadContacts, BeadContact{-1, Vector3d::Zero()});
-  s.bead_contact_count.assign(n, 0);
+  s.bead_lists.assign(n, BeadList{});
+  s.skin = scene.neighbor_skin * scene.particle_diameter;
   set_wall(d.startup_wall);
 }
 
@@ -496,12 +519,13 @@ void Simulation::set_wall(const WallGeometry& wall) {
   SimulationState& s = *state_;
   s.wall = wall;
   s.wall_radius = 0.5 * wall.diameter;
-  s.beads = BeadGrid(wall.beads, s.length, s.radius + 0.5 * wall.bead_diameter);
+  s.bead_radius = 0.5 * wall.bead_diameter;
+  s.beads = BeadGrid(wall.beads, s.length, s.radius + s.bead_radius + s.skin);
   s.pb = bead_params(scene_, derived_, wall);
-  std::fill(s.bead_contact_count.begin(), s.bead_contact_count.end(), 0);
+  for (BeadList& list : s.bead_lists) list.valid = false;
   s.effects = effects_override_.value_or(Effects::for_scene(scene_, wall));
   s.kernel = make_kernel(s.effects);
-  s.neighbors.configure(s.wall_radius, s.length, 2.0 * s.radius, scene_.neighbor_skin * scene_.particle_diameter);
+  s.neighbors.configure(s.wall_radius, s.length, 2.0 * s.radius, s.skin);
   s.neighbors.build(s.x, s.image);
   s.kernel->compute_forces(s, 0.0);
 }
@@ -543,7 +567,10 @@ double Simulation::elastic_energy() const {
     for (int k = s.neighbors.begin(i); k < s.neighbors.begin(i + 1); ++k)
       if (pair_overlap(s, i, s.neighbors.entries()[k].j, xi, n)) sum += energy(s.pp, xi);
     if (wall_overlap(s, i, xi, n)) sum += energy(s.pw, xi);
-    for_each_bead_overlap(s, i, [&](int, double bead_xi, const Vector3d&) { sum += energy(s.pb, bead_xi); });
+    if (near_beads(s, i))
+      s.beads.for_each_near(s.x[i].z(), [&](int, const Vector3d& b) {
+        if (bead_overlap(s, i, b, xi, n)) sum += energy(s.pb, xi);
+      });
   }
   return sum;
 }
