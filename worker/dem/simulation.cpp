@@ -153,6 +153,12 @@ Derived derive(const SceneSpec& s) {
 
 class Kernel;
 
+// The sizes the overlap tests need. The kernels copy them into locals, so that their writes to
+// forces (doubles too) cannot force the compiler to reload them.
+struct Geometry {
+  double length = 0, radius = 0, wall_radius = 0, bead_radius = 0, skin = 0;
+};
+
 struct WallContact {
   bool touching = false;
   Vector3d shear = Vector3d::Zero();
@@ -168,20 +174,18 @@ struct BeadList {
 struct SimulationState {
   std::vector<Vector3d> x, v, w, f, t;
   std::vector<int> image;
-  double radius = 0, inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
-  double length = 0, dt = 0;
+  Geometry geometry;
+  double inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
+  double dt = 0;
   Vector3d gravity = Vector3d::Zero();  // m/s^2
   double overlap_limit = 0;  // m
   ContactParams pp, pw, pb;
   WallGeometry wall;
-  double wall_radius = 0;
   BeadGrid beads;
   NeighborList neighbors;
   std::vector<WallContact> wall_contacts;
   std::vector<BeadList> bead_lists;
   std::vector<NeighborList::Entry> bead_scratch;  // the list being replaced, reused between rebuilds
-  double bead_radius = 0;
-  double skin = 0;
   Effects effects;
   std::unique_ptr<Kernel> kernel;
   std::int64_t step = 0;
@@ -194,12 +198,13 @@ struct SimulationState {
 
 namespace {
 
-// Overlap of bodies i and j: xi > 0 and the unit normal from j to i when they touch.
-inline bool pair_overlap(const SimulationState& s, int i, int j, double& xi, Vector3d& n) {
-  Vector3d d = s.x[i] - s.x[j];
-  d.z() = wrap_axial(d.z(), s.length);
+// Overlap of a sphere at a with one at b whose radii sum to `contact`: xi > 0 and the unit normal
+// from b to a when they touch (for pairs of bodies and for bodies against beads).
+inline bool sphere_overlap(const Vector3d& a, const Vector3d& b, double contact, double length, double& xi,
+                           Vector3d& n) {
+  Vector3d d = a - b;
+  d.z() = wrap_axial(d.z(), length);
   const double r2 = d.squaredNorm();
-  const double contact = 2.0 * s.radius;
   if (r2 >= contact * contact) return false;
   const double r = std::sqrt(r2);
   xi = contact - r;
@@ -207,11 +212,10 @@ inline bool pair_overlap(const SimulationState& s, int i, int j, double& xi, Vec
   return true;
 }
 
-// Overlap of body i with the cylinder wall; n points from the wall towards the axis.
-inline bool wall_overlap(const SimulationState& s, int i, double& xi, Vector3d& n) {
-  const Vector3d& p = s.x[i];
+// Overlap of a body at p with the cylinder wall; n points from the wall towards the axis.
+inline bool wall_overlap(const Vector3d& p, const Geometry& g, double& xi, Vector3d& n) {
   const double r2 = p.x() * p.x() + p.y() * p.y();
-  const double inner = s.wall_radius - s.radius;
+  const double inner = g.wall_radius - g.radius;
   if (r2 <= inner * inner) return false;
   const double r = std::sqrt(r2);
   xi = r - inner;
@@ -219,24 +223,10 @@ inline bool wall_overlap(const SimulationState& s, int i, double& xi, Vector3d& 
   return true;
 }
 
-// Whether body i (outside `reach` from the axis) can touch a bead at all.
-inline bool near_beads(const SimulationState& s, int i) {
-  const Vector3d& p = s.x[i];
-  const double reach = s.wall_radius - s.radius - s.bead_radius;
+// Whether a body at p can touch a bead at all.
+inline bool near_beads(const Vector3d& p, const Geometry& g) {
+  const double reach = g.wall_radius - g.radius - g.bead_radius;
   return p.x() * p.x() + p.y() * p.y() > reach * reach;
-}
-
-// Overlap of body i with the bead at b; n points from the bead to the body.
-inline bool bead_overlap(const SimulationState& s, int i, const Vector3d& b, double& xi, Vector3d& n) {
-  Vector3d d = s.x[i] - b;
-  d.z() = wrap_axial(d.z(), s.length);
-  const double r2 = d.squaredNorm();
-  const double contact = s.radius + s.bead_radius;
-  if (r2 >= contact * contact) return false;
-  const double r = std::sqrt(r2);
-  xi = contact - r;
-  n = d / r;
-  return true;
 }
 
 }  // namespace
@@ -285,7 +275,7 @@ class KernelFor final : public Kernel {
             s.time(), s.max_xi_body,
             format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
                    "too fast for this timestep or the material too soft",
-                   s.max_xi / s.radius));
+                   s.max_xi / s.geometry.radius));
       if (step + 1 < steps) {
         kick_and_drift(s, s.dt);
       } else {
@@ -295,34 +285,44 @@ class KernelFor final : public Kernel {
   }
 
  private:
-  [[gnu::always_inline]] static void kick_body(SimulationState& s, std::size_t i, double tau) {
-    s.v[i] += tau * s.inv_mass * s.f[i];
-    if constexpr (kGravity) s.v[i] += tau * s.gravity;
-    if constexpr (Tangential::enabled) s.w[i] += tau * s.inv_inertia * s.t[i];
+  // What a kick by tau adds, per unit force, per unit torque, and from gravity.
+  struct Kick {
+    double per_force, per_torque;
+    Vector3d gravity;
+    Kick(const SimulationState& s, double tau)
+        : per_force(tau * s.inv_mass), per_torque(tau * s.inv_inertia), gravity(tau * s.gravity) {}
+  };
+
+  [[gnu::always_inline]] static void kick_body(SimulationState& s, std::size_t i, const Kick& k) {
+    s.v[i] += k.per_force * s.f[i];
+    if constexpr (kGravity) s.v[i] += k.gravity;
+    if constexpr (Tangential::enabled) s.w[i] += k.per_torque * s.t[i];
   }
 
   static void kick(SimulationState& s, double tau) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, tau);
+    const Kick k(s, tau);
+    for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, k);
   }
 
   // Kicks by tau, moves the bodies one step, clears the forces for the next evaluation and checks
   // the neighbour list, all in one pass.
   static void kick_and_drift(SimulationState& s, double tau) {
-    const double dt = s.dt;
+    const Kick k(s, tau);
+    const double dt = s.dt, length = s.geometry.length;
     const std::size_t n = s.x.size();
     const Vector3d centre = s.neighbors.drift();
     Vector3d sum_v = Vector3d::Zero(), sum_displacement = Vector3d::Zero();
     double max_deviation_sq = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      kick_body(s, i, tau);
+      kick_body(s, i, k);
       Vector3d& x = s.x[i];
       x += dt * s.v[i];
       if constexpr (kGravity) sum_v += s.v[i];
-      if (x.z() >= s.length) {
-        x.z() -= s.length;
+      if (x.z() >= length) {
+        x.z() -= length;
         ++s.image[i];
       } else if (x.z() < 0) {
-        x.z() += s.length;
+        x.z() += length;
         --s.image[i];
       }
       s.f[i].setZero();
@@ -343,32 +343,35 @@ class KernelFor final : public Kernel {
   }
 
   static void accumulate_forces(SimulationState& s, double history_dt) {
+    const Geometry g = s.geometry;
+    const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
     const int n_bodies = static_cast<int>(s.x.size());
-    s.max_xi = 0;
-    s.max_xi_body = -1;
+    double max_xi = 0;
+    long max_xi_body = -1;
     auto track_overlap = [&](int i, double xi) {
-      if (xi > s.max_xi) {
-        s.max_xi = xi;
-        s.max_xi_body = i;
+      if (xi > max_xi) {
+        max_xi = xi;
+        max_xi_body = i;
       }
     };
 
     auto& entries = s.neighbors.entries();
     for (int i = 0; i < n_bodies; ++i) {
+      const Vector3d xi_position = s.x[i];
       for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
         NeighborList::Entry& e = entries[k];
         double xi;
         Vector3d n;
-        if (!pair_overlap(s, i, e.j, xi, n)) {
+        if (!sphere_overlap(xi_position, s.x[e.j], 2.0 * g.radius, g.length, xi, n)) {
           if (e.touching) e.touching = false;  // contact lost: its history goes
           continue;
         }
         track_overlap(i, xi);
-        const double lever = s.radius - 0.5 * xi;
+        const double lever = g.radius - 0.5 * xi;
         Vector3d spin = Vector3d::Zero();
         if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
         const ContactForce c = contact_force<Damping, Tangential>(
-            s.pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
+            pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
         s.f[i] += c.total;
         s.f[e.j] -= c.total;
         if constexpr (Tangential::enabled) {
@@ -383,20 +386,23 @@ class KernelFor final : public Kernel {
       double xi;
       Vector3d n;
       WallContact& wall = s.wall_contacts[i];
-      if (wall_overlap(s, i, xi, n)) {
+      if (wall_overlap(s.x[i], g, xi, n)) {
         track_overlap(i, xi);
-        apply_fixed_partner(s, i, s.pw, xi, n, current_history(wall.touching, wall.shear), history_dt);
+        apply_fixed_partner(s, i, g, pw, xi, n, current_history(wall.touching, wall.shear), history_dt);
       } else if (wall.touching) {
         wall.touching = false;
       }
-      if constexpr (kBeads) bead_contacts(s, i, history_dt, track_overlap);
+      if constexpr (kBeads) bead_contacts(s, i, g, pb, history_dt, track_overlap);
     }
+    s.max_xi = max_xi;
+    s.max_xi_body = max_xi_body;
   }
 
   // A contact with a partner of infinite mass at rest (the wall or a bead).
-  [[gnu::always_inline]] static void apply_fixed_partner(SimulationState& s, int i, const ContactParams& p, double xi,
-                                  const Vector3d& n, Vector3d& shear, double history_dt) {
-    const double lever = s.radius - 0.5 * xi;
+  [[gnu::always_inline]] static void apply_fixed_partner(SimulationState& s, int i, const Geometry& g,
+                                                         const ContactParams& p, double xi, const Vector3d& n,
+                                                         Vector3d& shear, double history_dt) {
+    const double lever = g.radius - 0.5 * xi;
     Vector3d spin = Vector3d::Zero();
     if constexpr (Tangential::enabled) spin = lever * s.w[i];
     const ContactForce c = contact_force<Damping, Tangential>(p, n, xi, s.v[i], spin, shear, history_dt);
@@ -405,34 +411,36 @@ class KernelFor final : public Kernel {
   }
 
   template <class Track>
-  static void bead_contacts(SimulationState& s, int i, double history_dt, Track& track_overlap) {
-    if (!near_beads(s, i)) return;
+  static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb,
+                            double history_dt, Track& track_overlap) {
+    const Vector3d p = s.x[i];
+    if (!near_beads(p, g)) return;
     BeadList& list = s.bead_lists[i];
-    Vector3d moved = s.x[i] - list.reference;
-    moved.z() = wrap_axial(moved.z(), s.length);
-    if (!list.valid || moved.squaredNorm() > 0.25 * s.skin * s.skin) rebuild_bead_list(s, i);
+    Vector3d moved = p - list.reference;
+    moved.z() = wrap_axial(moved.z(), g.length);
+    if (!list.valid || moved.squaredNorm() > 0.25 * g.skin * g.skin) rebuild_bead_list(s, i, g);
     for (NeighborList::Entry& e : list.entries) {
       double xi;
       Vector3d n;
-      if (!bead_overlap(s, i, s.wall.beads[e.j], xi, n)) {
+      if (!sphere_overlap(p, s.wall.beads[e.j], g.radius + g.bead_radius, g.length, xi, n)) {
         if (e.touching) e.touching = false;
         continue;
       }
       track_overlap(i, xi);
-      apply_fixed_partner(s, i, s.pb, xi, n, current_history(e.touching, e.shear), history_dt);
+      apply_fixed_partner(s, i, g, pb, xi, n, current_history(e.touching, e.shear), history_dt);
     }
   }
 
   // The beads within contact distance plus the skin, keeping the history of those still listed.
-  static void rebuild_bead_list(SimulationState& s, int i) {
+  static void rebuild_bead_list(SimulationState& s, int i, const Geometry& g) {
     BeadList& list = s.bead_lists[i];
     std::swap(list.entries, s.bead_scratch);
     list.entries.clear();
-    const Vector3d& p = s.x[i];
-    const double cutoff = s.radius + s.bead_radius + s.skin;
+    const Vector3d p = s.x[i];
+    const double cutoff = g.radius + g.bead_radius + g.skin;
     s.beads.for_each_near(p.z(), [&](int id, const Vector3d& b) {
       Vector3d d = p - b;
-      d.z() = wrap_axial(d.z(), s.length);
+      d.z() = wrap_axial(d.z(), g.length);
       if (d.squaredNorm() >= cutoff * cutoff) return;
       NeighborList::Entry entry{id, false, Vector3d::Zero()};
       for (const NeighborList::Entry& old : s.bead_scratch)
@@ -480,12 +488,13 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
       state_(std::make_unique<SimulationState>()) {
   SimulationState& s = *state_;
   const Derived& d = derived_;
-  s.radius = d.particle_radius;
+  s.geometry.radius = d.particle_radius;
+  s.geometry.length = scene.pipe_length;
+  s.geometry.skin = scene.neighbor_skin * scene.particle_diameter;
   s.mass = d.particle_mass;
   s.inertia = d.particle_inertia;
   s.inv_mass = 1.0 / d.particle_mass;
   s.inv_inertia = 1.0 / d.particle_inertia;
-  s.length = scene.pipe_length;
   s.dt = d.timestep;
   s.gravity = scene.gravity * scene.gravity_direction.normalized();
   s.overlap_limit = scene.max_overlap * d.particle_radius;
@@ -493,12 +502,12 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
   s.pw = d.particle_wall;
 
   const std::vector<BodyState> bodies =
-      scene.bodies.empty() ? place_randomly(scene.count, s.radius, d.startup_wall, s.length,
+      scene.bodies.empty() ? place_randomly(scene.count, d.particle_radius, d.startup_wall, scene.pipe_length,
                                             scene.radial_speed, scene.seed)
                            : scene.bodies;
   for (const BodyState& b : bodies) {
     Vector3d p = b.position;
-    p.z() -= s.length * std::floor(p.z() / s.length);
+    p.z() -= scene.pipe_length * std::floor(p.z() / scene.pipe_length);
     s.x.push_back(p);
     s.v.push_back(b.velocity);
     s.w.push_back(b.angular_velocity);
@@ -509,7 +518,6 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
   s.image.assign(n, 0);
   s.wall_contacts.assign(n, WallContact{});
   s.bead_lists.assign(n, BeadList{});
-  s.skin = scene.neighbor_skin * scene.particle_diameter;
   set_wall(d.startup_wall);
 }
 
@@ -518,14 +526,15 @@ Simulation::~Simulation() = default;
 void Simulation::set_wall(const WallGeometry& wall) {
   SimulationState& s = *state_;
   s.wall = wall;
-  s.wall_radius = 0.5 * wall.diameter;
-  s.bead_radius = 0.5 * wall.bead_diameter;
-  s.beads = BeadGrid(wall.beads, s.length, s.radius + s.bead_radius + s.skin);
+  Geometry& g = s.geometry;
+  g.wall_radius = 0.5 * wall.diameter;
+  g.bead_radius = 0.5 * wall.bead_diameter;
+  s.beads = BeadGrid(wall.beads, g.length, g.radius + g.bead_radius + g.skin);
   s.pb = bead_params(scene_, derived_, wall);
   for (BeadList& list : s.bead_lists) list.valid = false;
   s.effects = effects_override_.value_or(Effects::for_scene(scene_, wall));
   s.kernel = make_kernel(s.effects);
-  s.neighbors.configure(s.wall_radius, s.length, 2.0 * s.radius, s.skin);
+  s.neighbors.configure(g.wall_radius, g.length, 2.0 * g.radius, g.skin);
   s.neighbors.build(s.x, s.image);
   s.kernel->compute_forces(s, 0.0);
 }
@@ -541,7 +550,7 @@ const std::vector<Vector3d>& Simulation::angular_velocities() const { return sta
 const std::vector<int>& Simulation::images() const { return state_->image; }
 const std::vector<Vector3d>& Simulation::forces() const { return state_->f; }
 const std::vector<Vector3d>& Simulation::torques() const { return state_->t; }
-double Simulation::max_overlap() const { return state_->max_xi / state_->radius; }
+double Simulation::max_overlap() const { return state_->max_xi / state_->geometry.radius; }
 std::int64_t Simulation::neighbor_rebuilds() const { return state_->neighbors.builds(); }
 
 double Simulation::kinetic_energy_translational() const {
@@ -563,13 +572,15 @@ double Simulation::elastic_energy() const {
   double sum = 0;
   double xi;
   Vector3d n;
+  const Geometry& g = s.geometry;
   for (int i = 0; i < static_cast<int>(s.x.size()); ++i) {
     for (int k = s.neighbors.begin(i); k < s.neighbors.begin(i + 1); ++k)
-      if (pair_overlap(s, i, s.neighbors.entries()[k].j, xi, n)) sum += energy(s.pp, xi);
-    if (wall_overlap(s, i, xi, n)) sum += energy(s.pw, xi);
-    if (near_beads(s, i))
+      if (sphere_overlap(s.x[i], s.x[s.neighbors.entries()[k].j], 2.0 * g.radius, g.length, xi, n))
+        sum += energy(s.pp, xi);
+    if (wall_overlap(s.x[i], g, xi, n)) sum += energy(s.pw, xi);
+    if (near_beads(s.x[i], g))
       s.beads.for_each_near(s.x[i].z(), [&](int, const Vector3d& b) {
-        if (bead_overlap(s, i, b, xi, n)) sum += energy(s.pb, xi);
+        if (sphere_overlap(s.x[i], b, g.radius + g.bead_radius, g.length, xi, n)) sum += energy(s.pb, xi);
       });
   }
   return sum;
