@@ -121,5 +121,14 @@ TEST(Run, StartupTextureIsRemovedAndTheDiameterRestored) {
   EXPECT_FALSE(sim.effects().beads);
 }
 
+TEST(Run, TheLastStateIsObservedWhenItFallsBetweenIntervals) {
+  SceneSpec s = testing::open_space({testing::body({0, 0, 0.01}, {1, 0, 0})});
+  s.duration = 250 * 6e-7;
+  Simulation sim(s);
+  Recorder every_hundred(100);
+  run(sim, {&every_hundred});
+  EXPECT_EQ(every_hundred.steps, (std::vector<std::int64_t>{0, 100, 200, 250}));
+}
+
 }  // namespace
 }  // namespace pipeflow::dem

@@ -84,7 +84,9 @@ TEST(RunFile, HasTheH5mdLayout) {
   }
 
   const auto samples = static_cast<hsize_t>(summary.samples);  // settle time 0: every sample counts
-  EXPECT_EQ(samples, 11u);                                     // every 0.2 ms from 0 to 2 ms
+  // Every 0.2 ms from 0 to 2 ms, and the final state where the steps do not divide evenly.
+  const std::int64_t sample_every = std::llround(2e-4 / summary.timestep);
+  EXPECT_EQ(samples, static_cast<hsize_t>(summary.steps / sample_every + 1 + (summary.steps % sample_every != 0)));
   for (const char* series :
        {"kinetic_energy_translational", "kinetic_energy_rotational", "elastic_energy", "gravity_work",
         "mean_axial_velocity", "mass_flux", "mass_flux_z0", "seam_flux"}) {

@@ -616,6 +616,10 @@ RunOutcome run(Simulation& sim, const std::vector<Observer*>& observers) {
     if (sim.step() == d.startup_steps && d.startup_steps > 0) sim.set_wall(d.wall);
     observe_all(true);
   }
+  // The last state, when it fell between two intervals.
+  if (!outcome.stopped_by_observer)
+    for (Observer* o : observers)
+      if (o->interval() > 0 && sim.step() % o->interval() != 0 && !o->observe(sim)) outcome.stopped_by_observer = true;
   for (Observer* o : observers) o->finish(sim);
   return outcome;
 }

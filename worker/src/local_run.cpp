@@ -48,7 +48,8 @@ RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options)
 
   H5mdWriter writer(options.output, sim, description,
                     steps_between(scene.spec.snapshot_interval, derived.timestep));
-  dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/true);
+  // Without gravity nothing drives a flow, so a still packing is not a jam.
+  dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/scene.spec.gravity != 0);
   dem::EnergyGuard energy_guard;
   // The writer first, so that the file holds the sample on which the energy guard stops a run.
   dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs,
