@@ -194,5 +194,33 @@ TEST(NeighborList, PackingFallingAt90MetersPerSecondNeedsNoExtraRebuilds) {
   }
 }
 
+TEST(NeighborList, TheSkinChangesTheWorkNotTheTrajectory) {
+  // A frictional packing in a helix: with a thin skin the lists (pairs and beads) are rebuilt often,
+  // with a thick one rarely; every contact must be found either way, with its history intact.
+  SceneSpec s;
+  s.pipe_diameter = 3.6e-3;
+  s.pipe_length = kLength;
+  s.count = 60;
+  s.radial_speed = 0.5;
+  s.duration = 1;
+  s.texture.kind = TextureKind::helix;
+  s.texture.wavelength = 0.01;
+  SceneSpec thin = s, thick = s;
+  thin.neighbor_skin = 0.02;
+  thick.neighbor_skin = 1.0;
+  Simulation a(thin), b(thick);
+  a.advance(4000);
+  b.advance(4000);
+  EXPECT_GT(a.neighbor_rebuilds(), 5 * b.neighbor_rebuilds());
+  double largest_force = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) largest_force = std::max(largest_force, a.forces()[i].norm());
+  EXPECT_GT(largest_force, 0);  // the bodies touch each other, the wall or the beads
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LT((a.positions()[i] - b.positions()[i]).norm(), 1e-12) << "body " << i;
+    EXPECT_LT((a.forces()[i] - b.forces()[i]).norm(), 1e-9 * largest_force) << "body " << i;
+    EXPECT_LT((a.torques()[i] - b.torques()[i]).norm(), 1e-9 * largest_force * kRadius) << "body " << i;
+  }
+}
+
 }  // namespace
 }  // namespace pipeflow::dem

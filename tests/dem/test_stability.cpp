@@ -24,13 +24,10 @@ TEST(HardCases, ImpactsAtTheTimestepLimitStayStable) {
   s.timestep.reset();
   const double limit = derive([&] { SceneSpec p = s; p.count = 2; return p; }()).max_timestep;
   s.timestep = limit;
-  for (double v : {1.0, 10.0}) {
-    const double e_pp = testing::head_on_pair(s, v).restitution;
-    const double e_pw = testing::wall_impact(s, v).restitution;
-    EXPECT_GT(e_pp, 0.3) << v;
-    EXPECT_LT(e_pp, 0.55) << v;
-    EXPECT_GT(e_pw, 0.3) << v;
-    EXPECT_LT(e_pw, 0.55) << v;
+  // 17 steps per contact at 10 m/s: still within 0.003 of the exact restitution (measured 1.2e-3).
+  for (auto [v, exact] : {std::pair{1.0, 0.49996}, std::pair{10.0, 0.36464}}) {
+    EXPECT_NEAR(testing::head_on_pair(s, v).restitution, exact, 0.003) << v;
+    EXPECT_NEAR(testing::wall_impact(s, v).restitution, exact, 0.003) << v;
   }
 }
 
@@ -85,16 +82,18 @@ TEST(HardCases, SqueezedBetweenABeadAndTheWall) {
 }
 
 TEST(HardCases, DenseColumnRestingOnRingsStaysAtRest) {
-  // A column falls onto one ring of beads that narrows the pipe below a particle diameter, and must
-  // come to rest there and stay at rest.
+  // A column falls onto one ring of beads that narrows the pipe below a particle diameter (a sieve),
+  // and must come to rest on it and stay at rest.
   SceneSpec s;
   s.pipe_diameter = 3e-3;
-  s.pipe_length = 0.03;
+  s.pipe_length = 0.1;
   s.count = 40;
   s.duration = 1;
   s.texture.kind = TextureKind::rings;
-  s.texture.wavelength = 0.03;
-  s.texture.bead_diameter_ratio = 0.7;  // opening D' - ds = 0.9 mm
+  s.texture.wavelength = 0.1;
+  s.texture.bead_diameter_ratio = 0.7;
+  const WallGeometry ring = make_wall(s.texture, s.pipe_diameter, s.pipe_length, 1);
+  ASSERT_LT(ring.diameter - ring.bead_diameter, 2 * kRadius);  // the opening D' - ds: 1.11 mm
   Simulation sim(s);
   EnergyGuard guard;
   FlowSampler sampler(1000, 10, {&guard});
@@ -104,7 +103,7 @@ TEST(HardCases, DenseColumnRestingOnRingsStaysAtRest) {
       ASSERT_NO_THROW(sampler.observe(sim)) << "t = " << sim.time();
     }
   };
-  run_for(0.3);  // falls at most 30 mm and settles
+  run_for(0.3);  // falls at most 0.1 m and settles
   const double at_rest = 0.5 * sim.derived().particle_mass * 1e-6 * sim.size();  // every body at 1 mm/s
   EXPECT_LT(sim.kinetic_energy_translational(), at_rest);
   const std::vector<Eigen::Vector3d> rest = sim.positions();
@@ -113,6 +112,8 @@ TEST(HardCases, DenseColumnRestingOnRingsStaysAtRest) {
   double creep = 0;
   for (std::size_t i = 0; i < sim.size(); ++i) creep = std::max(creep, (sim.positions()[i] - rest[i]).norm());
   EXPECT_LT(creep, 0.01 * kRadius);
+  // Nothing passed the ring at z = 0: no body crossed the seam.
+  for (int image : sim.images()) EXPECT_EQ(image, 0);
 }
 
 SceneSpec packing(double diameter_ratio, double fill_fraction, double length) {
@@ -186,7 +187,7 @@ TEST(Instability, EnergyFromNowhereStopsTheRun) {
   s.kinetic_translational = 0.5;  // dissipated: fine
   EXPECT_TRUE(guard.on_sample(s));
   s.time = 3;
-  s.kinetic_translational = 2.0;  // 1.5 J from nowhere
+  s.kinetic_translational = 2.0;  // 0.5 J above the lowest balance, from nowhere
   EXPECT_THROW(guard.on_sample(s), InstabilityError);
 }
 

@@ -53,7 +53,7 @@ TEST(Helix, BeadsClimbAlongTheWall) {
   EXPECT_FALSE(make_wall(texture(TextureKind::helix, 0.023), 3e-3, 1.0, 1).periodic);
 }
 
-TEST(OtherTextures, RingsRandomAndLineHaveTheHelixBeadBudget) {
+TEST(OtherTextures, WholeRingsAndTheHelixBudgetForRandomAndLine) {
   const WallGeometry rings = make_wall(texture(TextureKind::rings, 0.023), 3e-3, 1.0, 1);
   EXPECT_EQ(rings.beads.size(), 43u * 44u);  // 43 whole rings in 1 m, 44 beads each
   for (std::size_t k = 0; k < rings.beads.size(); ++k)

@@ -46,21 +46,19 @@ FlowResult run_flow(const SceneSpec& scene, double settle_time) {
   return {stats.mean_mass_flux(), stats.mean_axial_velocity(), stats.jammed(), stats.jam_time().value_or(0)};
 }
 
-TEST(PaperFlow, SmoothPipeFluxAtDf35MatchesThePaper) {
+TEST(PaperFlow, SmoothFluxAndHelixLawAtDf35) {
   // PHYSICS.md §11.1: Q0(3.5) in [6.5, 7.4]e-3 kg/s (the Beverloo fit and the helix series' Q0).
-  const FlowResult r = run_flow(with_startup_helix(paper_scene(3.5, 0.15, 1.5)), 0.7);
-  EXPECT_GE(r.mass_flux, 6.5e-3);
-  EXPECT_LE(r.mass_flux, 7.4e-3);
-  EXPECT_FALSE(r.jammed);
-}
-
-TEST(PaperFlow, HelixAt25mmReducesTheFluxByTheHelixLaw) {
-  // Eqn 9 at Df = 3.5, lambda = 25 mm: Q/Q0 = 1 - 0.75 x = 0.456 with Q0 = 7.4e-3 kg/s; +-0.05.
-  SceneSpec s = paper_scene(3.5, 0.15, 1.0);
-  s.texture.kind = TextureKind::helix;
-  s.texture.wavelength = 0.025;
-  const FlowResult r = run_flow(s, 0.4);
-  EXPECT_NEAR(r.mass_flux / 7.4e-3, 0.456, 0.05);
+  const FlowResult smooth = run_flow(with_startup_helix(paper_scene(3.5, 0.15, 1.5)), 0.7);
+  EXPECT_GE(smooth.mass_flux, 6.5e-3);
+  EXPECT_LE(smooth.mass_flux, 7.4e-3);
+  EXPECT_FALSE(smooth.jammed);
+  // Eqn 9 at lambda = 25 mm: Q/Q0 = 1 - 0.75 x = 0.456 (+-0.05, PHYSICS.md §11.2), against the Q0 of the
+  // same N and seed (§11.3: compare ratios).
+  SceneSpec helix = paper_scene(3.5, 0.15, 1.0);
+  helix.texture.kind = TextureKind::helix;
+  helix.texture.wavelength = 0.025;
+  const FlowResult textured = run_flow(helix, 0.4);
+  EXPECT_NEAR(textured.mass_flux / smooth.mass_flux, 0.456, 0.05);
 }
 
 TEST(PaperFlow, SmoothPipeAtDf25Jams) {

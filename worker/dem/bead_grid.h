@@ -14,7 +14,7 @@ class BeadGrid {
  public:
   BeadGrid() = default;
   // reach: the largest axial distance at which a body can touch a bead (R + r_s).
-  BeadGrid(const std::vector<Eigen::Vector3d>& beads, double length, double reach) : length_(length) {
+  BeadGrid(const std::vector<Eigen::Vector3d>& beads, double length, double reach) {
     if (beads.empty()) return;
     bins_ = static_cast<int>(std::floor(length / reach));
     if (bins_ < 3) bins_ = 1;
@@ -51,7 +51,7 @@ class BeadGrid {
     return std::clamp(static_cast<int>(std::floor(z / bin_width_)), 0, bins_ - 1);
   }
 
-  double length_ = 0, bin_width_ = 1;
+  double bin_width_ = 1;
   int bins_ = 1;
   std::vector<int> bin_start_, ids_;
   std::vector<Eigen::Vector3d> positions_;

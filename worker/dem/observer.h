@@ -9,7 +9,8 @@ class Simulation;
 class Observer {
  public:
   virtual ~Observer() = default;
-  // Steps between calls to observe(); 0 means only at start and finish.
+  // Steps between calls to observe(), which also comes at the start and for the last state; 0: never
+  // (start() and finish() still come).
   virtual std::int64_t interval() const = 0;
   virtual void start(const Simulation&) {}
   // Returns false to stop the run (for example once jammed).

@@ -51,8 +51,4 @@ double dissipative_constant(double beta, double rho_el, double m_eff) {
   return 2.0 * beta / (3.0 * std::pow(rho_el / m_eff, 0.4));
 }
 
-double viscoelastic_restitution(double beta, double impact_speed) {
-  return pade_restitution(std::sqrt(beta) * std::pow(impact_speed, 0.1));
-}
-
 }  // namespace pipeflow::dem

@@ -21,7 +21,4 @@ double restitution_beta(double restitution, double impact_speed);
 // effective mass m_eff.
 double dissipative_constant(double beta, double rho_el, double m_eff);
 
-// Restitution of a viscoelastic contact of that type hitting at impact_speed (the Padé curve).
-double viscoelastic_restitution(double beta, double impact_speed);
-
 }  // namespace pipeflow::dem

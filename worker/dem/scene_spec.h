@@ -51,7 +51,7 @@ struct SceneSpec {
 
   double sample_interval = 1e-3;        // s
   int slabs = 0;                        // 0: round(length / particle diameter)
-  double snapshot_interval = 0;         // s; 0: the initial and final states only
+  double snapshot_interval = 0;         // s; 0: the final state only
   std::optional<double> settle_time;    // s; default: the startup duration
   JamCriterion jam;
 };

@@ -128,6 +128,9 @@ Derived derive(const SceneSpec& s) {
   d.collision_time = collision_time(d.particle_wall, 1.0);
   if (d.particles > 1) d.collision_time = std::min(d.collision_time, collision_time(d.particle_particle, 1.0));
   if (d.particle_bead.rho_el > 0) d.collision_time = std::min(d.collision_time, collision_time(d.particle_bead, 1.0));
+  // The paper's accuracy rule is dt < T_col/50; at T_col/30 the integration is still far from its
+  // stability limit (17 steps per contact at 10 m/s) and the restitution is within 1.2e-3 of the exact
+  // value at 1 and 10 m/s (tests/dem/test_stability.cpp), so that is where a scene is refused.
   d.max_timestep = d.collision_time / 30.0;
   if (s.timestep) {
     require(*s.timestep > 0, "the timestep must be > 0");
@@ -142,6 +145,7 @@ Derived derive(const SceneSpec& s) {
   }
   d.total_steps = std::llround(s.duration / d.timestep);
   d.startup_steps = std::llround(s.startup_duration / d.timestep);
+  require(s.startup_duration == 0 || d.startup_steps > 0, "the startup must last at least one timestep");
   d.slabs = s.slabs > 0 ? s.slabs : std::max(1, static_cast<int>(std::lround(s.pipe_length / s.particle_diameter)));
   d.settle_time = s.settle_time.value_or(s.startup_duration);
   d.neighbor_cutoff = s.particle_diameter * (1.0 + s.neighbor_skin);
@@ -163,10 +167,11 @@ struct WallContact {
   bool touching = false;
   Vector3d shear = Vector3d::Zero();
 };
-// The beads a body may touch while it stays within half a skin of `reference`: beads are fixed, so
-// each body's list is rebuilt on its own when that body has moved.
+// The beads a body may touch while it stays within a skin of `reference`: beads are fixed, so each
+// body's list is rebuilt on its own when that body has moved.
 struct BeadList {
   bool valid = false;
+  bool touching = false;  // some entry touched at the last force evaluation
   Vector3d reference = Vector3d::Zero();
   std::vector<NeighborList::Entry> entries;  // j is the bead's index
 };
@@ -223,10 +228,11 @@ inline bool wall_overlap(const Vector3d& p, const Geometry& g, double& xi, Vecto
   return true;
 }
 
-// Whether a body at p can touch a bead at all.
+// Whether a body at p can touch a bead at all (anywhere, when the beads narrow the pipe below a
+// particle diameter).
 inline bool near_beads(const Vector3d& p, const Geometry& g) {
   const double reach = g.wall_radius - g.radius - g.bead_radius;
-  return p.x() * p.x() + p.y() * p.y() > reach * reach;
+  return reach <= 0 || p.x() * p.x() + p.y() * p.y() > reach * reach;
 }
 
 }  // namespace
@@ -323,6 +329,7 @@ class KernelFor final : public Kernel {
         ++s.image[i];
       } else if (x.z() < 0) {
         x.z() += length;
+        if (x.z() >= length) x.z() = 0;  // -tiny + L rounds to L
         --s.image[i];
       }
       s.f[i].setZero();
@@ -414,11 +421,16 @@ class KernelFor final : public Kernel {
   static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb,
                             double history_dt, Track& track_overlap) {
     const Vector3d p = s.x[i];
-    if (!near_beads(p, g)) return;
     BeadList& list = s.bead_lists[i];
+    if (!near_beads(p, g)) {
+      if (list.touching) forget_contacts(list);  // it just left its beads
+      return;
+    }
+    // Beads are fixed: the list holds every bead within reach until the body has moved a whole skin.
     Vector3d moved = p - list.reference;
     moved.z() = wrap_axial(moved.z(), g.length);
-    if (!list.valid || moved.squaredNorm() > 0.25 * g.skin * g.skin) rebuild_bead_list(s, i, g);
+    if (!list.valid || moved.squaredNorm() > g.skin * g.skin) rebuild_bead_list(s, i, g);
+    list.touching = false;
     for (NeighborList::Entry& e : list.entries) {
       double xi;
       Vector3d n;
@@ -427,8 +439,14 @@ class KernelFor final : public Kernel {
         continue;
       }
       track_overlap(i, xi);
+      list.touching = true;
       apply_fixed_partner(s, i, g, pb, xi, n, current_history(e.touching, e.shear), history_dt);
     }
+  }
+
+  static void forget_contacts(BeadList& list) {
+    for (NeighborList::Entry& e : list.entries) e.touching = false;
+    list.touching = false;
   }
 
   // The beads within contact distance plus the skin, keeping the history of those still listed.
@@ -508,6 +526,7 @@ Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_ov
   for (const BodyState& b : bodies) {
     Vector3d p = b.position;
     p.z() -= scene.pipe_length * std::floor(p.z() / scene.pipe_length);
+    if (p.z() >= scene.pipe_length) p.z() = 0;  // -tiny + L rounds to L
     s.x.push_back(p);
     s.v.push_back(b.velocity);
     s.w.push_back(b.angular_velocity);
@@ -531,7 +550,7 @@ void Simulation::set_wall(const WallGeometry& wall) {
   g.bead_radius = 0.5 * wall.bead_diameter;
   s.beads = BeadGrid(wall.beads, g.length, g.radius + g.bead_radius + g.skin);
   s.pb = bead_params(scene_, derived_, wall);
-  for (BeadList& list : s.bead_lists) list.valid = false;
+  for (BeadList& list : s.bead_lists) list = BeadList{};  // bead k of another texture is another bead
   s.effects = effects_override_.value_or(Effects::for_scene(scene_, wall));
   s.kernel = make_kernel(s.effects);
   s.neighbors.configure(g.wall_radius, g.length, 2.0 * g.radius, g.skin);

@@ -10,7 +10,10 @@ enum class TextureKind { none, helix, rings, random, line };
 
 struct TextureSpec {
   TextureKind kind = TextureKind::none;
-  double wavelength = 0;             // m
+  // m. Helix: pitch; rings: spacing (whole rings only: floor(L / lambda) rings of
+  // beads_per_wavelength beads, 1892 at 23 mm in 1 m, against a helix's 1913); random and line: the
+  // bead count of a helix of this wavelength, round(beads_per_wavelength L / lambda).
+  double wavelength = 0;
   int beads_per_wavelength = 44;
   double bead_diameter_ratio = 0.1;  // ds / D (nominal D)
   double start_angle = 0;            // rad
