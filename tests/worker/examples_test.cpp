@@ -28,7 +28,7 @@ TEST(Examples, AreValidScenesWithShortVersions) {
       EXPECT_NEAR(scene.spec.pipe_length, 1.0, 0.012);
     EXPECT_TRUE(scene.derived.wall.periodic);  // no texture seam at z = 0
   }
-  EXPECT_EQ(scenes, 15);
+  EXPECT_EQ(scenes, 17);  // every scene in examples/ was read
 }
 
 TEST(Examples, CollisionLosesThreeQuartersOfItsEnergy) {
