@@ -17,9 +17,11 @@ find_package(Eigen3 3.4 CONFIG REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 add_subdirectory(proto)
 add_subdirectory(worker)
+add_subdirectory(server)
 
 if(PIPEFLOW_BUILD_TESTS)
   enable_testing()

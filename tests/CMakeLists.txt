@@ -11,4 +11,5 @@ endfunction()
 
 add_subdirectory(dem)
 add_subdirectory(worker)
+add_subdirectory(server)
 add_subdirectory(validation)

@@ -1,0 +1,505 @@
+#include "job_store.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace pipeflow::server {
+namespace {
+
+using sqlite::Statement;
+using sqlite::Transaction;
+
+// JobStore::kSchemaVersion, set at the end. Times are milliseconds since the epoch. A job's latest_attempt stays set after the
+// attempt ends, so that a late heartbeat or upload with its token finds out what became of it.
+constexpr const char* kSchema = R"sql(
+CREATE TABLE sweeps (
+  id INTEGER PRIMARY KEY,
+  spec_text TEXT NOT NULL,
+  created_at INTEGER NOT NULL
+);
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY,
+  sweep_id INTEGER REFERENCES sweeps(id),
+  state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  scene_text TEXT NOT NULL,
+  scene_hash TEXT NOT NULL,
+  failed_attempts INTEGER NOT NULL DEFAULT 0,
+  failure_reason TEXT,
+  result_path TEXT,
+  summary_json TEXT,
+  result_of INTEGER REFERENCES jobs(id),
+  latest_attempt INTEGER REFERENCES attempts(id),
+  created_at INTEGER NOT NULL,
+  updated_at INTEGER NOT NULL
+);
+CREATE TABLE attempts (
+  id INTEGER PRIMARY KEY,
+  job_id INTEGER NOT NULL REFERENCES jobs(id),
+  token TEXT NOT NULL UNIQUE,
+  worker_id TEXT NOT NULL,
+  lease_ms INTEGER NOT NULL,
+  started_at INTEGER NOT NULL,
+  lease_expires_at INTEGER NOT NULL,
+  ended_at INTEGER,
+  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled')),  -- NULL while it runs
+  failure_reason TEXT
+);
+CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
+CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
+PRAGMA user_version = 1;
+)sql";
+
+constexpr std::array<std::string_view, kJobStateCount> kStateNames = {"queued", "running", "succeeded", "failed",
+                                                                      "cancelled"};
+
+std::int64_t millis(Timestamp time) { return time.time_since_epoch().count(); }
+Timestamp timestamp(std::int64_t millis) { return Timestamp(std::chrono::milliseconds(millis)); }
+
+Status invalid_argument(std::string message) { return Status(StatusCode::invalid_argument, std::move(message)); }
+Status failed_precondition(std::string message) { return Status(StatusCode::failed_precondition, std::move(message)); }
+// An optional id as a parameter: NULL when absent.
+template <class Id>
+std::optional<std::int64_t> id_or_null(const std::optional<Id>& id) {
+  return id ? std::optional(id->value) : std::nullopt;
+}
+
+std::string job_name(JobId job) { return "job " + std::to_string(job.value); }
+std::string sweep_name(SweepId sweep) { return "sweep " + std::to_string(sweep.value); }
+
+// 128 bits from SQLite's generator (seeded by the operating system), in hex.
+std::string random_token() {
+  unsigned char bytes[16];
+  sqlite3_randomness(sizeof bytes, bytes);
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string token;
+  for (const unsigned char byte : bytes) {
+    token += kHex[byte >> 4];
+    token += kHex[byte & 0xf];
+  }
+  return token;
+}
+
+constexpr std::string_view kSelectJob = R"sql(
+SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
+       j.result_path, j.summary_json, j.result_of, a.worker_id,
+       CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at
+FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
+)sql";
+
+// One row of kSelectJob.
+Result<Job> read_job(const Statement& row) {
+  const auto state = std::find(kStateNames.begin(), kStateNames.end(), row.column<std::string>(2));
+  if (state == kStateNames.end()) {
+    return Status(StatusCode::internal, "unknown job state '" + row.column<std::string>(2) + "' in the database");
+  }
+  Job job;
+  job.id = JobId{row.column<std::int64_t>(0)};
+  if (const auto sweep = row.column<std::optional<std::int64_t>>(1)) job.sweep = SweepId{*sweep};
+  job.state = static_cast<JobState>(state - kStateNames.begin());
+  job.scene_text = row.column<std::string>(3);
+  job.scene_hash = row.column<std::string>(4);
+  job.failed_attempts = row.column<int>(5);
+  job.failure_reason = row.column<std::optional<std::string>>(6);
+  job.result_path = row.column<std::optional<std::string>>(7);
+  job.summary_json = row.column<std::optional<std::string>>(8);
+  if (const auto result_of = row.column<std::optional<std::int64_t>>(9)) job.result_of = JobId{*result_of};
+  job.worker_id = row.column<std::optional<std::string>>(10);
+  if (const auto lease = row.column<std::optional<std::int64_t>>(11)) job.lease_expires_at = timestamp(*lease);
+  job.created_at = timestamp(row.column<std::int64_t>(12));
+  job.updated_at = timestamp(row.column<std::int64_t>(13));
+  return job;
+}
+
+struct StoredResult {
+  JobId job;
+  std::string result_path;
+  std::string summary_json;
+};
+
+// Finds stored results by scene hash and inserts jobs: submit() and create_sweep() share it, and a
+// sweep prepares its two statements once for all its jobs.
+class JobInserter {
+ public:
+  static Result<JobInserter> prepare(sqlite::Database& db) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto find, db.prepare(R"sql(
+        SELECT id, result_path, summary_json FROM jobs WHERE scene_hash = :hash AND state = 'succeeded'
+        ORDER BY id LIMIT 1)sql"));
+    PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
+        INSERT INTO jobs (sweep_id, state, scene_text, scene_hash, result_path, summary_json, result_of,
+                          created_at, updated_at)
+        VALUES (:sweep, :state, :text, :hash, :result_path, :summary_json, :result_of, :now, :now))sql"));
+    return JobInserter(db, std::move(find), std::move(insert));
+  }
+
+  Result<std::optional<StoredResult>> find_result(std::string_view scene_hash) {
+    find_.reset();
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool found, find_.bind(":hash", scene_hash).step());
+    if (!found) return std::optional<StoredResult>();
+    return std::optional(
+        StoredResult{JobId{find_.column<std::int64_t>(0)}, find_.column<std::string>(1), find_.column<std::string>(2)});
+  }
+
+  // A queued job, or with a stored result a succeeded one that refers to it.
+  Result<JobId> insert(const SceneToRun& scene, std::optional<SweepId> sweep, const std::optional<StoredResult>& stored,
+                       Timestamp now) {
+    if (scene.hash.empty()) return invalid_argument("scene_hash is empty");
+    insert_.reset();
+    insert_.bind(":sweep", id_or_null(sweep))
+        .bind(":state", kStateNames[static_cast<int>(stored ? JobState::succeeded : JobState::queued)])
+        .bind(":text", scene.text)
+        .bind(":hash", scene.hash)
+        .bind(":now", millis(now));
+    if (stored) {
+      insert_.bind(":result_path", stored->result_path)
+          .bind(":summary_json", stored->summary_json)
+          .bind(":result_of", stored->job.value);
+    }
+    PIPEFLOW_RETURN_IF_ERROR(insert_.run());
+    return JobId{db_->last_insert_rowid()};
+  }
+
+ private:
+  JobInserter(sqlite::Database& db, Statement find, Statement insert)
+      : db_(&db), find_(std::move(find)), insert_(std::move(insert)) {}
+  sqlite::Database* db_;
+  Statement find_;
+  Statement insert_;
+};
+
+// An attempt of a job, found by its token.
+struct Attempt {
+  std::int64_t id = 0;
+  std::optional<std::string> outcome;  // empty while it runs
+  std::chrono::milliseconds lease{};
+  Timestamp lease_expires_at;
+};
+
+Result<Attempt> find_attempt(sqlite::Database& db, JobId job, std::string_view token) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db.prepare(R"sql(
+      SELECT a.id, a.outcome, a.lease_ms, a.lease_expires_at
+      FROM jobs j LEFT JOIN attempts a ON a.job_id = j.id AND a.token = :token WHERE j.id = :job)sql"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool job_exists, query.bind(":token", token).bind(":job", job.value).step());
+  if (!job_exists) return Status(StatusCode::not_found, "no " + job_name(job));
+  if (!query.column<std::optional<std::int64_t>>(0)) {
+    return Status(StatusCode::aborted, "the token is not that of an attempt at " + job_name(job));
+  }
+  return Attempt{query.column<std::int64_t>(0), query.column<std::optional<std::string>>(1),
+                 std::chrono::milliseconds(query.column<std::int64_t>(2)), timestamp(query.column<std::int64_t>(3))};
+}
+
+// Refuses a heartbeat or upload for an attempt that has ended.
+Status refuse_ended(JobId job, const std::string& outcome) {
+  if (outcome == "cancelled") return failed_precondition(job_name(job) + " was cancelled");
+  return Status(StatusCode::aborted, "stale token: this attempt at " + job_name(job) + " has ended (" + outcome +
+                                         "); the job has moved on without it");
+}
+
+Status end_attempt(sqlite::Database& db, std::int64_t attempt, std::string_view outcome,
+                   std::optional<std::string_view> failure_reason, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto update, db.prepare(R"sql(
+      UPDATE attempts SET outcome = :outcome, failure_reason = :reason, ended_at = :now WHERE id = :attempt)sql"));
+  return update.bind(":outcome", outcome)
+      .bind(":reason", failure_reason)
+      .bind(":now", millis(now))
+      .bind(":attempt", attempt)
+      .run();
+}
+
+// cancel_selected() and retry_selected() change one job or every job of one sweep: the other id is
+// empty, and NULL matches nothing. They return how many jobs changed.
+Result<int> cancel_selected(sqlite::Database& db, std::optional<JobId> job, std::optional<SweepId> sweep,
+                            Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto end_attempts, db.prepare(R"sql(
+      UPDATE attempts SET outcome = 'cancelled', ended_at = :now
+      WHERE outcome IS NULL AND id IN (SELECT latest_attempt FROM jobs
+                                       WHERE (id = :job OR sweep_id = :sweep) AND state = 'running'))sql"));
+  PIPEFLOW_RETURN_IF_ERROR(
+      end_attempts.bind(":now", millis(now)).bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep)).run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto cancel, db.prepare(R"sql(
+      UPDATE jobs SET state = 'cancelled', updated_at = :now
+      WHERE (id = :job OR sweep_id = :sweep) AND state IN ('queued', 'running'))sql"));
+  PIPEFLOW_RETURN_IF_ERROR(
+      cancel.bind(":now", millis(now)).bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep)).run());
+  return db.changes();
+}
+
+Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::optional<SweepId> sweep,
+                           Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto retry, db.prepare(R"sql(
+      UPDATE jobs SET state = 'queued', failed_attempts = 0, failure_reason = NULL, updated_at = :now
+      WHERE (id = :job OR sweep_id = :sweep) AND state IN ('failed', 'cancelled'))sql"));
+  PIPEFLOW_RETURN_IF_ERROR(
+      retry.bind(":now", millis(now)).bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep)).run());
+  return db.changes();
+}
+
+}  // namespace
+
+std::string_view to_string(JobState state) { return kStateNames[static_cast<int>(state)]; }
+
+std::int64_t Sweep::job_count() const { return std::accumulate(job_counts.begin(), job_counts.end(), std::int64_t{0}); }
+
+Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options& options) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto db, sqlite::Database::open(path, {.synchronous = options.synchronous,
+                                                                   .busy_timeout = options.busy_timeout}));
+  // In one transaction, so that two processes opening an empty file cannot both create the schema.
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto version_query, db.prepare("PRAGMA user_version"));
+  PIPEFLOW_RETURN_IF_ERROR(version_query.step());
+  const int version = version_query.column<int>(0);
+  if (version == 0) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto tables, db.prepare("SELECT count(*) FROM sqlite_schema"));
+    PIPEFLOW_RETURN_IF_ERROR(tables.step());
+    if (tables.column<int>(0) != 0) {
+      return failed_precondition(path.string() + " is not a pipeflow database: it has tables but no schema version");
+    }
+    PIPEFLOW_RETURN_IF_ERROR(db.execute(kSchema));
+  } else if (version != kSchemaVersion) {
+    return failed_precondition(path.string() + " has schema version " + std::to_string(version) +
+                               "; this build reads version " + std::to_string(kSchemaVersion) +
+                               (version > kSchemaVersion ? " (the database is from a newer pipeflow)" : ""));
+  }
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return JobStore(std::move(db), options);
+}
+
+Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  if (sweep) PIPEFLOW_RETURN_IF_ERROR(get(*sweep));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto inserter, JobInserter::prepare(db_));
+  if (!force) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const auto stored, inserter.find_result(scene.hash));
+    if (stored) {
+      PIPEFLOW_ASSIGN_OR_RETURN(auto job, get(stored->job));
+      return Submitted{std::move(job), true};
+    }
+  }
+  PIPEFLOW_ASSIGN_OR_RETURN(const JobId id, inserter.insert(scene, sweep, std::nullopt, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto job, get(id));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return Submitted{std::move(job), false};
+}
+
+Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force,
+                                     Timestamp now) {
+  if (scenes.empty()) return invalid_argument("a sweep needs at least one scene");
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto insert_sweep,
+                            db_.prepare("INSERT INTO sweeps (spec_text, created_at) VALUES (:spec, :now)"));
+  PIPEFLOW_RETURN_IF_ERROR(insert_sweep.bind(":spec", spec_text).bind(":now", millis(now)).run());
+  const SweepId sweep{db_.last_insert_rowid()};
+  PIPEFLOW_ASSIGN_OR_RETURN(auto inserter, JobInserter::prepare(db_));
+  for (const SceneToRun& scene : scenes) {
+    std::optional<StoredResult> stored;
+    if (!force) {
+      PIPEFLOW_ASSIGN_OR_RETURN(stored, inserter.find_result(scene.hash));
+    }
+    PIPEFLOW_RETURN_IF_ERROR(inserter.insert(scene, sweep, stored, now));
+  }
+  PIPEFLOW_ASSIGN_OR_RETURN(auto created, get(sweep));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return created;
+}
+
+Result<std::optional<Claim>> JobStore::claim(std::string_view worker_id, std::chrono::seconds lease_duration,
+                                             Timestamp now) {
+  if (worker_id.empty()) return invalid_argument("worker_id is empty");
+  if (lease_duration <= std::chrono::seconds::zero()) return invalid_argument("lease_duration must be positive");
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto oldest, db_.prepare("SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool any_queued, oldest.step());
+  if (!any_queued) return std::optional<Claim>();
+  const JobId job{oldest.column<std::int64_t>(0)};
+
+  std::string token = random_token();
+  const auto lease = std::chrono::duration_cast<std::chrono::milliseconds>(lease_duration);
+  PIPEFLOW_ASSIGN_OR_RETURN(auto insert_attempt, db_.prepare(R"sql(
+      INSERT INTO attempts (job_id, token, worker_id, lease_ms, started_at, lease_expires_at)
+      VALUES (:job, :token, :worker, :lease, :now, :expires))sql"));
+  PIPEFLOW_RETURN_IF_ERROR(insert_attempt.bind(":job", job.value)
+                               .bind(":token", token)
+                               .bind(":worker", worker_id)
+                               .bind(":lease", lease.count())
+                               .bind(":now", millis(now))
+                               .bind(":expires", millis(now + lease))
+                               .run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto start, db_.prepare(R"sql(
+      UPDATE jobs SET state = 'running', latest_attempt = :attempt, updated_at = :now WHERE id = :job)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(
+      start.bind(":attempt", db_.last_insert_rowid()).bind(":now", millis(now)).bind(":job", job.value).run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto claimed, get(job));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return std::optional(Claim{std::move(claimed), std::move(token)});
+}
+
+Result<HeartbeatReply> JobStore::heartbeat(JobId job, std::string_view token, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
+  if (attempt.outcome == "cancelled") return HeartbeatReply{true, attempt.lease_expires_at};
+  if (attempt.outcome) return refuse_ended(job, *attempt.outcome);
+
+  const Timestamp expires = now + attempt.lease;
+  PIPEFLOW_ASSIGN_OR_RETURN(auto renew,
+                            db_.prepare("UPDATE attempts SET lease_expires_at = :expires WHERE id = :attempt"));
+  PIPEFLOW_RETURN_IF_ERROR(renew.bind(":expires", millis(expires)).bind(":attempt", attempt.id).run());
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return HeartbeatReply{false, expires};
+}
+
+Result<std::vector<JobId>> JobStore::requeue_expired(Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto requeue, db_.prepare(R"sql(
+      UPDATE jobs SET state = 'queued', updated_at = :now
+      WHERE state = 'running' AND latest_attempt IN
+            (SELECT id FROM attempts WHERE outcome IS NULL AND lease_expires_at <= :now)
+      RETURNING id)sql"));
+  requeue.bind(":now", millis(now));
+  std::vector<JobId> requeued;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, requeue.step());
+    if (!has_row) break;
+    requeued.push_back(JobId{requeue.column<std::int64_t>(0)});
+  }
+  PIPEFLOW_ASSIGN_OR_RETURN(auto lose, db_.prepare(R"sql(
+      UPDATE attempts SET outcome = 'lost', ended_at = :now WHERE outcome IS NULL AND lease_expires_at <= :now)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(lose.bind(":now", millis(now)).run());
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  std::sort(requeued.begin(), requeued.end());
+  return requeued;
+}
+
+Result<Job> JobStore::fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
+  if (attempt.outcome == "failed") return get(job);  // a repeated call
+  if (attempt.outcome) return refuse_ended(job, *attempt.outcome);
+
+  PIPEFLOW_ASSIGN_OR_RETURN(const Job before, get(job));
+  const int failed_attempts = before.failed_attempts + 1;
+  const bool final = failure == Failure::permanent || failed_attempts >= options_.max_attempts;
+  PIPEFLOW_RETURN_IF_ERROR(end_attempt(db_, attempt.id, "failed", reason, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto update, db_.prepare(R"sql(
+      UPDATE jobs SET state = :state, failed_attempts = :failed_attempts, failure_reason = :reason,
+                      updated_at = :now
+      WHERE id = :job)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(update.bind(":state", to_string(final ? JobState::failed : JobState::queued))
+                               .bind(":failed_attempts", failed_attempts)
+                               .bind(":reason", final ? std::optional(reason) : std::nullopt)
+                               .bind(":now", millis(now))
+                               .bind(":job", job.value)
+                               .run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto failed, get(job));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return failed;
+}
+
+Result<Job> JobStore::complete(JobId job, std::string_view token, std::string_view result_path,
+                               std::string_view summary_json, Timestamp now) {
+  if (result_path.empty()) return invalid_argument("result_path is empty");
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
+  if (attempt.outcome == "succeeded") return get(job);  // a replayed upload: the result stays as stored
+  if (attempt.outcome) return refuse_ended(job, *attempt.outcome);
+
+  PIPEFLOW_RETURN_IF_ERROR(end_attempt(db_, attempt.id, "succeeded", std::nullopt, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto update, db_.prepare(R"sql(
+      UPDATE jobs SET state = 'succeeded', result_path = :path, summary_json = :summary, updated_at = :now
+      WHERE id = :job)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(update.bind(":path", result_path)
+                               .bind(":summary", summary_json)
+                               .bind(":now", millis(now))
+                               .bind(":job", job.value)
+                               .run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto completed, get(job));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return completed;
+}
+
+Result<Job> JobStore::cancel(JobId job, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const int cancelled, cancel_selected(db_, job, std::nullopt, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto after, get(job));
+  if (cancelled == 0) {
+    return failed_precondition(job_name(job) + " is " + std::string(to_string(after.state)) +
+                               ": only a queued or running job can be cancelled");
+  }
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return after;
+}
+
+Result<Sweep> JobStore::cancel(SweepId sweep, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const int cancelled, cancel_selected(db_, std::nullopt, sweep, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto after, get(sweep));
+  if (cancelled == 0) return failed_precondition(sweep_name(sweep) + " has no queued or running job to cancel");
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return after;
+}
+
+Result<Job> JobStore::retry(JobId job, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const int retried, retry_selected(db_, job, std::nullopt, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto after, get(job));
+  if (retried == 0) {
+    return failed_precondition(job_name(job) + " is " + std::string(to_string(after.state)) +
+                               ": only a failed or cancelled job can be retried");
+  }
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return after;
+}
+
+Result<Sweep> JobStore::retry(SweepId sweep, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const int retried, retry_selected(db_, std::nullopt, sweep, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto after, get(sweep));
+  if (retried == 0) return failed_precondition(sweep_name(sweep) + " has no failed or cancelled job to retry");
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return after;
+}
+
+Result<Job> JobStore::get(JobId job) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare(std::string(kSelectJob) + "WHERE j.id = :job"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool found, query.bind(":job", job.value).step());
+  if (!found) return Status(StatusCode::not_found, "no " + job_name(job));
+  return read_job(query);
+}
+
+Result<Sweep> JobStore::get(SweepId sweep) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT spec_text, created_at FROM sweeps WHERE id = :sweep"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool found, query.bind(":sweep", sweep.value).step());
+  if (!found) return Status(StatusCode::not_found, "no " + sweep_name(sweep));
+  Sweep result{sweep, query.column<std::string>(0), timestamp(query.column<std::int64_t>(1))};
+
+  PIPEFLOW_ASSIGN_OR_RETURN(auto counts,
+                            db_.prepare("SELECT state, count(*) FROM jobs WHERE sweep_id = :sweep GROUP BY state"));
+  counts.bind(":sweep", sweep.value);
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, counts.step());
+    if (!has_row) break;
+    const auto state = std::find(kStateNames.begin(), kStateNames.end(), counts.column<std::string>(0));
+    if (state != kStateNames.end()) result.job_counts[state - kStateNames.begin()] = counts.column<std::int64_t>(1);
+  }
+  return result;
+}
+
+Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
+  if (filter.limit < 0 || filter.offset < 0) return invalid_argument("limit and offset must not be negative");
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare(std::string(kSelectJob) + R"sql(
+      WHERE (:sweep IS NULL OR j.sweep_id = :sweep) AND (:state IS NULL OR j.state = :state)
+      ORDER BY j.id LIMIT :limit OFFSET :offset)sql"));
+  query.bind(":sweep", id_or_null(filter.sweep))
+      .bind(":state", filter.state ? std::optional(to_string(*filter.state)) : std::nullopt)
+      .bind(":limit", filter.limit)
+      .bind(":offset", filter.offset);
+  std::vector<Job> jobs;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
+    if (!has_row) return jobs;
+    PIPEFLOW_ASSIGN_OR_RETURN(auto job, read_job(query));
+    jobs.push_back(std::move(job));
+  }
+}
+
+}  // namespace pipeflow::server

@@ -1,0 +1,171 @@
+#pragma once
+// The service's job queue in one SQLite file: sweeps, jobs and the attempts to run them.
+//
+// States: queued -> running -> succeeded | failed | cancelled. A claim starts an attempt with a fresh
+// random token and a lease; the worker renews the lease by heartbeat and ends the attempt with
+// complete() or fail(), each checked against the token. A lease that lapses (a lost worker) puts the
+// job back in the queue without counting against its retry limit. Results are committed exactly once.
+//
+// Thread safety: a JobStore is one connection and is not thread-safe. The server owns one and calls
+// it from one thread at a time (SQLite takes one writer at a time in any case); every write is one
+// BEGIN IMMEDIATE transaction, so a crash leaves each operation done or not done.
+//
+// Time is passed in (`now`) so that tests control it; it is stored in milliseconds since the epoch.
+#include <array>
+#include <chrono>
+#include <compare>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sqlite.h"
+#include "status.h"
+
+namespace pipeflow::server {
+
+using Timestamp = std::chrono::sys_time<std::chrono::milliseconds>;
+
+enum class JobState { queued, running, succeeded, failed, cancelled };
+inline constexpr int kJobStateCount = 5;
+std::string_view to_string(JobState state);
+
+struct JobId {
+  std::int64_t value = 0;
+  friend auto operator<=>(const JobId&, const JobId&) = default;
+};
+struct SweepId {
+  std::int64_t value = 0;
+  friend auto operator<=>(const SweepId&, const SweepId&) = default;
+};
+
+// A scene to run: its text and the canonical hash of the scene and the code version, which
+// identifies runs that would give the same result.
+struct SceneToRun {
+  std::string text;
+  std::string hash;
+};
+
+struct Job {
+  JobId id;
+  std::optional<SweepId> sweep;
+  JobState state = JobState::queued;
+  std::string scene_text;
+  std::string scene_hash;
+  int failed_attempts = 0;                    // attempts that failed; lost workers are not counted
+  std::optional<std::string> failure_reason;  // state failed: why
+  std::optional<std::string> result_path;     // state succeeded: the committed result file ...
+  std::optional<std::string> summary_json;    // ... and its summary
+  std::optional<JobId> result_of;             // a sweep job reusing the stored result of that job
+  std::optional<std::string> worker_id;       // of the latest attempt
+  std::optional<Timestamp> lease_expires_at;  // state running: when the worker is presumed lost
+  Timestamp created_at;
+  Timestamp updated_at;
+};
+
+struct Sweep {
+  SweepId id;
+  std::string spec_text;  // the sweep file as submitted
+  Timestamp created_at;
+  std::array<std::int64_t, kJobStateCount> job_counts{};  // indexed by JobState
+
+  std::int64_t jobs_in(JobState state) const { return job_counts[static_cast<int>(state)]; }
+  std::int64_t job_count() const;
+};
+
+struct Submitted {
+  Job job;
+  bool reused = false;  // an identical scene had already succeeded: this is that job
+};
+
+struct Claim {
+  Job job;            // running, with its lease
+  std::string token;  // proves the attempt in heartbeat(), complete() and fail()
+};
+
+struct HeartbeatReply {
+  bool cancelled = false;      // the job was cancelled: stop running it
+  Timestamp lease_expires_at;  // the renewed lease (unchanged when cancelled)
+};
+
+// Whether another attempt may succeed where this one failed.
+enum class Failure {
+  retryable,  // e.g. the worker ran out of disk: queued again until the retry limit
+  permanent,  // the job's own fault (a bad scene, numerical instability): failed at once
+};
+
+struct JobFilter {
+  std::optional<SweepId> sweep = std::nullopt;   // empty: jobs of any sweep or of none
+  std::optional<JobState> state = std::nullopt;  // all states
+  std::int64_t limit = 100;
+  std::int64_t offset = 0;
+};
+
+class JobStore {
+ public:
+  inline static constexpr int kSchemaVersion = 1;
+
+  struct Options {
+    sqlite::Synchronous synchronous = sqlite::Synchronous::full;
+    std::chrono::milliseconds busy_timeout{5000};
+    int max_attempts = 3;  // failed attempts after which a retryable failure fails the job
+  };
+
+  // Opens the database, creating the schema in an empty one. A database of another schema
+  // version, or one that is not a pipeflow database, is refused (FAILED_PRECONDITION).
+  static Result<JobStore> open(const std::filesystem::path& path, const Options& options);
+
+  // Queues a scene, alone or into an existing sweep. Unless force, a scene whose hash has already
+  // succeeded is not queued again: that job is returned, with reused set.
+  Result<Submitted> submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now);
+  // Creates a sweep with one job per scene, in one transaction. Unless force, a scene whose hash
+  // has already succeeded becomes a job that is succeeded from the start, with that job's result
+  // (result_of), so that the sweep still lists every point.
+  Result<Sweep> create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force, Timestamp now);
+
+  // The oldest queued job (by submission), now running for worker_id under a lease of
+  // lease_duration; empty when nothing is queued. Jobs of lost workers return to the queue only
+  // through requeue_expired(), which the server calls periodically.
+  Result<std::optional<Claim>> claim(std::string_view worker_id, std::chrono::seconds lease_duration, Timestamp now);
+  // Renews the lease by the claim's duration from now, also when it has lapsed but the job was not
+  // requeued yet (the worker is alive after all). ABORTED for a stale token; for a cancelled job no
+  // error but cancelled set.
+  Result<HeartbeatReply> heartbeat(JobId job, std::string_view token, Timestamp now);
+  // Queues again every running job whose lease ended at or before now; returns them.
+  Result<std::vector<JobId>> requeue_expired(Timestamp now);
+  // Ends the attempt as failed: the job is queued again if the failure is retryable and the retry
+  // limit not reached, else failed with reason. Repeating the call is a no-op. ABORTED for a stale
+  // token, FAILED_PRECONDITION for a cancelled job (as for complete()).
+  Result<Job> fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now);
+  // Commits the result, once: repeating the call with the same token returns the stored job unchanged.
+  Result<Job> complete(JobId job, std::string_view token, std::string_view result_path, std::string_view summary_json,
+                       Timestamp now);
+
+  // A queued or running job becomes cancelled; its worker learns it at its next heartbeat.
+  Result<Job> cancel(JobId job, Timestamp now);
+  // Cancels every queued and running job of the sweep; FAILED_PRECONDITION when there is none.
+  Result<Sweep> cancel(SweepId sweep, Timestamp now);
+  // A failed or cancelled job is queued again with its retry count reset.
+  Result<Job> retry(JobId job, Timestamp now);
+  // Retries every failed and cancelled job of the sweep; FAILED_PRECONDITION when there is none.
+  Result<Sweep> retry(SweepId sweep, Timestamp now);
+
+  Result<Job> get(JobId job);
+  Result<Sweep> get(SweepId sweep);
+  // At most limit jobs, skipping offset, in submission (id) order.
+  Result<std::vector<Job>> list(const JobFilter& filter);
+
+  // PRAGMA integrity_check: ok, or INTERNAL with what it found.
+  Status check_integrity() { return db_.check_integrity(); }
+
+ private:
+  JobStore(sqlite::Database db, const Options& options) : db_(std::move(db)), options_(options) {}
+
+  sqlite::Database db_;
+  Options options_;
+};
+
+}  // namespace pipeflow::server

@@ -1,0 +1,560 @@
+// The job queue against real SQLite databases: every transition, every refused one, leases, tokens,
+// retries, deduplication, sweeps, durability and the schema version. Every store test runs on each
+// configuration of the store (a file with synchronous FULL, one with NORMAL, and in memory).
+#include "job_store.h"
+
+#include <gtest/gtest.h>
+
+#include <ostream>
+#include <stdexcept>
+
+#include "../worker/test_support.h"
+
+namespace pipeflow::server {
+namespace {
+
+using namespace std::chrono_literals;
+using worker::testing::ScratchDir;
+
+constexpr Timestamp kStart{std::chrono::milliseconds(1'800'000'000'000)};
+constexpr std::chrono::seconds kLease = 30s;
+
+// The value of a result that must succeed; an error fails the test with its message.
+template <class T>
+T value_of(Result<T> result) {
+  if (!result.ok()) throw std::runtime_error("unexpected error: " + result.status().message());
+  return std::move(result).value();
+}
+
+SceneToRun scene(int n) { return {"seed: " + std::to_string(n) + "\n", "hash-" + std::to_string(n)}; }
+
+void expect_code(const Status& status, StatusCode code) { EXPECT_EQ(status.code(), code) << status.message(); }
+
+// PRAGMA integrity_check on a database file, through a connection of its own.
+void expect_intact(const std::filesystem::path& path) {
+  if (std::filesystem::exists(path)) {
+    expect_code(value_of(sqlite::Database::open(path, {})).check_integrity(), StatusCode::ok);
+  }
+}
+
+struct StoreConfig {
+  std::string name;
+  bool in_memory = false;
+  sqlite::Synchronous synchronous = sqlite::Synchronous::full;
+};
+void PrintTo(const StoreConfig& config, std::ostream* out) { *out << config.name; }
+
+class JobStoreTest : public ::testing::TestWithParam<StoreConfig> {
+ protected:
+  void SetUp() override { store_.emplace(open_store()); }
+  void TearDown() override {
+    if (store_) expect_code(store_->check_integrity(), StatusCode::ok);
+  }
+
+  JobStore open_store() {
+    const std::filesystem::path path = GetParam().in_memory ? ":memory:" : scratch_ / "jobs.db";
+    return value_of(JobStore::open(path, {.synchronous = GetParam().synchronous, .max_attempts = 3}));
+  }
+
+  JobStore& store() { return *store_; }
+  JobId submit(int n) { return value_of(store().submit(scene(n), std::nullopt, false, kStart)).job.id; }
+  Claim claim(Timestamp now = kStart) {
+    auto claimed = value_of(store().claim("worker-a", kLease, now));
+    if (!claimed) throw std::runtime_error("nothing to claim");
+    return *claimed;
+  }
+  Job job(JobId id) { return value_of(store().get(id)); }
+  // Submits scene n and runs it to success.
+  JobId run_to_success(int n) {
+    submit(n);
+    const Claim claimed = claim();
+    return value_of(store().complete(claimed.job.id, claimed.token, "results/" + std::to_string(n) + ".h5",
+                                     R"({"mass_flux": 0.007})", kStart + 1s))
+        .id;
+  }
+
+  ScratchDir scratch_;
+  std::optional<JobStore> store_;
+};
+
+TEST_P(JobStoreTest, SubmitQueuesAJob) {
+  const Submitted submitted = value_of(store().submit(scene(1), std::nullopt, false, kStart));
+  EXPECT_FALSE(submitted.reused);
+  const Job stored = job(submitted.job.id);
+  EXPECT_EQ(stored.state, JobState::queued);
+  EXPECT_EQ(stored.scene_text, "seed: 1\n");
+  EXPECT_EQ(stored.scene_hash, "hash-1");
+  EXPECT_EQ(stored.failed_attempts, 0);
+  EXPECT_FALSE(stored.sweep);
+  EXPECT_FALSE(stored.worker_id);
+  EXPECT_FALSE(stored.lease_expires_at);
+  EXPECT_FALSE(stored.result_path);
+  EXPECT_EQ(stored.created_at, kStart);
+  EXPECT_EQ(stored.updated_at, kStart);
+}
+
+TEST_P(JobStoreTest, ClaimTakesTheOldestQueuedJobWithAFreshTokenAndALease) {
+  const JobId first = submit(1);
+  const JobId second = submit(2);
+  const Claim a = claim(kStart + 5s);
+  EXPECT_EQ(a.job.id, first);
+  EXPECT_EQ(a.job.state, JobState::running);
+  EXPECT_EQ(a.job.worker_id, "worker-a");
+  EXPECT_EQ(a.job.lease_expires_at, kStart + 5s + kLease);
+  EXPECT_EQ(a.token.size(), 32u);
+  EXPECT_EQ(a.token.find_first_not_of("0123456789abcdef"), std::string::npos);
+
+  const Claim b = claim(kStart + 5s);
+  EXPECT_EQ(b.job.id, second);
+  EXPECT_NE(a.token, b.token);
+  EXPECT_FALSE(value_of(store().claim("worker-a", kLease, kStart + 5s)));
+}
+
+TEST_P(JobStoreTest, CompleteCommitsTheResult) {
+  submit(1);
+  const Claim claimed = claim();
+  const Job done = value_of(store().complete(claimed.job.id, claimed.token, "r.h5", "{}", kStart + 7s));
+  EXPECT_EQ(done.state, JobState::succeeded);
+  EXPECT_EQ(done.result_path, "r.h5");
+  EXPECT_EQ(done.summary_json, "{}");
+  EXPECT_FALSE(done.lease_expires_at);
+  EXPECT_EQ(done.updated_at, kStart + 7s);
+  EXPECT_EQ(job(claimed.job.id).result_path, "r.h5");
+}
+
+TEST_P(JobStoreTest, RepeatedCompletionIsANoOpReturningTheStoredResult) {
+  submit(1);
+  const Claim claimed = claim();
+  value_of(store().complete(claimed.job.id, claimed.token, "first.h5", R"({"q": 1})", kStart + 1s));
+  const Job replayed =
+      value_of(store().complete(claimed.job.id, claimed.token, "second.h5", R"({"q": 2})", kStart + 2s));
+  EXPECT_EQ(replayed.state, JobState::succeeded);
+  EXPECT_EQ(replayed.result_path, "first.h5");
+  EXPECT_EQ(replayed.summary_json, R"({"q": 1})");
+  EXPECT_EQ(replayed.updated_at, kStart + 1s);
+  EXPECT_EQ(job(claimed.job.id).result_path, "first.h5");
+  // Nor does a completed job come back to the queue.
+  EXPECT_FALSE(value_of(store().claim("worker-b", kLease, kStart + 1h)));
+  EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).empty());
+}
+
+TEST_P(JobStoreTest, StaleTokensAreRefused) {
+  const JobId id = submit(1);
+  const Claim lost = claim(kStart);
+  EXPECT_EQ(value_of(store().requeue_expired(kStart + kLease)), std::vector{id});
+  const Claim current = claim(kStart + kLease + 1s);
+  EXPECT_EQ(current.job.id, id);
+
+  expect_code(store().heartbeat(id, lost.token, kStart + kLease + 2s).status(), StatusCode::aborted);
+  expect_code(store().complete(id, lost.token, "late.h5", "{}", kStart + kLease + 2s).status(), StatusCode::aborted);
+  expect_code(store().fail(id, lost.token, "late", Failure::retryable, kStart + kLease + 2s).status(),
+              StatusCode::aborted);
+  expect_code(store().heartbeat(id, "not-a-token", kStart).status(), StatusCode::aborted);
+  expect_code(store().heartbeat(JobId{id.value + 100}, current.token, kStart).status(), StatusCode::not_found);
+
+  // The refusals changed nothing: the current attempt completes.
+  EXPECT_EQ(job(id).state, JobState::running);
+  EXPECT_EQ(value_of(store().complete(id, current.token, "r.h5", "{}", kStart + kLease + 3s)).result_path, "r.h5");
+}
+
+TEST_P(JobStoreTest, TokenOfOneJobIsRefusedForAnother) {
+  const JobId first = submit(1);
+  const JobId second = submit(2);
+  const Claim a = claim();
+  ASSERT_EQ(a.job.id, first);
+  claim();
+  expect_code(store().complete(second, a.token, "r.h5", "{}", kStart).status(), StatusCode::aborted);
+  EXPECT_EQ(job(second).state, JobState::running);
+}
+
+TEST_P(JobStoreTest, HeartbeatRenewsTheLease) {
+  const JobId id = submit(1);
+  const Claim claimed = claim(kStart);
+  const HeartbeatReply reply = value_of(store().heartbeat(id, claimed.token, kStart + 20s));
+  EXPECT_FALSE(reply.cancelled);
+  EXPECT_EQ(reply.lease_expires_at, kStart + 20s + kLease);
+  EXPECT_EQ(job(id).lease_expires_at, kStart + 20s + kLease);
+
+  EXPECT_TRUE(value_of(store().requeue_expired(kStart + kLease + 1s)).empty());
+  EXPECT_EQ(job(id).state, JobState::running);
+  EXPECT_EQ(value_of(store().requeue_expired(kStart + 20s + kLease)), std::vector{id});
+  EXPECT_EQ(job(id).state, JobState::queued);
+}
+
+TEST_P(JobStoreTest, ExpiredLeasesRequeueWithoutCountingAgainstTheRetryLimit) {
+  const JobId id = submit(1);
+  Timestamp now = kStart;
+  for (int lost_workers = 0; lost_workers < 5; ++lost_workers) {  // more than max_attempts
+    claim(now);
+    now += kLease;
+    EXPECT_EQ(value_of(store().requeue_expired(now)), std::vector{id});
+    EXPECT_EQ(job(id).state, JobState::queued);
+    EXPECT_EQ(job(id).failed_attempts, 0);
+    EXPECT_FALSE(job(id).lease_expires_at);
+  }
+  const Claim last = claim(now);
+  EXPECT_EQ(value_of(store().complete(id, last.token, "r.h5", "{}", now)).state, JobState::succeeded);
+}
+
+TEST_P(JobStoreTest, RetryableFailuresRequeueUntilTheRetryLimit) {
+  const JobId id = submit(1);
+  for (int failures = 1; failures <= 2; ++failures) {
+    const Claim claimed = claim();
+    const Job after = value_of(store().fail(id, claimed.token, "disk full", Failure::retryable, kStart));
+    EXPECT_EQ(after.state, JobState::queued);
+    EXPECT_EQ(after.failed_attempts, failures);
+    EXPECT_FALSE(after.failure_reason);
+  }
+  const Claim third = claim();
+  const Job failed = value_of(store().fail(id, third.token, "disk full", Failure::retryable, kStart));
+  EXPECT_EQ(failed.state, JobState::failed);
+  EXPECT_EQ(failed.failed_attempts, 3);
+  EXPECT_EQ(failed.failure_reason, "disk full");
+  EXPECT_FALSE(value_of(store().claim("worker-a", kLease, kStart)));
+}
+
+TEST_P(JobStoreTest, AFailureOfTheJobsOwnFailsAtOnce) {
+  const JobId id = submit(1);
+  const Claim claimed = claim();
+  const Job failed = value_of(store().fail(id, claimed.token, "unstable at t = 0.1 s", Failure::permanent, kStart));
+  EXPECT_EQ(failed.state, JobState::failed);
+  EXPECT_EQ(failed.failed_attempts, 1);
+  EXPECT_EQ(failed.failure_reason, "unstable at t = 0.1 s");
+}
+
+TEST_P(JobStoreTest, RepeatedFailIsANoOp) {
+  const JobId id = submit(1);
+  const Claim claimed = claim();
+  value_of(store().fail(id, claimed.token, "disk full", Failure::retryable, kStart));
+  const Job again = value_of(store().fail(id, claimed.token, "disk full", Failure::retryable, kStart + 1s));
+  EXPECT_EQ(again.state, JobState::queued);
+  EXPECT_EQ(again.failed_attempts, 1);
+}
+
+TEST_P(JobStoreTest, CancelledQueuedJobIsNeverClaimed) {
+  const JobId id = submit(1);
+  const Job cancelled = value_of(store().cancel(id, kStart + 1s));
+  EXPECT_EQ(cancelled.state, JobState::cancelled);
+  EXPECT_EQ(cancelled.updated_at, kStart + 1s);
+  EXPECT_FALSE(value_of(store().claim("worker-a", kLease, kStart + 2s)));
+}
+
+TEST_P(JobStoreTest, CancellingARunningJobReachesTheNextHeartbeat) {
+  const JobId id = submit(1);
+  const Claim claimed = claim();
+  EXPECT_EQ(value_of(store().cancel(id, kStart + 1s)).state, JobState::cancelled);
+
+  const HeartbeatReply reply = value_of(store().heartbeat(id, claimed.token, kStart + 2s));
+  EXPECT_TRUE(reply.cancelled);
+  expect_code(store().complete(id, claimed.token, "r.h5", "{}", kStart + 3s).status(), StatusCode::failed_precondition);
+  expect_code(store().fail(id, claimed.token, "stopped", Failure::retryable, kStart + 3s).status(),
+              StatusCode::failed_precondition);
+  EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).empty());
+  EXPECT_EQ(job(id).state, JobState::cancelled);
+  EXPECT_FALSE(job(id).result_path);
+}
+
+TEST_P(JobStoreTest, IllegalTransitionsAreRefused) {
+  const JobId succeeded = run_to_success(1);
+  const JobId queued = submit(2);
+  const JobId running = submit(3);
+  ASSERT_EQ(claim().job.id, queued);  // the oldest first
+  ASSERT_EQ(claim().job.id, running);
+  const JobId cancelled = submit(4);
+  value_of(store().cancel(cancelled, kStart));
+
+  expect_code(store().cancel(succeeded, kStart).status(), StatusCode::failed_precondition);
+  expect_code(store().cancel(cancelled, kStart).status(), StatusCode::failed_precondition);
+  expect_code(store().retry(succeeded, kStart).status(), StatusCode::failed_precondition);
+  expect_code(store().retry(running, kStart).status(), StatusCode::failed_precondition);
+  const JobId waiting = submit(5);
+  expect_code(store().retry(waiting, kStart).status(), StatusCode::failed_precondition);
+  EXPECT_NE(store().cancel(succeeded, kStart).status().message().find("is succeeded"), std::string::npos);
+
+  const JobId missing{999};
+  expect_code(store().get(missing).status(), StatusCode::not_found);
+  expect_code(store().cancel(missing, kStart).status(), StatusCode::not_found);
+  expect_code(store().retry(missing, kStart).status(), StatusCode::not_found);
+  expect_code(store().cancel(SweepId{999}, kStart).status(), StatusCode::not_found);
+  expect_code(store().retry(SweepId{999}, kStart).status(), StatusCode::not_found);
+
+  EXPECT_EQ(job(succeeded).state, JobState::succeeded);
+  EXPECT_EQ(job(running).state, JobState::running);
+  EXPECT_EQ(job(waiting).state, JobState::queued);
+}
+
+TEST_P(JobStoreTest, RetryQueuesFailedAndCancelledJobsAgainWithAFreshRetryBudget) {
+  const JobId failed = submit(1);
+  const Claim claimed = claim();
+  value_of(store().fail(failed, claimed.token, "bad scene", Failure::permanent, kStart));
+  const JobId cancelled = submit(2);
+  value_of(store().cancel(cancelled, kStart));
+
+  const Job retried = value_of(store().retry(failed, kStart + 1s));
+  EXPECT_EQ(retried.state, JobState::queued);
+  EXPECT_EQ(retried.failed_attempts, 0);
+  EXPECT_FALSE(retried.failure_reason);
+  EXPECT_EQ(value_of(store().retry(cancelled, kStart + 1s)).state, JobState::queued);
+  EXPECT_EQ(claim().job.id, failed);
+  EXPECT_EQ(claim().job.id, cancelled);
+}
+
+TEST_P(JobStoreTest, AnIdenticalSceneReturnsTheStoredResultUnlessForced) {
+  const JobId original = run_to_success(1);
+  const Submitted again = value_of(store().submit(scene(1), std::nullopt, false, kStart + 1min));
+  EXPECT_TRUE(again.reused);
+  EXPECT_EQ(again.job.id, original);
+  EXPECT_EQ(again.job.result_path, "results/1.h5");
+
+  const Submitted forced = value_of(store().submit(scene(1), std::nullopt, true, kStart + 1min));
+  EXPECT_FALSE(forced.reused);
+  EXPECT_NE(forced.job.id, original);
+  EXPECT_EQ(forced.job.state, JobState::queued);
+}
+
+TEST_P(JobStoreTest, OnlyASucceededSceneIsReused) {
+  const JobId queued = submit(1);
+  const Submitted second = value_of(store().submit(scene(1), std::nullopt, false, kStart));
+  EXPECT_FALSE(second.reused);
+  EXPECT_NE(second.job.id, queued);
+}
+
+TEST_P(JobStoreTest, SweepCreatesOneJobPerSceneAndReusesStoredResults) {
+  const JobId original = run_to_success(1);
+  const std::vector<SceneToRun> scenes = {scene(1), scene(2), scene(3)};
+  const Sweep sweep = value_of(store().create_sweep("axes { path: \"seed\" }", scenes, false, kStart + 1s));
+  EXPECT_EQ(sweep.spec_text, "axes { path: \"seed\" }");
+  EXPECT_EQ(sweep.created_at, kStart + 1s);
+  EXPECT_EQ(sweep.job_count(), 3);
+  EXPECT_EQ(sweep.jobs_in(JobState::queued), 2);
+  EXPECT_EQ(sweep.jobs_in(JobState::succeeded), 1);
+
+  const auto jobs = value_of(store().list({.sweep = sweep.id}));
+  ASSERT_EQ(jobs.size(), 3u);
+  EXPECT_EQ(jobs[0].state, JobState::succeeded);
+  EXPECT_EQ(jobs[0].result_of, original);
+  EXPECT_EQ(jobs[0].result_path, "results/1.h5");
+  EXPECT_EQ(jobs[1].scene_hash, "hash-2");
+  for (const Job& j : jobs) EXPECT_EQ(j.sweep, sweep.id);
+
+  const Sweep forced = value_of(store().create_sweep("again", scenes, true, kStart + 2s));
+  EXPECT_EQ(forced.jobs_in(JobState::queued), 3);
+}
+
+TEST_P(JobStoreTest, SweepCancelAndRetry) {
+  const std::vector<SceneToRun> scenes = {scene(1), scene(2), scene(3)};
+  const SweepId sweep = value_of(store().create_sweep("spec", scenes, false, kStart)).id;
+  const Claim done = claim();
+  value_of(store().complete(done.job.id, done.token, "r.h5", "{}", kStart));
+  const Claim running = claim();
+
+  const Sweep cancelled = value_of(store().cancel(sweep, kStart + 1s));
+  EXPECT_EQ(cancelled.jobs_in(JobState::succeeded), 1);
+  EXPECT_EQ(cancelled.jobs_in(JobState::cancelled), 2);
+  EXPECT_TRUE(value_of(store().heartbeat(running.job.id, running.token, kStart + 2s)).cancelled);
+  expect_code(store().cancel(sweep, kStart + 2s).status(), StatusCode::failed_precondition);
+
+  const Sweep retried = value_of(store().retry(sweep, kStart + 3s));
+  EXPECT_EQ(retried.jobs_in(JobState::queued), 2);
+  EXPECT_EQ(retried.jobs_in(JobState::succeeded), 1);
+  expect_code(store().retry(sweep, kStart + 4s).status(), StatusCode::failed_precondition);
+}
+
+TEST_P(JobStoreTest, SubmitIntoASweep) {
+  const SweepId sweep = value_of(store().create_sweep("spec", std::vector{scene(1)}, false, kStart)).id;
+  const Job added = value_of(store().submit(scene(2), sweep, false, kStart)).job;
+  EXPECT_EQ(added.sweep, sweep);
+  EXPECT_EQ(value_of(store().get(sweep)).job_count(), 2);
+  expect_code(store().submit(scene(3), SweepId{999}, false, kStart).status(), StatusCode::not_found);
+}
+
+TEST_P(JobStoreTest, TenThousandJobSweepIsCreatedAndListed) {
+  std::vector<SceneToRun> scenes;
+  for (int n = 0; n < 10'000; ++n) scenes.push_back(scene(n));
+  const Sweep sweep = value_of(store().create_sweep("10k", scenes, false, kStart));
+  EXPECT_EQ(sweep.jobs_in(JobState::queued), 10'000);
+
+  const auto all = value_of(store().list({.sweep = sweep.id, .limit = 20'000}));
+  ASSERT_EQ(all.size(), 10'000u);
+  for (std::size_t i = 1; i < all.size(); ++i) ASSERT_LT(all[i - 1].id, all[i].id);
+  EXPECT_EQ(all.back().scene_hash, "hash-9999");
+
+  const auto last_page = value_of(store().list({.sweep = sweep.id, .limit = 100, .offset = 9'950}));
+  ASSERT_EQ(last_page.size(), 50u);
+  EXPECT_EQ(last_page.front().id, all[9'950].id);
+}
+
+TEST_P(JobStoreTest, ListFiltersBySweepAndState) {
+  const JobId alone = submit(1);
+  const SweepId sweep = value_of(store().create_sweep("spec", std::vector{scene(2), scene(3)}, false, kStart)).id;
+  ASSERT_EQ(claim().job.id, alone);
+  const Claim in_sweep = claim();
+
+  EXPECT_EQ(value_of(store().list({})).size(), 3u);
+  const auto running = value_of(store().list({.state = JobState::running}));
+  ASSERT_EQ(running.size(), 2u);
+  const auto running_in_sweep = value_of(store().list({.sweep = sweep, .state = JobState::running}));
+  ASSERT_EQ(running_in_sweep.size(), 1u);
+  EXPECT_EQ(running_in_sweep[0].id, in_sweep.job.id);
+  const auto queued_in_sweep = value_of(store().list({.sweep = sweep, .state = JobState::queued}));
+  ASSERT_EQ(queued_in_sweep.size(), 1u);
+  EXPECT_EQ(queued_in_sweep[0].scene_hash, "hash-3");
+  EXPECT_TRUE(value_of(store().list({.state = JobState::failed})).empty());
+}
+
+TEST_P(JobStoreTest, MalformedRequestsAreRefused) {
+  submit(1);
+  expect_code(store().claim("", kLease, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().claim("worker-a", 0s, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().submit({"seed: 1", ""}, std::nullopt, false, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().create_sweep("spec", {}, false, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().create_sweep("spec", std::vector{scene(2), SceneToRun{"x", ""}}, false, kStart).status(),
+              StatusCode::invalid_argument);
+  expect_code(store().list({.limit = -1}).status(), StatusCode::invalid_argument);
+  const Claim claimed = claim();
+  expect_code(store().complete(claimed.job.id, claimed.token, "", "{}", kStart).status(), StatusCode::invalid_argument);
+  // A refused sweep left nothing behind.
+  EXPECT_EQ(value_of(store().list({})).size(), 1u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, JobStoreTest,
+                         ::testing::Values(StoreConfig{"file_full", false, sqlite::Synchronous::full},
+                                           StoreConfig{"file_normal", false, sqlite::Synchronous::normal},
+                                           StoreConfig{"in_memory", true, sqlite::Synchronous::full}),
+                         [](const auto& info) { return info.param.name; });
+
+// What only a file shows: durability and the schema version.
+class JobStoreFileTest : public ::testing::Test {
+ protected:
+  void TearDown() override { expect_intact(path_); }
+  JobStore open_store() { return value_of(JobStore::open(path_, {})); }
+  ScratchDir scratch_;
+  std::filesystem::path path_ = scratch_ / "jobs.db";
+};
+
+TEST_F(JobStoreFileTest, ReopeningTheFileKeepsEverything) {
+  JobId succeeded, running, cancelled;
+  SweepId sweep;
+  std::string running_token;
+  {
+    JobStore store = open_store();
+    succeeded = value_of(store.submit(scene(1), std::nullopt, false, kStart)).job.id;
+    running = value_of(store.submit(scene(2), std::nullopt, false, kStart)).job.id;
+    cancelled = value_of(store.submit(scene(3), std::nullopt, false, kStart)).job.id;
+    const Claim first = *value_of(store.claim("worker-a", kLease, kStart));
+    value_of(store.complete(first.job.id, first.token, "r1.h5", R"({"q": 1})", kStart + 1s));
+    running_token = value_of(store.claim("worker-b", kLease, kStart + 2s))->token;
+    value_of(store.cancel(cancelled, kStart + 3s));
+    sweep = value_of(store.create_sweep("spec", std::vector{scene(4), scene(5)}, false, kStart + 4s)).id;
+  }
+  JobStore store = open_store();
+  const Job done = value_of(store.get(succeeded));
+  EXPECT_EQ(done.state, JobState::succeeded);
+  EXPECT_EQ(done.result_path, "r1.h5");
+  EXPECT_EQ(done.summary_json, R"({"q": 1})");
+  const Job still_running = value_of(store.get(running));
+  EXPECT_EQ(still_running.state, JobState::running);
+  EXPECT_EQ(still_running.worker_id, "worker-b");
+  EXPECT_EQ(still_running.lease_expires_at, kStart + 2s + kLease);
+  EXPECT_EQ(value_of(store.get(cancelled)).state, JobState::cancelled);
+  EXPECT_EQ(value_of(store.get(sweep)).jobs_in(JobState::queued), 2);
+  // The worker's attempt survives the restart: its token still holds.
+  EXPECT_FALSE(value_of(store.heartbeat(running, running_token, kStart + 10s)).cancelled);
+  EXPECT_TRUE(value_of(store.submit(scene(1), std::nullopt, false, kStart + 11s)).reused);
+}
+
+TEST_F(JobStoreFileTest, ANewerSchemaVersionIsRefused) {
+  open_store();
+  {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    ASSERT_TRUE(db.execute("PRAGMA user_version = 2").ok());
+  }
+  const Status refused = JobStore::open(path_, {}).status();
+  expect_code(refused, StatusCode::failed_precondition);
+  EXPECT_NE(refused.message().find("schema version 2"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("newer"), std::string::npos) << refused.message();
+}
+
+TEST_F(JobStoreFileTest, ADatabaseOfSomethingElseIsRefused) {
+  {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    ASSERT_TRUE(db.execute("CREATE TABLE notes (text TEXT)").ok());
+  }
+  const Status refused = JobStore::open(path_, {}).status();
+  expect_code(refused, StatusCode::failed_precondition);
+  EXPECT_NE(refused.message().find("not a pipeflow database"), std::string::npos) << refused.message();
+}
+
+// The SQLite layer itself.
+class SqliteTest : public ::testing::Test {
+ protected:
+  void TearDown() override { expect_intact(scratch_ / "t.db"); }
+  sqlite::Database open(sqlite::Synchronous synchronous = sqlite::Synchronous::full) {
+    return value_of(sqlite::Database::open(scratch_ / "t.db", {.synchronous = synchronous}));
+  }
+  static std::string text(sqlite::Database& db, const std::string& sql) {
+    auto query = value_of(db.prepare(sql));
+    if (!value_of(query.step())) throw std::runtime_error("no row from " + sql);
+    return query.column<std::string>(0);
+  }
+  ScratchDir scratch_;
+};
+
+TEST_F(SqliteTest, OpensInWalModeWithTheRequestedSynchronousLevel) {
+  auto full = open(sqlite::Synchronous::full);
+  EXPECT_EQ(text(full, "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(text(full, "PRAGMA synchronous"), "2");
+  EXPECT_EQ(text(full, "PRAGMA foreign_keys"), "1");
+  auto normal = open(sqlite::Synchronous::normal);
+  EXPECT_EQ(text(normal, "PRAGMA synchronous"), "1");
+}
+
+TEST_F(SqliteTest, ErrorsCarrySqlitesMessageAndTheSql) {
+  auto db = open();
+  const Status bad_sql = db.prepare("SELEC 1").status();
+  expect_code(bad_sql, StatusCode::internal);
+  EXPECT_NE(bad_sql.message().find("syntax error"), std::string::npos) << bad_sql.message();
+  EXPECT_NE(bad_sql.message().find("SELEC 1"), std::string::npos) << bad_sql.message();
+
+  ASSERT_TRUE(db.execute("CREATE TABLE t (x INTEGER NOT NULL)").ok());
+  auto insert = value_of(db.prepare("INSERT INTO t (x) VALUES (:x)"));
+  const Status null_x = insert.bind(":x", std::nullopt).run();
+  EXPECT_NE(null_x.message().find("NOT NULL constraint failed: t.x"), std::string::npos) << null_x.message();
+  EXPECT_NE(null_x.message().find("INSERT INTO t"), std::string::npos) << null_x.message();
+
+  insert.reset();
+  const Status unknown_name = insert.bind(":y", 1).run();
+  EXPECT_NE(unknown_name.message().find("binding parameter 0"), std::string::npos) << unknown_name.message();
+}
+
+TEST_F(SqliteTest, BindsByIndexAndByNameAndReadsColumnsBack) {
+  auto db = open();
+  auto query = value_of(db.prepare("SELECT ?1, ?2, :text, :missing"));
+  query.bind(1, std::int64_t{1} << 40).bind(2, 0.25).bind(":text", "it's").bind(":missing", std::nullopt);
+  ASSERT_TRUE(value_of(query.step()));
+  EXPECT_EQ(query.column<std::int64_t>(0), std::int64_t{1} << 40);
+  EXPECT_EQ(query.column<double>(1), 0.25);
+  EXPECT_EQ(query.column<std::string>(2), "it's");
+  EXPECT_EQ(query.column<std::optional<std::string>>(3), std::nullopt);
+  EXPECT_EQ(query.column<std::optional<std::int64_t>>(0), std::int64_t{1} << 40);
+  EXPECT_FALSE(value_of(query.step()));
+}
+
+TEST_F(SqliteTest, TransactionRollsBackUnlessCommitted) {
+  auto db = open();
+  ASSERT_TRUE(db.execute("CREATE TABLE t (x INTEGER)").ok());
+  {
+    auto transaction = value_of(sqlite::Transaction::begin_immediate(db));
+    ASSERT_TRUE(db.execute("INSERT INTO t VALUES (1)").ok());
+  }
+  EXPECT_EQ(text(db, "SELECT count(*) FROM t"), "0");
+  {
+    auto transaction = value_of(sqlite::Transaction::begin_immediate(db));
+    ASSERT_TRUE(db.execute("INSERT INTO t VALUES (2)").ok());
+    ASSERT_TRUE(transaction.commit().ok());
+  }
+  EXPECT_EQ(text(db, "SELECT group_concat(x) FROM t"), "2");
+}
+
+}  // namespace
+}  // namespace pipeflow::server
