@@ -15,3 +15,7 @@ add_test(NAME bench_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:pipeflow_state_to_liggghts>
                  $<TARGET_FILE:pipeflow-worker> ${CMAKE_CURRENT_BINARY_DIR}/smoke)
 set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+
+# The job queue's claim-and-complete throughput on a database file (Google Benchmark).
+add_executable(pipeflow_bench_job_store bench_job_store.cpp)
+target_link_libraries(pipeflow_bench_job_store PRIVATE pipeflow_job_store benchmark::benchmark)
