@@ -15,6 +15,7 @@ option(PIPEFLOW_BUILD_BENCH "Build the benchmarks" ON)
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
