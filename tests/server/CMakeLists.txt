@@ -1,4 +1,9 @@
 # Tests of the server's libraries.
+pipeflow_test(server_sweep_test
+  SOURCES sweep_test.cpp
+  LIBS pipeflow_sweep)
+target_compile_definitions(server_sweep_test PRIVATE PIPEFLOW_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
 pipeflow_test(server_job_store_test
   SOURCES job_store_test.cpp
   LIBS pipeflow_job_store)
