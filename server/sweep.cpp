@@ -1,18 +1,12 @@
 #include "sweep.h"
 
 #include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-#include <google/protobuf/text_format.h>
-#include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
-#include <cctype>
 #include <charconv>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 
 #include "scene_file.h"
 #include "scene_preparation.h"
@@ -28,35 +22,6 @@ std::string describe(const std::vector<SceneProblem>& problems) {
       problems.size() == 1 ? "bad sweep:" : "bad sweep (" + std::to_string(problems.size()) + " problems):";
   for (const SceneProblem& p : problems) text += "\n  " + p.field + ": " + p.message;
   return text;
-}
-
-// The text-format parser's errors as problems named "origin:line:column".
-class ProblemCollector : public pb::io::ErrorCollector {
- public:
-  explicit ProblemCollector(std::string origin) : origin_(std::move(origin)) {}
-  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
-    // The parser counts from 0; line -1 means no position.
-    const std::string where =
-        line < 0 ? origin_ : origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
-    problems_.push_back({where, message});
-  }
-  std::vector<SceneProblem> take() { return std::move(problems_); }
-
- private:
-  std::string origin_;
-  std::vector<SceneProblem> problems_;
-};
-
-bool looks_like_json(const std::string& content) {
-  for (char c : content)
-    if (!std::isspace(static_cast<unsigned char>(c))) return c == '{';
-  return false;
-}
-
-std::string trimmed(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return std::string(s);
 }
 
 // An axis with its values written out as --set takes them.
@@ -98,7 +63,7 @@ std::vector<std::string> axis_values(const v1::SweepAxis& axis, const std::strin
     return values;
   }
   for (double value : axis.values()) values.push_back(format_axis_value(value));
-  for (const std::string& value : axis.text_values()) values.push_back(trimmed(value));
+  for (const std::string& value : axis.text_values()) values.push_back(std::string(worker::trim(value)));
 
   std::set<std::string> seen;
   for (const std::string& value : values)
@@ -114,7 +79,7 @@ std::vector<Axis> checked_axes(const v1::Sweep& sweep, std::size_t max_points) {
   std::vector<Axis> axes;
   for (int i = 0; i < sweep.axes_size(); ++i) {
     const std::string name = axis_name(i);
-    Axis axis{trimmed(sweep.axes(i).path()), axis_values(sweep.axes(i), name, max_points, problems)};
+    Axis axis{std::string(worker::trim(sweep.axes(i).path())), axis_values(sweep.axes(i), name, max_points, problems)};
     if (axis.path.empty())
       problems.push_back({name + ".path", "empty: name a scene field, e.g. pipe.diameter_ratio"});
     for (const Axis& earlier : axes) {
@@ -184,33 +149,25 @@ SweepTooLargeError::SweepTooLargeError(double points, std::size_t max_points)
     : SweepError({{"axes", whole_number(points) + " points: at most " + std::to_string(max_points) +
                                " in one sweep"}}) {}
 
+// Parse errors come as SceneError from the shared reader; they are sweep problems here.
 v1::Sweep parse_sweep(const std::string& content, const std::string& origin, bool json) {
   v1::Sweep sweep;
-  if (json) {
-    pb::util::JsonParseOptions options;
-    options.ignore_unknown_fields = false;
-    const auto status = pb::util::JsonStringToMessage(content, &sweep, options);
-    if (!status.ok())
-      throw SweepError({{origin, "not a valid JSON sweep: " + std::string(status.message())}});
-    return sweep;
+  try {
+    worker::parse_message(content, origin, json, "sweep", sweep);
+  } catch (const worker::SceneError& e) {
+    throw SweepError(e.problems());
   }
-  ProblemCollector problems(origin);
-  pb::TextFormat::Parser parser;
-  parser.RecordErrorsTo(&problems);
-  if (!parser.ParseFromString(content, &sweep)) throw SweepError(problems.take());
   return sweep;
 }
 
 v1::Sweep read_sweep_file(const std::filesystem::path& path) {
-  if (std::filesystem::is_directory(path))
-    throw SweepError({{path.string(), "is a directory, not a sweep file"}});
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SweepError({{path.string(), "cannot open the sweep file"}});
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) throw SweepError({{path.string(), "cannot read the sweep file"}});
-  const std::string text = content.str();
-  return parse_sweep(text, path.string(), path.extension() == ".json" || looks_like_json(text));
+  v1::Sweep sweep;
+  try {
+    worker::read_message_file(path, "sweep", sweep);
+  } catch (const worker::SceneError& e) {
+    throw SweepError(e.problems());
+  }
+  return sweep;
 }
 
 std::vector<SweepPoint> expand_sweep(const v1::Sweep& sweep, std::size_t max_points) {

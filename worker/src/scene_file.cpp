@@ -37,12 +37,6 @@ bool looks_like_json(const std::string& content) {
   return false;
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
 [[noreturn]] void fail(const std::string& field, const std::string& message) {
   throw SceneError(field, message);
 }
@@ -102,31 +96,50 @@ pb::Message& sub_message(pb::Message& parent, const pb::FieldDescriptor& field, 
 }
 }  // namespace
 
-v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json) {
-  v1::Scene scene;
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+void parse_message(const std::string& content, const std::string& origin, bool json, std::string_view kind,
+                   pb::Message& message) {
   if (json) {
     pb::util::JsonParseOptions options;
     options.ignore_unknown_fields = false;
-    const auto status = pb::util::JsonStringToMessage(content, &scene, options);
-    if (!status.ok()) fail(origin, "not a valid JSON scene: " + std::string(status.message()));
-    return scene;
+    const auto status = pb::util::JsonStringToMessage(content, &message, options);
+    if (!status.ok())
+      fail(origin, "not a valid JSON " + std::string(kind) + ": " + std::string(status.message()));
+    return;
   }
   ProblemCollector problems(origin);
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&problems);
-  if (!parser.ParseFromString(content, &scene)) throw SceneError(problems.take());
+  if (!parser.ParseFromString(content, &message)) throw SceneError(problems.take());
+}
+
+void read_message_file(const std::filesystem::path& path, std::string_view kind, pb::Message& message) {
+  const std::string file = std::string(kind) + " file";
+  if (std::filesystem::is_directory(path)) fail(path.string(), "is a directory, not a " + file);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path.string(), "cannot open the " + file);
+  std::ostringstream content;
+  content << in.rdbuf();
+  if (in.bad()) fail(path.string(), "cannot read the " + file);
+  const std::string text = content.str();
+  parse_message(text, path.string(), path.extension() == ".json" || looks_like_json(text), kind, message);
+}
+
+v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json) {
+  v1::Scene scene;
+  parse_message(content, origin, json, "scene", scene);
   return scene;
 }
 
 v1::Scene read_scene_file(const std::filesystem::path& path) {
-  if (std::filesystem::is_directory(path)) fail(path.string(), "is a directory, not a scene file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path.string(), "cannot open the scene file");
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) fail(path.string(), "cannot read the scene file");
-  const std::string text = content.str();
-  return parse_scene(text, path.string(), path.extension() == ".json" || looks_like_json(text));
+  v1::Scene scene;
+  read_message_file(path, "scene", scene);
+  return scene;
 }
 
 std::string value_names(const pb::EnumDescriptor& type) {

@@ -9,12 +9,20 @@
 
 namespace pipeflow::worker {
 
-// Reads a scene in protobuf text format (with # comments) or JSON: JSON when the name ends in .json or
-// the first non-blank character is '{'. Unknown fields and syntax errors throw SceneError naming the
-// line (text format) or the field (JSON).
+// Reads a message (a scene, a sweep) in protobuf text format (with # comments) or JSON: JSON when the
+// name ends in .json or the first non-blank character is '{'. Unknown fields and syntax errors throw
+// SceneError naming the line (text format) or the field (JSON); `kind` ("scene", "sweep") names what
+// was expected.
+void read_message_file(const std::filesystem::path& path, std::string_view kind, google::protobuf::Message& message);
+// The same for a message held in memory; `origin` names it in messages.
+void parse_message(const std::string& content, const std::string& origin, bool json, std::string_view kind,
+                   google::protobuf::Message& message);
+
 v1::Scene read_scene_file(const std::filesystem::path& path);
-// The same for a scene held in memory; `origin` names it in messages.
 v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json);
+
+// s without leading and trailing white space.
+std::string_view trim(std::string_view s);
 
 // "A, B, C": the names of an enum's values, for messages.
 std::string value_names(const google::protobuf::EnumDescriptor& type);
