@@ -40,19 +40,29 @@ TEST(HardCases, ExtremeRestitutionsAreReproduced) {
   }
 }
 
+// Steps one at a time and checks that kinetic plus elastic energy never rises above its start (no
+// gravity, dissipative contacts); returns the largest overlap seen, in radii.
+double expect_no_energy_gain(Simulation& sim, int steps) {
+  auto energy = [&] { return sim.kinetic_energy_translational() + sim.kinetic_energy_rotational() + sim.elastic_energy(); };
+  const double e0 = energy();
+  double max_overlap = 0;
+  for (int k = 0; k < steps; ++k) {
+    sim.advance(1);
+    max_overlap = std::max(max_overlap, sim.max_overlap());
+    EXPECT_LE(energy(), e0 * (1 + 1e-6)) << "step " << k;
+  }
+  return max_overlap;
+}
+
 TEST(HardCases, GrazingContactsNeverGainEnergy) {
   // Impact parameters from 0.9 to 0.9999 of the contact distance, fast tangential motion and spin.
   for (double b : {0.9, 0.99, 0.999, 0.9999}) {
+    SCOPED_TRACE(::testing::Message() << "impact parameter " << b);
     const double offset = 2 * kRadius * b;
     SceneSpec s = testing::open_space({body({-kRadius, -0.5 * offset, 0.01}, {2.0, 0, 0}, {0, 0, 3e3}),
                                        body({kRadius, 0.5 * offset, 0.01}, {-2.0, 0, 0})});
     Simulation sim(s);
-    auto energy = [&] { return sim.kinetic_energy_translational() + sim.kinetic_energy_rotational() + sim.elastic_energy(); };
-    const double e0 = energy();
-    for (int k = 0; k < 400; ++k) {
-      sim.advance(1);
-      ASSERT_LE(energy(), e0 * (1 + 1e-6)) << "b = " << b;
-    }
+    expect_no_energy_gain(sim, 400);
   }
 }
 
@@ -70,14 +80,7 @@ TEST(HardCases, SqueezedBetweenABeadAndTheWall) {
   const double rw = 0.5 * wall.diameter;
   s.bodies = {body({rw - kRadius - 0.1e-3, 0, wall.beads[3].z() + kRadius}, {2.0, 0, -1.0})};
   Simulation sim(s);
-  const double e0 = sim.kinetic_energy_translational();
-  double max_overlap = 0;
-  for (int k = 0; k < 2000; ++k) {
-    sim.advance(1);
-    max_overlap = std::max(max_overlap, sim.max_overlap());
-    ASSERT_LE(sim.kinetic_energy_translational() + sim.kinetic_energy_rotational() + sim.elastic_energy(), e0 * (1 + 1e-6));
-  }
-  EXPECT_GT(max_overlap, 0.005);  // it really hit
+  EXPECT_GT(expect_no_energy_gain(sim, 2000), 0.005);  // it really hit
   EXPECT_LT(std::hypot(sim.positions()[0].x(), sim.positions()[0].y()), rw - kRadius);  // and came back
 }
 
