@@ -2,7 +2,7 @@
 # pipeflow against LIGGGHTS 3.8, side by side, single thread, same model, same state, same steps.
 #
 #   bench/compare_liggghts.sh [--steps N] [--repeat R] [--case smooth|helix|all] [--random] [--fresh]
-#                             [--liggghts-only]
+#                             [--liggghts-only] [--flux SECONDS]
 #
 # For each case (bench/scenes/pipe_df3.5.scene: Df = 3.5, Vf = 0.15, N = 2297, L = 1 m, smooth wall;
 # bench/scenes/pipe_df3.5_helix.scene: the same with a helix of wavelength 25 mm, 1760 beads):
@@ -16,6 +16,12 @@
 # --random starts from the scene's random initial state (pipeflow's placement, v_z = 0) instead of a
 # steady state;
 # --liggghts-only skips pipeflow (with --random it needs no pipeflow-worker at all).
+# --flux SECONDS: a physics check instead of a race: both codes run once, SECONDS of simulated time
+# (instead of --steps) from the same state, sampling the mean v_z of the grains every 1 ms (pipeflow:
+# its run file's observables/mean_axial_velocity; LIGGGHTS: fix ave/time), and each code's time
+# average <v_z> (downward positive, over the samples at 1, 2, ... ms) and Q = N m <v_z> / L are printed with
+# a standard error from 10 block averages, and the ratio pipeflow / LIGGGHTS. Files: $BUILD_DIR/bench-run/
+# CASE-flux.*; 1 s is 1.67e6 steps, about 1.3 + 3 min for the smooth case.
 #
 # BUILD_DIR (default ./build) is the CMake build directory; it is configured and the two targets
 # built when needed. Needs LIGGGHTS: deploy/install-deps.sh --bench.
@@ -29,8 +35,10 @@ cases=(smooth helix)
 random=0
 fresh=0
 pipeflow=1
+flux=
+blocks=10
 
-usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -45,12 +53,18 @@ while [ $# -gt 0 ]; do
     --random) random=1; shift ;;
     --fresh) fresh=1; shift ;;
     --liggghts-only) pipeflow=0; shift ;;
+    --flux) flux="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "compare_liggghts.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
 [[ "$steps" =~ ^[1-9][0-9]*$ ]] || { echo "compare_liggghts.sh: --steps must be a positive integer" >&2; exit 2; }
 [[ "$repeat" =~ ^[1-9][0-9]*$ ]] || { echo "compare_liggghts.sh: --repeat must be a positive integer" >&2; exit 2; }
+if [ -n "$flux" ]; then
+  awk -v t="$flux" 'BEGIN { exit !(t ~ /^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$/ && t > 0) }' ||
+    { echo "compare_liggghts.sh: --flux must be a positive number of seconds" >&2; exit 2; }
+  repeat=1
+fi
 
 liggghts="$(command -v liggghts || true)"
 if [ -z "$liggghts" ]; then
@@ -86,6 +100,29 @@ json_number() {  # json_number FIELD FILE: the number after "FIELD": in a JSON s
   sed -n "s/.*\"$1\"[[:space:]]*:[[:space:]]*\([-+0-9.eE]*\).*/\1/p" "$2" | head -n 1
 }
 
+h5_series() {  # h5_series RUN.h5 GROUP: "step value" lines of the time series GROUP of a run file
+  local f
+  for f in step value; do
+    h5dump -m '%.10g' -y -w 0 -o "$work/h5_series.$f" -d "$2/$f" "$1" >/dev/null
+    tr -s ', ' '\n\n' <"$work/h5_series.$f" | grep -v '^$' >"$work/h5_series.$f.col"
+  done
+  paste -d' ' "$work/h5_series.step.col" "$work/h5_series.value.col"
+  rm -f "$work"/h5_series.*
+}
+
+block_stats() {  # block_stats SIGN EVERY FILE: "mean s.e. samples" of SIGN x the value of the "step value"
+  # lines of FILE at steps k EVERY, k > 0 (# lines skipped); s.e. from $blocks consecutive equal blocks.
+  awk -v sign="$1" -v every="$2" -v nb="$blocks" '!/^#/ && NF >= 2 && $1 > 0 && $1 % every == 0 {
+      v[n++] = sign * $2 }
+    END {
+      if (n < nb) { print "- - " n; exit }
+      for (i = 0; i < n; i++) { s += v[i]; b[int(i * nb / n)] += v[i]; c[int(i * nb / n)]++ }
+      m = s / n
+      for (k = 0; k < nb; k++) { d = b[k] / c[k] - m; ss += d * d }
+      printf "%.6g %.3g %d\n", m, sqrt(ss / (nb * (nb - 1))), n
+    }' "$3"
+}
+
 steady_state() {  # steady_state CASE SCENE: prints the path of the cached steady state
   local name="$1" scene="$2"
   local key
@@ -108,8 +145,14 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
   echo "$state"
 }
 
-echo "pipeflow vs LIGGGHTS 3.8: $steps steps, best of $repeat, one thread each" \
-  "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
+if [ -n "$flux" ]; then
+  echo "pipeflow vs LIGGGHTS 3.8: mass flux over $flux s from the same state, one thread each" \
+    "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
+else
+  echo "pipeflow vs LIGGGHTS 3.8: $steps steps, best of $repeat, one thread each" \
+    "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
+fi
+flux_rows=()
 row='%-8s %7s %6s %16s %16s %6s %6s %9s %9s %8s %8s\n'
 printf "$row" case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" ratio cpu "pf <v_z>" "lg <v_z>" \
   "pf lists" "lg lists"
@@ -119,47 +162,61 @@ for name in "${cases[@]}"; do
     smooth) scene="$root/bench/scenes/pipe_df3.5.scene" ;;
     helix) scene="$root/bench/scenes/pipe_df3.5_helix.scene" ;;
   esac
+  run="$name"  # the files of this run: $work/$run.*
+  [ -n "$flux" ] && run="$name-flux"
   if [ "$random" -eq 1 ]; then
-    "$convert" "$scene" --steps "$steps" --random --data "$work/$name.data" \
-      --vars "$work/$name.vars" --scene "$work/$name.scene" >/dev/null
+    from=("$scene" --random)
   else
-    state="$(steady_state "$name" "$scene")"
-    "$convert" "$state" --steps "$steps" --data "$work/$name.data" --vars "$work/$name.vars" \
-      --scene "$work/$name.scene" >/dev/null
+    from=("$(steady_state "$name" "$scene")")
   fi
-  grains="$(awk '$2 == "grains" { print $4 }' "$work/$name.vars")"
-  beads="$(awk '$2 == "beads" { print $4 }' "$work/$name.vars")"
+  convert_run() {  # the data, vars and scene of a run of $steps steps
+    "$convert" "${from[@]}" --steps "$steps" --data "$work/$run.data" --vars "$work/$run.vars" \
+      --scene "$work/$run.scene" >/dev/null
+  }
+  lg_extra=()
+  if [ -n "$flux" ]; then  # the step count of $flux seconds, and a sample every 1 ms
+    steps=1 && convert_run
+    dt="$(awk '$2 == "timestep" { print $4 }' "$work/$run.vars")"
+    steps="$(awk -v t="$flux" -v dt="$dt" 'BEGIN { printf "%d", t / dt + 0.5 }')"
+    every="$(awk -v dt="$dt" 'BEGIN { printf "%d", 1e-3 / dt + 0.5 }')"
+    lg_extra=(-var every "$every" -var series "$run.liggghts.series")
+    echo "  [$name] $steps steps of $(printf '%g' "$dt") s each, both codes (LIGGGHTS samples every $every steps) ..." >&2
+  fi
+  convert_run
+  grains="$(awk '$2 == "grains" { print $4 }' "$work/$run.vars")"
+  beads="$(awk '$2 == "beads" { print $4 }' "$work/$run.vars")"
 
   best_pf=0 best_lg=0 cpu_pf=0 cpu_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
   for ((r = 1; r <= repeat; r++)); do
     if [ "$pipeflow" -eq 1 ]; then
-      if ! { time "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json \
-          >"$work/$name.pipeflow.json" 2>"$work/$name.pipeflow.log"; } 2>"$work/$name.pipeflow.cpu"; then
-        echo "compare_liggghts.sh: pipeflow failed; see $work/$name.pipeflow.log" >&2
-        tail -n 5 "$work/$name.pipeflow.log" >&2
+      if ! { time "$worker" run "$work/$run.scene" --out "$work/$run.h5" --json \
+          >"$work/$run.pipeflow.json" 2>"$work/$run.pipeflow.log"; } 2>"$work/$run.pipeflow.cpu"; then
+        echo "compare_liggghts.sh: pipeflow failed; see $work/$run.pipeflow.log" >&2
+        tail -n 5 "$work/$run.pipeflow.log" >&2
         exit 1
       fi
-      pf_steps="$(json_number steps "$work/$name.pipeflow.json")"
+      pf_steps="$(json_number steps "$work/$run.pipeflow.json")"
       if [ "$pf_steps" != "$steps" ]; then
         echo "compare_liggghts.sh: pipeflow ran $pf_steps steps, not $steps" >&2
         exit 1
       fi
-      pss="$(json_number particle_steps_per_second "$work/$name.pipeflow.json")"
+      pss="$(json_number particle_steps_per_second "$work/$run.pipeflow.json")"
       best_pf="$(awk -v a="$best_pf" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
-      vz_pf="$(printf '%.4g' "$(json_number mean_axial_velocity "$work/$name.pipeflow.json")")"
-      lists_pf="$(json_number neighbor_rebuilds "$work/$name.pipeflow.json")"
-      cpu_pf="$(min_cpu "$cpu_pf" "$work/$name.pipeflow.cpu")"
+      vz_pf="$(printf '%.4g' "$(json_number mean_axial_velocity "$work/$run.pipeflow.json")")"
+      lists_pf="$(json_number neighbor_rebuilds "$work/$run.pipeflow.json")"
+      cpu_pf="$(min_cpu "$cpu_pf" "$work/$run.pipeflow.cpu")"
     fi
 
     { time (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
-      -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.liggghts.log" 2>&1)
-    } 2>"$work/$name.liggghts.cpu" || {
-      echo "compare_liggghts.sh: LIGGGHTS failed; see $work/$name.liggghts.log" >&2
-      grep -m 3 -E 'ERROR|Lost' "$work/$name.liggghts.log" >&2 || tail -n 5 "$work/$name.liggghts.log" >&2
+      -var data "$run.data" -var vars "$run.vars" -var steps "$steps" "${lg_extra[@]}" \
+      >"$run.liggghts.log" 2>&1)
+    } 2>"$work/$run.liggghts.cpu" || {
+      echo "compare_liggghts.sh: LIGGGHTS failed; see $work/$run.liggghts.log" >&2
+      grep -m 3 -E 'ERROR|Lost' "$work/$run.liggghts.log" >&2 || tail -n 5 "$work/$run.liggghts.log" >&2
       exit 1
     }
     # "Loop time of T on 1 procs for S steps with A atoms"
-    read -r loop lg_steps < <(awk '/^Loop time of/ { print $4, $9 }' "$work/$name.liggghts.log")
+    read -r loop lg_steps < <(awk '/^Loop time of/ { print $4, $9 }' "$work/$run.liggghts.log")
     if [ "$lg_steps" != "$steps" ]; then
       echo "compare_liggghts.sh: LIGGGHTS ran $lg_steps steps, not $steps" >&2
       exit 1
@@ -168,9 +225,9 @@ for name in "${cases[@]}"; do
     best_lg="$(awk -v a="$best_lg" -v b="$pss" 'BEGIN { print (b > a ? b : a) }')"
     # Downward positive, as pipeflow reports it: minus the last thermo line's mean v_z.
     vz_lg="$(awk -v s="$steps" '$1 == s && NF == 4 { v = -$4 } END { printf "%.4g", v }' \
-      "$work/$name.liggghts.log")"
-    lists_lg="$(awk '/^Neighbor list builds/ { print $5 }' "$work/$name.liggghts.log")"
-    cpu_lg="$(min_cpu "$cpu_lg" "$work/$name.liggghts.cpu")"
+      "$work/$run.liggghts.log")"
+    lists_lg="$(awk '/^Neighbor list builds/ { print $5 }' "$work/$run.liggghts.log")"
+    cpu_lg="$(min_cpu "$cpu_lg" "$work/$run.liggghts.cpu")"
   done
 
   if [ "$pipeflow" -eq 1 ]; then
@@ -182,9 +239,43 @@ for name in "${cases[@]}"; do
   fi
   printf "$row" "$name" "$grains" "$beads" "$pf_text" "$(printf '%.4g' "$best_lg")" "$ratio" "$cpu_ratio" \
     "$vz_pf" "$vz_lg" "$lists_pf" "$lists_lg"
+
+  if [ -n "$flux" ]; then
+    # N m / L, from the same state for both codes.
+    nm_l="$(awk '$2 == "grains" { n = $4 } $2 == "grain_mass" { m = $4 } $2 == "length" { l = $4 }
+      END { printf "%.10g", n * m / l }' "$work/$run.vars")"
+    read -r m_lg se_lg n_lg < <(block_stats -1 "$every" "$work/$run.liggghts.series")
+    m_pf=- se_pf=- n_pf=-
+    if [ "$pipeflow" -eq 1 ]; then
+      h5_series "$work/$run.h5" /observables/mean_axial_velocity >"$work/$run.pipeflow.series"
+      read -r m_pf se_pf n_pf < <(block_stats 1 "$every" "$work/$run.pipeflow.series")
+    fi
+    flux_rows+=("$(awk -v c="$name" -v t="$flux" -v s="$steps" -v nml="$nm_l" \
+      -v mp="$m_pf" -v sp="$se_pf" -v np="$n_pf" -v ml="$m_lg" -v sl="$se_lg" -v nl="$n_lg" 'BEGIN {
+        pf = (mp == "-") ? "-" : sprintf("%.4f +- %.4f", mp, sp)
+        lg = (ml == "-") ? "-" : sprintf("%.4f +- %.4f", ml, sl)
+        qp = (mp == "-") ? "-" : sprintf("%.3e +- %.1e", nml * mp, nml * sp)
+        ql = (ml == "-") ? "-" : sprintf("%.3e +- %.1e", nml * ml, nml * sl)
+        r = "-"; z = "-"
+        if (mp != "-" && ml != "-") {
+          r = sprintf("%.4f +- %.4f", mp / ml, mp / ml * sqrt((sp / mp) ^ 2 + (sl / ml) ^ 2))
+          z = sprintf("%+.1f", (mp - ml) / sqrt(sp ^ 2 + sl ^ 2))
+        }
+        printf "%-7s %5s %8d %9s | %-17s %-19s | %-17s %-19s | %-17s %6s", c, t, s, np "/" nl, pf, qp, lg, ql, r, z
+      }')")
+  fi
 done
 echo "p-st/s: particle-steps per second (grains x steps / the code's own wall time of its time loop);"
 echo "ratio: pipeflow / LIGGGHTS of those; cpu: the same ratio from each process's CPU time (user + sys,"
 echo "start-up included), less disturbed by other load on the machine."
 echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; LIGGGHTS: at its end)."
 echo "lists: neighbour list builds during the timed run (of the last repeat)."
+if [ -n "$flux" ]; then
+  echo
+  echo "Mass flux over the whole run, from the same state (<v_z>: time average of the mean downward"
+  echo "velocity of the grains, sampled at 1, 2, ... ms; +- one standard error from $blocks blocks):"
+  printf '%-7s %5s %8s %9s | %-17s %-19s | %-17s %-19s | %-17s %6s\n' case s steps samples \
+    "pipeflow <v_z>" "pipeflow Q [kg/s]" "LIGGGHTS <v_z>" "LIGGGHTS Q [kg/s]" "ratio pf / lg" "diff/σ"
+  printf '%s\n' "${flux_rows[@]}"
+  echo "samples: pipeflow / LIGGGHTS; diff/σ: (pipeflow - LIGGGHTS) / the combined standard error."
+fi

@@ -3,7 +3,8 @@
 // this writes
 //   --data FILE   a LIGGGHTS `read_data` file: grains of type 1 with their velocities and angular
 //                 velocities, the texture beads as particles of type 2 (frozen by bench/liggghts/pipe.in);
-//   --vars FILE   a LIGGGHTS `include` file of variables: material, wall radius, timestep, gravity, skin;
+//   --vars FILE   a LIGGGHTS `include` file of variables: material, wall radius, timestep, gravity, skin,
+//                 and (for bench/compare_liggghts.sh, unused by LIGGGHTS) grain mass and pipe length;
 //   --scene FILE  the pipeflow scene to time: the same bodies, no startup phase, run.duration = steps
 //                 timesteps, statistics from the start, and a run that does not stop when jammed.
 //
@@ -126,7 +127,9 @@ int convert(const Options& opt) {
        << "variable friction equal " << m.friction << '\n'
        << "variable timestep equal " << derived.timestep << '\n'
        << "variable gravity equal " << spec.gravity << '\n'
-       << "variable skin equal " << spec.neighbor_skin * d << '\n';
+       << "variable skin equal " << spec.neighbor_skin * d << '\n'
+       << "variable grain_mass equal " << derived.particle_mass << '\n'
+       << "variable length equal " << length << '\n';
   write_file(opt.vars, vars.str());
 
   // The pipeflow side: the same bodies, no startup, exactly `steps` timesteps, never stopped by a jam.
