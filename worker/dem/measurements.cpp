@@ -97,8 +97,9 @@ bool FlowStatistics::on_sample(const FlowSample& s) {
     ++count_;
     sum_v_ += s.mean_axial_velocity;
     sum_q_ += s.mass_flux;
-    sum_q0_ += s.mass_flux_z0;
-    sum_q0_sq_ += s.mass_flux_z0 * s.mass_flux_z0;
+    const double deviation = s.mass_flux_z0 - mean_q0_;
+    mean_q0_ += deviation / static_cast<double>(count_);
+    m2_q0_ += deviation * (s.mass_flux_z0 - mean_q0_);
   }
   if (!detect_jams_ || jam_time_) return !(jam_time_ && jam_.stop_run);
   if (std::abs(s.mean_axial_velocity) < jam_.speed) {
@@ -115,11 +116,9 @@ bool FlowStatistics::on_sample(const FlowSample& s) {
 
 double FlowStatistics::mean_axial_velocity() const { return count_ ? sum_v_ / count_ : 0; }
 double FlowStatistics::mean_mass_flux() const { return count_ ? sum_q_ / count_ : 0; }
-double FlowStatistics::mean_mass_flux_z0() const { return count_ ? sum_q0_ / count_ : 0; }
+double FlowStatistics::mean_mass_flux_z0() const { return mean_q0_; }
 double FlowStatistics::std_mass_flux_z0() const {
-  if (count_ < 2) return 0;
-  const double mean = mean_mass_flux_z0();
-  return std::sqrt(std::max(0.0, (sum_q0_sq_ - count_ * mean * mean) / (count_ - 1)));
+  return count_ < 2 ? 0 : std::sqrt(m2_q0_ / static_cast<double>(count_ - 1));
 }
 
 }  // namespace pipeflow::dem

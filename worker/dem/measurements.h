@@ -85,7 +85,8 @@ class FlowStatistics : public SampleSink {
   JamCriterion jam_;
   bool detect_jams_;
   std::int64_t count_ = 0;
-  double sum_v_ = 0, sum_q_ = 0, sum_q0_ = 0, sum_q0_sq_ = 0;
+  double sum_v_ = 0, sum_q_ = 0;
+  double mean_q0_ = 0, m2_q0_ = 0;  // Welford's running mean and sum of squared deviations of mdot_0
   std::optional<double> quiet_since_;
   std::optional<double> jam_time_;
 };

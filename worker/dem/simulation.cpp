@@ -276,12 +276,14 @@ class KernelFor final : public Kernel {
     kick_and_drift(s, 0.5 * s.dt);
     for (std::int64_t step = 0; step < steps; ++step) {
       accumulate_forces(s, s.dt);
-      if (s.max_xi > s.overlap_limit)
+      if (s.max_xi > s.overlap_limit) {
+        kick(s, 0.5 * s.dt);  // leave a synchronised state behind for the partial run file
         throw InstabilityError(
             s.time(), s.max_xi_body,
             format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
                    "too fast for this timestep or the material too soft",
                    s.max_xi / s.geometry.radius));
+      }
       if (step + 1 < steps) {
         kick_and_drift(s, s.dt);
       } else {
