@@ -2,7 +2,7 @@
 # pipeflow against LIGGGHTS 3.8, side by side, single thread, same model, same state, same steps.
 #
 #   bench/compare_liggghts.sh [--steps N] [--repeat R] [--case smooth|helix|all] [--random] [--fresh]
-#                             [--liggghts-only] [--flux SECONDS]
+#                             [--liggghts-only] [--flux SECONDS] [--lammps [--tangential-damping X]]
 #
 # For each case (bench/scenes/pipe_df3.5.scene: Df = 3.5, Vf = 0.15, N = 2297, L = 1 m, smooth wall;
 # bench/scenes/pipe_df3.5_helix.scene: the same with a helix of wavelength 25 mm, 1760 beads):
@@ -22,9 +22,15 @@
 # average <v_z> (downward positive, over the samples at 1, 2, ... ms) and Q = N m <v_z> / L are printed with
 # a standard error from 10 block averages, and the ratio pipeflow / LIGGGHTS. Files: $BUILD_DIR/bench-run/
 # CASE-flux.*; 1 s is 1.67e6 steps, about 1.3 + 3 min for the smooth case.
+# --lammps: LAMMPS (`lmp`, Debian's 29 Sep 2021) instead of LIGGGHTS, on the paper's model (pipeflow's
+# defaults: viscoelastic damping, friction_cap TOTAL; LAMMPS pair_style granular, bench/lammps/pipe.in),
+# smooth wall only: bench/scenes/pipe_df3.5_paper.scene to its steady state, then as above (files
+# lammps-CASE*). --tangential-damping X: LAMMPS' tangential damping multiplier (default 1, the paper's
+# gamma_t = gamma_n; 0 = none; files lammps-CASE-tdampX*); pipeflow has no such switch, so X != 1
+# needs --liggghts-only, which with --lammps skips pipeflow likewise.
 #
 # BUILD_DIR (default ./build) is the CMake build directory; it is configured and the two targets
-# built when needed. Needs LIGGGHTS: deploy/install-deps.sh --bench.
+# built when needed. Needs LIGGGHTS (with --lammps, LAMMPS): deploy/install-deps.sh --bench.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -37,13 +43,17 @@ fresh=0
 pipeflow=1
 flux=
 blocks=10
+lammps=0
+tdamp=1
+case_given=
 
-usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
     --repeat) repeat="$2"; shift 2 ;;
     --case)
+      case_given="$2"
       case "$2" in
         smooth|helix) cases=("$2") ;;
         all) cases=(smooth helix) ;;
@@ -54,6 +64,8 @@ while [ $# -gt 0 ]; do
     --fresh) fresh=1; shift ;;
     --liggghts-only) pipeflow=0; shift ;;
     --flux) flux="$2"; shift 2 ;;
+    --lammps) lammps=1; shift ;;
+    --tangential-damping) tdamp="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "compare_liggghts.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -66,9 +78,36 @@ if [ -n "$flux" ]; then
   repeat=1
 fi
 
-liggghts="$(command -v liggghts || true)"
-if [ -z "$liggghts" ]; then
-  echo "compare_liggghts.sh: liggghts not found; install it with deploy/install-deps.sh --bench" >&2
+awk -v x="$tdamp" 'BEGIN { exit !(x ~ /^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$/) }' ||
+  { echo "compare_liggghts.sh: --tangential-damping must be a number >= 0" >&2; exit 2; }
+# The reference code: LIGGGHTS on its own model, or LAMMPS on the paper's.
+if [ "$lammps" -eq 1 ]; then
+  ref=LAMMPS
+  ref_bin="$(command -v lmp || command -v lmp_serial || true)"
+  ref_in="$root/bench/lammps/pipe.in"
+  ref_args=(-nocite -var tdamp "$tdamp")
+  convert_args=(--lammps)
+  prefix=lammps-  # of the files of a run and of the steady state
+  case "$case_given" in
+    ''|smooth) cases=(smooth) ;;
+    *) echo "compare_liggghts.sh: --lammps runs the smooth case only" >&2; exit 2 ;;
+  esac
+  if [ "$pipeflow" -eq 1 ] && awk -v x="$tdamp" 'BEGIN { exit !(x != 1) }'; then
+    echo "compare_liggghts.sh: pipeflow cannot switch tangential damping; use --liggghts-only with" \
+      "--tangential-damping $tdamp" >&2
+    exit 2
+  fi
+else
+  ref=LIGGGHTS
+  ref_bin="$(command -v liggghts || true)"
+  ref_in="$root/bench/liggghts/pipe.in"
+  ref_args=()
+  convert_args=()
+  prefix=
+  [ "$tdamp" = 1 ] || { echo "compare_liggghts.sh: --tangential-damping needs --lammps" >&2; exit 2; }
+fi
+if [ -z "$ref_bin" ]; then
+  echo "compare_liggghts.sh: $ref not found; install it with deploy/install-deps.sh --bench" >&2
   exit 1
 fi
 
@@ -145,33 +184,37 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
   echo "$state"
 }
 
+ref_title="LIGGGHTS 3.8"
+[ "$lammps" -eq 1 ] && ref_title="LAMMPS ($("$ref_bin" -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p' | head -n 1), paper's model, tangential damping x $tdamp)"
 if [ -n "$flux" ]; then
-  echo "pipeflow vs LIGGGHTS 3.8: mass flux over $flux s from the same state, one thread each" \
+  echo "pipeflow vs $ref_title: mass flux over $flux s from the same state, one thread each" \
     "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
 else
-  echo "pipeflow vs LIGGGHTS 3.8: $steps steps, best of $repeat, one thread each" \
+  echo "pipeflow vs $ref_title: $steps steps, best of $repeat, one thread each" \
     "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
 fi
 flux_rows=()
 row='%-8s %7s %6s %16s %16s %6s %6s %9s %9s %8s %8s\n'
-printf "$row" case grains beads "pipeflow p-st/s" "LIGGGHTS p-st/s" ratio cpu "pf <v_z>" "lg <v_z>" \
-  "pf lists" "lg lists"
+printf "$row" case grains beads "pipeflow p-st/s" "$ref p-st/s" ratio cpu "pf <v_z>" "ref <v_z>" \
+  "pf lists" "ref lists"
 
 for name in "${cases[@]}"; do
   case "$name" in
-    smooth) scene="$root/bench/scenes/pipe_df3.5.scene" ;;
+    smooth) scene="$root/bench/scenes/pipe_df3.5.scene"
+      [ "$lammps" -eq 1 ] && scene="$root/bench/scenes/pipe_df3.5_paper.scene" ;;
     helix) scene="$root/bench/scenes/pipe_df3.5_helix.scene" ;;
   esac
-  run="$name"  # the files of this run: $work/$run.*
-  [ -n "$flux" ] && run="$name-flux"
+  run="$prefix$name"  # the files of this run: $work/$run.*
+  [ "$tdamp" = 1 ] || run="$run-tdamp$tdamp"
+  [ -n "$flux" ] && run="$run-flux"
   if [ "$random" -eq 1 ]; then
     from=("$scene" --random)
   else
-    from=("$(steady_state "$name" "$scene")")
+    from=("$(steady_state "$prefix$name" "$scene")")
   fi
   convert_run() {  # the data, vars and scene of a run of $steps steps
     "$convert" "${from[@]}" --steps "$steps" --data "$work/$run.data" --vars "$work/$run.vars" \
-      --scene "$work/$run.scene" >/dev/null
+      --scene "$work/$run.scene" "${convert_args[@]}" >/dev/null
   }
   lg_extra=()
   if [ -n "$flux" ]; then  # the step count of $flux seconds, and a sample every 1 ms
@@ -180,7 +223,7 @@ for name in "${cases[@]}"; do
     steps="$(awk -v t="$flux" -v dt="$dt" 'BEGIN { printf "%d", t / dt + 0.5 }')"
     every="$(awk -v dt="$dt" 'BEGIN { printf "%d", 1e-3 / dt + 0.5 }')"
     lg_extra=(-var every "$every" -var series "$run.liggghts.series")
-    echo "  [$name] $steps steps of $(printf '%g' "$dt") s each, both codes (LIGGGHTS samples every $every steps) ..." >&2
+    echo "  [$name] $steps steps of $(printf '%g' "$dt") s each, both codes ($ref samples every $every steps) ..." >&2
   fi
   convert_run
   grains="$(awk '$2 == "grains" { print $4 }' "$work/$run.vars")"
@@ -207,18 +250,18 @@ for name in "${cases[@]}"; do
       cpu_pf="$(min_cpu "$cpu_pf" "$work/$run.pipeflow.cpu")"
     fi
 
-    { time (cd "$work" && "$liggghts" -in "$root/bench/liggghts/pipe.in" -log none -echo none \
+    { time (cd "$work" && "$ref_bin" -in "$ref_in" -log none -echo none "${ref_args[@]}" \
       -var data "$run.data" -var vars "$run.vars" -var steps "$steps" "${lg_extra[@]}" \
       >"$run.liggghts.log" 2>&1)
     } 2>"$work/$run.liggghts.cpu" || {
-      echo "compare_liggghts.sh: LIGGGHTS failed; see $work/$run.liggghts.log" >&2
+      echo "compare_liggghts.sh: $ref failed; see $work/$run.liggghts.log" >&2
       grep -m 3 -E 'ERROR|Lost' "$work/$run.liggghts.log" >&2 || tail -n 5 "$work/$run.liggghts.log" >&2
       exit 1
     }
     # "Loop time of T on 1 procs for S steps with A atoms"
     read -r loop lg_steps < <(awk '/^Loop time of/ { print $4, $9 }' "$work/$run.liggghts.log")
     if [ "$lg_steps" != "$steps" ]; then
-      echo "compare_liggghts.sh: LIGGGHTS ran $lg_steps steps, not $steps" >&2
+      echo "compare_liggghts.sh: $ref ran $lg_steps steps, not $steps" >&2
       exit 1
     fi
     pss="$(awk -v n="$grains" -v s="$steps" -v t="$loop" 'BEGIN { printf "%.6g", n * s / t }')"
@@ -266,16 +309,16 @@ for name in "${cases[@]}"; do
   fi
 done
 echo "p-st/s: particle-steps per second (grains x steps / the code's own wall time of its time loop);"
-echo "ratio: pipeflow / LIGGGHTS of those; cpu: the same ratio from each process's CPU time (user + sys,"
+echo "ratio: pipeflow / $ref of those; cpu: the same ratio from each process's CPU time (user + sys,"
 echo "start-up included), less disturbed by other load on the machine."
-echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; LIGGGHTS: at its end)."
+echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; $ref: at its end)."
 echo "lists: neighbour list builds during the timed run (of the last repeat)."
 if [ -n "$flux" ]; then
   echo
   echo "Mass flux over the whole run, from the same state (<v_z>: time average of the mean downward"
   echo "velocity of the grains, sampled at 1, 2, ... ms; +- one standard error from $blocks blocks):"
   printf '%-7s %5s %8s %9s | %-17s %-19s | %-17s %-19s | %-17s %6s\n' case s steps samples \
-    "pipeflow <v_z>" "pipeflow Q [kg/s]" "LIGGGHTS <v_z>" "LIGGGHTS Q [kg/s]" "ratio pf / lg" "diff/σ"
+    "pipeflow <v_z>" "pipeflow Q [kg/s]" "$ref <v_z>" "$ref Q [kg/s]" "ratio pf / ref" "diff/σ"
   printf '%s\n' "${flux_rows[@]}"
-  echo "samples: pipeflow / LIGGGHTS; diff/σ: (pipeflow - LIGGGHTS) / the combined standard error."
+  echo "samples: pipeflow / $ref; diff/σ: (pipeflow - $ref) / the combined standard error."
 fi

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# A quick check (ctest: bench_smoke) that the LIGGGHTS comparison still fits together: the converter
-# prepares both benchmark scenes, pipeflow-worker accepts the scene it writes and runs it, LIGGGHTS (when
-# installed) runs bench/liggghts/pipe.in on the data it writes, and a model LIGGGHTS cannot run is
-# refused with exit code 2.
+# A quick check (ctest: bench_smoke) that the LIGGGHTS and LAMMPS comparisons still fit together: the
+# converter prepares the benchmark scenes, pipeflow-worker accepts the scene it writes and runs it,
+# LIGGGHTS and LAMMPS (when installed) run bench/liggghts/pipe.in and bench/lammps/pipe.in on the data
+# it writes, and a model LIGGGHTS cannot run is refused with exit code 2.
 #
 #   bench/smoke_test.sh CONVERTER WORKER WORKDIR
 set -euo pipefail
@@ -26,6 +26,28 @@ for name in pipe_df3.5 pipe_df3.5_helix; do
     echo "liggghts not installed: its half skipped (deploy/install-deps.sh --bench)"
   fi
 done
+
+# The paper's model for LAMMPS (--lammps): the converter, pipeflow and bench/lammps/pipe.in.
+name=pipe_df3.5_paper
+"$convert" "$root/bench/scenes/$name.scene" --steps "$steps" --random --lammps \
+  --data "$work/$name.data" --vars "$work/$name.vars" --scene "$work/$name.scene"
+"$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.json" 2>/dev/null
+grep -q "\"steps\": $steps," "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
+lmp="$(command -v lmp || command -v lmp_serial || true)"
+if [ -n "$lmp" ]; then
+  (cd "$work" && "$lmp" -nocite -in "$root/bench/lammps/pipe.in" -log none -echo none \
+    -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.lammps.log" 2>&1)
+  grep -q "^Loop time of .* for $steps steps" "$work/$name.lammps.log" ||
+    { echo "LAMMPS did not run $steps steps" >&2; cat "$work/$name.lammps.log" >&2; exit 1; }
+  # Its constants: e = 0.5 at 1 m/s particle-particle and against a flat wall (PHYSICS.md §12.1).
+  (cd "$work" && "$lmp" -nocite -in "$root/bench/lammps/restitution.in" -log none -echo none \
+    -var vars "$name.vars" >"$name.restitution.log" 2>&1)
+  awk '/^restitution at 1 m\/s/ { n++; if ($6 + 0 < 0.498 || $6 + 0 > 0.501 || $9 + 0 < 0.498 ||
+      $9 + 0 > 0.501) bad = 1 } END { exit !(n == 1 && !bad) }' "$work/$name.restitution.log" ||
+    { echo "LAMMPS restitution not 0.5 at 1 m/s" >&2; cat "$work/$name.restitution.log" >&2; exit 1; }
+else
+  echo "lmp not installed: the LAMMPS half skipped (deploy/install-deps.sh --bench)"
+fi
 
 # The paper's viscoelastic model has no LIGGGHTS counterpart: refused as a bad scene.
 set +e

@@ -8,7 +8,7 @@
 //   --scene FILE  the pipeflow scene to time: the same bodies, no startup phase, run.duration = steps
 //                 timesteps, statistics from the start, and a run that does not stop when jammed.
 //
-//   pipeflow_state_to_liggghts STATE --steps N --data FILE --vars FILE --scene FILE [--random]
+//   pipeflow_state_to_liggghts STATE --steps N --data FILE --vars FILE --scene FILE [--random] [--lammps]
 //
 // STATE is read, defaulted and validated as pipeflow-worker does (exit 2 on a bad scene); the wall,
 // its beads and the timestep are the core's. --random takes pipeflow's own random initial state of the
@@ -16,6 +16,11 @@
 // state. Only what LIGGGHTS runs the same way is accepted: the stock `model hertz` (normal_damping
 // CONSTANT_RESTITUTION) with `tangential history` (friction_cap SPRING). A startup phase is dropped: a
 // state runs on the scene's main texture.
+// --lammps: for LAMMPS `pair_style granular` (bench/lammps/pipe.in) instead, which runs the paper's
+// model (normal_damping VISCOELASTIC, friction_cap TOTAL; PHYSICS.md §13): the same files, with the
+// LAMMPS constants added to the variables (damp_pp, damp_pw, damp_pb: the viscoelastic eta_n0 =
+// gamma_n / (m_eff sqrt(R_eff xi)); kt_mindlin: 8 G*; wall_youngs: the Young's modulus to give
+// `fix wall/gran granular hertz/material` so that its contact modulus is E*, see below).
 #include <CLI/CLI.hpp>
 #include <google/protobuf/text_format.h>
 
@@ -43,6 +48,7 @@ struct Options {
   std::string state, data, vars, scene;
   long steps = 0;
   bool random = false;
+  bool lammps = false;
 };
 
 void write_file(const std::string& path, const std::string& text) {
@@ -63,10 +69,17 @@ int convert(const Options& opt) {
   const dem::Derived& derived = prepared.derived;
 
   const v1::Material& mat = resolved.material();
-  if (mat.normal_damping() != v1::CONSTANT_RESTITUTION)
-    throw worker::SceneError("material.normal_damping", "must be CONSTANT_RESTITUTION (LIGGGHTS `model hertz`)");
-  if (mat.friction_cap() != v1::SPRING)
-    throw worker::SceneError("material.friction_cap", "must be SPRING (LIGGGHTS `tangential history`)");
+  if (opt.lammps) {
+    if (mat.normal_damping() != v1::VISCOELASTIC)
+      throw worker::SceneError("material.normal_damping", "must be VISCOELASTIC (LAMMPS `damping viscoelastic`)");
+    if (mat.friction_cap() != v1::TOTAL)
+      throw worker::SceneError("material.friction_cap", "must be TOTAL (LAMMPS `tangential mindlin`)");
+  } else {
+    if (mat.normal_damping() != v1::CONSTANT_RESTITUTION)
+      throw worker::SceneError("material.normal_damping", "must be CONSTANT_RESTITUTION (LIGGGHTS `model hertz`)");
+    if (mat.friction_cap() != v1::SPRING)
+      throw worker::SceneError("material.friction_cap", "must be SPRING (LIGGGHTS `tangential history`)");
+  }
   if (mat.bead_damping() != v1::SAME_RESTITUTION)
     throw worker::SceneError("material.bead_damping", "must be SAME_RESTITUTION (LIGGGHTS has no other)");
 
@@ -130,6 +143,23 @@ int convert(const Options& opt) {
        << "variable skin equal " << spec.neighbor_skin * d << '\n'
        << "variable grain_mass equal " << derived.particle_mass << '\n'
        << "variable length equal " << length << '\n';
+  if (opt.lammps) {
+    // LAMMPS `damping viscoelastic`: F_damp = eta_n0 m_eff a v_n with a = sqrt(R_eff xi), so eta_n0 =
+    // gamma_n / (m_eff a) = damp_n / (m_eff sqrt(R_eff)) (= 2 E* A_n / m_eff), one per contact type.
+    const auto eta = [](const dem::ContactParams& c) {
+      return c.m_eff > 0 && c.r_eff > 0 ? c.damp_n / (c.m_eff * std::sqrt(c.r_eff)) : 0.0;
+    };
+    const dem::ContactParams& pw = derived.particle_wall;
+    // The contact modulus E* = rho_el / (4/3 sqrt(R_eff)). fix wall/gran granular hertz/material of
+    // LAMMPS 29 Sep 2021 (Debian's) takes it as E / (2 (1 - nu)) rather than E / (2 (1 - nu^2)), so it
+    // is given E = 2 (1 - nu) E* (a sphere hitting a flat wall then rebounds with pipeflow's e).
+    const double e_star = pw.rho_el / (4.0 / 3.0 * std::sqrt(pw.r_eff));
+    vars << "variable damp_pp equal " << eta(derived.particle_particle) << '\n'
+         << "variable damp_pw equal " << eta(pw) << '\n'
+         << "variable damp_pb equal " << eta(derived.particle_bead) << '\n'
+         << "variable kt_mindlin equal " << pw.kt_coeff / std::sqrt(pw.r_eff) << '\n'
+         << "variable wall_youngs equal " << 2.0 * (1.0 - m.poisson_ratio) * e_star << '\n';
+  }
   write_file(opt.vars, vars.str());
 
   // The pipeflow side: the same bodies, no startup, exactly `steps` timesteps, never stopped by a jam.
@@ -180,6 +210,8 @@ int main(int argc, char** argv) {
   app.add_option("--vars", opt.vars, "LIGGGHTS include file of variables to write")->required();
   app.add_option("--scene", opt.scene, "pipeflow scene of the timed run to write")->required();
   app.add_flag("--random", opt.random, "take pipeflow's random initial state of the scene instead of its bodies");
+  app.add_flag("--lammps", opt.lammps,
+               "for LAMMPS pair_style granular: the paper's model, and the LAMMPS constants in the variables");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,7 +2,7 @@
 # Installs every build and test dependency of pipeflow from Debian 12 packages.
 #
 #   deploy/install-deps.sh              build and test dependencies
-#   deploy/install-deps.sh --bench      also LIGGGHTS 3.8, for bench/compare_liggghts.sh
+#   deploy/install-deps.sh --bench      also LIGGGHTS 3.8 and LAMMPS (lmp), for bench/compare_liggghts.sh
 #
 # Idempotent and non-interactive: when every package is already installed it returns at once without
 # touching apt. Needs root (or sudo) only when something is missing.
@@ -22,7 +22,7 @@ packages=(
 
 for arg in "$@"; do
   case "$arg" in
-    --bench) packages+=(liggghts) ;;
+    --bench) packages+=(liggghts lammps) ;;
     -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (allowed: --bench, --help)" >&2; exit 2 ;;
   esac
