@@ -31,31 +31,25 @@ std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) cons
 
 NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
   Check result;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (!x[i].allFinite()) {
-      result.non_finite_body = static_cast<long>(i);
-      return result;
-    }
-  if (!built_for(x.size())) {
+  result.non_finite_body = first_non_finite(x);
+  if (result.non_finite_body >= 0) return result;
+  if (reference_.size() != x.size()) {
     result.rebuild = true;
     return result;
   }
-  double max_deviation_sq = 0;
-  const Eigen::Vector3d centre = drift();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const Eigen::Vector3d d = displacement(i, x[i], images[i]);
-    max_deviation_sq = std::max(max_deviation_sq, (d - centre).squaredNorm());
-    sum += d;
-  }
-  result.rebuild = needs_rebuild(max_deviation_sq, x.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(x.size())));
+  DriftCheck drift_check = start();
+  for (std::size_t i = 0; i < x.size(); ++i) drift_check.add(displacement(i, x[i], images[i]));
+  result.rebuild = needs_rebuild(drift_check);
   return result;
 }
 
-bool NeighborList::needs_rebuild(double max_deviation_sq, const Eigen::Vector3d& mean_displacement) {
-  drift_step_ = mean_displacement - drift_;
-  drift_ = mean_displacement;
-  return max_deviation_sq > skin_half_sq_;
+bool NeighborList::needs_rebuild(const DriftCheck& check) {
+  if (check.count_ > 0) {
+    const Eigen::Vector3d mean = check.sum_ / static_cast<double>(check.count_);
+    drift_step_ = mean - drift_;
+    drift_ = mean;
+  }
+  return check.max_deviation_sq_ > skin_half_sq_;
 }
 
 void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {

@@ -2,6 +2,7 @@
 // Verlet neighbour list with a skin, built through a cell grid, periodic in z. Each pair is listed
 // once (j > i) and carries its tangential history, which survives rebuilds while the pair stays listed.
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -31,20 +32,36 @@ class NeighborList {
   Check check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
 
-  // The pieces of check() for a caller that visits every body anyway (the time loop):
-  // displacement of body i since the last build,
+  // check() body by body, for a caller that visits every body anyway (the time loop folds it into
+  // its drift pass): start(), add(displacement(i, x, image)) for every body, then needs_rebuild().
+  class DriftCheck {
+   public:
+    void add(const Eigen::Vector3d& displacement) {
+      max_deviation_sq_ = std::max(max_deviation_sq_, (displacement - centre_).squaredNorm());
+      sum_ += displacement;
+      ++count_;
+    }
+    // NaN and Inf propagate into the sum, not through std::max.
+    bool finite() const { return sum_.allFinite(); }
+
+   private:
+    friend class NeighborList;
+    explicit DriftCheck(const Eigen::Vector3d& centre) : centre_(centre) {}
+    Eigen::Vector3d centre_, sum_ = Eigen::Vector3d::Zero();
+    double max_deviation_sq_ = 0;
+    std::size_t count_ = 0;
+  };
+  // Deviations are measured from the drift point: any point gives a valid bound; this one
+  // extrapolates the mean displacement of the last two checks, so a steady drift costs no skin.
+  DriftCheck start() const { return DriftCheck(drift_ + drift_step_); }
+  // Displacement of body i since the last build.
   Eigen::Vector3d displacement(std::size_t i, const Eigen::Vector3d& x, int image) const {
     Eigen::Vector3d d = x - reference_[i];
     d.z() += image * length_;
     return d;
   }
-  // the point deviations are measured from (any point gives a valid bound; this one extrapolates
-  // the mean displacement of the last two checks, so a steady drift costs no skin),
-  Eigen::Vector3d drift() const { return drift_ + drift_step_; }
-  // and the verdict from the largest squared deviation and the mean displacement, which becomes the
-  // next drift point.
-  bool needs_rebuild(double max_deviation_sq, const Eigen::Vector3d& mean_displacement);
-  bool built_for(std::size_t bodies) const { return reference_.size() == bodies; }
+  // The verdict; the mean displacement becomes the next drift point.
+  bool needs_rebuild(const DriftCheck& check);
 
   std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
   // Entries of body i are entries()[begin(i) .. begin(i + 1)).
@@ -68,6 +85,13 @@ class NeighborList {
   std::vector<int> cell_head_, cell_next_;
   std::int64_t builds_ = 0;
 };
+
+// The first body whose position is NaN or infinite, or -1.
+inline long first_non_finite(const std::vector<Eigen::Vector3d>& x) {
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!x[i].allFinite()) return static_cast<long>(i);
+  return -1;
+}
 
 // Minimum-image axial separation for a pipe of length L (|dz| <= L / 2).
 inline double wrap_axial(double dz, double length) {

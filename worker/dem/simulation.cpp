@@ -318,9 +318,8 @@ class KernelFor final : public Kernel {
     const Kick k(s, tau);
     const double dt = s.dt, length = s.geometry.length;
     const std::size_t n = s.x.size();
-    const Vector3d centre = s.neighbors.drift();
-    Vector3d sum_v = Vector3d::Zero(), sum_displacement = Vector3d::Zero();
-    double max_deviation_sq = 0;
+    NeighborList::DriftCheck drift_check = s.neighbors.start();
+    Vector3d sum_v = Vector3d::Zero();
     for (std::size_t i = 0; i < n; ++i) {
       kick_body(s, i, k);
       Vector3d& x = s.x[i];
@@ -336,19 +335,13 @@ class KernelFor final : public Kernel {
       }
       s.f[i].setZero();
       if constexpr (Tangential::enabled) s.t[i].setZero();
-      const Vector3d d = s.neighbors.displacement(i, x, s.image[i]);
-      max_deviation_sq = std::max(max_deviation_sq, (d - centre).squaredNorm());
-      sum_displacement += d;
+      drift_check.add(s.neighbors.displacement(i, x, s.image[i]));
     }
     if constexpr (kGravity) s.gravity_displacement += s.gravity.dot(sum_v) * dt;
     ++s.step;
-    if (!sum_displacement.allFinite()) {  // NaN propagates into the sum, not through std::max
-      long body = 0;
-      while (body + 1 < static_cast<long>(n) && s.x[body].allFinite()) ++body;
-      throw InstabilityError(s.time(), body, "position is NaN or infinite");
-    }
-    if (s.neighbors.needs_rebuild(max_deviation_sq, sum_displacement / static_cast<double>(n)))
-      s.neighbors.build(s.x, s.image);
+    if (!drift_check.finite())
+      throw InstabilityError(s.time(), first_non_finite(s.x), "position is NaN or infinite");
+    if (s.neighbors.needs_rebuild(drift_check)) s.neighbors.build(s.x, s.image);
   }
 
   static void accumulate_forces(SimulationState& s, double history_dt) {
