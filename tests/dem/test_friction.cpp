@@ -74,14 +74,13 @@ double tangential_over_normal_impulse(FrictionCap cap) {
 
 TEST(GrazingImpact, CapOnTotalKeepsTheTangentialImpulseWithinCoulomb) {
   // Sliding throughout: the tangential impulse is exactly mu times the normal impulse.
-  EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::total), 0.5, 1e-3);
+  EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::total), 0.5, 1e-4);
 }
 
 TEST(GrazingImpact, CapOnSpringExceedsCoulombByTheUncappedDamping) {
-  // Stock LIGGGHTS rule: about 4 % above mu at the start of the impact (PHYSICS.md §5).
-  const double ratio = tangential_over_normal_impulse(FrictionCap::spring);
-  EXPECT_GT(ratio, 0.5 * 1.01);
-  EXPECT_LT(ratio, 0.5 * 1.08);
+  // Stock LIGGGHTS rule: 4 % above mu, from the uncapped damping at the start of the impact
+  // (PHYSICS.md §5; measured 0.5205).
+  EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::spring), 0.52, 0.004);
 }
 
 // A frictional cluster far from the wall, without gravity.

@@ -14,9 +14,9 @@ using testing::kRadius;
 TEST(HardCases, TenMetersPerSecondImpactsAtThePapersStep) {
   const auto pp = testing::head_on_pair(testing::open_space({}), 10.0);
   const auto pw = testing::wall_impact(testing::open_space({}), 10.0);
-  // 45 steps per contact: within 0.5 % of the exact restitution 0.36464.
-  EXPECT_NEAR(pp.restitution, 0.36464, 0.005);
-  EXPECT_NEAR(pw.restitution, 0.36464, 0.005);
+  // 45 steps per contact: within 0.002 of the exact restitution 0.36464 (measured 0.3635).
+  EXPECT_NEAR(pp.restitution, 0.36464, 0.002);
+  EXPECT_NEAR(pw.restitution, 0.36464, 0.002);
 }
 
 TEST(HardCases, ImpactsAtTheTimestepLimitStayStable) {
