@@ -27,7 +27,8 @@ TEST(MeasureFlow, SlabsFollowEquationSix) {
   EXPECT_NEAR(s.axial_velocity[0], 2.0, 1e-15);
   EXPECT_NEAR(s.axial_velocity[2], -1.0, 1e-15);
   EXPECT_NEAR(s.slab_mass_flux[0], 2650 * s.packing_fraction[0] * 2.0 * section, 1e-15);
-  EXPECT_NEAR(s.mass_flux_z0, s.slab_mass_flux[0], 0);
+  // The slab at z = 0 carries its momentum over its height: rho V (4 bodies at 2 m/s) / dz.
+  EXPECT_NEAR(s.mass_flux_z0, 2650 * 4 * volume * 2.0 / 5e-3, 1e-15);
   EXPECT_NEAR(s.mean_axial_velocity, (4 * 2.0 - 1.0) / 5, 1e-15);
   EXPECT_NEAR(s.mass_flux, mass * (4 * 2.0 - 1.0) / 0.02, 1e-15);
   EXPECT_NEAR(s.kinetic_translational, 0.5 * mass * (4 * 4.0 + 1.0), 1e-18);
