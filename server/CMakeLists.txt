@@ -9,3 +9,22 @@ target_link_libraries(pipeflow_job_store PUBLIC SQLite::SQLite3)
 add_library(pipeflow_sweep sweep.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto)
+
+# The gRPC services over the job store, and the server program.
+add_library(pipeflow_service
+  access.cpp
+  coordinator.cpp
+  job_messages.cpp
+  live_view.cpp
+  local_workers.cpp
+  pipeflow_service.cpp
+  result_file.cpp
+  rpc_status.cpp
+  worker_service.cpp)
+target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_proto)
+
+add_executable(pipeflow-server main.cpp)
+target_link_libraries(pipeflow-server PRIVATE pipeflow_service CLI11::CLI11)
+target_compile_definitions(pipeflow-server PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
+set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

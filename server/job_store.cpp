@@ -1,6 +1,7 @@
 #include "job_store.h"
 
 #include <algorithm>
+#include <charconv>
 #include <numeric>
 
 namespace pipeflow::server {
@@ -20,6 +21,8 @@ CREATE TABLE sweeps (
 CREATE TABLE jobs (
   id INTEGER PRIMARY KEY,
   sweep_id INTEGER REFERENCES sweeps(id),
+  sweep_point INTEGER NOT NULL DEFAULT 0,
+  point_values TEXT NOT NULL DEFAULT '',
   state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
   scene_text TEXT NOT NULL,
   scene_hash TEXT NOT NULL,
@@ -65,8 +68,17 @@ std::optional<std::int64_t> id_or_null(const std::optional<Id>& id) {
   return id ? std::optional(id->value) : std::nullopt;
 }
 
-std::string job_name(JobId job) { return "job " + std::to_string(job.value); }
-std::string sweep_name(SweepId sweep) { return "sweep " + std::to_string(sweep.value); }
+std::string job_name(JobId job) { return "job " + to_string(job); }
+std::string sweep_name(SweepId sweep) { return "sweep " + to_string(sweep); }
+
+// The positive number after `letter`, written without sign or leading zeros.
+std::optional<std::int64_t> parse_id(std::string_view text, char letter) {
+  if (text.size() < 2 || text.size() > 19 || text[0] != letter || text[1] == '0') return std::nullopt;
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data() + 1, text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
 
 // 128 bits from SQLite's generator (seeded by the operating system), in hex.
 std::string random_token() {
@@ -84,7 +96,8 @@ std::string random_token() {
 constexpr std::string_view kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
-       CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at
+       CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
+       j.sweep_point, j.point_values, a.started_at
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -109,6 +122,9 @@ Result<Job> read_job(const Statement& row) {
   if (const auto lease = row.column<std::optional<std::int64_t>>(11)) job.lease_expires_at = timestamp(*lease);
   job.created_at = timestamp(row.column<std::int64_t>(12));
   job.updated_at = timestamp(row.column<std::int64_t>(13));
+  job.sweep_point = row.column<std::int64_t>(14);
+  job.point_values = row.column<std::string>(15);
+  if (const auto started = row.column<std::optional<std::int64_t>>(16)) job.started_at = timestamp(*started);
   return job;
 }
 
@@ -127,9 +143,10 @@ class JobInserter {
         SELECT id, result_path, summary_json FROM jobs WHERE scene_hash = :hash AND state = 'succeeded'
         ORDER BY id LIMIT 1)sql"));
     PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
-        INSERT INTO jobs (sweep_id, state, scene_text, scene_hash, result_path, summary_json, result_of,
-                          created_at, updated_at)
-        VALUES (:sweep, :state, :text, :hash, :result_path, :summary_json, :result_of, :now, :now))sql"));
+        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, scene_hash, result_path,
+                          summary_json, result_of, created_at, updated_at)
+        VALUES (:sweep, :point, :values, :state, :text, :hash, :result_path, :summary_json, :result_of, :now,
+                :now))sql"));
     return JobInserter(db, std::move(find), std::move(insert));
   }
 
@@ -147,6 +164,8 @@ class JobInserter {
     if (scene.hash.empty()) return invalid_argument("scene_hash is empty");
     insert_.reset();
     insert_.bind(":sweep", id_or_null(sweep))
+        .bind(":point", scene.sweep_point)
+        .bind(":values", scene.point_values)
         .bind(":state", kStateNames[static_cast<int>(stored ? JobState::succeeded : JobState::queued)])
         .bind(":text", scene.text)
         .bind(":hash", scene.hash)
@@ -228,7 +247,8 @@ Result<int> cancel_selected(sqlite::Database& db, std::optional<JobId> job, std:
 Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::optional<SweepId> sweep,
                            Timestamp now) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto retry, db.prepare(R"sql(
-      UPDATE jobs SET state = 'queued', failed_attempts = 0, failure_reason = NULL, updated_at = :now
+      UPDATE jobs SET state = 'queued', failed_attempts = 0, failure_reason = NULL, result_path = NULL,
+                      updated_at = :now
       WHERE (id = :job OR sweep_id = :sweep) AND state IN ('failed', 'cancelled'))sql"));
   PIPEFLOW_RETURN_IF_ERROR(
       retry.bind(":now", millis(now)).bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep)).run());
@@ -236,6 +256,17 @@ Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::
 }
 
 }  // namespace
+
+std::string to_string(JobId job) { return "j" + std::to_string(job.value); }
+std::string to_string(SweepId sweep) { return "s" + std::to_string(sweep.value); }
+std::optional<JobId> parse_job_id(std::string_view text) {
+  const auto value = parse_id(text, 'j');
+  return value ? std::optional(JobId{*value}) : std::nullopt;
+}
+std::optional<SweepId> parse_sweep_id(std::string_view text) {
+  const auto value = parse_id(text, 's');
+  return value ? std::optional(SweepId{*value}) : std::nullopt;
+}
 
 std::string_view to_string(JobState state) { return kStateNames[static_cast<int>(state)]; }
 
@@ -370,7 +401,13 @@ Result<std::vector<JobId>> JobStore::requeue_expired(Timestamp now) {
   return requeued;
 }
 
-Result<Job> JobStore::fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now) {
+Result<std::optional<std::string>> JobStore::attempt_outcome(JobId job, std::string_view token) {
+  PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
+  return attempt.outcome;
+}
+
+Result<Job> JobStore::fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now,
+                           std::string_view result_path) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
   PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
   if (attempt.outcome == "failed") return get(job);  // a repeated call
@@ -382,11 +419,13 @@ Result<Job> JobStore::fail(JobId job, std::string_view token, std::string_view r
   PIPEFLOW_RETURN_IF_ERROR(end_attempt(db_, attempt.id, "failed", reason, now));
   PIPEFLOW_ASSIGN_OR_RETURN(auto update, db_.prepare(R"sql(
       UPDATE jobs SET state = :state, failed_attempts = :failed_attempts, failure_reason = :reason,
-                      updated_at = :now
+                      result_path = :path, updated_at = :now
       WHERE id = :job)sql"));
+  const bool has_result = final && !result_path.empty();
   PIPEFLOW_RETURN_IF_ERROR(update.bind(":state", to_string(final ? JobState::failed : JobState::queued))
                                .bind(":failed_attempts", failed_attempts)
                                .bind(":reason", final ? std::optional(reason) : std::nullopt)
+                               .bind(":path", has_result ? std::optional(result_path) : std::nullopt)
                                .bind(":now", millis(now))
                                .bind(":job", job.value)
                                .run());

@@ -42,16 +42,27 @@ struct SweepId {
   friend auto operator<=>(const SweepId&, const SweepId&) = default;
 };
 
+// Ids as users see them: "j42", "s7" (the letter tells a job from a sweep where either is taken).
+std::string to_string(JobId job);
+std::string to_string(SweepId sweep);
+// The id written as to_string writes it; empty for anything else.
+std::optional<JobId> parse_job_id(std::string_view text);
+std::optional<SweepId> parse_sweep_id(std::string_view text);
+
 // A scene to run: its text and the canonical hash of the scene and the code version, which
 // identifies runs that would give the same result.
 struct SceneToRun {
   std::string text;
   std::string hash;
+  std::int64_t sweep_point = 0;  // its point in a sweep (create_sweep)
+  std::string point_values;      // that point's axis values, as the caller writes them
 };
 
 struct Job {
   JobId id;
   std::optional<SweepId> sweep;
+  std::int64_t sweep_point = 0;
+  std::string point_values;
   JobState state = JobState::queued;
   std::string scene_text;
   std::string scene_hash;
@@ -62,6 +73,7 @@ struct Job {
   std::optional<JobId> result_of;             // a sweep job reusing the stored result of that job
   std::optional<std::string> worker_id;       // of the latest attempt
   std::optional<Timestamp> lease_expires_at;  // state running: when the worker is presumed lost
+  std::optional<Timestamp> started_at;        // of the latest attempt
   Timestamp created_at;
   Timestamp updated_at;
 };
@@ -137,9 +149,14 @@ class JobStore {
   // Queues again every running job whose lease ended at or before now; returns them.
   Result<std::vector<JobId>> requeue_expired(Timestamp now);
   // Ends the attempt as failed: the job is queued again if the failure is retryable and the retry
-  // limit not reached, else failed with reason. Repeating the call is a no-op. ABORTED for a stale
-  // token, FAILED_PRECONDITION for a cancelled job (as for complete()).
-  Result<Job> fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now);
+  // limit not reached, else failed with reason (and result_path, a partial result, when not empty).
+  // Repeating the call is a no-op. ABORTED for a stale token, FAILED_PRECONDITION for a cancelled job
+  // (as for complete()).
+  Result<Job> fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now,
+                   std::string_view result_path = {});
+  // What became of the attempt with this token: empty while it runs, else its outcome ("succeeded",
+  // "failed", "lost", "cancelled"). NOT_FOUND for no such job, ABORTED for a token not of that job.
+  Result<std::optional<std::string>> attempt_outcome(JobId job, std::string_view token);
   // Commits the result, once: repeating the call with the same token returns the stored job unchanged.
   Result<Job> complete(JobId job, std::string_view token, std::string_view result_path, std::string_view summary_json,
                        Timestamp now);
@@ -157,6 +174,8 @@ class JobStore {
   Result<Sweep> get(SweepId sweep);
   // At most limit jobs, skipping offset, in submission (id) order.
   Result<std::vector<Job>> list(const JobFilter& filter);
+
+  int max_attempts() const { return options_.max_attempts; }
 
   // PRAGMA integrity_check: ok, or INTERNAL with what it found.
   Status check_integrity() { return db_.check_integrity(); }

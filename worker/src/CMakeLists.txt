@@ -1,15 +1,20 @@
 # pipeflow-worker and its libraries (scene loading, HDF5 output).
 
-# The scene: files, --set overrides, defaults, validation and translation into dem::SceneSpec.
-add_library(pipeflow_scene
+# Scene and sweep files and --set overrides: protobuf reflection only, no DEM code (the client uses it).
+add_library(pipeflow_scene_file
   scene_error.cpp
-  scene_file.cpp
+  scene_file.cpp)
+target_include_directories(pipeflow_scene_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_scene_file PUBLIC pipeflow_proto)
+
+# The scene's defaults, validation and translation into dem::SceneSpec.
+add_library(pipeflow_scene
   scene_defaults.cpp
   scene_validation.cpp
   scene_preparation.cpp
   derived_values.cpp)
 target_include_directories(pipeflow_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_scene PUBLIC pipeflow_proto pipeflow_dem)
+target_link_libraries(pipeflow_scene PUBLIC pipeflow_scene_file pipeflow_dem)
 
 # The run file: H5MD 1.1 written from observers on the time loop, and read back.
 add_library(pipeflow_h5md

@@ -1,0 +1,51 @@
+#include "access.h"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "scene_file.h"
+
+namespace pipeflow::server {
+namespace {
+
+// Compares without stopping at the first difference, so that timing does not reveal the token.
+bool same_secret(std::string_view given, const std::string& expected) {
+  if (given.size() != expected.size()) return false;
+  unsigned char difference = 0;
+  for (std::size_t i = 0; i < given.size(); ++i) difference |= static_cast<unsigned char>(given[i] ^ expected[i]);
+  return difference == 0;
+}
+
+}  // namespace
+
+AccessControl::AccessControl(std::string client_token, std::optional<std::string> worker_token)
+    : client_token_(std::move(client_token)), worker_token_(std::move(worker_token)) {}
+
+std::string AccessControl::read_token(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read the token file " + file.string());
+  std::ostringstream content;
+  content << in.rdbuf();
+  const std::string token(worker::trim(content.str()));
+  if (token.empty()) throw std::runtime_error("the token file " + file.string() + " is empty");
+  return token;
+}
+
+grpc::Status AccessControl::check(const grpc::ServerContext& context, ServiceName service) const {
+  if (!client_token_) return grpc::Status::OK;
+  const auto& metadata = context.client_metadata();
+  const auto header = metadata.find("authorization");
+  constexpr std::string_view kBearer = "Bearer ";
+  if (header == metadata.end() || !std::string_view(header->second.data(), header->second.size()).starts_with(kBearer))
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "this server needs a token: authorization: Bearer TOKEN");
+  const std::string_view token(header->second.data() + kBearer.size(), header->second.size() - kBearer.size());
+  if (same_secret(token, *client_token_)) return grpc::Status::OK;
+  if (worker_token_ && same_secret(token, *worker_token_)) {
+    if (service == ServiceName::worker) return grpc::Status::OK;
+    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED, "a worker's token cannot use the Pipeflow service");
+  }
+  return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "wrong token");
+}
+
+}  // namespace pipeflow::server

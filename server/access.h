@@ -1,0 +1,29 @@
+#pragma once
+// Who may call what: with tokens configured, every call carries "authorization: Bearer TOKEN". The
+// client token opens both services; the worker token opens the Worker service only (a worker cannot
+// submit or cancel). Without tokens (loopback only) every call is let in.
+#include <grpcpp/server_context.h>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace pipeflow::server {
+
+enum class ServiceName { pipeflow, worker };
+
+class AccessControl {
+ public:
+  AccessControl() = default;  // open
+  AccessControl(std::string client_token, std::optional<std::string> worker_token);
+  // The token in a shared-secret file, trimmed; throws std::runtime_error if unreadable or empty.
+  static std::string read_token(const std::filesystem::path& file);
+
+  grpc::Status check(const grpc::ServerContext& context, ServiceName service) const;
+
+ private:
+  std::optional<std::string> client_token_;
+  std::optional<std::string> worker_token_;
+};
+
+}  // namespace pipeflow::server

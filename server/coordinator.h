@@ -1,0 +1,65 @@
+#pragma once
+// The server's state behind both services: the job store (one connection, used by one caller at a
+// time), the directory of result files, the live view of running jobs, and the wake-up of workers
+// waiting for a job. A maintenance thread requeues the jobs of workers that stopped heartbeating.
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "job_store.h"
+#include "live_view.h"
+
+namespace pipeflow::server {
+
+struct CoordinatorOptions {
+  std::filesystem::path data_dir;  // holds pipeflow.db and results/
+  JobStore::Options store;
+  std::chrono::seconds lease{20};  // of an attempt; workers heartbeat every quarter of it
+  std::string code_version;
+};
+
+class Coordinator {
+ public:
+  // Creates the data directory if needed, opens the database and starts the maintenance thread.
+  static Result<std::unique_ptr<Coordinator>> open(const CoordinatorOptions& options);
+  ~Coordinator();
+  Coordinator(const Coordinator&) = delete;
+  Coordinator& operator=(const Coordinator&) = delete;
+
+  // Runs fn(JobStore&, Timestamp now) alone on the store.
+  template <class F>
+  auto with_store(F&& fn) {
+    std::lock_guard lock(mutex_);
+    return fn(store_, now());
+  }
+  // Wakes the workers waiting in claim(): a job was queued.
+  void job_queued() { queued_.notify_all(); }
+  // Leases the oldest queued job to worker_id, waiting for one until `until`; empty when none came.
+  Result<std::optional<Claim>> claim(const std::string& worker_id, std::chrono::system_clock::time_point until);
+
+  LiveView& live() { return live_; }
+  const CoordinatorOptions& options() const { return options_; }
+  const std::filesystem::path& results_dir() const { return results_dir_; }
+  static Timestamp now();
+
+ private:
+  Coordinator(JobStore store, const CoordinatorOptions& options);
+  void maintain();
+
+  CoordinatorOptions options_;
+  std::filesystem::path results_dir_;
+  std::mutex mutex_;
+  JobStore store_;
+  std::condition_variable queued_;
+  LiveView live_;
+  bool stopping_ = false;
+  std::condition_variable stop_;
+  std::thread maintenance_;
+};
+
+}  // namespace pipeflow::server

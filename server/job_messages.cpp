@@ -1,0 +1,124 @@
+#include "job_messages.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/time_util.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "scene_file.h"
+#include "scene_preparation.h"
+
+namespace pipeflow::server {
+namespace {
+
+using google::protobuf::util::JsonStringToMessage;
+using google::protobuf::util::TimeUtil;
+
+google::protobuf::Timestamp to_message(Timestamp time) {
+  return TimeUtil::MillisecondsToTimestamp(time.time_since_epoch().count());
+}
+
+v1::JobState to_message(JobState state) {
+  switch (state) {
+    case JobState::queued: return v1::QUEUED;
+    case JobState::running: return v1::RUNNING;
+    case JobState::succeeded: return v1::SUCCEEDED;
+    case JobState::failed: return v1::FAILED;
+    case JobState::cancelled: return v1::CANCELLED;
+  }
+  return v1::JOB_STATE_UNSPECIFIED;
+}
+
+bool finished(JobState state) {
+  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
+}
+
+}  // namespace
+
+v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options) {
+  v1::Job message;
+  message.set_id(to_string(job.id));
+  if (job.sweep) message.set_sweep_id(to_string(*job.sweep));
+  message.set_sweep_point(static_cast<std::uint64_t>(job.sweep_point));
+  for (v1::AxisValue& value : axis_values_from_text(job.point_values)) *message.add_point_values() = std::move(value);
+  message.set_state(to_message(job.state));
+  if (options.with_scenes) {
+    // Stored scenes were validated at submission; one that no longer parses is reported, not fatal.
+    try {
+      *message.mutable_scene() = worker::parse_scene(job.scene_text, to_string(job.id), false);
+      *message.mutable_resolved_scene() = worker::prepare_scene(message.scene()).resolved;
+    } catch (const std::exception& e) {
+      message.mutable_failure()->set_message(std::string("the stored scene does not load: ") + e.what());
+    }
+  }
+  message.set_scene_hash(std::stoull(job.scene_hash, nullptr, 16));
+  message.set_code_version(options.code_version);
+  if (job.result_of) message.set_result_of(to_string(*job.result_of));
+  message.set_attempts(static_cast<std::uint32_t>(job.failed_attempts));
+  message.set_max_attempts(static_cast<std::uint32_t>(options.max_attempts));
+  if (job.worker_id) message.set_worker_id(*job.worker_id);
+  *message.mutable_submitted_at() = to_message(job.created_at);
+  if (job.started_at) *message.mutable_started_at() = to_message(*job.started_at);
+  if (finished(job.state)) *message.mutable_finished_at() = to_message(job.updated_at);
+  if (const auto progress = live.progress(job.id)) *message.mutable_progress() = *progress;
+  if (job.summary_json && !JsonStringToMessage(*job.summary_json, message.mutable_summary()).ok())
+    message.clear_summary();
+  if (job.failure_reason) *message.mutable_failure() = failure_from_text(*job.failure_reason);
+  if (job.result_path) {
+    std::error_code error;
+    const auto size = std::filesystem::file_size(options.data_dir / *job.result_path, error);
+    if (!error) message.set_result_size(size);
+  }
+  return message;
+}
+
+std::string to_json(const google::protobuf::Message& message) {
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
+  return json;
+}
+
+v1::Failure failure_from_text(const std::string& text) {
+  v1::Failure failure;
+  if (!JsonStringToMessage(text, &failure).ok()) {
+    failure.Clear();
+    failure.set_kind(v1::WORKER_ERROR);
+    failure.set_message(text);
+  }
+  return failure;
+}
+
+std::string to_text(const std::vector<v1::AxisValue>& values) {
+  std::string text;
+  for (const v1::AxisValue& value : values) {
+    std::string one_line = value.value();
+    std::replace(one_line.begin(), one_line.end(), '\n', ' ');
+    text += value.path() + '=' + one_line + '\n';
+  }
+  return text;
+}
+
+std::vector<v1::AxisValue> axis_values_from_text(const std::string& text) {
+  std::vector<v1::AxisValue> values;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const auto equals = line.find('=');
+    if (equals == std::string::npos) continue;
+    v1::AxisValue& value = values.emplace_back();
+    value.set_path(line.substr(0, equals));
+    value.set_value(line.substr(equals + 1));
+  }
+  return values;
+}
+
+std::string hash_to_text(std::uint64_t hash) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
+  return text;
+}
+
+}  // namespace pipeflow::server

@@ -1,0 +1,39 @@
+#pragma once
+// What the workers stream about their running jobs, held in memory: the latest progress and the rows of
+// the t x z fields. It is a view, not a record: the stored result is the job's HDF5 file.
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "job_store.h"
+#include "pipeflow/v1/service.pb.h"
+
+namespace pipeflow::server {
+
+class LiveView {
+ public:
+  // A new attempt starts from nothing (its rows are numbered from 0 again).
+  void start_attempt(JobId job);
+  void set_progress(JobId job, const v1::Progress& progress);
+  // Stores the row if it is the next one (sample = rows stored); a resent row is ignored. Returns the
+  // rows stored, so that the worker knows where to resume.
+  std::uint64_t add_row(JobId job, const v1::FieldRow& row);
+  // The job is finished: its rows go, its last progress stays for display.
+  void finish(JobId job);
+
+  std::optional<v1::Progress> progress(JobId job) const;
+  // Rows from index `first` on.
+  std::vector<v1::FieldRow> rows_from(JobId job, std::uint64_t first) const;
+
+ private:
+  struct Entry {
+    v1::Progress progress;
+    std::vector<v1::FieldRow> rows;
+  };
+  mutable std::mutex mutex_;
+  std::map<JobId, Entry> jobs_;
+};
+
+}  // namespace pipeflow::server

@@ -1,0 +1,204 @@
+// pipeflow-server: owns a data directory (the SQLite job queue and the result files) and serves the
+// Pipeflow and Worker services over gRPC, optionally with worker processes of its own.
+// Exit status: 0 after SIGINT/SIGTERM, 2 for bad options, 1 when it cannot start.
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "access.h"
+#include "coordinator.h"
+#include "local_workers.h"
+#include "pipeflow_service.h"
+#include "worker_service.h"
+
+namespace {
+
+using namespace pipeflow::server;
+
+struct ServerOptions {
+  std::string data_dir;
+  std::string listen = "127.0.0.1:50051";
+  int local_workers = 0;
+  int worker_threads = 1;
+  std::string worker_program;  // default: pipeflow-worker next to this program
+  std::string tls_cert, tls_key, token_file, worker_token_file;
+  int lease_seconds = 20;
+  int max_attempts = 3;
+  std::string synchronous = "full";
+};
+
+bool is_loopback(const std::string& address) {
+  if (address.starts_with("unix:")) return true;
+  const auto colon = address.rfind(':');
+  const std::string host = address.substr(0, colon);
+  return host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host.starts_with("127.");
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream content;
+  content << in.rdbuf();
+  return content.str();
+}
+
+std::filesystem::path default_worker_program() {
+  std::error_code error;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", error);
+  return error ? std::filesystem::path("pipeflow-worker") : self.parent_path() / "pipeflow-worker";
+}
+
+int serve(const ServerOptions& options) {
+  const bool secure = !options.tls_cert.empty() || !options.tls_key.empty();
+  if (!is_loopback(options.listen) && (!secure || options.token_file.empty())) {
+    std::cerr << "pipeflow-server: " << options.listen
+              << " is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file\n";
+    return 2;
+  }
+  if (secure && (options.tls_cert.empty() || options.tls_key.empty())) {
+    std::cerr << "pipeflow-server: TLS needs both --tls-cert and --tls-key\n";
+    return 2;
+  }
+  AccessControl access;
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  try {
+    if (!options.token_file.empty()) {
+      access = AccessControl(AccessControl::read_token(options.token_file),
+                             options.worker_token_file.empty()
+                                 ? std::nullopt
+                                 : std::optional(AccessControl::read_token(options.worker_token_file)));
+    }
+    if (secure) {
+      grpc::SslServerCredentialsOptions ssl;
+      ssl.pem_key_cert_pairs.push_back({read_file(options.tls_key), read_file(options.tls_cert)});
+      credentials = grpc::SslServerCredentials(ssl);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "pipeflow-server: " << e.what() << '\n';
+    return 2;
+  }
+
+  CoordinatorOptions coordinator_options;
+  coordinator_options.data_dir = options.data_dir;
+  coordinator_options.store.synchronous =
+      options.synchronous == "normal" ? sqlite::Synchronous::normal : sqlite::Synchronous::full;
+  coordinator_options.store.max_attempts = options.max_attempts;
+  coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
+  coordinator_options.code_version = PIPEFLOW_VERSION;
+  auto coordinator = Coordinator::open(coordinator_options);
+  if (!coordinator.ok()) {
+    std::cerr << "pipeflow-server: " << coordinator.status().message() << '\n';
+    return 1;
+  }
+
+  PipeflowService pipeflow_service(**coordinator, access);
+  WorkerService worker_service(**coordinator, access);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(options.listen, credentials, &port);
+  builder.RegisterService(&pipeflow_service);
+  builder.RegisterService(&worker_service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || (port == 0 && !options.listen.starts_with("unix:"))) {
+    std::cerr << "pipeflow-server: cannot listen on " << options.listen << '\n';
+    return 1;
+  }
+  for (const char* service : {"", "pipeflow.v1.Pipeflow", "pipeflow.v1.Worker"})
+    server->GetHealthCheckService()->SetServingStatus(service, true);
+  // The address actually bound (port 0 picks a free one), for scripts and tests.
+  const std::string address =
+      options.listen.starts_with("unix:") ? options.listen
+                                          : options.listen.substr(0, options.listen.rfind(':')) + ":" +
+                                                std::to_string(port);
+  {
+    const std::filesystem::path file = std::filesystem::path(options.data_dir) / "server.address";
+    std::ofstream(file.string() + ".tmp") << address << '\n';
+    std::filesystem::rename(file.string() + ".tmp", file);
+  }
+  std::cerr << "pipeflow-server: serving " << options.data_dir << " on " << address << " (pipeflow "
+            << PIPEFLOW_VERSION << ")\n";
+
+  std::optional<LocalWorkers> workers;
+  if (options.local_workers > 0) {
+    std::vector<std::string> extra;
+    if (!options.token_file.empty()) extra = {"--token-file", options.token_file};
+    if (secure) extra.insert(extra.end(), {"--tls-ca", options.tls_cert});
+    workers.emplace(LocalWorkerOptions{
+        .program = options.worker_program.empty() ? default_worker_program() : std::filesystem::path(options.worker_program),
+        .server_address = address,
+        .count = options.local_workers,
+        .threads = options.worker_threads,
+        .log_dir = std::filesystem::path(options.data_dir) / "logs",
+        .extra_arguments = extra});
+  }
+
+  // Signals were blocked before any thread started; wait for one here.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  int signal = 0;
+  sigwait(&signals, &signal);
+  std::cerr << "pipeflow-server: stopping (signal " << signal << ")\n";
+  workers.reset();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // inherited by every thread; main waits for them
+
+  ServerOptions options;
+  CLI::App app{"pipeflow-server: the pipeflow job queue and result store, served over gRPC"};
+  app.add_option("--data", options.data_dir, "Data directory: the database pipeflow.db and results/")->required();
+  app.add_option("--listen", options.listen, "Address to serve; port 0 picks a free one (see DATA/server.address)")
+      ->capture_default_str();
+  app.add_option("--local-workers", options.local_workers, "Worker processes to start and supervise here")
+      ->check(CLI::Range(0, 256));
+  app.add_option("--worker-threads", options.worker_threads, "Jobs each local worker runs at once")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--worker-program", options.worker_program, "pipeflow-worker to start (default: next to this one)");
+  app.add_option("--tls-cert", options.tls_cert, "PEM certificate chain: serve TLS")->check(CLI::ExistingFile);
+  app.add_option("--tls-key", options.tls_key, "PEM private key of --tls-cert")->check(CLI::ExistingFile);
+  app.add_option("--token-file", options.token_file, "Shared secret every call must carry (client and worker)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--worker-token-file", options.worker_token_file,
+                 "Shared secret that opens the Worker service only")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lease", options.lease_seconds, "Seconds a job stays leased without a heartbeat")
+      ->check(CLI::Range(2, 3600))
+      ->capture_default_str();
+  app.add_option("--max-attempts", options.max_attempts, "Attempts a job may fail with a worker error")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--synchronous", options.synchronous,
+                 "SQLite synchronous mode: full survives power loss, normal only process crashes")
+      ->check(CLI::IsMember({"full", "normal"}))
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    return serve(options);
+  } catch (const std::exception& e) {
+    std::cerr << "pipeflow-server: " << e.what() << '\n';
+    return 1;
+  }
+}

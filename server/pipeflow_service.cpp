@@ -1,0 +1,385 @@
+#include "pipeflow_service.h"
+
+#include <google/protobuf/text_format.h>
+#include <google/protobuf/util/time_util.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <thread>
+#include <variant>
+
+#include "job_messages.h"
+#include "rpc_status.h"
+#include "scene_file.h"
+#include "scene_preparation.h"
+#include "sweep.h"
+
+namespace pipeflow::server {
+namespace {
+
+constexpr std::uint32_t kDefaultPageSize = 1000;
+constexpr std::uint32_t kMaxPageSize = 10000;
+constexpr int kWatchEventJobs = 1000;
+constexpr std::size_t kResultChunkBytes = 1 << 20;
+
+#define PIPEFLOW_CHECK_ACCESS(context)                                                          \
+  do {                                                                                          \
+    if (auto access_status_ = access_.check(*(context), ServiceName::pipeflow); !access_status_.ok()) \
+      return access_status_;                                                                    \
+  } while (false)
+
+using JobOrSweep = std::variant<JobId, SweepId>;
+
+// A job or sweep id from a request field, or INVALID_ARGUMENT naming the field.
+std::variant<JobOrSweep, grpc::Status> parse_id(const std::string& text, const std::string& field, bool sweeps_too) {
+  if (const auto job = parse_job_id(text)) return JobOrSweep(*job);
+  if (sweeps_too) {
+    if (const auto sweep = parse_sweep_id(text)) return JobOrSweep(*sweep);
+  }
+  return invalid_argument(field, "is '" + text + "'; expected " + (sweeps_too ? "a job id (j42) or a sweep id (s7)"
+                                                                                 : "a job id (j42)"));
+}
+
+std::optional<JobState> to_state(v1::JobState state) {
+  switch (state) {
+    case v1::QUEUED: return JobState::queued;
+    case v1::RUNNING: return JobState::running;
+    case v1::SUCCEEDED: return JobState::succeeded;
+    case v1::FAILED: return JobState::failed;
+    case v1::CANCELLED: return JobState::cancelled;
+    default: return std::nullopt;
+  }
+}
+
+bool finished(JobState state) {
+  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
+}
+
+// Every job of a sweep, fetched in pages so that the store is not held for long.
+Result<std::vector<Job>> sweep_jobs(Coordinator& coordinator, SweepId sweep) {
+  std::vector<Job> jobs;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto page, coordinator.with_store([&](JobStore& store, Timestamp) {
+      return store.list({.sweep = sweep, .limit = kMaxPageSize, .offset = static_cast<std::int64_t>(jobs.size())});
+    }));
+    jobs.insert(jobs.end(), std::make_move_iterator(page.begin()), std::make_move_iterator(page.end()));
+    if (page.size() < kMaxPageSize) return jobs;
+  }
+}
+
+v1::SweepCounts counts(const Sweep& sweep) {
+  v1::SweepCounts counts;
+  counts.set_queued(sweep.jobs_in(JobState::queued));
+  counts.set_running(sweep.jobs_in(JobState::running));
+  counts.set_succeeded(sweep.jobs_in(JobState::succeeded));
+  counts.set_failed(sweep.jobs_in(JobState::failed));
+  counts.set_cancelled(sweep.jobs_in(JobState::cancelled));
+  return counts;
+}
+
+v1::Estimate estimate(const std::vector<double>& values) {
+  v1::Estimate result;
+  if (values.empty()) return result;
+  double mean = 0;
+  for (double v : values) mean += v;
+  mean /= static_cast<double>(values.size());
+  double squares = 0;
+  for (double v : values) squares += (v - mean) * (v - mean);
+  result.set_mean(mean);
+  if (values.size() > 1)
+    result.set_standard_error(std::sqrt(squares / static_cast<double>(values.size() - 1) /
+                                        static_cast<double>(values.size())));
+  return result;
+}
+
+}  // namespace
+
+v1::Job PipeflowService::message(const Job& job, bool with_scenes) const {
+  const CoordinatorOptions& options = coordinator_.options();
+  return to_message(job, coordinator_.live(),
+                    {.with_scenes = with_scenes,
+                     .data_dir = options.data_dir,
+                     .max_attempts = options.store.max_attempts,
+                     .code_version = options.code_version});
+}
+
+grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::SubmitRequest* request,
+                                     v1::SubmitResponse* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  if (!request->has_scene()) return invalid_argument("scene", "is missing");
+  worker::PreparedScene prepared;
+  try {
+    prepared = worker::prepare_scene(request->scene());
+  } catch (const worker::SceneError& e) {
+    return invalid_argument(e.problems(), "scene.");
+  }
+  SceneToRun scene;
+  scene.text = worker::print_scene(request->scene());
+  scene.hash = hash_to_text(canonical_scene_hash(prepared.resolved, coordinator_.options().code_version));
+  auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
+    return store.submit(scene, std::nullopt, request->force(), now);
+  });
+  if (!submitted.ok()) return to_grpc(submitted.status(), "scene");
+  if (!submitted->reused) coordinator_.job_queued();
+  *response->mutable_job() = message(submitted->job, true);
+  response->set_reused(submitted->reused);
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1::SubmitSweepRequest* request,
+                                          v1::SubmitSweepResponse* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  if (!request->has_sweep()) return invalid_argument("sweep", "is missing");
+  std::vector<SweepPoint> points;
+  try {
+    points = expand_sweep(request->sweep());
+  } catch (const SweepTooLargeError& e) {
+    return resource_exhausted("sweep points", e.what());
+  } catch (const SweepError& e) {
+    return invalid_argument(e.problems(), "sweep.");
+  }
+  const std::string& code_version = coordinator_.options().code_version;
+  std::vector<SceneToRun> scenes;
+  scenes.reserve(points.size());
+  for (const SweepPoint& point : points) {
+    scenes.push_back({worker::print_scene(point.scene), hash_to_text(canonical_scene_hash(point.resolved, code_version)),
+                      static_cast<std::int64_t>(point.index), to_text(point.values)});
+  }
+  std::string spec_text;
+  google::protobuf::TextFormat::PrintToString(request->sweep(), &spec_text);
+  auto created = coordinator_.with_store([&](JobStore& store, Timestamp now) {
+    return store.create_sweep(spec_text, scenes, request->force(), now);
+  });
+  if (!created.ok()) return to_grpc(created.status(), "sweep");
+  coordinator_.job_queued();
+  response->set_sweep_id(to_string(created->id));
+  response->set_jobs(created->job_count());
+  response->set_reused(created->jobs_in(JobState::succeeded));
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,
+                                       v1::ListJobsResponse* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  JobFilter filter;
+  if (!request->sweep_id().empty()) {
+    filter.sweep = parse_sweep_id(request->sweep_id());
+    if (!filter.sweep) return invalid_argument("sweep_id", "is '" + request->sweep_id() + "'; expected s7 or so");
+  }
+  if (request->state() != v1::JOB_STATE_UNSPECIFIED) {
+    filter.state = to_state(request->state());
+    if (!filter.state) return invalid_argument("state", "is " + std::to_string(request->state()) + ": no such state");
+  }
+  if (request->page_size() > kMaxPageSize)
+    return invalid_argument("page_size", "is " + std::to_string(request->page_size()) + "; at most 10000");
+  filter.limit = request->page_size() == 0 ? kDefaultPageSize : request->page_size();
+  if (!request->page_token().empty()) {
+    std::size_t parsed = 0;
+    try {
+      filter.offset = std::stoll(request->page_token(), &parsed);
+    } catch (const std::exception&) {
+      parsed = 0;
+    }
+    if (parsed != request->page_token().size() || filter.offset < 0)
+      return invalid_argument("page_token", "is not one this server gave");
+  }
+  auto jobs = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<std::vector<Job>> {
+    if (filter.sweep) PIPEFLOW_RETURN_IF_ERROR(store.get(*filter.sweep));
+    return store.list(filter);
+  });
+  if (!jobs.ok()) return to_grpc(jobs.status(), request->sweep_id());
+  for (const Job& job : *jobs) *response->add_jobs() = message(job, false);
+  if (static_cast<std::int64_t>(jobs->size()) == filter.limit)
+    response->set_next_page_token(std::to_string(filter.offset + filter.limit));
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,
+                                     v1::Job* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  const auto id = parse_job_id(request->job_id());
+  if (!id) return invalid_argument("job_id", "is '" + request->job_id() + "'; expected a job id (j42)");
+  auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*id); });
+  if (!job.ok()) return to_grpc(job.status(), request->job_id());
+  *response = message(*job, true);
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::CancelRequest* request,
+                                     v1::CancelResponse* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  auto parsed = parse_id(request->id(), "id", true);
+  if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
+  auto cancelled = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
+    if (const auto* job = std::get_if<JobId>(&std::get<JobOrSweep>(parsed))) {
+      PIPEFLOW_RETURN_IF_ERROR(store.cancel(*job, now));
+      return 1;
+    }
+    const SweepId sweep = std::get<SweepId>(std::get<JobOrSweep>(parsed));
+    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep before, store.get(sweep));
+    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep after, store.cancel(sweep, now));
+    return after.jobs_in(JobState::cancelled) - before.jobs_in(JobState::cancelled);
+  });
+  if (!cancelled.ok()) return to_grpc(cancelled.status(), request->id());
+  response->set_cancelled(*cancelled);
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::Retry(grpc::ServerContext* context, const v1::RetryRequest* request,
+                                    v1::RetryResponse* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  auto parsed = parse_id(request->id(), "id", true);
+  if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
+  auto requeued = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
+    if (const auto* job = std::get_if<JobId>(&std::get<JobOrSweep>(parsed))) {
+      PIPEFLOW_RETURN_IF_ERROR(store.retry(*job, now));
+      return 1;
+    }
+    const SweepId sweep = std::get<SweepId>(std::get<JobOrSweep>(parsed));
+    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep before, store.get(sweep));
+    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep after, store.retry(sweep, now));
+    return after.jobs_in(JobState::queued) - before.jobs_in(JobState::queued);
+  });
+  if (!requeued.ok()) return to_grpc(requeued.status(), request->id());
+  coordinator_.job_queued();
+  response->set_requeued(*requeued);
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::GetResultRequest* request,
+                                        grpc::ServerWriter<v1::ResultChunk>* writer) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  const auto id = parse_job_id(request->job_id());
+  if (!id) return invalid_argument("job_id", "is '" + request->job_id() + "'; expected a job id (j42)");
+  auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*id); });
+  if (!job.ok()) return to_grpc(job.status(), request->job_id());
+  if (!job->result_path) {
+    return failed_precondition("STATE", request->job_id(),
+                               "job " + request->job_id() + " is " + std::string(to_string(job->state)) +
+                                   " and has no result file");
+  }
+  std::ifstream file(coordinator_.options().data_dir / *job->result_path, std::ios::binary);
+  if (!file) return internal_error("the result file of " + request->job_id() + " is missing: " + *job->result_path);
+  std::string buffer(kResultChunkBytes, '\0');
+  v1::ResultChunk chunk;
+  std::uint64_t offset = 0;
+  while (file.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || file.gcount() > 0) {
+    chunk.set_offset(offset);
+    chunk.set_data(buffer.data(), static_cast<std::size_t>(file.gcount()));
+    offset += static_cast<std::uint64_t>(file.gcount());
+    if (context->IsCancelled() || !writer->Write(chunk)) return grpc::Status::CANCELLED;
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::GetStudyRequest* request,
+                                       v1::Study* response) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  const auto sweep = parse_sweep_id(request->sweep_id());
+  if (!sweep) return invalid_argument("sweep_id", "is '" + request->sweep_id() + "'; expected a sweep id (s7)");
+  auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*sweep); });
+  if (!found.ok()) return to_grpc(found.status(), request->sweep_id());
+  auto jobs = sweep_jobs(coordinator_, *sweep);
+  if (!jobs.ok()) return to_grpc(jobs.status(), request->sweep_id());
+
+  // One row per point of the non-seed axes, in point order; the seeds are the runs of a row.
+  struct Runs {
+    v1::StudyRow row;
+    std::vector<double> mass_flux, velocity, sigma, wall_time;
+    int jammed = 0;
+  };
+  std::vector<Runs> rows;
+  std::map<std::string, std::size_t> row_of_point;
+  response->set_sweep_id(request->sweep_id());
+  for (const Job& job : *jobs) {
+    std::vector<v1::AxisValue> parameters = axis_values_from_text(job.point_values);
+    std::erase_if(parameters, [](const v1::AxisValue& value) { return value.path() == "seed"; });
+    if (rows.empty())
+      for (const v1::AxisValue& value : parameters) response->add_parameters(value.path());
+    const auto [entry, is_new] = row_of_point.try_emplace(to_text(parameters), rows.size());
+    if (is_new) {
+      Runs& runs = rows.emplace_back();
+      for (v1::AxisValue& value : parameters) *runs.row.add_point_values() = std::move(value);
+    }
+    Runs& runs = rows[entry->second];
+    runs.row.set_runs(runs.row.runs() + 1);
+    const v1::Job summary = message(job, false);
+    if (job.state != JobState::succeeded || !summary.has_summary()) continue;
+    runs.row.set_succeeded(runs.row.succeeded() + 1);
+    runs.mass_flux.push_back(summary.summary().mass_flux());
+    runs.velocity.push_back(summary.summary().mean_axial_velocity());
+    runs.sigma.push_back(summary.summary().mass_flux_z0_sigma());
+    runs.wall_time.push_back(summary.summary().wall_time());
+    runs.jammed += summary.summary().jammed();
+  }
+  for (Runs& runs : rows) {
+    *runs.row.mutable_mass_flux() = estimate(runs.mass_flux);
+    *runs.row.mutable_mean_axial_velocity() = estimate(runs.velocity);
+    *runs.row.mutable_mass_flux_z0_sigma() = estimate(runs.sigma);
+    *runs.row.mutable_wall_time() = estimate(runs.wall_time);
+    if (runs.row.succeeded() > 0) runs.row.set_jammed_fraction(static_cast<double>(runs.jammed) / runs.row.succeeded());
+    *response->add_rows() = std::move(runs.row);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::WatchRequest* request,
+                                    grpc::ServerWriter<v1::WatchEvent>* writer) {
+  PIPEFLOW_CHECK_ACCESS(context);
+  auto parsed = parse_id(request->id(), "id", true);
+  if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
+  const JobOrSweep id = std::get<JobOrSweep>(parsed);
+  if (request->field_rows() && !std::holds_alternative<JobId>(id))
+    return invalid_argument("field_rows", "is for watching one job, not a sweep");
+
+  std::map<JobId, std::string> last_sent;  // each job as last sent, serialized, to send only changes
+  std::uint64_t rows_sent = 0;
+  for (bool first = true;; first = false) {
+    auto jobs = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<std::vector<Job>> {
+      if (const auto* job = std::get_if<JobId>(&id)) {
+        PIPEFLOW_ASSIGN_OR_RETURN(auto one, store.get(*job));
+        return std::vector<Job>{std::move(one)};
+      }
+      return std::vector<Job>{};
+    });
+    if (jobs.ok() && std::holds_alternative<SweepId>(id)) jobs = sweep_jobs(coordinator_, std::get<SweepId>(id));
+    if (!jobs.ok()) return to_grpc(jobs.status(), request->id());
+
+    std::vector<v1::WatchEvent> events(1);
+    *events[0].mutable_time() = google::protobuf::util::TimeUtil::GetCurrentTime();
+    bool all_finished = true;
+    for (const Job& job : *jobs) {
+      all_finished = all_finished && finished(job.state);
+      v1::Job current = message(job, false);
+      std::string serialized = current.SerializeAsString();
+      std::string& sent = last_sent[job.id];
+      if (sent == serialized) continue;
+      sent = std::move(serialized);
+      if (events.back().jobs_size() == kWatchEventJobs) events.emplace_back().mutable_time()->CopyFrom(events[0].time());
+      *events.back().add_jobs() = std::move(current);
+    }
+    if (const auto* sweep = std::get_if<SweepId>(&id)) {
+      auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*sweep); });
+      if (!found.ok()) return to_grpc(found.status(), request->id());
+      *events[0].mutable_counts() = counts(*found);
+    }
+    if (request->field_rows()) {
+      for (v1::FieldRow& row : coordinator_.live().rows_from(std::get<JobId>(id), rows_sent))
+        *events[0].add_field_rows() = std::move(row);
+      rows_sent += events[0].field_rows_size();
+    }
+    const bool changed = events.size() > 1 || events[0].jobs_size() > 0 || events[0].field_rows_size() > 0;
+    if (first || changed) {
+      for (const v1::WatchEvent& event : events)
+        if (!writer->Write(event)) return grpc::Status::CANCELLED;
+    }
+    if (all_finished) return grpc::Status::OK;
+    for (int tick = 0; tick < 10; ++tick) {
+      if (context->IsCancelled()) return grpc::Status::CANCELLED;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+}
+
+}  // namespace pipeflow::server

@@ -1,0 +1,41 @@
+#pragma once
+// A result file arriving in pieces: written under a temporary name, checked against the size and digest
+// the worker sends, flushed to disk and only then renamed to its final name, so that a crash never
+// leaves a partial file where a result is expected. Removed unless committed.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "status.h"
+
+namespace pipeflow::server {
+
+class IncomingFile {
+ public:
+  // `unique` tells this upload's temporary file from another's for the same final name.
+  IncomingFile(std::filesystem::path final_path, const std::string& unique);
+  ~IncomingFile();
+  IncomingFile(const IncomingFile&) = delete;
+  IncomingFile& operator=(const IncomingFile&) = delete;
+
+  // Pieces must come in order: offset equal to the bytes received so far.
+  Status append(std::uint64_t offset, std::string_view data);
+  // Checks size and digest (64-bit FNV-1a), fsyncs the file, renames it and fsyncs the directory.
+  Status commit(std::uint64_t size, std::uint64_t digest);
+  // Drops a committed file again (its row could not be written).
+  void remove_committed();
+
+  std::uint64_t size() const { return size_; }
+  const std::filesystem::path& final_path() const { return final_path_; }
+
+ private:
+  std::filesystem::path final_path_;
+  std::filesystem::path temporary_path_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+  std::uint64_t digest_;
+  bool committed_ = false;
+};
+
+}  // namespace pipeflow::server

@@ -1,0 +1,86 @@
+#include "rpc_status.h"
+
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
+
+namespace pipeflow::server {
+namespace {
+
+grpc::Status with_detail(grpc::StatusCode code, const std::string& message, const google::protobuf::Message& detail) {
+  google::rpc::Status status;
+  status.set_code(code);
+  status.set_message(message);
+  status.add_details()->PackFrom(detail);
+  return grpc::Status(code, message, status.SerializeAsString());
+}
+
+}  // namespace
+
+grpc::Status invalid_argument(const std::vector<worker::SceneProblem>& problems, const std::string& prefix) {
+  google::rpc::BadRequest detail;
+  std::string message;
+  for (const worker::SceneProblem& problem : problems) {
+    auto* violation = detail.add_field_violations();
+    violation->set_field(prefix + problem.field);
+    violation->set_description(problem.message);
+    message += (message.empty() ? "" : "; ") + violation->field() + ": " + problem.message;
+  }
+  return with_detail(grpc::StatusCode::INVALID_ARGUMENT, message, detail);
+}
+
+grpc::Status invalid_argument(const std::string& field, const std::string& description) {
+  return invalid_argument({worker::SceneProblem{field, description}});
+}
+
+grpc::Status not_found(const std::string& resource_type, const std::string& name, const std::string& message) {
+  google::rpc::ResourceInfo detail;
+  detail.set_resource_type(resource_type);
+  detail.set_resource_name(name);
+  detail.set_description(message);
+  return with_detail(grpc::StatusCode::NOT_FOUND, message, detail);
+}
+
+grpc::Status failed_precondition(const std::string& type, const std::string& subject, const std::string& message) {
+  google::rpc::PreconditionFailure detail;
+  auto* violation = detail.add_violations();
+  violation->set_type(type);
+  violation->set_subject(subject);
+  violation->set_description(message);
+  return with_detail(grpc::StatusCode::FAILED_PRECONDITION, message, detail);
+}
+
+grpc::Status resource_exhausted(const std::string& subject, const std::string& message) {
+  google::rpc::QuotaFailure detail;
+  auto* violation = detail.add_violations();
+  violation->set_subject(subject);
+  violation->set_description(message);
+  return with_detail(grpc::StatusCode::RESOURCE_EXHAUSTED, message, detail);
+}
+
+grpc::Status internal_error(const std::string& message) { return grpc::Status(grpc::StatusCode::INTERNAL, message); }
+
+grpc::Status to_grpc(const Status& status, const std::string& subject) {
+  switch (status.code()) {
+    case StatusCode::ok:
+      return grpc::Status::OK;
+    case StatusCode::invalid_argument:
+      return invalid_argument(subject, status.message());
+    case StatusCode::not_found:
+      return not_found(subject.starts_with('s') ? "sweep" : "job", subject, status.message());
+    case StatusCode::failed_precondition:
+      return failed_precondition("STATE", subject, status.message());
+    case StatusCode::aborted: {
+      google::rpc::PreconditionFailure detail;
+      auto* violation = detail.add_violations();
+      violation->set_type("ATTEMPT");
+      violation->set_subject(subject);
+      violation->set_description(status.message());
+      return with_detail(grpc::StatusCode::ABORTED, status.message(), detail);
+    }
+    case StatusCode::internal:
+      break;
+  }
+  return internal_error(status.message());
+}
+
+}  // namespace pipeflow::server

@@ -1,0 +1,26 @@
+#pragma once
+// gRPC statuses with google.rpc error details (service.proto's header lists which code carries which).
+#include <grpcpp/support/status.h>
+
+#include <string>
+#include <vector>
+
+#include "scene_error.h"
+#include "status.h"
+
+namespace pipeflow::server {
+
+// INVALID_ARGUMENT with one BadRequest violation per problem; `prefix` is prepended to each field path
+// ("scene." for a Submit).
+grpc::Status invalid_argument(const std::vector<worker::SceneProblem>& problems, const std::string& prefix = "");
+grpc::Status invalid_argument(const std::string& field, const std::string& description);
+grpc::Status not_found(const std::string& resource_type, const std::string& name, const std::string& message);
+grpc::Status failed_precondition(const std::string& type, const std::string& subject, const std::string& message);
+grpc::Status resource_exhausted(const std::string& subject, const std::string& message);
+grpc::Status internal_error(const std::string& message);
+
+// A store's Status as the gRPC status the service answers with: NOT_FOUND, FAILED_PRECONDITION and
+// ABORTED get their detail, naming `subject` (the id asked for).
+grpc::Status to_grpc(const Status& status, const std::string& subject);
+
+}  // namespace pipeflow::server

@@ -1,0 +1,182 @@
+#include "worker_service.h"
+
+#include <google/protobuf/util/time_util.h>
+
+#include <atomic>
+#include <iostream>
+
+#include "job_messages.h"
+#include "result_file.h"
+#include "rpc_status.h"
+#include "scene_file.h"
+#include "scene_preparation.h"
+
+namespace pipeflow::server {
+namespace {
+
+constexpr auto kLongestClaimWait = std::chrono::seconds(30);
+constexpr std::size_t kMaxChunkBytes = 1 << 20;
+
+#define PIPEFLOW_CHECK_WORKER_ACCESS(context)                                                      \
+  do {                                                                                             \
+    if (auto access_status_ = access_.check(*(context), ServiceName::worker); !access_status_.ok()) \
+      return access_status_;                                                                       \
+  } while (false)
+
+grpc::Status parse_job(const std::string& text, JobId& job) {
+  const auto parsed = parse_job_id(text);
+  if (!parsed) return invalid_argument("job_id", "is '" + text + "'; expected a job id (j42)");
+  job = *parsed;
+  return grpc::Status::OK;
+}
+
+std::string short_token(const std::string& token) { return token.substr(0, 16); }
+
+}  // namespace
+
+grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimRequest* request,
+                                  v1::ClaimResponse* response) {
+  PIPEFLOW_CHECK_WORKER_ACCESS(context);
+  if (request->worker_id().empty()) return invalid_argument("worker_id", "is empty");
+  const CoordinatorOptions& options = coordinator_.options();
+  if (request->code_version() != options.code_version) {
+    return failed_precondition("CODE_VERSION", request->worker_id(),
+                               "the worker runs pipeflow " + request->code_version() + ", the server " +
+                                   options.code_version + ": a job's result must come from the version it names");
+  }
+  // Answer half a second before the caller's deadline, so that the answer arrives in time.
+  const auto until = std::min(context->deadline() - std::chrono::milliseconds(500),
+                              std::chrono::system_clock::now() + kLongestClaimWait);
+  for (;;) {
+    auto claimed = coordinator_.claim(request->worker_id(), until);
+    if (!claimed.ok()) return to_grpc(claimed.status(), request->worker_id());
+    if (!claimed->has_value() || context->IsCancelled()) return grpc::Status::OK;
+    const ::pipeflow::server::Claim& claim = **claimed;
+    const std::string job = to_string(claim.job.id);
+    try {
+      const v1::Scene given = worker::parse_scene(claim.job.scene_text, job, false);
+      *response->mutable_assignment()->mutable_resolved_scene() = worker::prepare_scene(given).resolved;
+    } catch (const std::exception& e) {
+      // Validated at submission, so only a changed validation gets here: the job fails, not the worker.
+      v1::Failure failure;
+      failure.set_kind(v1::BAD_SCENE);
+      failure.set_message(std::string("the stored scene no longer loads: ") + e.what());
+      (void)coordinator_.with_store([&](JobStore& store, Timestamp now) {
+        return store.fail(claim.job.id, claim.token, to_json(failure), Failure::permanent, now);
+      });
+      continue;
+    }
+    v1::Assignment& assignment = *response->mutable_assignment();
+    assignment.set_job_id(job);
+    assignment.set_attempt_token(claim.token);
+    const double lease = static_cast<double>(options.lease.count());
+    assignment.set_lease_duration(lease);
+    assignment.set_heartbeat_interval(lease / 4);
+    std::cerr << "pipeflow-server: " << job << " to " << request->worker_id() << '\n';
+    return grpc::Status::OK;
+  }
+}
+
+grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
+                                      v1::HeartbeatResponse* response) {
+  PIPEFLOW_CHECK_WORKER_ACCESS(context);
+  JobId job;
+  if (auto status = parse_job(request->job_id(), job); !status.ok()) return status;
+  auto reply = coordinator_.with_store(
+      [&](JobStore& store, Timestamp now) { return store.heartbeat(job, request->attempt_token(), now); });
+  if (!reply.ok()) return to_grpc(reply.status(), request->job_id());
+  if (!reply->cancelled && request->has_progress()) coordinator_.live().set_progress(job, request->progress());
+  response->set_cancel(reply->cancelled);
+  *response->mutable_lease_expires() = google::protobuf::util::TimeUtil::MillisecondsToTimestamp(
+      reply->lease_expires_at.time_since_epoch().count());
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerReader<v1::UploadRequest>* reader,
+                                   v1::UploadResponse* response) {
+  PIPEFLOW_CHECK_WORKER_ACCESS(context);
+  v1::UploadRequest message;
+  if (!reader->Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
+  const v1::UploadHeader header = message.header();
+  JobId job;
+  if (auto status = parse_job(header.job_id(), job); !status.ok()) return status;
+  const std::string& token = header.attempt_token();
+
+  auto outcome = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.attempt_outcome(job, token); });
+  if (!outcome.ok()) return to_grpc(outcome.status(), header.job_id());
+  // A replay of a committed attempt is answered as committed and stores nothing.
+  const bool replay = *outcome == "succeeded";
+  if (outcome->has_value() && !replay) {
+    const Status ended = **outcome == "cancelled"
+                             ? Status(StatusCode::failed_precondition, "job " + header.job_id() + " was cancelled")
+                             : Status(StatusCode::aborted, "this attempt at " + header.job_id() + " has ended (" +
+                                                               **outcome + ")");
+    return to_grpc(ended, header.job_id());
+  }
+
+  // Distinct temporary names, so that two calls for one attempt never write the same file.
+  static std::atomic<std::uint64_t> uploads{0};
+  const std::string name = header.job_id() + "-" + short_token(token) + ".h5";
+  std::optional<IncomingFile> file;
+  while (reader->Read(&message)) {
+    switch (message.part_case()) {
+      case v1::UploadRequest::kProgress:
+        if (!replay) coordinator_.live().set_progress(job, message.progress());
+        break;
+      case v1::UploadRequest::kFieldRow:
+        if (!replay) response->set_rows_stored(coordinator_.live().add_row(job, message.field_row()));
+        break;
+      case v1::UploadRequest::kResultChunk: {
+        if (replay) break;
+        if (message.result_chunk().data().size() > kMaxChunkBytes)
+          return resource_exhausted("result_chunk.data", "chunks are at most 1 MiB");
+        if (!file) file.emplace(coordinator_.results_dir() / name, std::to_string(uploads++));
+        if (auto status = file->append(message.result_chunk().offset(), message.result_chunk().data()); !status.ok())
+          return to_grpc(status, header.job_id());
+        break;
+      }
+      case v1::UploadRequest::kEnd: {
+        response->set_committed(replay);
+        if (replay) return grpc::Status::OK;
+        const v1::UploadEnd& end = message.end();
+        std::string result_path;
+        if (end.result_size() > 0 || file) {
+          if (!file) return invalid_argument("end.result_size", "is " + std::to_string(end.result_size()) +
+                                                                    " but no result_chunk came");
+          if (auto status = file->commit(end.result_size(), end.result_digest()); !status.ok())
+            return to_grpc(status, header.job_id());
+          result_path = "results/" + name;
+        }
+        Result<Job> stored = Status(StatusCode::invalid_argument, "end.outcome is missing: a summary or a failure");
+        if (end.has_summary()) {
+          if (result_path.empty()) return invalid_argument("end.result_size", "is 0: a finished run has a file");
+          stored = coordinator_.with_store([&](JobStore& store, Timestamp now) {
+            return store.complete(job, token, result_path, to_json(end.summary()), now);
+          });
+        } else if (end.has_failure()) {
+          const v1::FailureKind kind = end.failure().kind();
+          if (kind == v1::FAILURE_KIND_UNSPECIFIED) return invalid_argument("end.failure.kind", "is unspecified");
+          const Failure failure = kind == v1::WORKER_ERROR ? Failure::retryable : Failure::permanent;
+          stored = coordinator_.with_store([&](JobStore& store, Timestamp now) {
+            return store.fail(job, token, to_json(end.failure()), failure, now, result_path);
+          });
+        }
+        if (!stored.ok() || stored->result_path != result_path) {
+          if (file) file->remove_committed();  // refused, or an identical upload committed first
+        }
+        if (!stored.ok()) return to_grpc(stored.status(), "end");
+        if (stored->state != JobState::running && stored->state != JobState::queued) coordinator_.live().finish(job);
+        if (stored->state == JobState::queued) coordinator_.job_queued();
+        response->set_committed(stored->state == JobState::succeeded);
+        std::cerr << "pipeflow-server: " << header.job_id() << ' ' << to_string(stored->state) << '\n';
+        return grpc::Status::OK;
+      }
+      default:
+        return invalid_argument("part", "a header may come only first");
+    }
+    if (context->IsCancelled()) return grpc::Status::CANCELLED;
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace pipeflow::server

@@ -1,0 +1,26 @@
+#pragma once
+// The workers' service (pipeflow.v1.Worker): claiming jobs, heartbeats, and the upload of what a run
+// measures and of its result file, committed exactly once.
+#include "access.h"
+#include "coordinator.h"
+#include "pipeflow/v1/service.grpc.pb.h"
+
+namespace pipeflow::server {
+
+class WorkerService final : public v1::Worker::Service {
+ public:
+  WorkerService(Coordinator& coordinator, const AccessControl& access) : coordinator_(coordinator), access_(access) {}
+
+  grpc::Status Claim(grpc::ServerContext* context, const v1::ClaimRequest* request,
+                     v1::ClaimResponse* response) override;
+  grpc::Status Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
+                         v1::HeartbeatResponse* response) override;
+  grpc::Status Upload(grpc::ServerContext* context, grpc::ServerReader<v1::UploadRequest>* reader,
+                      v1::UploadResponse* response) override;
+
+ private:
+  Coordinator& coordinator_;
+  const AccessControl& access_;
+};
+
+}  // namespace pipeflow::server
