@@ -23,6 +23,7 @@ find_package(SQLite3 REQUIRED)
 add_subdirectory(proto)
 add_subdirectory(worker)
 add_subdirectory(server)
+add_subdirectory(client)
 
 if(PIPEFLOW_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,51 @@
+#include "connection.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace pipeflow::client {
+
+namespace {
+std::string read_local_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream content;
+  if (in) content << in.rdbuf();
+  if (!in || in.bad()) throw ClientError(ExitCode::bad_input, "cannot read the " + what + " " + path);
+  return content.str();
+}
+
+std::string trimmed(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return {};
+  return text.substr(first, text.find_last_not_of(" \t\r\n") - first + 1);
+}
+
+std::shared_ptr<grpc::ChannelCredentials> credentials(const ClientOptions& options) {
+  if (options.tls_ca.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = read_local_file(options.tls_ca, "CA certificate file (--tls-ca)");
+  if (trimmed(ssl.pem_root_certs).empty())
+    throw ClientError(ExitCode::bad_input, "the CA certificate file " + options.tls_ca + " is empty");
+  return grpc::SslCredentials(ssl);
+}
+
+std::string authorization(const ClientOptions& options) {
+  if (options.token_file.empty()) return {};
+  const std::string token = trimmed(read_local_file(options.token_file, "token file (--token-file)"));
+  if (token.empty())
+    throw ClientError(ExitCode::bad_input, "the token file " + options.token_file + " is empty");
+  return "Bearer " + token;
+}
+}  // namespace
+
+Connection::Connection(const ClientOptions& options)
+    : stub_(v1::Pipeflow::NewStub(grpc::CreateChannel(options.server, credentials(options)))),
+      authorization_(authorization(options)),
+      timeout_(std::chrono::duration_cast<std::chrono::system_clock::duration>(
+          std::chrono::duration<double>(options.timeout))) {}
+
+void Connection::authorize(grpc::ClientContext& context) const {
+  if (!authorization_.empty()) context.AddMetadata("authorization", authorization_);
+}
+
+}  // namespace pipeflow::client

@@ -1,0 +1,46 @@
+#pragma once
+// The channel to pipeflow-server and the calls on it: TLS when --tls-ca is given, the token of
+// --token-file on every call, the --timeout deadline on unary calls.
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "client_options.h"
+#include "errors.h"
+#include "pipeflow/v1/service.grpc.pb.h"
+
+namespace pipeflow::client {
+
+class Connection {
+ public:
+  // Reads the CA and token files; throws ClientError (bad input) when one cannot be read or is empty.
+  explicit Connection(const ClientOptions& options);
+
+  // A unary call, e.g. call(&v1::Pipeflow::StubInterface::GetJob, request), with the token and the
+  // unary deadline. Throws RpcError unless it succeeds.
+  template <class Request, class Response>
+  Response call(grpc::Status (v1::Pipeflow::StubInterface::*method)(grpc::ClientContext*, const Request&,
+                                                                    Response*),
+                const Request& request) {
+    grpc::ClientContext context;
+    authorize(context);
+    context.set_deadline(std::chrono::system_clock::now() + timeout_);
+    Response response;
+    throw_if_error((stub_.get()->*method)(&context, request, &response));
+    return response;
+  }
+
+  // For streaming calls, which set their own deadline: adds the token to the call's metadata.
+  void authorize(grpc::ClientContext& context) const;
+  v1::Pipeflow::StubInterface& stub() { return *stub_; }
+  std::chrono::system_clock::duration timeout() const { return timeout_; }
+
+ private:
+  std::unique_ptr<v1::Pipeflow::StubInterface> stub_;
+  std::string authorization_;  // "Bearer TOKEN"; empty without a token file
+  std::chrono::system_clock::duration timeout_;
+};
+
+}  // namespace pipeflow::client

@@ -1,0 +1,94 @@
+#include "job_table.h"
+
+#include <algorithm>
+#include <cctype>
+
+namespace pipeflow::client {
+
+std::vector<v1::Job> list_jobs(Connection& connection, v1::ListJobsRequest request) {
+  std::vector<v1::Job> jobs;
+  do {
+    v1::ListJobsResponse page = connection.call(&v1::Pipeflow::StubInterface::ListJobs, request);
+    std::move(page.mutable_jobs()->begin(), page.mutable_jobs()->end(), std::back_inserter(jobs));
+    request.set_page_token(page.next_page_token());
+  } while (!request.page_token().empty());
+  return jobs;
+}
+
+std::string state_name(v1::JobState state) {
+  std::string name = v1::JobState_Name(state);
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  return name;
+}
+
+std::vector<std::pair<std::string, v1::JobState>> named_states() {
+  std::vector<std::pair<std::string, v1::JobState>> states;
+  const google::protobuf::EnumDescriptor& type = *v1::JobState_descriptor();
+  for (int i = 0; i < type.value_count(); ++i) {
+    const auto state = static_cast<v1::JobState>(type.value(i)->number());
+    if (state != v1::JOB_STATE_UNSPECIFIED) states.emplace_back(state_name(state), state);
+  }
+  return states;
+}
+
+std::string point_text(const google::protobuf::RepeatedPtrField<v1::AxisValue>& values) {
+  std::string text;
+  for (const v1::AxisValue& value : values)
+    text += (text.empty() ? "" : ", ") + value.path() + "=" + value.value();
+  return text;
+}
+
+std::optional<double> percent_done(const v1::Progress& progress) {
+  if (progress.total_steps() == 0) return std::nullopt;
+  return 100.0 * static_cast<double>(progress.step()) / static_cast<double>(progress.total_steps());
+}
+
+std::string progress_text(const v1::Progress& progress) {
+  std::string text;
+  if (const auto percent = percent_done(progress)) text = formatted("%.0f%%, ", *percent);
+  text += formatted("t = %.4g s, Q = %.4g kg/s, ", progress.simulated_time(), progress.mass_flux());
+  if (progress.jammed())
+    text += "jammed";
+  else if (progress.has_below_jam_speed_since())
+    text += formatted("below jam speed since t = %.4g s", progress.below_jam_speed_since());
+  else
+    text += "flowing";
+  return text + formatted(", %.3g particle-steps/s", progress.particle_steps_per_second());
+}
+
+std::optional<double> mass_flux(const v1::Job& job) {
+  if (job.state() != v1::SUCCEEDED || job.summary().samples() == 0) return std::nullopt;
+  return job.summary().mass_flux();
+}
+
+void print_jobs(std::ostream& out, const std::vector<v1::Job>& jobs, OutputFormat format) {
+  if (format == OutputFormat::json) {
+    std::vector<std::string> objects;
+    for (const v1::Job& job : jobs) objects.push_back(message_to_json(job));
+    print_json_array(out, objects);
+    return;
+  }
+  Table table{{{"id"},
+               {"sweep"},
+               {"point"},
+               {"state"},
+               {"progress"},
+               {"Q", "Q [kg/s]"},
+               {"jammed"},
+               {"attempts"},
+               {"worker"}},
+              {}};
+  for (const v1::Job& job : jobs) {
+    Cell progress, flux, jammed;
+    if (const auto percent = percent_done(job.progress()); job.state() == v1::RUNNING && percent)
+      progress = Percent{*percent};
+    if (const auto q = mass_flux(job)) flux = *q;
+    if (job.state() == v1::SUCCEEDED) jammed = job.summary().jammed();
+    if (job.state() == v1::RUNNING) jammed = job.progress().jammed();
+    table.rows.push_back({job.id(), job.sweep_id(), point_text(job.point_values()), state_name(job.state()),
+                          progress, flux, jammed, std::uint64_t{job.attempts()}, job.worker_id()});
+  }
+  print_table(out, table, format);
+}
+
+}  // namespace pipeflow::client

@@ -1,0 +1,23 @@
+#pragma once
+// Printing a failed call for people: its code, its message and every detail the server attached (a
+// google.rpc.Status serialized in grpc::Status::error_details, see service.proto).
+#include <grpcpp/support/status.h>
+
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pipeflow::client {
+
+// The code's name as gRPC spells it: "INVALID_ARGUMENT".
+std::string_view code_name(grpc::StatusCode code);
+
+// One line per detail, each indented by two spaces ("  field: description"); none when
+// error_details is empty. Details that cannot be decoded get a line saying so.
+std::vector<std::string> detail_lines(const std::string& error_details);
+
+// "pipeflow: CODE: message", then the detail lines.
+void print_status(std::ostream& out, const grpc::Status& status);
+
+}  // namespace pipeflow::client

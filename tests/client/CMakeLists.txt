@@ -1,0 +1,4 @@
+# Tests of the client's output, error display and exit codes (no server needed).
+pipeflow_test(client_output_test
+  SOURCES output_test.cpp
+  LIBS pipeflow_client)
