@@ -1,5 +1,5 @@
-# pipeflow_client: the parts of the command-line client that its commands share and the tests link.
-# The client links the contract and the scene-file reader, no DEM code.
+# pipeflow, the command-line client, and pipeflow_client, its parts that the tests link. The client
+# links the contract and the scene-file reader, no DEM code.
 add_library(pipeflow_client
   connection.cpp
   exit_codes.cpp
@@ -8,3 +8,17 @@ add_library(pipeflow_client
   status_display.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_client PUBLIC pipeflow_proto gRPC::grpc++ CLI11::CLI11)
+
+add_executable(pipeflow
+  main.cpp
+  submit.cpp
+  sweep.cpp
+  jobs.cpp
+  show.cpp
+  cancel.cpp
+  retry.cpp
+  get.cpp
+  study.cpp
+  watch.cpp
+  watch_display.cpp)
+target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file)

@@ -1,0 +1,122 @@
+// pipeflow show JOB: one job with its scene, summary or failure.
+#include <google/protobuf/util/time_util.h>
+
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "connection.h"
+#include "job_table.h"
+#include "output.h"
+#include "scene_file.h"
+
+namespace pipeflow::client {
+
+namespace {
+struct ShowOptions {
+  std::string job;
+  OutputFormat format = OutputFormat::table;
+};
+
+// Every line of text after the first indented by two spaces, so that it reads as one value.
+std::string indented(const std::string& text) {
+  std::string result;
+  for (char c : text) result += c == '\n' ? std::string("\n  ") : std::string(1, c);
+  while (!result.empty() && (result.back() == ' ' || result.back() == '\n')) result.pop_back();
+  return result;
+}
+
+std::string joined(const google::protobuf::RepeatedPtrField<std::string>& words) {
+  std::string text;
+  for (const std::string& word : words) text += (text.empty() ? "" : " ") + word;
+  return text;
+}
+
+void print_summary(std::ostream& out, const v1::RunSummary& s) {
+  auto row = [&out](const char* name, const std::string& value) {
+    out << "  " << name << ": " << value << '\n';
+  };
+  out << "summary:\n";
+  row("particles", std::to_string(s.particles()));
+  row("steps", std::to_string(s.steps()));
+  row("simulated time", formatted("%.6g s", s.simulated_time()));
+  row("wall time", formatted("%.3f s", s.wall_time()));
+  row("particle-steps per second", formatted("%.4g", s.particle_steps_per_second()));
+  row("timestep", formatted("%.4g s", s.timestep()) + " (" + s.timestep_rule() + ")");
+  if (s.samples() > 0) {
+    row("statistics", std::to_string(s.samples()) + formatted(" samples from t = %.4g s", s.settle_time()));
+    row("mean axial velocity", formatted("%.5g m/s (downward positive)", s.mean_axial_velocity()));
+    row("mass flux Q", formatted("%.5g kg/s", s.mass_flux()));
+    row("mass flux at z = 0",
+        formatted("%.5g kg/s, sigma %.4g kg/s", s.mass_flux_z0(), s.mass_flux_z0_sigma()));
+  } else {
+    row("statistics", formatted("none: the run ended before the settle time, t = %.4g s", s.settle_time()));
+  }
+  row("jammed", s.has_jam_time() ? formatted("yes, from t = %.4g s", s.jam_time()) +
+                                       (s.stopped_early() ? " (run stopped)" : "")
+                                 : "no");
+  row("effects", joined(s.effects()));
+  if (!s.startup_effects().empty()) row("effects during startup", joined(s.startup_effects()));
+}
+
+void print_for_people(std::ostream& out, const v1::Job& job) {
+  auto row = [&out](const char* name, const std::string& value) {
+    if (!value.empty()) out << name << ": " << value << '\n';
+  };
+  auto time = [](const google::protobuf::Timestamp& t) {
+    return t.seconds() == 0 && t.nanos() == 0 ? std::string() : google::protobuf::util::TimeUtil::ToString(t);
+  };
+  row("id", job.id());
+  row("state", state_name(job.state()));
+  if (!job.sweep_id().empty())
+    row("sweep", job.sweep_id() + ", point " + std::to_string(job.sweep_point()) + ": " +
+                     point_text(job.point_values()));
+  row("result of", job.result_of());
+  row("failed attempts",
+      std::to_string(job.attempts()) + " of at most " + std::to_string(job.max_attempts()));
+  row("worker", job.worker_id());
+  row("submitted", time(job.submitted_at()));
+  row("started", time(job.started_at()));
+  row("finished", time(job.finished_at()));
+  row("code version", job.code_version());
+  row("scene hash", formatted("%016llx", static_cast<unsigned long long>(job.scene_hash())));
+  if (job.result_size() > 0) row("result file", std::to_string(job.result_size()) + " bytes");
+  if (job.progress().total_steps() > 0)
+    row("progress", "step " + std::to_string(job.progress().step()) + " of " +
+                        std::to_string(job.progress().total_steps()) + ": " + progress_text(job.progress()));
+  if (job.state() == v1::FAILED)
+    row("failure", v1::FailureKind_Name(job.failure().kind()) + ": " + indented(job.failure().message()));
+  if (job.state() == v1::SUCCEEDED) print_summary(out, job.summary());
+  out << "scene:\n";
+  if (const std::string scene = worker::print_scene(job.scene()); !scene.empty())
+    out << "  " << indented(scene) << '\n';
+}
+
+void run_show(const ClientOptions& client, const ShowOptions& options) {
+  v1::GetJobRequest request;
+  request.set_job_id(options.job);
+  Connection connection(client);
+  const v1::Job job = connection.call(&v1::Pipeflow::StubInterface::GetJob, request);
+  switch (options.format) {
+    case OutputFormat::table:
+      print_for_people(std::cout, job);
+      break;
+    case OutputFormat::json:
+      std::cout << message_to_json(job) << '\n';
+      break;
+    case OutputFormat::csv:  // the job's row of `pipeflow jobs`
+      print_jobs(std::cout, {job}, options.format);
+      break;
+  }
+}
+}  // namespace
+
+void add_show_command(CLI::App& app, const ClientOptions& client) {
+  auto options = std::make_shared<ShowOptions>();
+  CLI::App* show = app.add_subcommand("show", "Show one job: its state, scene, summary or failure");
+  show->add_option("job", options->job, "Job id, e.g. j42")->required();
+  add_output_option(*show, options->format);
+  show->callback([&client, options] { run_show(client, *options); });
+}
+
+}  // namespace pipeflow::client

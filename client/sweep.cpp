@@ -1,0 +1,47 @@
+// pipeflow sweep SWEEP [--force]: queues every point of a parameter study.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "connection.h"
+#include "output.h"
+#include "scene_file.h"
+
+namespace pipeflow::client {
+
+namespace {
+struct SweepOptions {
+  std::string sweep;
+  bool force = false;
+  OutputFormat format = OutputFormat::table;
+};
+
+void run_sweep(const ClientOptions& client, const SweepOptions& options) {
+  v1::SubmitSweepRequest request;
+  worker::read_message_file(options.sweep, "sweep", *request.mutable_sweep());
+  request.set_force(options.force);
+
+  Connection connection(client);
+  const auto response = connection.call(&v1::Pipeflow::StubInterface::SubmitSweep, request);
+  std::cerr << response.jobs() << " jobs, " << response.reused() << " reused\n";
+  if (options.format == OutputFormat::table)
+    std::cout << response.sweep_id() << '\n';
+  else
+    print_record(std::cout, {{"id"}, {"jobs"}, {"reused"}},
+                 {response.sweep_id(), std::uint64_t{response.jobs()}, std::uint64_t{response.reused()}},
+                 options.format);
+}
+}  // namespace
+
+void add_sweep_command(CLI::App& app, const ClientOptions& client) {
+  auto options = std::make_shared<SweepOptions>();
+  CLI::App* sweep =
+      app.add_subcommand("sweep", "Queue a sweep (a base scene and axes of values); prints its id");
+  sweep->add_option("sweep", options->sweep, "Sweep file (pipeflow.v1.Sweep): protobuf text format or JSON")
+      ->required();
+  sweep->add_flag("--force", options->force, "Run points even when an identical scene has a stored result");
+  add_output_option(*sweep, options->format);
+  sweep->callback([&client, options] { run_sweep(client, *options); });
+}
+
+}  // namespace pipeflow::client
