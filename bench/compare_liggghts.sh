@@ -120,7 +120,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 cmake --build "$build" -j"$(nproc)" --target "${targets[@]}" >/dev/null
 convert="$build/bench/pipeflow_state_to_liggghts"
-worker="$build/worker/src/pipeflow-worker"
+worker="$build/bin/pipeflow-worker"
 
 # Both codes single-threaded.
 export OMP_NUM_THREADS=1

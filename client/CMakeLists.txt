@@ -22,3 +22,4 @@ add_executable(pipeflow
   watch.cpp
   watch_display.cpp)
 target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file)
+set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,26 +1,35 @@
 #!/usr/bin/env bash
 # Sets up pipeflow on a fresh Debian 12 machine and runs the main job: installs the dependencies,
-# builds, and runs one short example scene on this machine, printing its summary.
+# builds, starts a server with two local workers, submits a small sweep, watches it and prints its
+# parameter study. The server stops at the end; its data stays for `pipeflow` queries later.
 #
-#   deploy/quickstart.sh [SCENE [pipeflow-worker run options...]]
+#   deploy/quickstart.sh [SWEEP]
 #
-# SCENE defaults to examples/df3.5-helix25-short.scene (Df = 3.5 with a 25 mm helix, 0.1 m of pipe,
-# about a minute). The run file goes to BUILD_DIR (default ./build) unless --out is given.
+# SWEEP defaults to examples/sweeps/quickstart.sweep (Df = 3.5, 4, 5 over 3 seeds, 9 short jobs, a
+# minute or two). The data directory is BUILD_DIR/quickstart-data (BUILD_DIR defaults to ./build).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
-scene="${1:-$root/examples/df3.5-helix25-short.scene}"
-[ $# -gt 0 ] && shift
+sweep="${1:-$root/examples/sweeps/quickstart.sweep}"
+data="$build/quickstart-data"
 
 "$root/deploy/install-deps.sh"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j"$(nproc)" --target pipeflow-worker
+cmake --build "$build" -j"$(nproc)" --target pipeflow-server pipeflow-worker pipeflow
 
-args=("$@")
-if [[ " $* " != *" --out "* && " $* " != *" --out="* ]]; then
-  name="$(basename "$scene")"
-  args+=(--out "$build/${name%.*}.h5")
-fi
-echo "== pipeflow-worker run $scene ${args[*]}" >&2
-exec "$build/worker/src/pipeflow-worker" run "$scene" "${args[@]}"
+bin="$build/bin"
+rm -f "$data/server.address"
+"$bin/pipeflow-server" --data "$data" --listen 127.0.0.1:0 --local-workers 2 2>"$build/quickstart-server.log" &
+server=$!
+trap 'kill $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
+for _ in $(seq 100); do [ -s "$data/server.address" ] && break; sleep 0.1; done
+[ -s "$data/server.address" ] || { cat "$build/quickstart-server.log" >&2; exit 1; }
+export PIPEFLOW_SERVER="$(cat "$data/server.address")"
+
+echo "== pipeflow-server on $PIPEFLOW_SERVER with 2 local workers (log: $build/quickstart-server.log)" >&2
+id="$("$bin/pipeflow" sweep "$sweep")"
+echo "== pipeflow watch $id" >&2
+"$bin/pipeflow" watch "$id" >/dev/null
+echo "== pipeflow study $id" >&2
+"$bin/pipeflow" study "$id"

@@ -52,6 +52,10 @@ std::optional<SweepId> parse_sweep_id(std::string_view text);
 // A scene to run: its text and the canonical hash of the scene and the code version, which
 // identifies runs that would give the same result.
 struct SceneToRun {
+  SceneToRun() = default;
+  SceneToRun(std::string text, std::string hash, std::int64_t sweep_point = 0, std::string point_values = {})
+      : text(std::move(text)), hash(std::move(hash)), sweep_point(sweep_point), point_values(std::move(point_values)) {}
+
   std::string text;
   std::string hash;
   std::int64_t sweep_point = 0;  // its point in a sweep (create_sweep)

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "access.h"
 #include "coordinator.h"
@@ -149,6 +150,15 @@ int serve(const ServerOptions& options) {
   sigwait(&signals, &signal);
   std::cerr << "pipeflow-server: stopping (signal " << signal << ")\n";
   workers.reset();
+  // Calls still running after 5 s are cancelled; a handler that ignores that (a long validation) would
+  // hold the shutdown forever, so the process ends after 10 s regardless: every write is a committed
+  // transaction or none, and a result file without its row is not a result.
+  std::thread watchdog([] {
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+    std::cerr << "pipeflow-server: calls still running after 10 s; exiting without them\n";
+    std::_Exit(0);
+  });
+  watchdog.detach();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
   return 0;
 }

@@ -209,12 +209,6 @@ std::string format_axis_value(double value) {
   return std::string(text, result.ptr);
 }
 
-std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t state) {
-  constexpr std::uint64_t kPrime = 1099511628211ull;
-  for (unsigned char byte : bytes) state = (state ^ byte) * kPrime;
-  return state;
-}
-
 std::uint64_t canonical_scene_hash(const v1::Scene& resolved, std::string_view code_version) {
   v1::Scene canonical = resolved;
   drop_empty_messages(canonical);

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fnv1a.h"
 #include "pipeflow/v1/service.pb.h"
 #include "scene_error.h"
 
@@ -58,10 +59,8 @@ std::vector<SweepPoint> expand_sweep(const v1::Sweep& sweep, std::size_t max_poi
 // A value as an axis applies it: numbers in their shortest exact form ("4", "0.025", "1e-05").
 std::string format_axis_value(double value);
 
-// 64-bit FNV-1a (offset basis 14695981039346656037, prime 1099511628211) of bytes, continuing from
-// `state` so that several pieces hash as their concatenation.
-inline constexpr std::uint64_t kFnv1aOffsetBasis = 14695981039346656037ull;
-std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t state = kFnv1aOffsetBasis);
+using pipeflow::fnv1a64;
+using pipeflow::kFnv1aOffsetBasis;
 
 // The identity of a run: FNV-1a 64 of the code version (length-prefixed) followed by the deterministic
 // serialization of `resolved` (a scene with every default applied, as PreparedScene::resolved), with

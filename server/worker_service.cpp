@@ -55,7 +55,8 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
     const std::string job = to_string(claim.job.id);
     try {
       const v1::Scene given = worker::parse_scene(claim.job.scene_text, job, false);
-      *response->mutable_assignment()->mutable_resolved_scene() = worker::prepare_scene(given).resolved;
+      (void)worker::prepare_scene(given);  // throws if it no longer validates
+      *response->mutable_assignment()->mutable_scene() = given;
     } catch (const std::exception& e) {
       // Validated at submission, so only a changed validation gets here: the job fails, not the worker.
       v1::Failure failure;

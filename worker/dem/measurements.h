@@ -79,6 +79,8 @@ class FlowStatistics : public SampleSink {
   double std_mass_flux_z0() const;      // kg/s, sigma of mdot_0
   bool jammed() const { return jam_time_.has_value(); }
   std::optional<double> jam_time() const { return jam_time_; }
+  // Since when |<v_z>| has stayed below the jam speed (the jam criterion counts from there); empty if not.
+  std::optional<double> below_jam_speed_since() const { return quiet_since_; }
 
  private:
   double settle_time_;

@@ -177,6 +177,12 @@ struct BeadList {
 
 struct SimulationState {
   std::vector<Vector3d> x, v, w, f, t;
+  // Between calls to advance() v and w are the leapfrog's half-step velocities and f, t the forces
+  // not yet applied for the second half kick, so that where a run is cut into calls (the observers'
+  // intervals) does not change its trajectory even by rounding. Observers see synchronised copies.
+  bool half_step = false;
+  mutable bool synchronised_valid = false;
+  mutable std::vector<Vector3d> v_synchronised, w_synchronised;
   std::vector<int> image;
   Geometry geometry;
   double inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
@@ -243,6 +249,10 @@ class Kernel {
   // re-evaluation that must not count as a step).
   virtual void compute_forces(SimulationState& s, double history_dt) const = 0;
   virtual void advance(SimulationState& s, std::int64_t steps) const = 0;
+  // Applies the pending half kick to the state itself (before the forces change for another reason).
+  virtual void synchronise(SimulationState& s) const = 0;
+  // The velocities at the current step into s.v_synchronised and s.w_synchronised.
+  virtual void synchronised_velocities(const SimulationState& s) const = 0;
 };
 
 namespace {
@@ -268,27 +278,40 @@ class KernelFor final : public Kernel {
   }
 
   // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
-  // full kick, fused with the next drift into one pass over the bodies; the velocities are
-  // synchronised again at the end of every call (where observers look at them).
+  // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
+  // evaluation, with the second half kick left to the next call (or to synchronise()).
   void advance(SimulationState& s, std::int64_t steps) const override {
     if (steps <= 0) return;
-    kick_and_drift(s, 0.5 * s.dt);
+    kick_and_drift(s, s.half_step ? s.dt : 0.5 * s.dt);
+    s.half_step = true;
+    s.synchronised_valid = false;
     for (std::int64_t step = 0; step < steps; ++step) {
       accumulate_forces(s, s.dt);
       if (s.max_xi > s.overlap_limit) {
-        kick(s, 0.5 * s.dt);  // leave a synchronised state behind for the partial run file
         throw InstabilityError(
             s.time(), s.max_xi_body,
             format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
                    "too fast for this timestep or the material too soft",
                    s.max_xi / s.geometry.radius));
       }
-      if (step + 1 < steps) {
-        kick_and_drift(s, s.dt);
-      } else {
-        kick(s, 0.5 * s.dt);
-      }
+      if (step + 1 < steps) kick_and_drift(s, s.dt);
     }
+  }
+
+  void synchronise(SimulationState& s) const override {
+    if (!s.half_step) return;
+    kick(s, 0.5 * s.dt);
+    s.half_step = false;
+  }
+
+  void synchronised_velocities(const SimulationState& s) const override {
+    s.v_synchronised = s.v;
+    s.w_synchronised = s.w;
+    if (s.half_step) {
+      const Kick k(s, 0.5 * s.dt);
+      for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, k, s.v_synchronised[i], s.w_synchronised[i]);
+    }
+    s.synchronised_valid = true;
   }
 
  private:
@@ -300,10 +323,14 @@ class KernelFor final : public Kernel {
         : per_force(tau * s.inv_mass), per_torque(tau * s.inv_inertia), gravity(tau * s.gravity) {}
   };
 
+  [[gnu::always_inline]] static void kick_body(const SimulationState& s, std::size_t i, const Kick& k, Vector3d& v,
+                                               Vector3d& w) {
+    v += k.per_force * s.f[i];
+    if constexpr (kGravity) v += k.gravity;
+    if constexpr (Tangential::enabled) w += k.per_torque * s.t[i];
+  }
   [[gnu::always_inline]] static void kick_body(SimulationState& s, std::size_t i, const Kick& k) {
-    s.v[i] += k.per_force * s.f[i];
-    if constexpr (kGravity) s.v[i] += k.gravity;
-    if constexpr (Tangential::enabled) s.w[i] += k.per_torque * s.t[i];
+    kick_body(s, i, k, s.v[i], s.w[i]);
   }
 
   static void kick(SimulationState& s, double tau) {
@@ -538,6 +565,9 @@ Simulation::~Simulation() = default;
 
 void Simulation::set_wall(const WallGeometry& wall) {
   SimulationState& s = *state_;
+  // The pending half kick belongs to the forces of the old wall.
+  if (s.kernel) s.kernel->synchronise(s);
+  s.synchronised_valid = false;
   s.wall = wall;
   Geometry& g = s.geometry;
   g.wall_radius = 0.5 * wall.diameter;
@@ -558,8 +588,14 @@ std::size_t Simulation::size() const { return state_->x.size(); }
 std::int64_t Simulation::step() const { return state_->step; }
 double Simulation::time() const { return state_->time(); }
 const std::vector<Vector3d>& Simulation::positions() const { return state_->x; }
-const std::vector<Vector3d>& Simulation::velocities() const { return state_->v; }
-const std::vector<Vector3d>& Simulation::angular_velocities() const { return state_->w; }
+const std::vector<Vector3d>& Simulation::velocities() const {
+  if (!state_->synchronised_valid) state_->kernel->synchronised_velocities(*state_);
+  return state_->v_synchronised;
+}
+const std::vector<Vector3d>& Simulation::angular_velocities() const {
+  if (!state_->synchronised_valid) state_->kernel->synchronised_velocities(*state_);
+  return state_->w_synchronised;
+}
 const std::vector<int>& Simulation::images() const { return state_->image; }
 const std::vector<Vector3d>& Simulation::forces() const { return state_->f; }
 const std::vector<Vector3d>& Simulation::torques() const { return state_->t; }
@@ -568,13 +604,13 @@ std::int64_t Simulation::neighbor_rebuilds() const { return state_->neighbors.bu
 
 double Simulation::kinetic_energy_translational() const {
   double sum = 0;
-  for (const Vector3d& v : state_->v) sum += v.squaredNorm();
+  for (const Vector3d& v : velocities()) sum += v.squaredNorm();
   return 0.5 * state_->mass * sum;
 }
 
 double Simulation::kinetic_energy_rotational() const {
   double sum = 0;
-  for (const Vector3d& w : state_->w) sum += w.squaredNorm();
+  for (const Vector3d& w : angular_velocities()) sum += w.squaredNorm();
   return 0.5 * state_->inertia * sum;
 }
 

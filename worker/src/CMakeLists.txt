@@ -35,5 +35,10 @@ target_compile_definitions(pipeflow_local_run PRIVATE PIPEFLOW_VERSION="${PROJEC
 
 add_executable(pipeflow-worker
   main.cpp
-  run_command.cpp)
+  run_command.cpp
+  serve_command.cpp
+  service_connection.cpp
+  job_attempt.cpp)
 target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run CLI11::CLI11)
+target_compile_definitions(pipeflow-worker PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
+set_target_properties(pipeflow-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -311,7 +311,7 @@ struct H5mdWriter::File {
 
 H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim,
                        const RunDescription& description, std::int64_t snapshot_steps)
-    : path_(std::move(path)), partial_path_(path_.string() + ".partial"), snapshot_steps_(snapshot_steps) {
+    : path_(std::move(path)), partial_path_(partial_path_for(path_)), snapshot_steps_(snapshot_steps) {
   // The exceptions name the failed call; HDF5's own error stack on stderr would only bury that message.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   file_ = std::make_unique<File>(partial_path_, sim, description);

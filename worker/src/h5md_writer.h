@@ -58,6 +58,7 @@ class H5mdWriter : public dem::Observer, public dem::SampleSink {
   // Closes the file and renames it to its final path.
   void commit();
   const std::filesystem::path& partial_path() const { return partial_path_; }
+  static std::filesystem::path partial_path_for(const std::filesystem::path& path) { return path.string() + ".partial"; }
 
  private:
   void write_snapshot(const dem::Simulation& sim);

@@ -32,7 +32,23 @@ RunDescription describe(const PreparedScene& scene) {
     d.startup_effects = dem::Effects::for_scene(scene.spec, scene.derived.startup_wall).names();
   return d;
 }
+
+// Hands each sample with the statistics to a RunMonitor.
+class MonitorSink : public dem::SampleSink {
+ public:
+  MonitorSink(RunMonitor& monitor, const dem::FlowStatistics& statistics)
+      : monitor_(monitor), statistics_(statistics) {}
+  bool on_sample(const dem::FlowSample& sample) override { return monitor_.on_sample(sample, statistics_); }
+
+ private:
+  RunMonitor& monitor_;
+  const dem::FlowStatistics& statistics_;
+};
 }  // namespace
+
+std::filesystem::path partial_output_path(const std::filesystem::path& output) {
+  return H5mdWriter::partial_path_for(output);
+}
 
 RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options) {
   // The core places the particles here and refuses a fill it cannot place: a bad scene.
@@ -52,8 +68,10 @@ RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options)
   dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/scene.spec.gravity != 0);
   dem::EnergyGuard energy_guard;
   // The writer first, so that the file holds the sample on which the energy guard stops a run.
-  dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs,
-                           {&writer, &energy_guard, &statistics});
+  std::vector<dem::SampleSink*> sinks{&writer, &energy_guard, &statistics};
+  std::optional<MonitorSink> monitor;
+  if (options.monitor != nullptr) sinks.push_back(&monitor.emplace(*options.monitor, statistics));
+  dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs, sinks);
   std::vector<dem::Observer*> observers{&sampler, &writer};
   std::optional<ProgressBar> progress;
   if (options.log != nullptr) observers.push_back(&progress.emplace(*options.log, options.interactive, sim));

@@ -6,6 +6,7 @@
 
 #include "dem/errors.h"
 #include "run_command.h"
+#include "serve_command.h"
 #include "scene_error.h"
 
 namespace {
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   CLI::App app{"pipeflow-worker: DEM simulations of granular flow in vertical pipes"};
   app.require_subcommand(1);
   pipeflow::worker::add_run_command(app);
+  pipeflow::worker::add_serve_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -225,6 +225,16 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
                  approx(tolerance, "m") + " is allowed)");
   }
 
+  // More bodies than fit even at the allowed overlap (hard cores of d - tolerance in the densest
+  // packing) must overlap too much; saying so at once also keeps the pair check below linear in N.
+  const double core = d - tolerance;
+  const double capacity = core > 0 ? 0.7405 * pipe_volume_in_particles(D, L, core) : HUGE_VAL;
+  if (static_cast<double>(bodies.size()) > capacity) {
+    checker.add("particles.bodies", std::to_string(bodies.size()) + " bodies do not fit in the pipe: at most " +
+                                        approx(capacity, "") + " without overlaps beyond max_overlap R");
+    return;
+  }
+
   // Sweep along z (periodic): sorted by z, each body meets only the next ones within one diameter.
   std::vector<int> order(bodies.size());
   std::iota(order.begin(), order.end(), 0);

@@ -1,0 +1,11 @@
+# The service end to end: a real pipeflow-server and real pipeflow-worker processes on loopback.
+pipeflow_test(service_test
+  SOURCES service_test.cpp
+  LIBS pipeflow_job_store pipeflow_h5md pipeflow_scene_file pipeflow_proto
+  LABELS service)
+target_include_directories(service_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(service_test PRIVATE
+  PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
+  PIPEFLOW_VERSION="${PROJECT_VERSION}")
+add_dependencies(service_test pipeflow-server pipeflow-worker)

@@ -1,0 +1,472 @@
+// The service end to end: a real pipeflow-server and real workers on loopback.
+#include <google/protobuf/text_format.h>
+
+#include <set>
+
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
+#include "job_store.h"
+#include "run_file.h"
+#include "scene_file.h"
+#include "service_harness.h"
+#include "../worker/test_support.h"
+
+namespace pipeflow::testing {
+namespace {
+
+using worker::testing::kTinyFlowScene;
+using worker::testing::ScratchDir;
+
+v1::Scene tiny_scene(double duration = 0.002) {
+  v1::Scene scene = worker::parse_scene(kTinyFlowScene, "tiny", false);
+  scene.mutable_run()->set_duration(duration);
+  return scene;
+}
+
+// A run of a few seconds: long enough to kill or cancel its worker mid-run.
+v1::Scene slow_scene() { return tiny_scene(3.0); }
+
+v1::Job get_job(v1::Pipeflow::Stub& stub, const std::string& id) {
+  v1::GetJobRequest request;
+  request.set_job_id(id);
+  v1::Job job;
+  const grpc::Status status = stub.GetJob(context().get(), request, &job);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  return job;
+}
+
+std::string submit(v1::Pipeflow::Stub& stub, const v1::Scene& scene, bool force = false) {
+  v1::SubmitRequest request;
+  *request.mutable_scene() = scene;
+  request.set_force(force);
+  v1::SubmitResponse response;
+  const grpc::Status status = stub.Submit(context().get(), request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  return response.job().id();
+}
+
+std::vector<v1::Job> list_jobs(v1::Pipeflow::Stub& stub, const std::string& sweep = "") {
+  std::vector<v1::Job> jobs;
+  v1::ListJobsRequest request;
+  request.set_sweep_id(sweep);
+  for (;;) {
+    v1::ListJobsResponse response;
+    const grpc::Status status = stub.ListJobs(context().get(), request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    jobs.insert(jobs.end(), response.jobs().begin(), response.jobs().end());
+    if (!status.ok() || response.next_page_token().empty()) return jobs;
+    request.set_page_token(response.next_page_token());
+  }
+}
+
+bool is_finished(v1::JobState state) {
+  return state == v1::SUCCEEDED || state == v1::FAILED || state == v1::CANCELLED;
+}
+
+bool wait_for_job(v1::Pipeflow::Stub& stub, const std::string& id, const std::function<bool(const v1::Job&)>& done,
+                  std::chrono::seconds timeout = std::chrono::seconds(60)) {
+  return wait_until([&] { return done(get_job(stub, id)); }, timeout);
+}
+
+bool all_finished(v1::Pipeflow::Stub& stub, const std::string& sweep) {
+  for (const v1::Job& job : list_jobs(stub, sweep))
+    if (!is_finished(job.state())) return false;
+  return true;
+}
+
+std::string submit_sweep(v1::Pipeflow::Stub& stub, const std::string& text) {
+  v1::SubmitSweepRequest request;
+  EXPECT_TRUE(google::protobuf::TextFormat::ParseFromString(text, request.mutable_sweep()));
+  v1::SubmitSweepResponse response;
+  const grpc::Status status = stub.SubmitSweep(context().get(), request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  return response.sweep_id();
+}
+
+std::string download(v1::Pipeflow::Stub& stub, const std::string& job) {
+  v1::GetResultRequest request;
+  request.set_job_id(job);
+  auto call = context();
+  auto reader = stub.GetResult(call.get(), request);
+  std::string bytes;
+  v1::ResultChunk chunk;
+  while (reader->Read(&chunk)) {
+    EXPECT_EQ(chunk.offset(), bytes.size());
+    bytes += chunk.data();
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  return bytes;
+}
+
+// The result files in the data directory, and whether a partial one was left.
+std::vector<std::filesystem::path> result_files(const std::filesystem::path& data_dir) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(data_dir / "results")) files.push_back(entry.path());
+  return files;
+}
+
+// The database passes SQLite's integrity check (opened after the server stopped: it is the only user).
+void expect_database_intact(const std::filesystem::path& data_dir) {
+  auto store = server::JobStore::open(data_dir / "pipeflow.db", {});
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  const server::Status integrity = store->check_integrity();
+  EXPECT_TRUE(integrity.ok()) << integrity.message();
+}
+
+constexpr const char* kTwelvePointSweep = R"(
+base {
+  seed: 3
+  particles { fill_fraction: 0.15 }
+  pipe { diameter_ratio: 4 length: 0.01 }
+  run { duration: 0.002 }
+  measure { sample_interval: 0.0002 snapshot_interval: 0.001 }
+}
+axes { path: "pipe.diameter_ratio" values: [4, 4.5, 5] }
+axes { path: "seed" range { first: 1 count: 4 } }
+)";
+
+TEST(Service, SweepOverTwoWorkersGivesItsStudyAndFilesAsLocalRuns) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto first = start_worker(server.address(), dir / "worker1.log");
+  auto second = start_worker(server.address(), dir / "worker2.log");
+  auto stub = server.client();
+
+  const std::string sweep = submit_sweep(*stub, kTwelvePointSweep);
+  ASSERT_TRUE(wait_until([&] { return all_finished(*stub, sweep); }, std::chrono::seconds(120))) << server.log();
+  const std::vector<v1::Job> jobs = list_jobs(*stub, sweep);
+  ASSERT_EQ(jobs.size(), 12u);
+  std::set<std::string> workers;
+  for (const v1::Job& job : jobs) {
+    EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.id() << ": " << job.failure().message();
+    EXPECT_GT(job.summary().steps(), 0u);
+    workers.insert(job.worker_id());
+  }
+  EXPECT_EQ(workers.size(), 2u) << "both workers ran jobs";
+  EXPECT_EQ(result_files(server.data_dir()).size(), 12u);
+
+  v1::GetStudyRequest study_request;
+  study_request.set_sweep_id(sweep);
+  v1::Study study;
+  ASSERT_TRUE(stub->GetStudy(context().get(), study_request, &study).ok());
+  ASSERT_EQ(study.parameters_size(), 1);
+  EXPECT_EQ(study.parameters(0), "pipe.diameter_ratio");
+  ASSERT_EQ(study.rows_size(), 3);
+  const std::vector<std::string> ratios{"4", "4.5", "5"};
+  for (int i = 0; i < 3; ++i) {
+    const v1::StudyRow& row = study.rows(i);
+    EXPECT_EQ(row.point_values(0).value(), ratios[i]);
+    EXPECT_EQ(row.runs(), 4u);
+    EXPECT_EQ(row.succeeded(), 4u);
+    // The row's statistics are those of its four jobs' summaries.
+    double sum = 0;
+    for (const v1::Job& job : jobs)
+      if (job.point_values(0).value() == ratios[i]) sum += job.summary().mass_flux();
+    EXPECT_DOUBLE_EQ(row.mass_flux().mean(), sum / 4);
+    EXPECT_GT(row.mass_flux().standard_error(), 0);
+  }
+
+  // The downloaded file holds what a local run of the same scene and seed writes.
+  const v1::Job job = get_job(*stub, jobs[5].id());
+  const std::filesystem::path served = dir / "served.h5";
+  std::ofstream(served, std::ios::binary) << download(*stub, job.id());
+  const std::filesystem::path scene = dir.write("point.scene", worker::print_scene(job.scene()));
+  const std::filesystem::path local = dir / "local.h5";
+  ASSERT_EQ(std::system((std::string(PIPEFLOW_WORKER) + " run " + scene.string() + " --out " + local.string() +
+                         " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const worker::RunFile served_file(served), local_file(local);
+  for (const char* dataset :
+       {"particles/grains/position/value", "particles/grains/velocity/value", "observables/packing_fraction/value",
+        "observables/slab_mass_flux/value", "observables/kinetic_energy_translational/value",
+        "observables/mass_flux/value"}) {
+    const auto a = served_file.read(dataset), b = local_file.read(dataset);
+    EXPECT_EQ(a.shape, b.shape) << dataset;
+    EXPECT_EQ(a.values, b.values) << dataset;
+  }
+  for (const char* dataset : {"parameters/scene_given", "parameters/scene_resolved"})
+    EXPECT_EQ(served_file.read_strings(dataset), local_file.read_strings(dataset)) << dataset;
+}
+
+TEST(Service, IdenticalSceneIsNotRunTwiceUnlessForced) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto worker = start_worker(server.address(), dir / "worker.log");
+  auto stub = server.client();
+  const std::string first = submit(*stub, tiny_scene());
+  ASSERT_TRUE(wait_for_job(*stub, first, [](const v1::Job& job) { return job.state() == v1::SUCCEEDED; }));
+
+  v1::SubmitRequest request;
+  *request.mutable_scene() = tiny_scene();
+  v1::SubmitResponse again;
+  ASSERT_TRUE(stub->Submit(context().get(), request, &again).ok());
+  EXPECT_TRUE(again.reused());
+  EXPECT_EQ(again.job().id(), first);
+  const std::string forced = submit(*stub, tiny_scene(), /*force=*/true);
+  EXPECT_NE(forced, first);
+}
+
+TEST(Service, KilledWorkersJobIsRequeuedAndStoredOnce) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--lease", "3"});
+  auto doomed = start_worker(server.address(), dir / "doomed.log");
+  auto stub = server.client();
+  const std::string job = submit(*stub, slow_scene());
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.progress().step() > 0; }))
+      << "the worker reports progress";
+  doomed->kill(SIGKILL);
+
+  auto rescuer = start_worker(server.address(), dir / "rescuer.log");
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return is_finished(j.state()); },
+                           std::chrono::seconds(90)));
+  const v1::Job finished = get_job(*stub, job);
+  EXPECT_EQ(finished.state(), v1::SUCCEEDED) << finished.failure().message();
+  EXPECT_EQ(finished.attempts(), 0u) << "a lost worker does not count against the job";
+  EXPECT_EQ(result_files(server.data_dir()).size(), 1u);
+  EXPECT_NE(server.log().find(job + " requeued"), std::string::npos);
+  server.stop();
+  expect_database_intact(server.data_dir());
+}
+
+TEST(Service, KilledServerRestartsWithNoJobLostOrDuplicated) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--lease", "4"});
+  auto first = start_worker(server.address(), dir / "worker1.log");
+  auto second = start_worker(server.address(), dir / "worker2.log");
+  auto stub = server.client();
+  const std::string sweep = submit_sweep(*stub, std::string(kTwelvePointSweep) +
+                                                    "axes { path: \"run.duration\" values: [0.3] }");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        int succeeded = 0;
+        for (const v1::Job& job : list_jobs(*stub, sweep)) succeeded += job.state() == v1::SUCCEEDED;
+        return succeeded >= 2;
+      },
+      std::chrono::seconds(60)));
+  std::map<std::string, std::string> finished_before;  // job -> its result's bytes
+  for (const v1::Job& job : list_jobs(*stub, sweep))
+    if (job.state() == v1::SUCCEEDED) finished_before[job.id()] = download(*stub, job.id());
+
+  server.kill_and_restart();  // the workers keep running and reconnect
+  stub = server.client();
+  ASSERT_TRUE(wait_until([&] { return all_finished(*stub, sweep); }, std::chrono::seconds(180))) << server.log();
+  const std::vector<v1::Job> jobs = list_jobs(*stub, sweep);
+  ASSERT_EQ(jobs.size(), 12u);
+  for (const v1::Job& job : jobs) EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.id();
+  for (const auto& [job, bytes] : finished_before) EXPECT_EQ(download(*stub, job), bytes) << job;
+  std::size_t partial = 0;
+  const auto files = result_files(server.data_dir());
+  for (const auto& file : files) partial += file.extension() == ".partial";
+  EXPECT_EQ(partial, 0u);
+  EXPECT_EQ(files.size(), 12u) << "one result per job";
+  server.stop();
+  expect_database_intact(server.data_dir());
+}
+
+TEST(Service, WorkerStartedBeforeTheServerConnectsWhenItComes) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  const std::string address = server.address();
+  server.stop();
+  auto worker = start_worker(address, dir / "worker.log");
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  server.start(address);
+  auto stub = server.client();
+  const std::string job = submit(*stub, tiny_scene());
+  EXPECT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.state() == v1::SUCCEEDED; }))
+      << read_text(dir / "worker.log");
+}
+
+TEST(Service, CancelledRunningJobStopsWithinAHeartbeat) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--lease", "4"});
+  auto worker = start_worker(server.address(), dir / "worker.log");
+  auto stub = server.client();
+  const std::string job = submit(*stub, slow_scene());
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.progress().step() > 0; }));
+  v1::CancelRequest cancel;
+  cancel.set_id(job);
+  v1::CancelResponse cancelled;
+  ASSERT_TRUE(stub->Cancel(context().get(), cancel, &cancelled).ok());
+  EXPECT_EQ(cancelled.cancelled(), 1u);
+  EXPECT_EQ(get_job(*stub, job).state(), v1::CANCELLED);
+  // The worker learns it at its next heartbeat (every second here) and takes the next job.
+  EXPECT_TRUE(wait_until([&] { return read_text(dir / "worker.log").find("cancelled") != std::string::npos; },
+                         std::chrono::seconds(3)));
+  const std::string next = submit(*stub, tiny_scene());
+  EXPECT_TRUE(wait_for_job(*stub, next, [](const v1::Job& j) { return j.state() == v1::SUCCEEDED; },
+                           std::chrono::seconds(20)));
+  EXPECT_TRUE(result_files(server.data_dir()).size() == 1u) << "nothing stored for the cancelled job";
+}
+
+// The field of the first BadRequest violation in a status's details.
+std::string violated_field(const grpc::Status& status) {
+  google::rpc::Status details;
+  google::rpc::BadRequest bad_request;
+  if (!details.ParseFromString(status.error_details()) || details.details_size() == 0 ||
+      !details.details(0).UnpackTo(&bad_request) || bad_request.field_violations_size() == 0)
+    return "";
+  return bad_request.field_violations(0).field();
+}
+
+TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--max-attempts", "2"});
+  auto stub = server.client();
+  auto worker_stub = server.worker_client();
+
+  v1::SubmitResponse submitted;
+  grpc::Status status = stub->Submit(context().get(), v1::SubmitRequest(), &submitted);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(violated_field(status), "scene");
+
+  v1::SubmitRequest bad_scene;
+  *bad_scene.mutable_scene() = tiny_scene();
+  bad_scene.mutable_scene()->mutable_pipe()->set_diameter_ratio(-1);
+  status = stub->Submit(context().get(), bad_scene, &submitted);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(violated_field(status), "scene.pipe.diameter_ratio");
+
+  v1::Job job;
+  v1::GetJobRequest get;
+  get.set_job_id("42");
+  EXPECT_EQ(stub->GetJob(context().get(), get, &job).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  get.set_job_id("j999");
+  EXPECT_EQ(stub->GetJob(context().get(), get, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  v1::SubmitSweepRequest huge;
+  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(
+      R"(base { pipe { diameter_ratio: 4 length: 0.01 } }
+         axes { path: "seed" range { first: 1 count: 1000 } }
+         axes { path: "particles.fill_fraction" range { first: 1 count: 1000 } })",
+      huge.mutable_sweep()));
+  v1::SubmitSweepResponse sweep_response;
+  EXPECT_EQ(stub->SubmitSweep(context().get(), huge, &sweep_response).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+
+  v1::SubmitSweepRequest bad_point;
+  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(
+      R"(base { pipe { diameter_ratio: 4 length: 0.01 } run { duration: 0.002 } }
+         axes { path: "particles.fill_fraction" values: [0.1, 0.9] })",
+      bad_point.mutable_sweep()));
+  status = stub->SubmitSweep(context().get(), bad_point, &sweep_response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(violated_field(status).find("particles.fill_fraction=0.9"), std::string::npos) << violated_field(status);
+  EXPECT_EQ(list_jobs(*stub).size(), 0u) << "a bad sweep queues nothing";
+
+  v1::SubmitRequest oversized;
+  *oversized.mutable_scene() = tiny_scene();
+  for (int i = 0; i < 200000; ++i) {  // 6 MB, over gRPC's 4 MiB limit
+    auto* body = oversized.mutable_scene()->mutable_particles()->add_bodies();
+    body->mutable_position()->set_x(0.001 + 1e-9 * i);
+    body->mutable_position()->set_y(0.001);
+    body->mutable_position()->set_z(0.001);
+  }
+  EXPECT_EQ(stub->Submit(context().get(), oversized, &submitted).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+
+  v1::ListJobsRequest list;
+  list.set_page_size(20000);
+  v1::ListJobsResponse listed;
+  EXPECT_EQ(stub->ListJobs(context().get(), list, &listed).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  list.set_page_size(10);
+  list.set_page_token("not a token");
+  EXPECT_EQ(stub->ListJobs(context().get(), list, &listed).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+
+  // A queued job: no result yet, cannot be retried; a worker with a stale token is refused.
+  const std::string queued = submit(*stub, tiny_scene());
+  v1::GetResultRequest result;
+  result.set_job_id(queued);
+  auto result_call = context();
+  v1::ResultChunk chunk;
+  auto reader = stub->GetResult(result_call.get(), result);
+  while (reader->Read(&chunk)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  v1::RetryRequest retry;
+  retry.set_id(queued);
+  v1::RetryResponse retried;
+  EXPECT_EQ(stub->Retry(context().get(), retry, &retried).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+
+  v1::ClaimRequest claim;
+  claim.set_worker_id("test");
+  claim.set_code_version("0.0.0-other");
+  v1::ClaimResponse claimed;
+  EXPECT_EQ(worker_stub->Claim(context().get(), claim, &claimed).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  claim.set_code_version(PIPEFLOW_VERSION);
+  ASSERT_TRUE(worker_stub->Claim(context().get(), claim, &claimed).ok());
+  ASSERT_EQ(claimed.assignment().job_id(), queued);
+  v1::HeartbeatRequest heartbeat;
+  heartbeat.set_job_id(queued);
+  heartbeat.set_attempt_token("not-the-token");
+  v1::HeartbeatResponse beat;
+  EXPECT_EQ(worker_stub->Heartbeat(context().get(), heartbeat, &beat).error_code(), grpc::StatusCode::ABORTED);
+
+  // Uploads: without a header, with chunks out of order, with a wrong digest; none commits.
+  const auto upload = [&](const std::vector<v1::UploadRequest>& messages) {
+    v1::UploadResponse response;
+    auto call = context();
+    auto writer = worker_stub->Upload(call.get(), &response);
+    for (const auto& message : messages) writer->Write(message);
+    writer->WritesDone();
+    return writer->Finish();
+  };
+  v1::UploadRequest header, chunk_at_5, end;
+  header.mutable_header()->set_job_id(queued);
+  header.mutable_header()->set_attempt_token(claimed.assignment().attempt_token());
+  chunk_at_5.mutable_result_chunk()->set_offset(5);
+  chunk_at_5.mutable_result_chunk()->set_data("bytes");
+  end.mutable_end()->mutable_summary()->set_steps(1);
+  end.mutable_end()->set_result_size(5);
+  end.mutable_end()->set_result_digest(1);
+  EXPECT_EQ(upload({end}).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(upload({header, chunk_at_5, end}).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  v1::UploadRequest chunk_at_0 = chunk_at_5;
+  chunk_at_0.mutable_result_chunk()->set_offset(0);
+  EXPECT_EQ(upload({header, chunk_at_0, end}).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(get_job(*stub, queued).state(), v1::RUNNING);
+  EXPECT_TRUE(result_files(server.data_dir()).empty()) << "refused uploads leave no file";
+
+  // A worker error is retried up to --max-attempts, then the job fails with the reason.
+  v1::UploadRequest worker_error;
+  worker_error.mutable_end()->mutable_failure()->set_kind(v1::WORKER_ERROR);
+  worker_error.mutable_end()->mutable_failure()->set_message("disk full");
+  EXPECT_TRUE(upload({header, worker_error}).ok());
+  EXPECT_EQ(get_job(*stub, queued).state(), v1::QUEUED);
+  ASSERT_TRUE(worker_stub->Claim(context().get(), claim, &claimed).ok());
+  header.mutable_header()->set_attempt_token(claimed.assignment().attempt_token());
+  EXPECT_TRUE(upload({header, worker_error}).ok());
+  const v1::Job failed = get_job(*stub, queued);
+  EXPECT_EQ(failed.state(), v1::FAILED);
+  EXPECT_EQ(failed.failure().message(), "disk full");
+  EXPECT_EQ(failed.attempts(), 2u);
+  v1::CancelRequest cancel;
+  cancel.set_id(queued);
+  v1::CancelResponse cancelled;
+  EXPECT_EQ(stub->Cancel(context().get(), cancel, &cancelled).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+
+  server.stop();
+  expect_database_intact(server.data_dir());
+}
+
+TEST(Service, TenThousandJobSweepIsSubmittedAndListed) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto stub = server.client();
+  const std::string sweep = submit_sweep(*stub, R"(
+      base { pipe { diameter_ratio: 4 length: 0.01 } run { duration: 0.002 } }
+      axes { path: "particles.fill_fraction" values: [0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55] }
+      axes { path: "seed" range { first: 1 count: 1000 } })");
+  const std::vector<v1::Job> jobs = list_jobs(*stub, sweep);
+  ASSERT_EQ(jobs.size(), 10000u);
+  std::set<std::string> ids;
+  for (const v1::Job& job : jobs) {
+    ids.insert(job.id());
+    EXPECT_EQ(job.state(), v1::QUEUED);
+  }
+  EXPECT_EQ(ids.size(), 10000u);
+  EXPECT_EQ(jobs.back().sweep_point(), 9999u);
+}
+
+}  // namespace
+}  // namespace pipeflow::testing

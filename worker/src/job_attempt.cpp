@@ -1,0 +1,251 @@
+#include "job_attempt.h"
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "dem/errors.h"
+#include "fnv1a.h"
+#include "scene_preparation.h"
+
+namespace pipeflow::worker {
+namespace {
+
+constexpr auto kCallTimeout = std::chrono::seconds(20);
+constexpr auto kLongestUploadRetry = std::chrono::minutes(10);
+constexpr std::size_t kChunkBytes = 1 << 20;
+constexpr std::size_t kRowsPerCall = 500;
+
+v1::RunSummary to_message(const RunSummary& s) {
+  v1::RunSummary m;
+  m.set_particles(s.particles);
+  m.set_steps(s.steps);
+  m.set_simulated_time(s.simulated_time);
+  m.set_wall_time(s.wall_time);
+  m.set_particle_steps_per_second(s.particle_steps_per_second);
+  m.set_samples(s.samples);
+  m.set_settle_time(s.settle_time);
+  m.set_mean_axial_velocity(s.mean_axial_velocity);
+  m.set_mass_flux(s.mass_flux);
+  m.set_mass_flux_z0(s.mass_flux_z0);
+  m.set_mass_flux_z0_sigma(s.mass_flux_z0_sigma);
+  m.set_jammed(s.jammed);
+  if (s.jam_time) m.set_jam_time(*s.jam_time);
+  m.set_stopped_early(s.stopped_early);
+  for (const std::string& effect : s.effects) m.add_effects(effect);
+  for (const std::string& effect : s.startup_effects) m.add_startup_effects(effect);
+  m.set_timestep(s.timestep);
+  m.set_timestep_rule(s.timestep_rule);
+  return m;
+}
+
+v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
+  v1::UploadEnd end;
+  end.mutable_failure()->set_kind(kind);
+  end.mutable_failure()->set_message(message);
+  return end;
+}
+
+std::string scene_problems(const SceneError& e) {
+  std::string text;
+  for (const SceneProblem& problem : e.problems()) text += (text.empty() ? "" : "; ") + problem.field + ": " + problem.message;
+  return text;
+}
+
+}  // namespace
+
+JobAttempt::JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
+                       std::ostream& log)
+    : connection_(connection), assignment_(std::move(assignment)), work_dir_(std::move(work_dir)), log_(log) {}
+
+void JobAttempt::log(const std::string& line) {
+  static std::mutex log_mutex;  // attempts on several threads share the log
+  std::lock_guard lock(log_mutex);
+  log_ << assignment_.job_id() << ": " << line << std::endl;
+}
+
+bool JobAttempt::on_sample(const dem::FlowSample& sample, const dem::FlowStatistics& statistics) {
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard lock(mutex_);
+  progress_.set_step(sample.step);
+  progress_.set_total_steps(total_steps_);
+  progress_.set_simulated_time(sample.time);
+  const double seconds = std::chrono::duration<double>(now - last_sample_wall_).count();
+  if (sample.step > last_sample_step_ && seconds > 0)
+    progress_.set_particle_steps_per_second(static_cast<double>(particles_) *
+                                            static_cast<double>(sample.step - last_sample_step_) / seconds);
+  last_sample_wall_ = now;
+  last_sample_step_ = sample.step;
+  progress_.set_kinetic_energy(sample.kinetic_translational + sample.kinetic_rotational);
+  progress_.set_mass_flux(sample.mass_flux);
+  progress_.set_jammed(statistics.jammed());
+  if (const auto since = statistics.below_jam_speed_since()) progress_.set_below_jam_speed_since(*since);
+  else progress_.clear_below_jam_speed_since();
+
+  v1::FieldRow& row = rows_.emplace_back();
+  row.set_sample(rows_.size() - 1);
+  row.set_time(sample.time);
+  row.mutable_packing_fraction()->Add(sample.packing_fraction.begin(), sample.packing_fraction.end());
+  row.mutable_slab_mass_flux()->Add(sample.slab_mass_flux.begin(), sample.slab_mass_flux.end());
+  return stop_ == Stop::none;
+}
+
+void JobAttempt::heartbeat() {
+  v1::HeartbeatRequest request;
+  request.set_job_id(assignment_.job_id());
+  request.set_attempt_token(assignment_.attempt_token());
+  {
+    std::lock_guard lock(mutex_);
+    *request.mutable_progress() = progress_;
+  }
+  v1::HeartbeatResponse response;
+  const grpc::Status status = connection_.worker().Heartbeat(connection_.context(kCallTimeout).get(), request, &response);
+  if (status.ok() && response.cancel()) {
+    log("cancelled: stopping");
+    stop_ = Stop::cancelled;
+  } else if (!status.ok() && !is_transient(status)) {
+    log("the server refused the heartbeat (" + status.error_message() + "): abandoning the attempt");
+    stop_ = Stop::abandoned;
+  } else if (!status.ok()) {
+    log("heartbeat failed (" + status.error_message() + "); running on and trying again");
+  }
+}
+
+void JobAttempt::send_rows() {
+  std::vector<v1::UploadRequest> messages(1);
+  messages[0].mutable_header()->set_job_id(assignment_.job_id());
+  messages[0].mutable_header()->set_attempt_token(assignment_.attempt_token());
+  {
+    std::lock_guard lock(mutex_);
+    for (std::uint64_t i = rows_acknowledged_; i < rows_.size() && messages.size() <= kRowsPerCall; ++i)
+      *messages.emplace_back().mutable_field_row() = rows_[i];
+  }
+  if (messages.size() == 1) return;
+  v1::UploadResponse response;
+  auto context = connection_.context(kCallTimeout);
+  auto stream = connection_.worker().Upload(context.get(), &response);
+  for (const v1::UploadRequest& message : messages)
+    if (!stream->Write(message)) break;
+  stream->WritesDone();
+  if (stream->Finish().ok()) {
+    std::lock_guard lock(mutex_);
+    rows_acknowledged_ = response.rows_stored();  // less than sent when the server lost its live view
+  }
+}
+
+void JobAttempt::report_until_done() {
+  const auto interval = std::chrono::duration<double>(assignment_.heartbeat_interval());
+  std::unique_lock lock(mutex_);
+  while (!wake_reporter_.wait_for(lock, interval, [this] { return done_; })) {
+    lock.unlock();
+    heartbeat();
+    if (stop_ == Stop::none) send_rows();
+    lock.lock();
+  }
+}
+
+void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem::path* file) {
+  const auto give_up_at = std::chrono::steady_clock::now() + kLongestUploadRetry;
+  for (auto pause = std::chrono::seconds(1);; pause = std::min(pause * 2, std::chrono::seconds(10))) {
+    v1::UploadResponse response;
+    auto context = connection_.context(std::chrono::minutes(5));
+    auto stream = connection_.worker().Upload(context.get(), &response);
+    v1::UploadRequest message;
+    message.mutable_header()->set_job_id(assignment_.job_id());
+    message.mutable_header()->set_attempt_token(assignment_.attempt_token());
+    bool open = stream->Write(message);
+    {
+      std::lock_guard lock(mutex_);
+      message.Clear();
+      *message.mutable_progress() = progress_;
+      open = open && stream->Write(message);
+      for (std::uint64_t i = rows_acknowledged_; open && i < rows_.size(); ++i) {
+        *message.mutable_field_row() = rows_[i];
+        open = stream->Write(message);
+      }
+    }
+    v1::UploadEnd sent_end = end;
+    if (file != nullptr && open) {
+      std::ifstream in(*file, std::ios::binary);
+      std::string buffer(kChunkBytes, '\0');
+      std::uint64_t offset = 0, digest = kFnv1aOffsetBasis;
+      while (open && (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)) {
+        const std::string_view piece(buffer.data(), static_cast<std::size_t>(in.gcount()));
+        message.mutable_result_chunk()->set_offset(offset);
+        message.mutable_result_chunk()->set_data(piece.data(), piece.size());
+        open = stream->Write(message);
+        offset += piece.size();
+        digest = fnv1a64(piece, digest);
+      }
+      sent_end.set_result_size(offset);
+      sent_end.set_result_digest(digest);
+    }
+    message.Clear();
+    *message.mutable_end() = sent_end;
+    if (open) stream->Write(message);
+    stream->WritesDone();
+    const grpc::Status status = stream->Finish();
+    if (status.ok()) {
+      log(end.has_summary() ? "result uploaded" : "failure reported: " + end.failure().message());
+      return;
+    }
+    if (!is_transient(status) || std::chrono::steady_clock::now() > give_up_at) {
+      log("the server refused the result (" + status.error_message() + "): dropping it");
+      return;
+    }
+    log("upload failed (" + status.error_message() + "); trying again in " + std::to_string(pause.count()) + " s");
+    std::this_thread::sleep_for(pause);
+  }
+}
+
+void JobAttempt::execute() {
+  std::filesystem::create_directories(work_dir_);
+  const std::filesystem::path output = work_dir_ / (assignment_.job_id() + ".h5");
+  std::optional<PreparedScene> prepared;
+  try {
+    prepared.emplace(prepare_scene(assignment_.scene()));
+  } catch (const SceneError& e) {
+    upload_outcome(failure(v1::BAD_SCENE, scene_problems(e)), nullptr);
+    return;
+  }
+  total_steps_ = prepared->derived.total_steps;
+  particles_ = static_cast<std::int64_t>(prepared->derived.particles);
+  last_sample_wall_ = std::chrono::steady_clock::now();
+  log("running: " + std::to_string(total_steps_) + " steps");
+
+  std::thread reporter([this] { report_until_done(); });
+  v1::UploadEnd end;
+  std::optional<std::filesystem::path> file;
+  try {
+    LocalRunOptions options;
+    options.output = output;
+    options.monitor = this;
+    const RunSummary summary = run_local(*prepared, options);
+    *end.mutable_summary() = to_message(summary);
+    file = output;
+  } catch (const SceneError& e) {
+    end = failure(v1::BAD_SCENE, scene_problems(e));
+  } catch (const dem::InstabilityError& e) {
+    end = failure(v1::UNSTABLE, e.what());
+    if (std::filesystem::exists(partial_output_path(output))) file = partial_output_path(output);
+  } catch (const std::exception& e) {
+    end = failure(v1::WORKER_ERROR, e.what());
+  }
+  {
+    std::lock_guard lock(mutex_);
+    done_ = true;
+  }
+  wake_reporter_.notify_all();
+  reporter.join();
+
+  if (stop_ == Stop::none) {
+    upload_outcome(end, file ? &*file : nullptr);
+  } else {
+    log(stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
+  }
+  std::error_code ignored;
+  std::filesystem::remove(output, ignored);
+  std::filesystem::remove(partial_output_path(output), ignored);
+}
+
+}  // namespace pipeflow::worker

@@ -1,0 +1,56 @@
+#include "service_connection.h"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "scene_file.h"
+
+namespace pipeflow::worker {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream content;
+  content << in.rdbuf();
+  return content.str();
+}
+
+}  // namespace
+
+ServiceConnection::ServiceConnection(const ConnectionOptions& options) : address_(options.address) {
+  if (!options.token_file.empty()) token_ = std::string(trim(read_file(options.token_file)));
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!options.tls_ca_file.empty()) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = read_file(options.tls_ca_file);
+    credentials = grpc::SslCredentials(ssl);
+  }
+  grpc::ChannelArguments arguments;
+  // Reconnect within a few seconds of the server coming back, not gRPC's default of up to two minutes.
+  arguments.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 5000);
+  worker_ = v1::Worker::NewStub(grpc::CreateCustomChannel(options.address, credentials, arguments));
+}
+
+std::unique_ptr<grpc::ClientContext> ServiceConnection::context(std::chrono::milliseconds timeout) const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->set_deadline(std::chrono::system_clock::now() + timeout);
+  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+  return context;
+}
+
+bool is_transient(const grpc::Status& status) {
+  switch (status.error_code()) {
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+    case grpc::StatusCode::INTERNAL:
+    case grpc::StatusCode::UNKNOWN:
+    case grpc::StatusCode::CANCELLED:
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace pipeflow::worker
