@@ -341,6 +341,34 @@ TEST_P(JobStoreTest, SweepCreatesOneJobPerSceneAndReusesStoredResults) {
   EXPECT_EQ(forced.jobs_in(JobState::queued), 3);
 }
 
+TEST_P(JobStoreTest, SweepJobsKeepTheirPointAndValues) {
+  const std::vector<SceneToRun> scenes = {{"seed: 1\n", "h1", 0, "seed=1\n"}, {"seed: 2\n", "h2", 1, "seed=2\n"}};
+  const Sweep sweep = value_of(store().create_sweep("spec", scenes, false, kStart));
+  const auto jobs = value_of(store().list({.sweep = sweep.id}));
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[1].sweep_point, 1);
+  EXPECT_EQ(jobs[1].point_values, "seed=2\n");
+  EXPECT_EQ(to_string(jobs[1].id), "j" + std::to_string(jobs[1].id.value));
+  EXPECT_EQ(parse_job_id(to_string(jobs[1].id)), jobs[1].id);
+  EXPECT_EQ(parse_sweep_id(to_string(sweep.id)), sweep.id);
+  for (const char* bad : {"", "j", "j0", "j01", "s1x", "j-1", "1", "x1", "j99999999999999999999"})
+    EXPECT_FALSE(parse_job_id(bad)) << bad;
+  EXPECT_FALSE(parse_sweep_id("j1"));
+}
+
+TEST_P(JobStoreTest, APermanentFailureKeepsItsPartialResultUntilRetried) {
+  submit(1);
+  const Claim claimed = claim();
+  EXPECT_FALSE(value_of(store().attempt_outcome(claimed.job.id, claimed.token)));
+  const Job failed = value_of(
+      store().fail(claimed.job.id, claimed.token, "unstable", Failure::permanent, kStart + 1s, "results/p.h5"));
+  EXPECT_EQ(failed.state, JobState::failed);
+  EXPECT_EQ(failed.result_path, "results/p.h5");
+  EXPECT_EQ(value_of(store().attempt_outcome(claimed.job.id, claimed.token)), "failed");
+  expect_code(store().attempt_outcome(claimed.job.id, "other").status(), StatusCode::aborted);
+  EXPECT_FALSE(value_of(store().retry(claimed.job.id, kStart + 2s)).result_path);
+}
+
 TEST_P(JobStoreTest, SweepCancelAndRetry) {
   const std::vector<SceneToRun> scenes = {scene(1), scene(2), scene(3)};
   const SweepId sweep = value_of(store().create_sweep("spec", scenes, false, kStart)).id;

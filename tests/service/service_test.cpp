@@ -185,7 +185,7 @@ TEST(Service, SweepOverTwoWorkersGivesItsStudyAndFilesAsLocalRuns) {
     EXPECT_EQ(a.shape, b.shape) << dataset;
     EXPECT_EQ(a.values, b.values) << dataset;
   }
-  for (const char* dataset : {"parameters/scene_given", "parameters/scene_resolved"})
+  for (const char* dataset : {"parameters/scene_given", "parameters/scene", "parameters/effects"})
     EXPECT_EQ(served_file.read_strings(dataset), local_file.read_strings(dataset)) << dataset;
 }
 

@@ -341,6 +341,21 @@ const BadInput kBadInputs[] = {
 INSTANTIATE_TEST_SUITE_P(Scene, RejectsBadInput, ::testing::ValuesIn(kBadInputs),
                          [](const auto& info) { return std::string(info.param.name); });
 
+TEST(SceneValidation, RefusesMoreBodiesThanThePipeHoldsWithoutComparingPairs) {
+  // 100,000 bodies in one spot of a pipe that holds a few hundred: one problem, found at once.
+  v1::Scene scene = tiny_scene();
+  std::vector<v1::Body> many(100000, body_at(0, 0, 0.005));
+  bodies(many)(scene);
+  try {
+    prepare_scene(scene);
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    ASSERT_EQ(e.problems().size(), 1u) << e.what();
+    EXPECT_EQ(e.problems()[0].field, "particles.bodies");
+    EXPECT_NE(e.problems()[0].message.find("100000 bodies do not fit"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SceneValidation, AcceptsBodiesTouchingWithinTheOverlapLimit) {
   // A saved state has contacts that overlap a little; it must load again.
   v1::Scene scene = tiny_scene();
