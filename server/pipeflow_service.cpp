@@ -21,6 +21,7 @@ namespace {
 constexpr std::uint32_t kDefaultPageSize = 1000;
 constexpr std::uint32_t kMaxPageSize = 10000;
 constexpr int kWatchEventJobs = 1000;
+constexpr auto kWatchKeepalive = std::chrono::seconds(10);
 constexpr std::size_t kResultChunkBytes = 1 << 20;
 
 #define PIPEFLOW_CHECK_ACCESS(context)                                                          \
@@ -335,6 +336,7 @@ grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::Watc
 
   std::map<JobId, std::string> last_sent;  // each job as last sent, serialized, to send only changes
   std::uint64_t rows_sent = 0;
+  auto last_event = std::chrono::steady_clock::now();
   for (bool first = true;; first = false) {
     auto jobs = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<std::vector<Job>> {
       if (const auto* job = std::get_if<JobId>(&id)) {
@@ -370,9 +372,11 @@ grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::Watc
       rows_sent += events[0].field_rows_size();
     }
     const bool changed = events.size() > 1 || events[0].jobs_size() > 0 || events[0].field_rows_size() > 0;
-    if (first || changed) {
+    // An event at least every kWatchKeepalive, so that a watcher can tell a quiet sweep from a dead link.
+    if (first || changed || std::chrono::steady_clock::now() - last_event >= kWatchKeepalive) {
       for (const v1::WatchEvent& event : events)
         if (!writer->Write(event)) return grpc::Status::CANCELLED;
+      last_event = std::chrono::steady_clock::now();
     }
     if (all_finished) return grpc::Status::OK;
     for (int tick = 0; tick < 10; ++tick) {
