@@ -7,7 +7,7 @@ add_library(pipeflow_client
   output.cpp
   status_display.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_client PUBLIC pipeflow_proto gRPC::grpc++ CLI11::CLI11)
+target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file gRPC::grpc++ CLI11::CLI11)
 
 add_executable(pipeflow
   main.cpp

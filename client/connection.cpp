@@ -1,24 +1,17 @@
 #include "connection.h"
 
-#include <fstream>
-#include <sstream>
+#include "scene_file.h"
 
 namespace pipeflow::client {
 
 namespace {
 std::string read_local_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream content;
-  if (in) content << in.rdbuf();
-  if (!in || in.bad()) throw ClientError(ExitCode::bad_input, "cannot read the " + what + " " + path);
-  return content.str();
+  std::optional<std::string> content = worker::read_file(path);
+  if (!content) throw ClientError(ExitCode::bad_input, "cannot read the " + what + " " + path);
+  return std::move(*content);
 }
 
-std::string trimmed(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos) return {};
-  return text.substr(first, text.find_last_not_of(" \t\r\n") - first + 1);
-}
+std::string trimmed(const std::string& text) { return std::string(worker::trim(text)); }
 
 std::shared_ptr<grpc::ChannelCredentials> credentials(const ClientOptions& options) {
   if (options.tls_ca.empty()) return grpc::InsecureChannelCredentials();

@@ -1,7 +1,5 @@
 #include "access.h"
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "scene_file.h"
@@ -23,11 +21,9 @@ AccessControl::AccessControl(std::string client_token, std::optional<std::string
     : client_token_(std::move(client_token)), worker_token_(std::move(worker_token)) {}
 
 std::string AccessControl::read_token(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read the token file " + file.string());
-  std::ostringstream content;
-  content << in.rdbuf();
-  const std::string token(worker::trim(content.str()));
+  const std::optional<std::string> content = worker::read_file(file);
+  if (!content) throw std::runtime_error("cannot read the token file " + file.string());
+  const std::string token(worker::trim(*content));
   if (token.empty()) throw std::runtime_error("the token file " + file.string() + " is empty");
   return token;
 }

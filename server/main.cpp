@@ -17,6 +17,7 @@
 #include "coordinator.h"
 #include "local_workers.h"
 #include "pipeflow_service.h"
+#include "scene_file.h"
 #include "worker_service.h"
 
 namespace {
@@ -43,11 +44,9 @@ bool is_loopback(const std::string& address) {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::ostringstream content;
-  content << in.rdbuf();
-  return content.str();
+  std::optional<std::string> content = pipeflow::worker::read_file(path);
+  if (!content) throw std::runtime_error("cannot read " + path);
+  return std::move(*content);
 }
 
 std::filesystem::path default_worker_program() {

@@ -210,42 +210,39 @@ grpc::Status PipeflowService::GetJob(grpc::ServerContext* context, const v1::Get
 grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::CancelRequest* request,
                                      v1::CancelResponse* response) {
   PIPEFLOW_CHECK_ACCESS(context);
-  auto parsed = parse_id(request->id(), "id", true);
-  if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
-  auto cancelled = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
-    if (const auto* job = std::get_if<JobId>(&std::get<JobOrSweep>(parsed))) {
-      PIPEFLOW_RETURN_IF_ERROR(store.cancel(*job, now));
-      return 1;
-    }
-    const SweepId sweep = std::get<SweepId>(std::get<JobOrSweep>(parsed));
-    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep before, store.get(sweep));
-    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep after, store.cancel(sweep, now));
-    return after.jobs_in(JobState::cancelled) - before.jobs_in(JobState::cancelled);
-  });
-  if (!cancelled.ok()) return to_grpc(cancelled.status(), request->id());
-  response->set_cancelled(*cancelled);
+  auto cancelled = change_jobs(request->id(), JobState::cancelled, &JobStore::cancel, &JobStore::cancel);
+  if (auto* error = std::get_if<grpc::Status>(&cancelled)) return *error;
+  response->set_cancelled(std::get<std::int64_t>(cancelled));
   return grpc::Status::OK;
 }
 
 grpc::Status PipeflowService::Retry(grpc::ServerContext* context, const v1::RetryRequest* request,
                                     v1::RetryResponse* response) {
   PIPEFLOW_CHECK_ACCESS(context);
-  auto parsed = parse_id(request->id(), "id", true);
+  auto requeued = change_jobs(request->id(), JobState::queued, &JobStore::retry, &JobStore::retry);
+  if (auto* error = std::get_if<grpc::Status>(&requeued)) return *error;
+  coordinator_.job_queued();
+  response->set_requeued(std::get<std::int64_t>(requeued));
+  return grpc::Status::OK;
+}
+
+std::variant<std::int64_t, grpc::Status> PipeflowService::change_jobs(const std::string& id, JobState entered,
+                                                                      JobChange job_change, SweepChange sweep_change) {
+  auto parsed = parse_id(id, "id", true);
   if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
-  auto requeued = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
-    if (const auto* job = std::get_if<JobId>(&std::get<JobOrSweep>(parsed))) {
-      PIPEFLOW_RETURN_IF_ERROR(store.retry(*job, now));
+  const JobOrSweep target = std::get<JobOrSweep>(parsed);
+  auto changed = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
+    if (const auto* job = std::get_if<JobId>(&target)) {
+      PIPEFLOW_RETURN_IF_ERROR((store.*job_change)(*job, now));
       return 1;
     }
-    const SweepId sweep = std::get<SweepId>(std::get<JobOrSweep>(parsed));
+    const SweepId sweep = std::get<SweepId>(target);
     PIPEFLOW_ASSIGN_OR_RETURN(const Sweep before, store.get(sweep));
-    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep after, store.retry(sweep, now));
-    return after.jobs_in(JobState::queued) - before.jobs_in(JobState::queued);
+    PIPEFLOW_ASSIGN_OR_RETURN(const Sweep after, (store.*sweep_change)(sweep, now));
+    return after.jobs_in(entered) - before.jobs_in(entered);
   });
-  if (!requeued.ok()) return to_grpc(requeued.status(), request->id());
-  coordinator_.job_queued();
-  response->set_requeued(*requeued);
-  return grpc::Status::OK;
+  if (!changed.ok()) return to_grpc(changed.status(), id);
+  return *changed;
 }
 
 grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::GetResultRequest* request,

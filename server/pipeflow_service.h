@@ -1,6 +1,8 @@
 #pragma once
 // The client's service (pipeflow.v1.Pipeflow): submitting, listing, cancelling, retrying, downloading,
 // studies and watching. Every call checks its token and its input before it touches the store.
+#include <variant>
+
 #include "access.h"
 #include "coordinator.h"
 #include "pipeflow/v1/service.grpc.pb.h"
@@ -31,6 +33,11 @@ class PipeflowService final : public v1::Pipeflow::Service {
 
  private:
   v1::Job message(const Job& job, bool with_scenes) const;
+  // Cancel and Retry: one job, or each job of a sweep; counted by how many entered the state.
+  using JobChange = Result<Job> (JobStore::*)(JobId, Timestamp);
+  using SweepChange = Result<Sweep> (JobStore::*)(SweepId, Timestamp);
+  std::variant<std::int64_t, grpc::Status> change_jobs(const std::string& id, JobState entered, JobChange job_change,
+                                                       SweepChange sweep_change);
 
   Coordinator& coordinator_;
   const AccessControl& access_;

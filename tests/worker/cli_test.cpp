@@ -155,7 +155,7 @@ TEST(Cli, RejectsAMissingSceneFileWithExitCode2) {
   ScratchDir dir;
   const Outcome run = run_worker(dir, "run nowhere.scene");
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("nowhere.scene: cannot open the scene file"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("nowhere.scene: cannot read the scene file"), std::string::npos) << run.err;
 }
 
 TEST(Cli, UsageErrorsExitWith1) {

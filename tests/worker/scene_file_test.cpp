@@ -83,7 +83,7 @@ TEST(SceneFile, MalformedJsonIsAnError) {
 
 TEST(SceneFile, MissingFileOrADirectoryIsAnError) {
   const std::string missing = scene_error([] { read_scene_file("/nonexistent/scene"); });
-  EXPECT_EQ(missing, "/nonexistent/scene: cannot open the scene file");
+  EXPECT_EQ(missing, "/nonexistent/scene: cannot read the scene file");
   ScratchDir dir;
   const std::string directory = scene_error([&] { read_scene_file(dir / ""); });
   EXPECT_NE(directory.find("is a directory"), std::string::npos) << directory;

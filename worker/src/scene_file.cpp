@@ -118,15 +118,21 @@ void parse_message(const std::string& content, const std::string& origin, bool j
   if (!parser.ParseFromString(content, &message)) throw SceneError(problems.take());
 }
 
+std::optional<std::string> read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream content;
+  content << in.rdbuf();
+  if (in.bad()) return std::nullopt;
+  return content.str();
+}
+
 void read_message_file(const std::filesystem::path& path, std::string_view kind, pb::Message& message) {
   const std::string file = std::string(kind) + " file";
   if (std::filesystem::is_directory(path)) fail(path.string(), "is a directory, not a " + file);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path.string(), "cannot open the " + file);
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) fail(path.string(), "cannot read the " + file);
-  const std::string text = content.str();
+  const std::optional<std::string> content = read_file(path);
+  if (!content) fail(path.string(), "cannot read the " + file);
+  const std::string& text = *content;
   parse_message(text, path.string(), path.extension() == ".json" || looks_like_json(text), kind, message);
 }
 

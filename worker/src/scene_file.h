@@ -1,6 +1,7 @@
 #pragma once
 // Reading a scene from a file (protobuf text format or JSON) and overriding single fields by path.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -20,6 +21,9 @@ void parse_message(const std::string& content, const std::string& origin, bool j
 
 v1::Scene read_scene_file(const std::filesystem::path& path);
 v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json);
+
+// The whole content of a file, or nothing when it cannot be read (the caller says what it was for).
+std::optional<std::string> read_file(const std::filesystem::path& path);
 
 // s without leading and trailing white space.
 std::string_view trim(std::string_view s);
