@@ -132,6 +132,65 @@ inline std::unique_ptr<Process> start_worker(const std::string& address, const s
   return std::make_unique<Process>(arguments, log);
 }
 
+// How a program run to its end by run_command ended and what it wrote.
+struct CommandResult {
+  int exit_code = -1;  // -1 when it did not exit (a signal, or killed by run_command's timeout)
+  std::string out, err;
+};
+
+// Runs a program (arguments[0], a path) to its end and returns its exit code and output: stdout and
+// stderr go to the files `capture`.stdout and `capture`.stderr, stdin is /dev/null. `environment`
+// holds NAME=value entries that are added to this process's environment, replacing those of the same
+// names. A program still running after `timeout` is killed.
+inline CommandResult run_command(const std::vector<std::string>& arguments, const std::filesystem::path& capture,
+                                 const std::vector<std::string>& environment = {},
+                                 std::chrono::seconds timeout = std::chrono::seconds(120)) {
+  std::vector<std::string> arguments_copy = arguments, variables = environment;
+  for (char** variable = environ; *variable != nullptr; ++variable) {
+    const std::string entry = *variable;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool overridden = false;
+    for (const std::string& added : environment) overridden = overridden || added.starts_with(name);
+    if (!overridden) variables.push_back(entry);
+  }
+  std::vector<char*> argv, envp;
+  for (std::string& argument : arguments_copy) argv.push_back(argument.data());
+  for (std::string& variable : variables) envp.push_back(variable.data());
+  argv.push_back(nullptr);
+  envp.push_back(nullptr);
+  const std::string out_path = capture.string() + ".stdout", err_path = capture.string() + ".stderr";
+  const int in_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  const int out_fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err_fd = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (in_fd < 0 || out_fd < 0 || err_fd < 0) throw std::runtime_error("cannot open " + capture.string() + ".*");
+  const pid_t pid = ::fork();  // as in Process: the child dies with the test
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    ::dup2(in_fd, STDIN_FILENO);
+    ::dup2(out_fd, STDOUT_FILENO);
+    ::dup2(err_fd, STDERR_FILENO);
+    ::execve(argv[0], argv.data(), envp.data());
+    ::_exit(127);
+  }
+  ::close(in_fd);
+  ::close(out_fd);
+  ::close(err_fd);
+  if (pid < 0) throw std::runtime_error("cannot start " + arguments[0]);
+
+  int status = 0;
+  const bool exited = wait_until([&] { return ::waitpid(pid, &status, WNOHANG) == pid; }, timeout);
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+  }
+  CommandResult result;
+  result.exit_code = exited && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = read_text(out_path);
+  result.err = read_text(err_path);
+  if (!exited) result.err += "\n(killed: still running after " + std::to_string(timeout.count()) + " s)\n";
+  return result;
+}
+
 // A context with a deadline, for unary calls.
 inline std::unique_ptr<grpc::ClientContext> context(std::chrono::seconds timeout = std::chrono::seconds(20)) {
   auto context = std::make_unique<grpc::ClientContext>();
