@@ -9,3 +9,15 @@ target_compile_definitions(service_test PRIVATE
   PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
   PIPEFLOW_VERSION="${PROJECT_VERSION}")
 add_dependencies(service_test pipeflow-server pipeflow-worker)
+
+# The pipeflow command as a user runs it, against real pipeflow-server and pipeflow-worker processes.
+pipeflow_test(service_cli_test
+  SOURCES cli_test.cpp
+  LIBS pipeflow_proto
+  LABELS service)
+target_include_directories(service_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(service_cli_test PRIVATE
+  PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
+  PIPEFLOW_CLIENT="$<TARGET_FILE:pipeflow>")
+add_dependencies(service_cli_test pipeflow-server pipeflow-worker pipeflow)

@@ -1,0 +1,341 @@
+// The pipeflow command as a user drives it, against real pipeflow-server and pipeflow-worker processes
+// on loopback: a session from a sweep to a downloaded file, the exit codes of bad input (client/README.md
+// "Errors and exit codes"), tokens and TLS.
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <regex>
+
+#include "service_harness.h"
+#include "../worker/test_support.h"
+
+namespace pipeflow::testing {
+namespace {
+
+using worker::testing::kTinyFlowScene;
+using worker::testing::ScratchDir;
+
+// The pipeflow command against one server, given as PIPEFLOW_SERVER; each call's output is kept in the
+// scratch directory (pipeflow-N.stdout, pipeflow-N.stderr).
+class Cli {
+ public:
+  Cli(const ScratchDir& dir, std::string server) : dir_(dir), server_(std::move(server)) {}
+
+  CommandResult operator()(std::vector<std::string> arguments) {
+    arguments.insert(arguments.begin(), PIPEFLOW_CLIENT);
+    return run_command(arguments, dir_ / ("pipeflow-" + std::to_string(++calls_)), {"PIPEFLOW_SERVER=" + server_});
+  }
+
+ private:
+  const ScratchDir& dir_;
+  std::string server_;
+  int calls_ = 0;
+};
+
+std::string trimmed(const std::string& text) {
+  const auto first = text.find_first_not_of(" \n");
+  return first == std::string::npos ? "" : text.substr(first, text.find_last_not_of(" \n") - first + 1);
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts{""};
+  for (char c : text) {
+    if (c == separator)
+      parts.emplace_back();
+    else
+      parts.back().push_back(c);
+  }
+  return parts;
+}
+
+// `pipeflow jobs -o json`: an array of Job messages in protobuf's JSON mapping.
+std::vector<v1::Job> parse_jobs_json(const std::string& json) {
+  v1::ListJobsResponse response;
+  const auto status = google::protobuf::util::JsonStringToMessage("{\"jobs\": " + json + "}", &response);
+  EXPECT_TRUE(status.ok()) << status.ToString() << '\n' << json;
+  return {response.jobs().begin(), response.jobs().end()};
+}
+
+// CSV output as one column -> value map per row; for output whose fields hold no commas or quotes.
+std::vector<std::map<std::string, std::string>> csv_rows(const std::string& csv) {
+  std::vector<std::string> lines = split(csv, '\n');
+  if (lines.back().empty()) lines.pop_back();
+  const std::vector<std::string> header = split(lines.at(0), ',');
+  std::vector<std::map<std::string, std::string>> rows;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> fields = split(lines[i], ',');
+    EXPECT_EQ(fields.size(), header.size()) << lines[i];
+    auto& row = rows.emplace_back();
+    for (std::size_t column = 0; column < std::min(fields.size(), header.size()); ++column)
+      row[header[column]] = fields[column];
+  }
+  return rows;
+}
+
+// The HDF5 file the server stores for a job (results/JOB-ATTEMPT.h5).
+std::filesystem::path stored_result(const std::filesystem::path& data_dir, const std::string& job) {
+  for (const auto& entry : std::filesystem::directory_iterator(data_dir / "results")) {
+    const std::string name = entry.path().filename().string();
+    if (name.starts_with(job + "-") && name.ends_with(".h5")) return entry.path();
+  }
+  ADD_FAILURE() << "no stored result for " << job;
+  return {};
+}
+
+// The process of each local worker (by number) as the server's log last named it.
+std::map<int, pid_t> local_worker_processes(const std::string& server_log) {
+  static const std::regex started(R"(local worker (\d+) is process (\d+))");
+  std::map<int, pid_t> processes;
+  for (auto match = std::sregex_iterator(server_log.begin(), server_log.end(), started);
+       match != std::sregex_iterator(); ++match)
+    processes[std::stoi((*match)[1])] = std::stoi((*match)[2]);
+  return processes;
+}
+
+// Whether a process exists and is not a zombie (an orphan's zombie may never be reaped in a container).
+bool process_running(pid_t pid) {
+  const std::string stat = read_text("/proc/" + std::to_string(pid) + "/stat");  // "PID (NAME) STATE ..."
+  const auto name_end = stat.rfind(')');
+  return name_end != std::string::npos && name_end + 2 < stat.size() && stat[name_end + 2] != 'Z';
+}
+
+// Kills the server (SIGKILL) and expects its local workers to exit with it, as pipeflow-worker serve
+// --parent promises; any still running are then killed, so that none outlives the test.
+void kill_server_and_expect_its_local_workers_to_exit(Server& server) {
+  const std::map<int, pid_t> workers = local_worker_processes(server.log());
+  EXPECT_FALSE(workers.empty()) << server.log();
+  server.stop(SIGKILL);
+  const auto running = [](const auto& worker) { return process_running(worker.second); };
+  wait_until([&] { return std::none_of(workers.begin(), workers.end(), running); }, std::chrono::seconds(20));
+  for (const auto& [number, pid] : workers) {
+    if (!process_running(pid)) continue;
+    ADD_FAILURE() << "local worker " << number << " (process " << pid << ") outlived the killed server";
+    ::kill(pid, SIGKILL);
+  }
+}
+
+// The full path of a program found on PATH, or "" when there is none.
+std::string find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  for (const std::string& directory : split(path ? path : "", ':')) {
+    const std::filesystem::path candidate = std::filesystem::path(directory) / program;
+    if (!directory.empty() && ::access(candidate.c_str(), X_OK) == 0) return candidate.string();
+  }
+  return "";
+}
+
+// Two diameter ratios times three seeds: six jobs of a tiny flow.
+std::string tiny_sweep() {
+  return "base {\n" + std::string(kTinyFlowScene) +
+         "}\n"
+         "axes { path: \"pipe.diameter_ratio\" values: [4, 5] }\n"
+         "axes { path: \"seed\" range { first: 1 count: 3 } }\n";
+}
+
+TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--local-workers", "2"});
+  Cli pipeflow(dir, server.address());
+
+  const CommandResult submitted = pipeflow({"sweep", dir.write("tiny.sweep", tiny_sweep()).string()});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string sweep = trimmed(submitted.out);
+  EXPECT_TRUE(std::regex_match(sweep, std::regex("s[0-9]+"))) << submitted.out;
+  EXPECT_TRUE(contains(submitted.err, "6 jobs, 0 reused")) << submitted.err;
+
+  const CommandResult watched = pipeflow({"watch", sweep});
+  ASSERT_EQ(watched.exit_code, 0) << watched.err << server.log();
+
+  const CommandResult listed = pipeflow({"jobs", "--sweep", sweep, "-o", "json"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  const std::vector<v1::Job> jobs = parse_jobs_json(listed.out);
+  ASSERT_EQ(jobs.size(), 6u) << listed.out;
+  for (const v1::Job& job : jobs) {
+    EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.id() << ": " << job.failure().message();
+    EXPECT_EQ(job.sweep_id(), sweep);
+  }
+
+  const CommandResult study = pipeflow({"study", sweep, "-o", "csv"});
+  ASSERT_EQ(study.exit_code, 0) << study.err;
+  const auto rows = csv_rows(study.out);
+  ASSERT_EQ(rows.size(), 2u) << study.out;
+  const std::vector<std::string> ratios{"4", "5"};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].at("pipe.diameter_ratio"), ratios[i]) << study.out;
+    EXPECT_EQ(rows[i].at("runs"), "3") << study.out;
+    EXPECT_EQ(rows[i].at("succeeded"), "3") << study.out;
+  }
+
+  // Point 0 (pipe.diameter_ratio=4, seed=1) in full, and its file.
+  const auto first_point =
+      std::find_if(jobs.begin(), jobs.end(), [](const v1::Job& job) { return job.sweep_point() == 0; });
+  ASSERT_NE(first_point, jobs.end());
+  const std::string job = first_point->id();
+  const CommandResult shown = pipeflow({"show", job});
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_TRUE(contains(shown.out, "id: " + job + "\n")) << shown.out;
+  EXPECT_TRUE(contains(shown.out, "state: succeeded\n")) << shown.out;
+
+  const std::filesystem::path downloaded = dir / "out.h5";
+  const CommandResult got = pipeflow({"get", job, "-o", downloaded.string()});
+  ASSERT_EQ(got.exit_code, 0) << got.err;
+  const std::string stored = read_text(stored_result(server.data_dir(), job));
+  EXPECT_FALSE(stored.empty());
+  EXPECT_TRUE(read_text(downloaded) == stored) << "the downloaded file is the stored one";
+  EXPECT_TRUE(contains(got.err, std::to_string(stored.size()) + " bytes")) << got.err;
+  EXPECT_FALSE(std::filesystem::exists(downloaded.string() + ".partial"));
+
+  // The same scene submitted alone is that job, unless forced.
+  const std::string scene = dir.write("tiny.scene", kTinyFlowScene).string();
+  const std::vector<std::string> first_point_scene{"submit", scene, "--set", "pipe.diameter_ratio=4", "--set",
+                                                   "seed=1"};
+  const CommandResult reused = pipeflow(first_point_scene);
+  ASSERT_EQ(reused.exit_code, 0) << reused.err;
+  EXPECT_EQ(trimmed(reused.out), job);
+  EXPECT_TRUE(contains(reused.err, "reused")) << reused.err;
+  std::vector<std::string> forced_submit = first_point_scene;
+  forced_submit.push_back("--force");
+  const CommandResult forced = pipeflow(forced_submit);
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  const std::string forced_job = trimmed(forced.out);
+  EXPECT_TRUE(std::regex_match(forced_job, std::regex("j[0-9]+"))) << forced.out;
+  for (const v1::Job& sweep_job : jobs) EXPECT_NE(forced_job, sweep_job.id()) << "a new job";
+  EXPECT_EQ(pipeflow({"watch", forced_job}).exit_code, 0);
+
+  // A killed local worker is started again, and jobs still run.
+  const std::map<int, pid_t> before = local_worker_processes(server.log());
+  ASSERT_EQ(before.size(), 2u) << server.log();
+  ASSERT_EQ(::kill(before.at(1), SIGKILL), 0);
+  EXPECT_TRUE(wait_until([&] { return local_worker_processes(server.log()).at(1) != before.at(1); },
+                         std::chrono::seconds(30)))
+      << server.log();
+  const CommandResult after_kill = pipeflow({"submit", scene, "--set", "seed=7"});
+  ASSERT_EQ(after_kill.exit_code, 0) << after_kill.err;
+  const CommandResult watched_after_kill = pipeflow({"watch", trimmed(after_kill.out)});
+  EXPECT_EQ(watched_after_kill.exit_code, 0) << watched_after_kill.err << server.log();
+
+  kill_server_and_expect_its_local_workers_to_exit(server);
+}
+
+TEST(ServiceCli, BadFilesAndUnknownIdsGiveTheirExitCodes) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  Cli pipeflow(dir, server.address());
+
+  const std::string bad_scene =
+      dir.write("bad.scene", replaced(kTinyFlowScene, "diameter_ratio: 4", "diameter_ratio: -1")).string();
+  const CommandResult invalid = pipeflow({"submit", bad_scene});
+  EXPECT_EQ(invalid.exit_code, 2) << invalid.err;
+  EXPECT_TRUE(contains(invalid.err, "pipe.diameter_ratio")) << invalid.err;
+
+  const std::string missing_scene = (dir / "missing.scene").string();
+  const CommandResult missing = pipeflow({"submit", missing_scene});
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+  EXPECT_TRUE(contains(missing.err, "missing.scene")) << missing.err;
+
+  const CommandResult unknown = pipeflow({"show", "j999"});
+  EXPECT_EQ(unknown.exit_code, 3) << unknown.err;
+  EXPECT_TRUE(contains(unknown.err, "NOT_FOUND")) << unknown.err;
+  EXPECT_TRUE(contains(unknown.err, "j999")) << unknown.err;
+}
+
+TEST(ServiceCli, RetryingOrCancellingAFinishedJobExitsWith4) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto worker = start_worker(server.address(), dir / "worker.log");
+  Cli pipeflow(dir, server.address());
+  const CommandResult submitted = pipeflow({"submit", dir.write("tiny.scene", kTinyFlowScene).string()});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = trimmed(submitted.out);
+  ASSERT_EQ(pipeflow({"watch", job}).exit_code, 0) << read_text(dir / "worker.log");
+
+  for (const char* command : {"retry", "cancel"}) {
+    const CommandResult refused = pipeflow({command, job});
+    EXPECT_EQ(refused.exit_code, 4) << command << ": " << refused.err;
+    EXPECT_TRUE(contains(refused.err, "FAILED_PRECONDITION")) << command << ": " << refused.err;
+  }
+}
+
+TEST(ServiceCli, NoServerListeningExitsWith5) {
+  ScratchDir dir;
+  Cli pipeflow(dir, "127.0.0.1:1");
+  const CommandResult unreachable = pipeflow({"--server", "127.0.0.1:1", "--timeout", "2", "jobs"});
+  EXPECT_EQ(unreachable.exit_code, 5) << unreachable.err;
+  EXPECT_TRUE(contains(unreachable.err, "127.0.0.1:1")) << unreachable.err;
+}
+
+TEST(ServiceCli, ServerRefusesANonLoopbackAddressWithoutTls) {
+  ScratchDir dir;
+  const CommandResult server = run_command(
+      {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--listen", "0.0.0.0:0"}, dir / "server", {},
+      std::chrono::seconds(30));
+  EXPECT_EQ(server.exit_code, 2) << server.err;
+  EXPECT_TRUE(contains(server.err, "not a loopback address")) << server.err;
+}
+
+TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerService) {
+  ScratchDir dir;
+  const std::string client_token = dir.write("client.token", "client-secret\n").string();
+  const std::string worker_token = dir.write("worker.token", "worker-secret\n").string();
+  Server server(dir / "data", {"--token-file", client_token, "--worker-token-file", worker_token});
+  auto worker = start_worker(server.address(), dir / "worker.log", {"--token-file", worker_token});
+  Cli pipeflow(dir, server.address());
+  const std::string scene = dir.write("tiny.scene", kTinyFlowScene).string();
+
+  const CommandResult anonymous = pipeflow({"jobs"});
+  EXPECT_EQ(anonymous.exit_code, 6) << anonymous.err;
+  EXPECT_TRUE(contains(anonymous.err, "UNAUTHENTICATED")) << anonymous.err;
+
+  const CommandResult as_worker = pipeflow({"--token-file", worker_token, "submit", scene});
+  EXPECT_EQ(as_worker.exit_code, 6) << as_worker.err;
+  EXPECT_TRUE(contains(as_worker.err, "PERMISSION_DENIED")) << as_worker.err;
+
+  const CommandResult submitted = pipeflow({"--token-file", client_token, "submit", scene});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const CommandResult watched = pipeflow({"--token-file", client_token, "watch", trimmed(submitted.out)});
+  EXPECT_EQ(watched.exit_code, 0) << watched.err << read_text(dir / "worker.log");
+}
+
+TEST(ServiceCli, TlsServerIsReachedWithItsCertificateOnly) {
+  const std::string openssl = find_on_path("openssl");
+  if (openssl.empty()) GTEST_SKIP() << "openssl is not on PATH";
+  ScratchDir dir;
+  const std::string key = (dir / "key.pem").string(), certificate = (dir / "cert.pem").string();
+  const CommandResult generated =
+      run_command({openssl, "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", key, "-out", certificate,
+                   "-days", "1", "-subj", "/CN=localhost", "-addext", "subjectAltName=DNS:localhost,IP:127.0.0.1"},
+                  dir / "openssl");
+  ASSERT_EQ(generated.exit_code, 0) << generated.err;
+  const std::string token = dir.write("client.token", "client-secret\n").string();
+  // Its local worker connects over TLS too, with the server's certificate as its CA.
+  Server server(dir / "data",
+                {"--tls-cert", certificate, "--tls-key", key, "--token-file", token, "--local-workers", "1"});
+  Cli pipeflow(dir, server.address());
+
+  const CommandResult listed = pipeflow({"--tls-ca", certificate, "--token-file", token, "jobs"});
+  EXPECT_EQ(listed.exit_code, 0) << listed.err;
+  const CommandResult submitted = pipeflow(
+      {"--tls-ca", certificate, "--token-file", token, "submit", dir.write("tiny.scene", kTinyFlowScene).string()});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const CommandResult watched =
+      pipeflow({"--tls-ca", certificate, "--token-file", token, "watch", trimmed(submitted.out)});
+  EXPECT_EQ(watched.exit_code, 0) << watched.err << read_text(server.data_dir() / "logs" / "worker-1.log");
+
+  const CommandResult plaintext = pipeflow({"--token-file", token, "--timeout", "5", "jobs"});
+  EXPECT_EQ(plaintext.exit_code, 5) << plaintext.err;
+
+  kill_server_and_expect_its_local_workers_to_exit(server);
+}
+
+}  // namespace
+}  // namespace pipeflow::testing
