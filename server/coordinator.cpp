@@ -35,11 +35,13 @@ Timestamp Coordinator::now() {
 }
 
 Result<std::optional<Claim>> Coordinator::claim(const std::string& worker_id,
-                                                std::chrono::system_clock::time_point until) {
+                                                std::chrono::system_clock::time_point until,
+                                                const std::function<bool()>& cancelled) {
   std::unique_lock lock(mutex_);
   for (;;) {
+    if (stopping_ || cancelled()) return std::optional<Claim>();
     auto claimed = store_.claim(worker_id, options_.lease, now());
-    if (!claimed.ok() || claimed->has_value() || stopping_ || std::chrono::system_clock::now() >= until) {
+    if (!claimed.ok() || claimed->has_value() || std::chrono::system_clock::now() >= until) {
       if (claimed.ok() && claimed->has_value()) live_.start_attempt((*claimed)->job.id);
       return claimed;
     }

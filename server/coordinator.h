@@ -5,6 +5,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -39,8 +40,10 @@ class Coordinator {
   }
   // Wakes the workers waiting in claim(): a job was queued.
   void job_queued() { queued_.notify_all(); }
-  // Leases the oldest queued job to worker_id, waiting for one until `until`; empty when none came.
-  Result<std::optional<Claim>> claim(const std::string& worker_id, std::chrono::system_clock::time_point until);
+  // Leases the oldest queued job to worker_id, waiting for one until `until` or until `cancelled()` (the
+  // caller went away, or the server is shutting down); empty when none came.
+  Result<std::optional<Claim>> claim(const std::string& worker_id, std::chrono::system_clock::time_point until,
+                                     const std::function<bool()>& cancelled);
 
   LiveView& live() { return live_; }
   const CoordinatorOptions& options() const { return options_; }
