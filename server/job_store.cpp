@@ -73,7 +73,7 @@ std::string sweep_name(SweepId sweep) { return "sweep " + to_string(sweep); }
 
 // The positive number after `letter`, written without sign or leading zeros.
 std::optional<std::int64_t> parse_id(std::string_view text, char letter) {
-  if (text.size() < 2 || text.size() > 19 || text[0] != letter || text[1] == '0') return std::nullopt;
+  if (text.size() < 2 || text.size() > 19 || text[0] != letter || text[1] < '1' || text[1] > '9') return std::nullopt;
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(text.data() + 1, text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
