@@ -19,3 +19,7 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 # The job queue's claim-and-complete throughput on a database file (Google Benchmark).
 add_executable(pipeflow_bench_job_store bench_job_store.cpp)
 target_link_libraries(pipeflow_bench_job_store PRIVATE pipeflow_job_store benchmark::benchmark)
+
+# The service's throughput with no-op jobs: Claim and Upload over gRPC against an in-process server.
+add_executable(pipeflow_bench_service bench_service.cpp)
+target_link_libraries(pipeflow_bench_service PRIVATE pipeflow_service benchmark::benchmark)
