@@ -28,3 +28,8 @@ add_executable(pipeflow-server main.cpp)
 target_link_libraries(pipeflow-server PRIVATE pipeflow_service CLI11::CLI11)
 target_compile_definitions(pipeflow-server PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The paper's laws fitted to a study's points (Eigen's Levenberg-Marquardt); numerics only.
+add_library(pipeflow_fits fits.cpp)
+target_include_directories(pipeflow_fits PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_fits PUBLIC Eigen3::Eigen)

@@ -7,3 +7,7 @@ target_compile_definitions(server_sweep_test PRIVATE PIPEFLOW_EXAMPLES_DIR="${PR
 pipeflow_test(server_job_store_test
   SOURCES job_store_test.cpp
   LIBS pipeflow_job_store)
+
+pipeflow_test(server_fits_test
+  SOURCES fits_test.cpp
+  LIBS pipeflow_fits)
