@@ -61,7 +61,9 @@ std::vector<std::string> machine_values(const Column& column, const Cell& cell, 
           [&](const std::string& text) {
             return Values{notation == Notation::json ? json_quoted(text) : csv_field(text)};
           },
-          [&](double x) { return Values{number_text(x, notation)}; },
+          [&](double x) {  // in a column with errors: a value that has none
+            return column.with_error ? Values{number_text(x, notation), empty} : Values{number_text(x, notation)};
+          },
           [](std::uint64_t n) { return Values{std::to_string(n)}; },
           [](bool yes) { return Values{yes ? "true" : "false"}; },
           [&](Percent p) { return Values{number_text(p.value, notation)}; },

@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli_choice.h"
 #include "commands.h"
 #include "connection.h"
 #include "output.h"
@@ -12,6 +13,7 @@ namespace {
 struct StudyOptions {
   std::string sweep;
   OutputFormat format = OutputFormat::table;
+  v1::StudyFit fit = v1::NO_FIT;
 };
 
 Table study_table(const v1::Study& study) {
@@ -46,12 +48,34 @@ Table study_table(const v1::Study& study) {
   return table;
 }
 
+// One row per fitted parameter, then the fit's R², each beside the paper's value.
+Table fits_table(const v1::Study& study) {
+  Table table;
+  table.columns = {{"law"}, {"parameter"}, {"value", "value", true}, {"paper"}};
+  for (const v1::FitResult& fit : study.fits()) {
+    for (const v1::FittedParameter& p : fit.parameters())
+      table.rows.push_back({fit.law(), p.name(), MeanWithError{p.value(), p.standard_error()},
+                            p.has_paper() ? Cell(p.paper()) : Cell()});
+    if (fit.has_r_squared())
+      table.rows.push_back({fit.law(), "R^2 over " + std::to_string(fit.points()) + " rows",
+                            fit.r_squared(),
+                            fit.has_paper_r_squared() ? Cell(fit.paper_r_squared()) : Cell()});
+  }
+  return table;
+}
+
 void run_study(const ClientOptions& client, const StudyOptions& options) {
   v1::GetStudyRequest request;
   request.set_sweep_id(options.sweep);
+  request.set_fit(options.fit);
   Connection connection(client);
-  print_table(std::cout, study_table(connection.call(&v1::Pipeflow::StubInterface::GetStudy, request)),
-              options.format);
+  const v1::Study study = connection.call(&v1::Pipeflow::StubInterface::GetStudy, request);
+  // With a fit, the machine-readable formats carry the fit alone; a table shows both.
+  if (options.fit == v1::NO_FIT || options.format == OutputFormat::table)
+    print_table(std::cout, study_table(study), options.format);
+  if (options.fit == v1::NO_FIT) return;
+  if (options.format == OutputFormat::table) std::cout << '\n';
+  print_table(std::cout, fits_table(study), options.format);
 }
 }  // namespace
 
@@ -61,6 +85,14 @@ void add_study_command(CLI::App& app, const ClientOptions& client) {
       "study", "A sweep's results: one row per point of its non-seed axes, mean ± standard error over seeds");
   study->add_option("sweep", options->sweep, "Sweep id, e.g. s3")->required();
   add_output_option(*study, options->format);
+  add_choice_option<v1::StudyFit>(*study, "--fit",
+                                  {{"beverloo", v1::BEVERLOO},
+                                   {"helix", v1::HELIX},
+                                   {"helix-beverloo", v1::HELIX_BEVERLOO},
+                                   {"jamming", v1::JAMMING}},
+                                  options->fit,
+                                  "Fit a law of the paper to the rows, beside its values: beverloo (Q0 over D), "
+                                  "helix (Q/Q0 and sigma/sigma0 over x), helix-beverloo (eqn 11), jamming (t0, tau, a0)");
   study->callback([&client, options] { run_study(client, *options); });
 }
 

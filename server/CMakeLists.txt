@@ -20,9 +20,10 @@ add_library(pipeflow_service
   pipeflow_service.cpp
   result_file.cpp
   rpc_status.cpp
+  study_fits.cpp
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_proto)
+target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto)
 
 add_executable(pipeflow-server main.cpp)
 target_link_libraries(pipeflow-server PRIVATE pipeflow_service CLI11::CLI11)

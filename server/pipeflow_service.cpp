@@ -13,6 +13,7 @@
 #include "rpc_status.h"
 #include "scene_file.h"
 #include "scene_preparation.h"
+#include "study_fits.h"
 #include "sweep.h"
 
 namespace pipeflow::server {
@@ -286,6 +287,8 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     v1::StudyRow row;
     std::vector<double> mass_flux, velocity, sigma, wall_time;
     int jammed = 0;
+    std::string scene_text;  // of its first run: the rows' runs differ in the seed only
+    std::vector<std::optional<double>> jam_times;
   };
   std::vector<Runs> rows;
   std::map<std::string, std::size_t> row_of_point;
@@ -299,6 +302,7 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     if (is_new) {
       Runs& runs = rows.emplace_back();
       for (v1::AxisValue& value : parameters) *runs.row.add_point_values() = std::move(value);
+      runs.scene_text = job.scene_text;
     }
     Runs& runs = rows[entry->second];
     runs.row.set_runs(runs.row.runs() + 1);
@@ -310,6 +314,8 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     runs.sigma.push_back(summary.summary().mass_flux_z0_sigma());
     runs.wall_time.push_back(summary.summary().wall_time());
     runs.jammed += summary.summary().jammed();
+    runs.jam_times.push_back(summary.summary().has_jam_time() ? std::optional(summary.summary().jam_time())
+                                                             : std::nullopt);
   }
   for (Runs& runs : rows) {
     *runs.row.mutable_mass_flux() = estimate(runs.mass_flux);
@@ -318,6 +324,20 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     *runs.row.mutable_wall_time() = estimate(runs.wall_time);
     if (runs.row.succeeded() > 0) runs.row.set_jammed_fraction(static_cast<double>(runs.jammed) / runs.row.succeeded());
     *response->add_rows() = std::move(runs.row);
+  }
+  if (request->fit() == v1::NO_FIT) return grpc::Status::OK;
+  try {
+    std::vector<StudyPoint> points;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const v1::Scene given = worker::parse_scene(rows[i].scene_text, request->sweep_id(), false);
+      points.push_back(describe_point(response->rows(static_cast<int>(i)), worker::prepare_scene(given).resolved));
+      points.back().jam_times = std::move(rows[i].jam_times);
+    }
+    for (v1::FitResult& fit : fit_study(request->fit(), points)) *response->add_fits() = std::move(fit);
+  } catch (const fits::FitError& e) {
+    return failed_precondition("FIT", request->sweep_id(), std::string(v1::StudyFit_Name(request->fit())) + ": " + e.what());
+  } catch (const worker::SceneError& e) {
+    return internal_error(std::string("a stored scene no longer loads: ") + e.what());
   }
   return grpc::Status::OK;
 }

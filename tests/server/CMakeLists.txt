@@ -11,3 +11,7 @@ pipeflow_test(server_job_store_test
 pipeflow_test(server_fits_test
   SOURCES fits_test.cpp
   LIBS pipeflow_fits)
+
+pipeflow_test(server_study_fits_test
+  SOURCES study_fits_test.cpp
+  LIBS pipeflow_service)
