@@ -89,10 +89,12 @@ void add_study_command(CLI::App& app, const ClientOptions& client) {
                                   {{"beverloo", v1::BEVERLOO},
                                    {"helix", v1::HELIX},
                                    {"helix-beverloo", v1::HELIX_BEVERLOO},
-                                   {"jamming", v1::JAMMING}},
+                                   {"jamming", v1::JAMMING},
+                                   {"lognormal", v1::LOGNORMAL}},
                                   options->fit,
                                   "Fit a law of the paper to the rows, beside its values: beverloo (Q0 over D), "
-                                  "helix (Q/Q0 and sigma/sigma0 over x), helix-beverloo (eqn 11), jamming (t0, tau, a0)");
+                                  "helix (Q/Q0 and sigma/sigma0 over x), helix-beverloo (eqn 11), jamming (t0, tau, a0), "
+                                  "lognormal (f(mdot0) per row)");
   study->callback([&client, options] { run_study(client, *options); });
 }
 

@@ -23,7 +23,8 @@ add_library(pipeflow_service
   study_fits.cpp
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto)
+target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto
+                                       PRIVATE pipeflow_h5md)
 
 add_executable(pipeflow-server main.cpp)
 target_link_libraries(pipeflow-server PRIVATE pipeflow_service CLI11::CLI11)

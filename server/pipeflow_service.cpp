@@ -11,6 +11,7 @@
 
 #include "job_messages.h"
 #include "rpc_status.h"
+#include "run_file.h"
 #include "scene_file.h"
 #include "scene_preparation.h"
 #include "study_fits.h"
@@ -78,6 +79,16 @@ v1::SweepCounts counts(const Sweep& sweep) {
   counts.set_failed(sweep.jobs_in(JobState::failed));
   counts.set_cancelled(sweep.jobs_in(JobState::cancelled));
   return counts;
+}
+
+// The samples of mdot(t, z = 0) from the settle time on in a run file (as its summary's statistics).
+void append_flux_z0_samples(const std::filesystem::path& file, std::vector<double>& samples) {
+  const worker::RunFile run(file);
+  const auto times = run.read("observables/mass_flux_z0/time").values;
+  const auto values = run.read("observables/mass_flux_z0/value").values;
+  const double settle_time = run.read("parameters/derived/settle_time").values.at(0);
+  for (std::size_t i = 0; i < values.size() && i < times.size(); ++i)
+    if (times[i] >= settle_time) samples.push_back(values[i]);
 }
 
 v1::Estimate estimate(const std::vector<double>& values) {
@@ -289,6 +300,7 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     int jammed = 0;
     std::string scene_text;  // of its first run: the rows' runs differ in the seed only
     std::vector<std::optional<double>> jam_times;
+    std::vector<std::string> result_paths;
   };
   std::vector<Runs> rows;
   std::map<std::string, std::size_t> row_of_point;
@@ -316,6 +328,7 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     runs.jammed += summary.summary().jammed();
     runs.jam_times.push_back(summary.summary().has_jam_time() ? std::optional(summary.summary().jam_time())
                                                              : std::nullopt);
+    if (job.result_path) runs.result_paths.push_back(*job.result_path);
   }
   for (Runs& runs : rows) {
     *runs.row.mutable_mass_flux() = estimate(runs.mass_flux);
@@ -332,12 +345,17 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
       const v1::Scene given = worker::parse_scene(rows[i].scene_text, request->sweep_id(), false);
       points.push_back(describe_point(response->rows(static_cast<int>(i)), worker::prepare_scene(given).resolved));
       points.back().jam_times = std::move(rows[i].jam_times);
+      if (request->fit() == v1::LOGNORMAL)
+        for (const std::string& path : rows[i].result_paths)
+          append_flux_z0_samples(coordinator_.options().data_dir / path, points.back().flux_z0_samples);
     }
     for (v1::FitResult& fit : fit_study(request->fit(), points)) *response->add_fits() = std::move(fit);
   } catch (const fits::FitError& e) {
     return failed_precondition("FIT", request->sweep_id(), std::string(v1::StudyFit_Name(request->fit())) + ": " + e.what());
   } catch (const worker::SceneError& e) {
     return internal_error(std::string("a stored scene no longer loads: ") + e.what());
+  } catch (const worker::RunFileError& e) {
+    return internal_error(std::string("a stored result file does not read: ") + e.what());
   }
   return grpc::Status::OK;
 }

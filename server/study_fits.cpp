@@ -105,6 +105,30 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
   return results;
 }
 
+std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
+  v1::FitResult result;
+  result.set_law("f(mdot0) lognormal per row: mean Q0 = exp(mu + s^2/2), sigma");
+  for (const StudyPoint& point : points) {
+    const fits::Lognormal f = fits::fit_lognormal(point.flux_z0_samples);
+    const auto add = [&](const std::string& name, double value, double error) {
+      v1::FittedParameter& p = *result.add_parameters();
+      p.set_name(name + " [" + point.label + "]");
+      p.set_value(value);
+      p.set_standard_error(error);
+    };
+    // The mean's error from those of mu and s: d mean = mean (d mu + s d s). They treat the samples as
+    // independent; successive samples of one run are correlated, so the true errors are larger.
+    add("Q0", f.mean, f.mean * std::hypot(f.mu_error, f.s * f.s_error));
+    add("sigma", f.standard_deviation, 0);
+    add("mu", f.mu, f.mu_error);
+    add("s", f.s, f.s_error);
+    add("samples used", static_cast<double>(f.used), 0);
+    add("samples left out (<= 0)", static_cast<double>(f.left_out), 0);
+  }
+  result.set_points(static_cast<std::uint32_t>(points.size()));
+  return {result};
+}
+
 }  // namespace
 
 StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
@@ -150,6 +174,8 @@ std::vector<v1::FitResult> fit_study(v1::StudyFit fit, std::span<const StudyPoin
     }
     case v1::JAMMING:
       return fit_jamming(points);
+    case v1::LOGNORMAL:
+      return fit_lognormals(points);
     default:
       throw fits::FitError("no such fit");
   }

@@ -21,6 +21,7 @@ struct StudyPoint {
   double fill_fraction = 0;                // Vf; 0 when the scene gives a count or bodies
   fits::Grains grains;
   std::vector<std::optional<double>> jam_times;  // of its succeeded runs; empty optional: never jammed
+  std::vector<double> flux_z0_samples;  // mdot(t, z = 0) after the settle time, its runs pooled (LOGNORMAL)
 };
 
 // The row's scene (any of its runs: they differ in the seed only) with every default applied.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "scene_file.h"
 #include "scene_preparation.h"
@@ -110,6 +111,23 @@ TEST(StudyFits, JammingGivesT0AndTauPerRowAndTheOnsetLaw) {
   EXPECT_FALSE(fits[0].has_r_squared());
   EXPECT_NEAR(parameter(fits[1], "a0").value(), 0.012, 1e-9);
   EXPECT_EQ(parameter(fits[1], "a0").paper(), 0.012);
+}
+
+TEST(StudyFits, LognormalPerRowFromItsPooledSamples) {
+  v1::StudyRow r = row(7e-3, 1e-4, 3e-3, 1e-4);
+  StudyPoint point = describe_point(r, resolved(scene(3.5)));
+  std::mt19937 random(11);
+  std::lognormal_distribution<double> flux(std::log(6e-3), 0.5);
+  for (int i = 0; i < 4000; ++i) point.flux_z0_samples.push_back(flux(random));
+  point.flux_z0_samples.push_back(0);
+  const auto fits = fit_study(v1::LOGNORMAL, std::vector<StudyPoint>{point});
+  ASSERT_EQ(fits.size(), 1u);
+  const double mean = 6e-3 * std::exp(0.125);
+  const auto& q0 = parameter(fits[0], "Q0 []");
+  EXPECT_NEAR(q0.value(), mean, 3 * q0.standard_error());
+  EXPECT_LT(q0.standard_error(), 0.02 * mean);
+  EXPECT_NEAR(parameter(fits[0], "s []").value(), 0.5, 3 * parameter(fits[0], "s []").standard_error());
+  EXPECT_EQ(parameter(fits[0], "samples left out (<= 0) []").value(), 1);
 }
 
 }  // namespace
