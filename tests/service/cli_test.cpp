@@ -66,14 +66,34 @@ std::vector<v1::Job> parse_jobs_json(const std::string& json) {
   return {response.jobs().begin(), response.jobs().end()};
 }
 
-// CSV output as one column -> value map per row; for output whose fields hold no commas or quotes.
+// The fields of one CSV line (RFC 4180: a quoted field may hold commas and doubled quotes).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      fields.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+// CSV output as one column -> value map per row; for output whose fields hold no line breaks.
 std::vector<std::map<std::string, std::string>> csv_rows(const std::string& csv) {
   std::vector<std::string> lines = split(csv, '\n');
   if (lines.back().empty()) lines.pop_back();
-  const std::vector<std::string> header = split(lines.at(0), ',');
+  const std::vector<std::string> header = csv_fields(lines.at(0));
   std::vector<std::map<std::string, std::string>> rows;
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> fields = split(lines[i], ',');
+    const std::vector<std::string> fields = csv_fields(lines[i]);
     EXPECT_EQ(fields.size(), header.size()) << lines[i];
     auto& row = rows.emplace_back();
     for (std::size_t column = 0; column < std::min(fields.size(), header.size()); ++column)
@@ -175,6 +195,17 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
     EXPECT_EQ(rows[i].at("runs"), "3") << study.out;
     EXPECT_EQ(rows[i].at("succeeded"), "3") << study.out;
   }
+
+  // A law per row, read from the runs' files; Beverloo needs more rows than its two parameters.
+  const CommandResult lognormal = pipeflow({"study", sweep, "--fit", "lognormal", "-o", "csv"});
+  ASSERT_EQ(lognormal.exit_code, 0) << lognormal.err;
+  const auto fitted = csv_rows(lognormal.out);
+  ASSERT_FALSE(fitted.empty()) << lognormal.out;
+  EXPECT_EQ(fitted[0].at("parameter"), "Q0 [pipe.diameter_ratio=4]") << lognormal.out;
+  EXPECT_GT(std::stod(fitted[0].at("value_mean")), 0) << lognormal.out;
+  const CommandResult beverloo = pipeflow({"study", sweep, "--fit", "beverloo"});
+  EXPECT_EQ(beverloo.exit_code, 4) << beverloo.out;
+  EXPECT_NE(beverloo.err.find("needs more than 2 points"), std::string::npos) << beverloo.err;
 
   // Point 0 (pipe.diameter_ratio=4, seed=1) in full, and its file.
   const auto first_point =
