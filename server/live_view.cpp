@@ -21,10 +21,13 @@ std::uint64_t LiveView::add_row(JobId job, const v1::FieldRow& row) {
 
 void LiveView::finish(JobId job) {
   std::lock_guard lock(mutex_);
-  if (const auto entry = jobs_.find(job); entry != jobs_.end()) {
+  finished_.push_back(job);
+  if (finished_.size() <= kKeptFinished) return;
+  if (const auto entry = jobs_.find(finished_.front()); entry != jobs_.end()) {
     entry->second.rows.clear();
     entry->second.rows.shrink_to_fit();
   }
+  finished_.pop_front();
 }
 
 std::optional<v1::Progress> LiveView::progress(JobId job) const {

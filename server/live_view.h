@@ -2,6 +2,7 @@
 // What the workers stream about their running jobs, held in memory: the latest progress and the rows of
 // the t x z fields. It is a view, not a record: the stored result is the job's HDF5 file.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -20,8 +21,10 @@ class LiveView {
   // Stores the row if it is the next one (sample = rows stored); a resent row is ignored. Returns the
   // rows stored, so that the worker knows where to resume.
   std::uint64_t add_row(JobId job, const v1::FieldRow& row);
-  // The job is finished: its rows go, its last progress stays for display.
+  // The job is finished. Its rows stay for the watchers still reading them, until kKeptFinished jobs
+  // have finished after it; its last progress stays for display.
   void finish(JobId job);
+  static constexpr std::size_t kKeptFinished = 64;
 
   std::optional<v1::Progress> progress(JobId job) const;
   // Rows from index `first` on.
@@ -34,6 +37,7 @@ class LiveView {
   };
   mutable std::mutex mutex_;
   std::map<JobId, Entry> jobs_;
+  std::deque<JobId> finished_;  // oldest first, those whose rows are still held
 };
 
 }  // namespace pipeflow::server

@@ -300,6 +300,62 @@ TEST(Service, CancelledRunningJobStopsWithinAHeartbeat) {
   EXPECT_TRUE(result_files(server.data_dir()).size() == 1u) << "nothing stored for the cancelled job";
 }
 
+TEST(Service, WatchStreamsEveryFieldRowOfTheRunFile) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--lease", "2"});  // heartbeats with rows every 0.5 s
+  auto worker = start_worker(server.address(), dir / "worker.log");
+  auto stub = server.client();
+  const std::string job = submit(*stub, tiny_scene(0.3));
+
+  v1::WatchRequest request;
+  request.set_id(job);
+  request.set_field_rows(true);
+  grpc::ClientContext call;
+  call.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto stream = stub->Watch(&call, request);
+  std::vector<v1::FieldRow> rows;
+  v1::WatchEvent event;
+  while (stream->Read(&event)) rows.insert(rows.end(), event.field_rows().begin(), event.field_rows().end());
+  ASSERT_TRUE(stream->Finish().ok());
+  ASSERT_EQ(get_job(*stub, job).state(), v1::SUCCEEDED);
+
+  const std::filesystem::path file = dir / "run.h5";
+  std::ofstream(file, std::ios::binary) << download(*stub, job);
+  const worker::RunFile run(file);
+  const auto phi = run.read("observables/packing_fraction/value");
+  const auto mdot = run.read("observables/slab_mass_flux/value");
+  const auto times = run.read("observables/packing_fraction/time");
+  ASSERT_EQ(rows.size(), phi.shape.at(0)) << "one row per sample, none twice";
+  const std::size_t slabs = phi.shape.at(1);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].sample(), i);
+    EXPECT_EQ(rows[i].time(), times.values[i]);
+    ASSERT_EQ(static_cast<std::size_t>(rows[i].packing_fraction_size()), slabs);
+    for (std::size_t z = 0; z < slabs; ++z) {
+      EXPECT_EQ(rows[i].packing_fraction(static_cast<int>(z)), phi.values[i * slabs + z]);
+      EXPECT_EQ(rows[i].slab_mass_flux(static_cast<int>(z)), mdot.values[i * slabs + z]);
+    }
+  }
+}
+
+TEST(Service, WorkerWithTwoThreadsRunsTwoJobsAtOnce) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto worker = start_worker(server.address(), dir / "worker.log", {"--threads", "2"});
+  auto stub = server.client();
+  const std::string first = submit(*stub, slow_scene()), second = submit(*stub, tiny_scene(2.9));
+  ASSERT_TRUE(wait_until(
+      [&] { return get_job(*stub, first).state() == v1::RUNNING && get_job(*stub, second).state() == v1::RUNNING; },
+      std::chrono::seconds(20)));
+  EXPECT_EQ(get_job(*stub, first).worker_id(), get_job(*stub, second).worker_id());
+  for (const std::string& id : {first, second}) {
+    v1::CancelRequest cancel;
+    cancel.set_id(id);
+    v1::CancelResponse cancelled;
+    EXPECT_TRUE(stub->Cancel(context().get(), cancel, &cancelled).ok());
+  }
+}
+
 // The field of the first BadRequest violation in a status's details.
 std::string violated_field(const grpc::Status& status) {
   google::rpc::Status details;
