@@ -90,11 +90,12 @@ void add_study_command(CLI::App& app, const ClientOptions& client) {
                                    {"helix", v1::HELIX},
                                    {"helix-beverloo", v1::HELIX_BEVERLOO},
                                    {"jamming", v1::JAMMING},
-                                   {"lognormal", v1::LOGNORMAL}},
+                                   {"lognormal", v1::LOGNORMAL},
+                                   {"textures", v1::TEXTURES}},
                                   options->fit,
                                   "Fit a law of the paper to the rows, beside its values: beverloo (Q0 over D), "
                                   "helix (Q/Q0 and sigma/sigma0 over x), helix-beverloo (eqn 11), jamming (t0, tau, a0), "
-                                  "lognormal (f(mdot0) per row)");
+                                  "lognormal (f(mdot0) per row), textures (Fig. 13)");
   study->callback([&client, options] { run_study(client, *options); });
 }
 

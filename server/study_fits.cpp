@@ -129,6 +129,33 @@ std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
   return {result};
 }
 
+// Fig. 13 (PHYSICS.md §10.5): <v_z> and Q for the helix and random beads; rings and line block or
+// form plugs, without numbers.
+std::vector<v1::FitResult> compare_textures(std::span<const StudyPoint> points) {
+  v1::FitResult result;
+  result.set_law("textures at Df 2.5, Vf 0.15, lambda 23 mm (Fig. 13): <v_z>, Q, sigma(mdot0), jammed");
+  for (const StudyPoint& point : points) {
+    const std::string row = " [" + point.texture + (point.label.empty() ? "" : ", " + point.label) + "]";
+    const auto add = [&](const std::string& name, const v1::Estimate& value, std::optional<double> paper) {
+      v1::FittedParameter& p = *result.add_parameters();
+      p.set_name(name + row);
+      p.set_value(value.mean());
+      p.set_standard_error(value.standard_error());
+      if (paper) p.set_paper(*paper);
+    };
+    const bool helix = point.texture == "helix", random = point.texture == "random";
+    add("<v_z>", point.row->mean_axial_velocity(),
+        helix ? std::optional(0.71) : random ? std::optional(0.39) : std::nullopt);
+    add("Q", point.row->mass_flux(), helix ? std::optional(2.0e-3) : random ? std::optional(1.1e-3) : std::nullopt);
+    add("sigma(mdot0)", point.row->mass_flux_z0_sigma(), std::nullopt);
+    v1::Estimate jammed;
+    jammed.set_mean(point.row->jammed_fraction());
+    add("jammed fraction", jammed, std::nullopt);
+  }
+  result.set_points(static_cast<std::uint32_t>(points.size()));
+  return {result};
+}
+
 }  // namespace
 
 StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
@@ -138,6 +165,8 @@ StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
     point.label += (point.label.empty() ? "" : ", ") + value.path() + "=" + value.value();
   point.pipe_diameter = worker::nominal_pipe_diameter(resolved);
   point.smooth = resolved.texture().kind_case() == v1::Texture::KIND_NOT_SET;
+  if (!point.smooth)
+    point.texture = v1::Texture::descriptor()->FindFieldByNumber(resolved.texture().kind_case())->name();
   if (resolved.texture().has_helix()) point.helix_wavelength = resolved.texture().helix().wavelength();
   if (resolved.particles().has_fill_fraction()) point.fill_fraction = resolved.particles().fill_fraction();
   point.grains = {resolved.particles().diameter(), resolved.particles().density(), resolved.run().gravity()};
@@ -176,6 +205,8 @@ std::vector<v1::FitResult> fit_study(v1::StudyFit fit, std::span<const StudyPoin
       return fit_jamming(points);
     case v1::LOGNORMAL:
       return fit_lognormals(points);
+    case v1::TEXTURES:
+      return compare_textures(points);
     default:
       throw fits::FitError("no such fit");
   }

@@ -18,6 +18,7 @@ struct StudyPoint {
   double pipe_diameter = 0;                // D, m (nominal: before a texture widens it)
   bool smooth = true;                      // no texture
   std::optional<double> helix_wavelength;  // lambda, m, with a helix
+  std::string texture = "smooth";          // "helix", "rings", "random", "line"
   double fill_fraction = 0;                // Vf; 0 when the scene gives a count or bodies
   fits::Grains grains;
   std::vector<std::optional<double>> jam_times;  // of its succeeded runs; empty optional: never jammed

@@ -130,5 +130,24 @@ TEST(StudyFits, LognormalPerRowFromItsPooledSamples) {
   EXPECT_EQ(parameter(fits[0], "samples left out (<= 0) []").value(), 1);
 }
 
+TEST(StudyFits, TexturesBesideFigure13) {
+  const std::vector<std::string> textures{"", "texture { helix { wavelength: 0.023 } }",
+                                          "texture { random { wavelength: 0.023 } }"};
+  std::vector<v1::StudyRow> rows(3, row(2e-3, 1e-4, 1e-4, 1e-5));
+  std::vector<StudyPoint> points;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].mutable_mean_axial_velocity()->set_mean(0.5 + 0.1 * static_cast<double>(i));
+    points.push_back(describe_point(rows[i], resolved(scene(2.5, textures[i]))));
+  }
+  EXPECT_EQ(points[0].texture, "smooth");
+  EXPECT_EQ(points[2].texture, "random");
+  const auto fits = fit_study(v1::TEXTURES, points);
+  ASSERT_EQ(fits.size(), 1u);
+  EXPECT_EQ(parameter(fits[0], "<v_z> [helix]").value(), 0.6);
+  EXPECT_EQ(parameter(fits[0], "<v_z> [helix]").paper(), 0.71);
+  EXPECT_EQ(parameter(fits[0], "Q [random]").paper(), 1.1e-3);
+  EXPECT_FALSE(parameter(fits[0], "Q [smooth]").has_paper());
+}
+
 }  // namespace
 }  // namespace pipeflow::server
