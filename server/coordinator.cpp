@@ -1,22 +1,39 @@
 #include "coordinator.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <iostream>
 
 namespace pipeflow::server {
 
 Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions& options) {
   std::error_code error;
-  std::filesystem::create_directories(options.data_dir / "results", error);
-  if (error) {
+  const std::filesystem::path results = options.data_dir / "results";
+  std::filesystem::create_directories(results, error);
+  if (error) return Status(StatusCode::failed_precondition, "cannot create " + results.string() + ": " + error.message());
+  // One server per data directory: the lock is the kernel's, so it goes with the process however it ends.
+  const std::filesystem::path lock_path = options.data_dir / "server.lock";
+  const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock < 0 || ::flock(lock, LOCK_EX | LOCK_NB) != 0) {
+    if (lock >= 0) ::close(lock);
     return Status(StatusCode::failed_precondition,
-                  "cannot create " + (options.data_dir / "results").string() + ": " + error.message());
+                  options.data_dir.string() + " is in use by another pipeflow-server (" + lock_path.string() + ")");
   }
-  PIPEFLOW_ASSIGN_OR_RETURN(auto store, JobStore::open(options.data_dir / "pipeflow.db", options.store));
-  return std::unique_ptr<Coordinator>(new Coordinator(std::move(store), options));
+  // Uploads cut off by a crash: never committed, so nothing refers to them.
+  for (const auto& entry : std::filesystem::directory_iterator(results, error))
+    if (entry.path().extension() == ".partial") std::filesystem::remove(entry.path(), error);
+  auto store = JobStore::open(options.data_dir / "pipeflow.db", options.store);
+  if (!store.ok()) {
+    ::close(lock);
+    return store.status();
+  }
+  return std::unique_ptr<Coordinator>(new Coordinator(std::move(store).value(), options, lock));
 }
 
-Coordinator::Coordinator(JobStore store, const CoordinatorOptions& options)
-    : options_(options), results_dir_(options.data_dir / "results"), store_(std::move(store)) {
+Coordinator::Coordinator(JobStore store, const CoordinatorOptions& options, int lock)
+    : options_(options), results_dir_(options.data_dir / "results"), lock_(lock), store_(std::move(store)) {
   maintenance_ = std::thread([this] { maintain(); });
 }
 
@@ -28,6 +45,7 @@ Coordinator::~Coordinator() {
   stop_.notify_all();
   queued_.notify_all();
   maintenance_.join();
+  ::close(lock_);
 }
 
 Timestamp Coordinator::now() {

@@ -26,7 +26,8 @@ struct CoordinatorOptions {
 
 class Coordinator {
  public:
-  // Creates the data directory if needed, opens the database and starts the maintenance thread.
+  // Creates the data directory if needed, locks it (FAILED_PRECONDITION when another server holds it),
+  // removes uploads a crash cut off, opens the database and starts the maintenance thread.
   static Result<std::unique_ptr<Coordinator>> open(const CoordinatorOptions& options);
   ~Coordinator();
   Coordinator(const Coordinator&) = delete;
@@ -51,11 +52,12 @@ class Coordinator {
   static Timestamp now();
 
  private:
-  Coordinator(JobStore store, const CoordinatorOptions& options);
+  Coordinator(JobStore store, const CoordinatorOptions& options, int lock);
   void maintain();
 
   CoordinatorOptions options_;
   std::filesystem::path results_dir_;
+  int lock_;  // flock on DIR/server.lock, held while the server runs
   std::mutex mutex_;
   JobStore store_;
   std::condition_variable queued_;

@@ -264,6 +264,20 @@ TEST(Service, KilledServerRestartsWithNoJobLostOrDuplicated) {
   expect_database_intact(server.data_dir());
 }
 
+TEST(Service, SecondServerOnTheSameDataIsRefused) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  std::filesystem::create_directories(server.data_dir() / "results");
+  std::ofstream(server.data_dir() / "results" / "j9-cut-off.h5.0.partial") << "half an upload";
+  const CommandResult second = run_command({PIPEFLOW_SERVER, "--data", server.data_dir().string(), "--listen",
+                                            "127.0.0.1:0"},
+                                           dir / "second");
+  EXPECT_EQ(second.exit_code, 1);
+  EXPECT_NE(second.err.find("in use by another pipeflow-server"), std::string::npos) << second.err;
+  server.kill_and_restart();  // the lock goes with the killed process
+  EXPECT_TRUE(result_files(server.data_dir()).empty()) << "a restart removes uploads a crash cut off";
+}
+
 TEST(Service, WorkerStartedBeforeTheServerConnectsWhenItComes) {
   ScratchDir dir;
   Server server(dir / "data");
