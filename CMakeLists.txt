@@ -19,6 +19,9 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
+# PLplot's CMake package refers to files Debian splits into other packages; its pkg-config file works.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 
 add_subdirectory(proto)
 add_subdirectory(worker)

@@ -1,13 +1,16 @@
 # pipeflow, the command-line client, and pipeflow_client, its parts that the tests link. The client
-# links the contract and the scene-file reader, no DEM code.
+# links the contract, the scene-file and run-file readers and PLplot, no DEM code.
 add_library(pipeflow_client
   connection.cpp
   exit_codes.cpp
+  figures.cpp
   job_table.cpp
   output.cpp
+  result_download.cpp
   status_display.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file gRPC::grpc++ CLI11::CLI11)
+target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file gRPC::grpc++
+                                             CLI11::CLI11 PRIVATE PkgConfig::PLPLOT)
 
 add_executable(pipeflow
   main.cpp
@@ -20,6 +23,7 @@ add_executable(pipeflow
   get.cpp
   study.cpp
   watch.cpp
-  watch_display.cpp)
+  watch_display.cpp
+  plot.cpp)
 target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file)
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

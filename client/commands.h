@@ -15,5 +15,6 @@ void add_retry_command(CLI::App& app, const ClientOptions& client);
 void add_get_command(CLI::App& app, const ClientOptions& client);
 void add_study_command(CLI::App& app, const ClientOptions& client);
 void add_watch_command(CLI::App& app, const ClientOptions& client);
+void add_plot_command(CLI::App& app, const ClientOptions& client);
 
 }  // namespace pipeflow::client

@@ -18,6 +18,7 @@ packages=(
   libcli11-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libplplot-dev plplot-driver-cairo
 )
 
 for arg in "$@"; do

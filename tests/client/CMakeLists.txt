@@ -2,3 +2,8 @@
 pipeflow_test(client_output_test
   SOURCES output_test.cpp
   LIBS pipeflow_client)
+
+# The figures: files written, and pixels rendered in memory.
+pipeflow_test(client_figures_test
+  SOURCES figures_test.cpp
+  LIBS pipeflow_client)

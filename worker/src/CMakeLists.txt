@@ -16,12 +16,15 @@ add_library(pipeflow_scene
 target_include_directories(pipeflow_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_scene PUBLIC pipeflow_scene_file pipeflow_dem)
 
-# The run file: H5MD 1.1 written from observers on the time loop, and read back.
-add_library(pipeflow_h5md
-  h5md_writer.cpp
-  run_file.cpp)
+# Reading a run file back: HDF5 only, no DEM code (the client's plots use it).
+add_library(pipeflow_run_file run_file.cpp)
+target_include_directories(pipeflow_run_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_run_file PRIVATE HDF5::HDF5)
+
+# The run file: H5MD 1.1 written from observers on the time loop.
+add_library(pipeflow_h5md h5md_writer.cpp)
 target_include_directories(pipeflow_h5md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_h5md PUBLIC pipeflow_scene PRIVATE HDF5::HDF5)
+target_link_libraries(pipeflow_h5md PUBLIC pipeflow_scene pipeflow_run_file PRIVATE HDF5::HDF5)
 
 # One local run of a prepared scene: progress, output file, summary, saved state.
 add_library(pipeflow_local_run
