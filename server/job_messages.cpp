@@ -53,7 +53,7 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
       message.mutable_failure()->set_message(std::string("the stored scene does not load: ") + e.what());
     }
   }
-  message.set_scene_hash(std::stoull(job.scene_hash, nullptr, 16));
+  message.set_scene_hash(std::strtoull(job.scene_hash.c_str(), nullptr, 16));  // 0 if not hex: never throws
   message.set_code_version(options.code_version);
   if (job.result_of) message.set_result_of(to_string(*job.result_of));
   message.set_attempts(static_cast<std::uint32_t>(job.failed_attempts));

@@ -21,6 +21,7 @@ std::uint64_t LiveView::add_row(JobId job, const v1::FieldRow& row) {
 
 void LiveView::finish(JobId job) {
   std::lock_guard lock(mutex_);
+  std::erase(finished_, job);  // a job retried and finished again is counted from its latest end
   finished_.push_back(job);
   if (finished_.size() <= kKeptFinished) return;
   if (const auto entry = jobs_.find(finished_.front()); entry != jobs_.end()) {

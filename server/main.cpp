@@ -62,6 +62,10 @@ int serve(const ServerOptions& options) {
               << " is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file\n";
     return 2;
   }
+  if (!options.worker_token_file.empty() && options.token_file.empty()) {
+    std::cerr << "pipeflow-server: --worker-token-file needs --token-file (without it every call is let in)\n";
+    return 2;
+  }
   if (secure && (options.tls_cert.empty() || options.tls_key.empty())) {
     std::cerr << "pipeflow-server: TLS needs both --tls-cert and --tls-key\n";
     return 2;

@@ -24,6 +24,7 @@ constexpr std::uint32_t kDefaultPageSize = 1000;
 constexpr std::uint32_t kMaxPageSize = 10000;
 constexpr int kWatchEventJobs = 1000;
 constexpr auto kWatchKeepalive = std::chrono::seconds(10);
+constexpr std::size_t kWatchEventBytes = 1 << 20;
 constexpr std::size_t kResultChunkBytes = 1 << 20;
 
 #define PIPEFLOW_CHECK_ACCESS(context)                                                          \
@@ -224,6 +225,7 @@ grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::Can
   PIPEFLOW_CHECK_ACCESS(context);
   auto cancelled = change_jobs(request->id(), JobState::cancelled, &JobStore::cancel, &JobStore::cancel);
   if (auto* error = std::get_if<grpc::Status>(&cancelled)) return *error;
+  if (const auto job = parse_job_id(request->id())) coordinator_.live().finish(*job);
   response->set_cancelled(std::get<std::int64_t>(cancelled));
   return grpc::Status::OK;
 }
@@ -354,7 +356,7 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     return failed_precondition("FIT", request->sweep_id(), std::string(v1::StudyFit_Name(request->fit())) + ": " + e.what());
   } catch (const worker::SceneError& e) {
     return internal_error(std::string("a stored scene no longer loads: ") + e.what());
-  } catch (const worker::RunFileError& e) {
+  } catch (const std::exception& e) {  // a result file that does not read, or lacks a dataset
     return internal_error(std::string("a stored result file does not read: ") + e.what());
   }
   return grpc::Status::OK;
@@ -402,9 +404,17 @@ grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::Watc
       *events[0].mutable_counts() = counts(*found);
     }
     if (request->field_rows()) {
-      for (v1::FieldRow& row : coordinator_.live().rows_from(std::get<JobId>(id), rows_sent))
-        *events[0].add_field_rows() = std::move(row);
-      rows_sent += events[0].field_rows_size();
+      // At most about 1 MiB of rows an event, below gRPC's default message limit of 4 MiB.
+      std::size_t bytes = 0;
+      for (v1::FieldRow& row : coordinator_.live().rows_from(std::get<JobId>(id), rows_sent)) {
+        bytes += row.ByteSizeLong();
+        if (bytes > kWatchEventBytes && events.back().field_rows_size() > 0) {
+          events.emplace_back().mutable_time()->CopyFrom(events[0].time());
+          bytes = row.ByteSizeLong();
+        }
+        *events.back().add_field_rows() = std::move(row);
+        ++rows_sent;
+      }
     }
     const bool changed = events.size() > 1 || events[0].jobs_size() > 0 || events[0].field_rows_size() > 0;
     // An event at least every kWatchKeepalive, so that a watcher can tell a quiet sweep from a dead link.

@@ -25,10 +25,10 @@ Status sync_directory(const std::filesystem::path& directory) {
 
 }  // namespace
 
-IncomingFile::IncomingFile(std::filesystem::path final_path, const std::string& unique)
+IncomingFile::IncomingFile(std::filesystem::path final_path)
     : final_path_(std::move(final_path)), digest_(kFnv1aOffsetBasis) {
   temporary_path_ = final_path_;
-  temporary_path_ += "." + unique + ".partial";
+  temporary_path_ += ".partial";
 }
 
 IncomingFile::~IncomingFile() {
@@ -68,11 +68,16 @@ Status IncomingFile::commit(std::uint64_t size, std::uint64_t digest) {
   fd_ = -1;
   if (::rename(temporary_path_.c_str(), final_path_.c_str()) != 0) return io_error("cannot rename", temporary_path_);
   committed_ = true;
-  return sync_directory(final_path_.parent_path());
+  if (Status synced = sync_directory(final_path_.parent_path()); !synced.ok()) {
+    remove_committed();
+    return synced;
+  }
+  return Status();
 }
 
 void IncomingFile::remove_committed() {
   if (committed_) ::unlink(final_path_.c_str());
+  committed_ = false;
 }
 
 }  // namespace pipeflow::server

@@ -4,7 +4,6 @@
 // leaves a partial file where a result is expected. Removed unless committed.
 #include <cstdint>
 #include <filesystem>
-#include <string>
 #include <string_view>
 
 #include "status.h"
@@ -13,8 +12,7 @@ namespace pipeflow::server {
 
 class IncomingFile {
  public:
-  // `unique` tells this upload's temporary file from another's for the same final name.
-  IncomingFile(std::filesystem::path final_path, const std::string& unique);
+  explicit IncomingFile(std::filesystem::path final_path);
   ~IncomingFile();
   IncomingFile(const IncomingFile&) = delete;
   IncomingFile& operator=(const IncomingFile&) = delete;

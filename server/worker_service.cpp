@@ -115,9 +115,9 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
     return to_grpc(ended, header.job_id());
   }
 
-  // Distinct temporary names, so that two calls for one attempt never write the same file.
+  // Distinct names for every call, so that two calls for one attempt never write or remove each other's file.
   static std::atomic<std::uint64_t> uploads{0};
-  const std::string name = header.job_id() + "-" + short_token(token) + ".h5";
+  const std::string name = header.job_id() + "-" + short_token(token) + "-" + std::to_string(uploads++) + ".h5";
   std::optional<IncomingFile> file;
   while (reader->Read(&message)) {
     switch (message.part_case()) {
@@ -131,7 +131,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         if (replay) break;
         if (message.result_chunk().data().size() > kMaxChunkBytes)
           return resource_exhausted("result_chunk.data", "chunks are at most 1 MiB");
-        if (!file) file.emplace(coordinator_.results_dir() / name, std::to_string(uploads++));
+        if (!file) file.emplace(coordinator_.results_dir() / name);
         if (auto status = file->append(message.result_chunk().offset(), message.result_chunk().data()); !status.ok())
           return to_grpc(status, header.job_id());
         break;
@@ -140,6 +140,12 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         response->set_committed(replay);
         if (replay) return grpc::Status::OK;
         const v1::UploadEnd& end = message.end();
+        if (!end.has_summary() && !end.has_failure())
+          return invalid_argument("end.outcome", "is missing: a summary or a failure");
+        if (end.has_failure() && end.failure().kind() == v1::FAILURE_KIND_UNSPECIFIED)
+          return invalid_argument("end.failure.kind", "is unspecified");
+        if (end.has_summary() && end.result_size() == 0)
+          return invalid_argument("end.result_size", "is 0: a finished run has a file");
         std::string result_path;
         if (end.result_size() > 0 || file) {
           if (!file) return invalid_argument("end.result_size", "is " + std::to_string(end.result_size()) +
@@ -148,20 +154,11 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
             return to_grpc(status, header.job_id());
           result_path = "results/" + name;
         }
-        Result<Job> stored = Status(StatusCode::invalid_argument, "end.outcome is missing: a summary or a failure");
-        if (end.has_summary()) {
-          if (result_path.empty()) return invalid_argument("end.result_size", "is 0: a finished run has a file");
-          stored = coordinator_.with_store([&](JobStore& store, Timestamp now) {
-            return store.complete(job, token, result_path, to_json(end.summary()), now);
-          });
-        } else if (end.has_failure()) {
-          const v1::FailureKind kind = end.failure().kind();
-          if (kind == v1::FAILURE_KIND_UNSPECIFIED) return invalid_argument("end.failure.kind", "is unspecified");
-          const Failure failure = kind == v1::WORKER_ERROR ? Failure::retryable : Failure::permanent;
-          stored = coordinator_.with_store([&](JobStore& store, Timestamp now) {
-            return store.fail(job, token, to_json(end.failure()), failure, now, result_path);
-          });
-        }
+        const auto stored = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<Job> {
+          if (end.has_summary()) return store.complete(job, token, result_path, to_json(end.summary()), now);
+          const Failure failure = end.failure().kind() == v1::WORKER_ERROR ? Failure::retryable : Failure::permanent;
+          return store.fail(job, token, to_json(end.failure()), failure, now, result_path);
+        });
         if (!stored.ok() || stored->result_path != result_path) {
           if (file) file->remove_committed();  // refused, or an identical upload committed first
         }

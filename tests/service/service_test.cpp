@@ -5,6 +5,7 @@
 
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
+#include "fnv1a.h"
 #include "job_store.h"
 #include "run_file.h"
 #include "scene_file.h"
@@ -494,6 +495,10 @@ TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
   v1::UploadRequest chunk_at_0 = chunk_at_5;
   chunk_at_0.mutable_result_chunk()->set_offset(0);
   EXPECT_EQ(upload({header, chunk_at_0, end}).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  v1::UploadRequest no_outcome;  // a whole file with its digest, but neither summary nor failure
+  no_outcome.mutable_end()->set_result_size(5);
+  no_outcome.mutable_end()->set_result_digest(fnv1a64("bytes"));
+  EXPECT_EQ(upload({header, chunk_at_0, no_outcome}).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(get_job(*stub, queued).state(), v1::RUNNING);
   EXPECT_TRUE(result_files(server.data_dir()).empty()) << "refused uploads leave no file";
 

@@ -137,9 +137,10 @@ void JobAttempt::report_until_done() {
   const auto interval = std::chrono::duration<double>(assignment_.heartbeat_interval());
   std::unique_lock lock(mutex_);
   while (!wake_reporter_.wait_for(lock, interval, [this] { return done_; })) {
+    const bool rows_due = !run_over_;
     lock.unlock();
     heartbeat();
-    if (stop_ == Stop::none) send_rows();
+    if (stop_ == Stop::none && rows_due) send_rows();
     lock.lock();
   }
 }
@@ -177,6 +178,15 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
         offset += piece.size();
         digest = fnv1a64(piece, digest);
       }
+      std::error_code error;
+      if (open && offset != std::filesystem::file_size(*file, error)) {
+        // A short read must not commit a truncated file: the call is dropped, and the job goes to
+        // another attempt when this one's lease lapses.
+        context->TryCancel();
+        stream->Finish();
+        log("cannot read all of " + file->string() + "; the result is not uploaded");
+        return;
+      }
       sent_end.set_result_size(offset);
       sent_end.set_result_digest(digest);
     }
@@ -199,8 +209,20 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
 }
 
 void JobAttempt::execute() {
-  std::filesystem::create_directories(work_dir_);
-  const std::filesystem::path output = work_dir_ / (assignment_.job_id() + ".h5");
+  // The attempt's own names: another attempt at the same job may run in this process meanwhile.
+  const std::filesystem::path output =
+      work_dir_ / (assignment_.job_id() + "-" + assignment_.attempt_token().substr(0, 16) + ".h5");
+  try {
+    run_and_upload(output);
+  } catch (const std::exception& e) {
+    log(std::string("the attempt failed on this machine: ") + e.what());
+  }
+  std::error_code ignored;
+  std::filesystem::remove(output, ignored);
+  std::filesystem::remove(partial_output_path(output), ignored);
+}
+
+void JobAttempt::run_and_upload(const std::filesystem::path& output) {
   std::optional<PreparedScene> prepared;
   try {
     prepared.emplace(prepare_scene(assignment_.scene()));
@@ -208,12 +230,27 @@ void JobAttempt::execute() {
     upload_outcome(failure(v1::BAD_SCENE, scene_problems(e)), nullptr);
     return;
   }
+  std::filesystem::create_directories(work_dir_);
   total_steps_ = prepared->derived.total_steps;
   particles_ = static_cast<std::int64_t>(prepared->derived.particles);
   last_sample_wall_ = std::chrono::steady_clock::now();
   log("running: " + std::to_string(total_steps_) + " steps");
 
+  // The reporter heartbeats until the upload is over, so that the lease holds while the file goes.
   std::thread reporter([this] { report_until_done(); });
+  struct JoinReporter {
+    JobAttempt& attempt;
+    std::thread& reporter;
+    ~JoinReporter() {
+      {
+        std::lock_guard lock(attempt.mutex_);
+        attempt.done_ = true;
+      }
+      attempt.wake_reporter_.notify_all();
+      reporter.join();
+    }
+  } join_reporter{*this, reporter};
+
   v1::UploadEnd end;
   std::optional<std::filesystem::path> file;
   try {
@@ -227,25 +264,20 @@ void JobAttempt::execute() {
     end = failure(v1::BAD_SCENE, scene_problems(e));
   } catch (const dem::InstabilityError& e) {
     end = failure(v1::UNSTABLE, e.what());
-    if (std::filesystem::exists(partial_output_path(output))) file = partial_output_path(output);
+    std::error_code error;
+    if (std::filesystem::exists(partial_output_path(output), error)) file = partial_output_path(output);
   } catch (const std::exception& e) {
     end = failure(v1::WORKER_ERROR, e.what());
   }
   {
     std::lock_guard lock(mutex_);
-    done_ = true;
+    run_over_ = true;  // the remaining rows go with the outcome
   }
-  wake_reporter_.notify_all();
-  reporter.join();
-
   if (stop_ == Stop::none) {
     upload_outcome(end, file ? &*file : nullptr);
   } else {
     log(stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
   }
-  std::error_code ignored;
-  std::filesystem::remove(output, ignored);
-  std::filesystem::remove(partial_output_path(output), ignored);
 }
 
 }  // namespace pipeflow::worker

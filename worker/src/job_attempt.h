@@ -27,6 +27,7 @@ class JobAttempt : public RunMonitor {
  private:
   enum class Stop { none, cancelled, abandoned };
 
+  void run_and_upload(const std::filesystem::path& output);
   void report_until_done();
   void heartbeat();
   void send_rows();
@@ -41,7 +42,8 @@ class JobAttempt : public RunMonitor {
 
   std::mutex mutex_;  // guards what the run thread and the reporter share
   std::condition_variable wake_reporter_;
-  bool done_ = false;
+  bool done_ = false;      // the attempt is over: the reporter stops
+  bool run_over_ = false;  // the run is over: no more rows on their own, the outcome carries the rest
   v1::Progress progress_;
   std::vector<v1::FieldRow> rows_;  // all rows: after a server restart it asks for them again
   std::uint64_t rows_acknowledged_ = 0;
