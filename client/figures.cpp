@@ -83,9 +83,12 @@ void draw_field(const Field& field) {
              sub_ticks, n_values, range_values);
 }
 
-void draw_series(const Series& series) {
+void check(const Series& series) {
   if (series.times.empty() || series.times.size() != series.values.size())
     throw std::invalid_argument("the series '" + series.title + "' is empty or ragged");
+}
+
+void draw_series(const Series& series) {
   const auto [low, high] = std::minmax_element(series.values.begin(), series.values.end());
   const double margin = *high > *low ? 0.05 * (*high - *low) : 1;
   pladv(0);
@@ -106,6 +109,7 @@ std::vector<std::filesystem::path> plot_field(const Field& field, const std::fil
 }
 
 std::vector<std::filesystem::path> plot_series(const Series& series, const std::filesystem::path& stem) {
+  check(series);  // before a page is opened: a drawing that throws would leave PLplot's stream open
   return both_formats(stem, [&] { draw_series(series); });
 }
 

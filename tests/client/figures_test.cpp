@@ -99,6 +99,7 @@ TEST(Figures, RefuseAnEmptyOrRaggedField) {
   ragged.values.pop_back();
   EXPECT_THROW(plot_field(ragged, "unused"), std::invalid_argument);
   EXPECT_THROW(plot_series(Series{{0, 1}, {0}, "ragged", "-"}, "unused"), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists("unused.png")) << "refused before any file is opened";
 }
 
 }  // namespace
