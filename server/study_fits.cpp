@@ -90,9 +90,8 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
       if (paper) p.set_paper(*paper);
     };
     // PHYSICS.md §10.4: t0 = 0.012 s / Vf^2 and tau = 1.6 s.
-    const std::optional<double> paper_t0 =
-        point.fill_fraction > 0 ? std::optional(0.012 / (point.fill_fraction * point.fill_fraction)) : std::nullopt;
-    add("t0", jamming.t0, paper_t0);
+    const double paper_t0 = point.fill_fraction > 0 ? 0.012 / (point.fill_fraction * point.fill_fraction) : 0;
+    add("t0", jamming.t0, paper_t0 > 0 ? std::optional(paper_t0) : std::nullopt);
     add("t50", jamming.t50, std::nullopt);
     add("tau", jamming.tau, 1.6);
     if (jamming.t0 && point.fill_fraction > 0) onsets.push_back({{point.fill_fraction}, *jamming.t0, 0});
