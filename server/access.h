@@ -27,3 +27,9 @@ class AccessControl {
 };
 
 }  // namespace pipeflow::server
+
+// The first line of every RPC handler: returns the refusal unless the caller may use `service`.
+#define PIPEFLOW_RETURN_IF_DENIED(access, context, service)                                         \
+  do {                                                                                              \
+    if (auto access_status_ = (access).check(*(context), (service)); !access_status_.ok()) return access_status_; \
+  } while (false)

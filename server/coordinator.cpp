@@ -33,7 +33,7 @@ Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions&
 }
 
 Coordinator::Coordinator(JobStore store, const CoordinatorOptions& options, int lock)
-    : options_(options), results_dir_(options.data_dir / "results"), lock_(lock), store_(std::move(store)) {
+    : options_(options), lock_(lock), store_(std::move(store)) {
   maintenance_ = std::thread([this] { maintain(); });
 }
 

@@ -48,7 +48,7 @@ class Coordinator {
 
   LiveView& live() { return live_; }
   const CoordinatorOptions& options() const { return options_; }
-  const std::filesystem::path& results_dir() const { return results_dir_; }
+  std::filesystem::path results_dir() const { return options_.data_dir / "results"; }
   static Timestamp now();
 
  private:
@@ -56,7 +56,6 @@ class Coordinator {
   void maintain();
 
   CoordinatorOptions options_;
-  std::filesystem::path results_dir_;
   int lock_;  // flock on DIR/server.lock, held while the server runs
   std::mutex mutex_;
   JobStore store_;

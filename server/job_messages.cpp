@@ -31,10 +31,6 @@ v1::JobState to_message(JobState state) {
   return v1::JOB_STATE_UNSPECIFIED;
 }
 
-bool finished(JobState state) {
-  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
-}
-
 }  // namespace
 
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options) {
@@ -61,10 +57,9 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
   if (job.worker_id) message.set_worker_id(*job.worker_id);
   *message.mutable_submitted_at() = to_message(job.created_at);
   if (job.started_at) *message.mutable_started_at() = to_message(*job.started_at);
-  if (finished(job.state)) *message.mutable_finished_at() = to_message(job.updated_at);
+  if (is_finished(job.state)) *message.mutable_finished_at() = to_message(job.updated_at);
   if (const auto progress = live.progress(job.id)) *message.mutable_progress() = *progress;
-  if (job.summary_json && !JsonStringToMessage(*job.summary_json, message.mutable_summary()).ok())
-    message.clear_summary();
+  if (const auto summary = summary_of(job)) *message.mutable_summary() = *summary;
   if (job.failure_reason) *message.mutable_failure() = failure_from_text(*job.failure_reason);
   if (job.result_path) {
     std::error_code error;
@@ -80,6 +75,12 @@ std::string to_json(const google::protobuf::Message& message) {
   options.preserve_proto_field_names = true;
   (void)google::protobuf::util::MessageToJsonString(message, &json, options);
   return json;
+}
+
+std::optional<v1::RunSummary> summary_of(const Job& job) {
+  v1::RunSummary summary;
+  if (!job.summary_json || !JsonStringToMessage(*job.summary_json, &summary).ok()) return std::nullopt;
+  return summary;
 }
 
 v1::Failure failure_from_text(const std::string& text) {

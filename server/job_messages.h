@@ -1,6 +1,7 @@
 #pragma once
 // The store's rows as the contract's messages, and back: jobs, summaries, failures and sweep points.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,8 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
 
 // Summaries and failures are stored as the JSON of their messages.
 std::string to_json(const google::protobuf::Message& message);
+// The job's stored summary; empty when it has none.
+std::optional<v1::RunSummary> summary_of(const Job& job);
 // Empty message when the stored text is not JSON of it (a reason written by the store itself).
 v1::Failure failure_from_text(const std::string& text);
 

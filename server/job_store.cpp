@@ -270,6 +270,10 @@ std::optional<SweepId> parse_sweep_id(std::string_view text) {
 
 std::string_view to_string(JobState state) { return kStateNames[static_cast<int>(state)]; }
 
+bool is_finished(JobState state) {
+  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
+}
+
 std::int64_t Sweep::job_count() const { return std::accumulate(job_counts.begin(), job_counts.end(), std::int64_t{0}); }
 
 Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options& options) {
@@ -401,9 +405,11 @@ Result<std::vector<JobId>> JobStore::requeue_expired(Timestamp now) {
   return requeued;
 }
 
-Result<std::optional<std::string>> JobStore::attempt_outcome(JobId job, std::string_view token) {
+Result<bool> JobStore::attempt_committed(JobId job, std::string_view token) {
   PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
-  return attempt.outcome;
+  if (attempt.outcome == "succeeded") return true;
+  if (attempt.outcome) return refuse_ended(job, *attempt.outcome);
+  return false;
 }
 
 Result<Job> JobStore::fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now,

@@ -32,6 +32,8 @@ using Timestamp = std::chrono::sys_time<std::chrono::milliseconds>;
 enum class JobState { queued, running, succeeded, failed, cancelled };
 inline constexpr int kJobStateCount = 5;
 std::string_view to_string(JobState state);
+// succeeded, failed or cancelled: nothing more happens to the job unless it is retried.
+bool is_finished(JobState state);
 
 struct JobId {
   std::int64_t value = 0;
@@ -158,9 +160,10 @@ class JobStore {
   // (as for complete()).
   Result<Job> fail(JobId job, std::string_view token, std::string_view reason, Failure failure, Timestamp now,
                    std::string_view result_path = {});
-  // What became of the attempt with this token: empty while it runs, else its outcome ("succeeded",
-  // "failed", "lost", "cancelled"). NOT_FOUND for no such job, ABORTED for a token not of that job.
-  Result<std::optional<std::string>> attempt_outcome(JobId job, std::string_view token);
+  // Whether an upload with this token may go on: false while the attempt runs, true when it already
+  // committed its result (a replay, which stores nothing). Refused as heartbeat() refuses: ABORTED for a
+  // stale token or an attempt ended otherwise, FAILED_PRECONDITION for a cancelled job, NOT_FOUND.
+  Result<bool> attempt_committed(JobId job, std::string_view token);
   // Commits the result, once: repeating the call with the same token returns the stored job unchanged.
   Result<Job> complete(JobId job, std::string_view token, std::string_view result_path, std::string_view summary_json,
                        Timestamp now);

@@ -3,6 +3,7 @@
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/time_util.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -10,6 +11,7 @@
 #include <variant>
 
 #include "job_messages.h"
+#include "result_file.h"
 #include "rpc_status.h"
 #include "run_file.h"
 #include "scene_file.h"
@@ -25,25 +27,8 @@ constexpr std::uint32_t kMaxPageSize = 10000;
 constexpr int kWatchEventJobs = 1000;
 constexpr auto kWatchKeepalive = std::chrono::seconds(10);
 constexpr std::size_t kWatchEventBytes = 1 << 20;
-constexpr std::size_t kResultChunkBytes = 1 << 20;
-
-#define PIPEFLOW_CHECK_ACCESS(context)                                                          \
-  do {                                                                                          \
-    if (auto access_status_ = access_.check(*(context), ServiceName::pipeflow); !access_status_.ok()) \
-      return access_status_;                                                                    \
-  } while (false)
 
 using JobOrSweep = std::variant<JobId, SweepId>;
-
-// A job or sweep id from a request field, or INVALID_ARGUMENT naming the field.
-std::variant<JobOrSweep, grpc::Status> parse_id(const std::string& text, const std::string& field, bool sweeps_too) {
-  if (const auto job = parse_job_id(text)) return JobOrSweep(*job);
-  if (sweeps_too) {
-    if (const auto sweep = parse_sweep_id(text)) return JobOrSweep(*sweep);
-  }
-  return invalid_argument(field, "is '" + text + "'; expected " + (sweeps_too ? "a job id (j42) or a sweep id (s7)"
-                                                                                 : "a job id (j42)"));
-}
 
 std::optional<JobState> to_state(v1::JobState state) {
   switch (state) {
@@ -54,10 +39,6 @@ std::optional<JobState> to_state(v1::JobState state) {
     case v1::CANCELLED: return JobState::cancelled;
     default: return std::nullopt;
   }
-}
-
-bool finished(JobState state) {
-  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
 }
 
 // Every job of a sweep, fetched in pages so that the store is not held for long.
@@ -72,13 +53,15 @@ Result<std::vector<Job>> sweep_jobs(Coordinator& coordinator, SweepId sweep) {
   }
 }
 
-v1::SweepCounts counts(const Sweep& sweep) {
+v1::SweepCounts counts(const std::vector<Job>& jobs) {
+  std::array<std::uint64_t, kJobStateCount> in{};
+  for (const Job& job : jobs) ++in[static_cast<int>(job.state)];
   v1::SweepCounts counts;
-  counts.set_queued(sweep.jobs_in(JobState::queued));
-  counts.set_running(sweep.jobs_in(JobState::running));
-  counts.set_succeeded(sweep.jobs_in(JobState::succeeded));
-  counts.set_failed(sweep.jobs_in(JobState::failed));
-  counts.set_cancelled(sweep.jobs_in(JobState::cancelled));
+  counts.set_queued(in[static_cast<int>(JobState::queued)]);
+  counts.set_running(in[static_cast<int>(JobState::running)]);
+  counts.set_succeeded(in[static_cast<int>(JobState::succeeded)]);
+  counts.set_failed(in[static_cast<int>(JobState::failed)]);
+  counts.set_cancelled(in[static_cast<int>(JobState::cancelled)]);
   return counts;
 }
 
@@ -120,7 +103,7 @@ v1::Job PipeflowService::message(const Job& job, bool with_scenes) const {
 
 grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::SubmitRequest* request,
                                      v1::SubmitResponse* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   if (!request->has_scene()) return invalid_argument("scene", "is missing");
   worker::PreparedScene prepared;
   try {
@@ -143,7 +126,7 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
 
 grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1::SubmitSweepRequest* request,
                                           v1::SubmitSweepResponse* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   if (!request->has_sweep()) return invalid_argument("sweep", "is missing");
   std::vector<SweepPoint> points;
   try {
@@ -175,11 +158,12 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
 
 grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,
                                        v1::ListJobsResponse* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   JobFilter filter;
   if (!request->sweep_id().empty()) {
-    filter.sweep = parse_sweep_id(request->sweep_id());
-    if (!filter.sweep) return invalid_argument("sweep_id", "is '" + request->sweep_id() + "'; expected s7 or so");
+    const auto sweep = sweep_id_field(request->sweep_id(), "sweep_id");
+    if (const auto* error = std::get_if<grpc::Status>(&sweep)) return *error;
+    filter.sweep = std::get<SweepId>(sweep);
   }
   if (request->state() != v1::JOB_STATE_UNSPECIFIED) {
     filter.state = to_state(request->state());
@@ -211,10 +195,10 @@ grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::L
 
 grpc::Status PipeflowService::GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,
                                      v1::Job* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
-  const auto id = parse_job_id(request->job_id());
-  if (!id) return invalid_argument("job_id", "is '" + request->job_id() + "'; expected a job id (j42)");
-  auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*id); });
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
+  const auto id = job_id_field(request->job_id(), "job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(std::get<JobId>(id)); });
   if (!job.ok()) return to_grpc(job.status(), request->job_id());
   *response = message(*job, true);
   return grpc::Status::OK;
@@ -222,7 +206,7 @@ grpc::Status PipeflowService::GetJob(grpc::ServerContext* context, const v1::Get
 
 grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::CancelRequest* request,
                                      v1::CancelResponse* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   auto cancelled = change_jobs(request->id(), JobState::cancelled, &JobStore::cancel, &JobStore::cancel);
   if (auto* error = std::get_if<grpc::Status>(&cancelled)) return *error;
   if (const auto job = parse_job_id(request->id())) coordinator_.live().finish(*job);
@@ -232,7 +216,7 @@ grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::Can
 
 grpc::Status PipeflowService::Retry(grpc::ServerContext* context, const v1::RetryRequest* request,
                                     v1::RetryResponse* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   auto requeued = change_jobs(request->id(), JobState::queued, &JobStore::retry, &JobStore::retry);
   if (auto* error = std::get_if<grpc::Status>(&requeued)) return *error;
   coordinator_.job_queued();
@@ -242,8 +226,8 @@ grpc::Status PipeflowService::Retry(grpc::ServerContext* context, const v1::Retr
 
 std::variant<std::int64_t, grpc::Status> PipeflowService::change_jobs(const std::string& id, JobState entered,
                                                                       JobChange job_change, SweepChange sweep_change) {
-  auto parsed = parse_id(id, "id", true);
-  if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
+  const auto parsed = job_or_sweep_id_field(id, "id");
+  if (const auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
   const JobOrSweep target = std::get<JobOrSweep>(parsed);
   auto changed = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
     if (const auto* job = std::get_if<JobId>(&target)) {
@@ -261,10 +245,10 @@ std::variant<std::int64_t, grpc::Status> PipeflowService::change_jobs(const std:
 
 grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::GetResultRequest* request,
                                         grpc::ServerWriter<v1::ResultChunk>* writer) {
-  PIPEFLOW_CHECK_ACCESS(context);
-  const auto id = parse_job_id(request->job_id());
-  if (!id) return invalid_argument("job_id", "is '" + request->job_id() + "'; expected a job id (j42)");
-  auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*id); });
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
+  const auto id = job_id_field(request->job_id(), "job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(std::get<JobId>(id)); });
   if (!job.ok()) return to_grpc(job.status(), request->job_id());
   if (!job->result_path) {
     return failed_precondition("STATE", request->job_id(),
@@ -273,7 +257,7 @@ grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::
   }
   std::ifstream file(coordinator_.options().data_dir / *job->result_path, std::ios::binary);
   if (!file) return internal_error("the result file of " + request->job_id() + " is missing: " + *job->result_path);
-  std::string buffer(kResultChunkBytes, '\0');
+  std::string buffer(kMaxResultChunkBytes, '\0');
   v1::ResultChunk chunk;
   std::uint64_t offset = 0;
   while (file.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || file.gcount() > 0) {
@@ -287,12 +271,13 @@ grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::
 
 grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::GetStudyRequest* request,
                                        v1::Study* response) {
-  PIPEFLOW_CHECK_ACCESS(context);
-  const auto sweep = parse_sweep_id(request->sweep_id());
-  if (!sweep) return invalid_argument("sweep_id", "is '" + request->sweep_id() + "'; expected a sweep id (s7)");
-  auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*sweep); });
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
+  const auto id = sweep_id_field(request->sweep_id(), "sweep_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  const SweepId sweep = std::get<SweepId>(id);
+  auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(sweep); });
   if (!found.ok()) return to_grpc(found.status(), request->sweep_id());
-  auto jobs = sweep_jobs(coordinator_, *sweep);
+  auto jobs = sweep_jobs(coordinator_, sweep);
   if (!jobs.ok()) return to_grpc(jobs.status(), request->sweep_id());
 
   // One row per point of the non-seed axes, in point order; the seeds are the runs of a row.
@@ -320,16 +305,15 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     }
     Runs& runs = rows[entry->second];
     runs.row.set_runs(runs.row.runs() + 1);
-    const v1::Job summary = message(job, false);
-    if (job.state != JobState::succeeded || !summary.has_summary()) continue;
+    const std::optional<v1::RunSummary> summary = summary_of(job);
+    if (job.state != JobState::succeeded || !summary) continue;
     runs.row.set_succeeded(runs.row.succeeded() + 1);
-    runs.mass_flux.push_back(summary.summary().mass_flux());
-    runs.velocity.push_back(summary.summary().mean_axial_velocity());
-    runs.sigma.push_back(summary.summary().mass_flux_z0_sigma());
-    runs.wall_time.push_back(summary.summary().wall_time());
-    runs.jammed += summary.summary().jammed();
-    runs.jam_times.push_back(summary.summary().has_jam_time() ? std::optional(summary.summary().jam_time())
-                                                             : std::nullopt);
+    runs.mass_flux.push_back(summary->mass_flux());
+    runs.velocity.push_back(summary->mean_axial_velocity());
+    runs.sigma.push_back(summary->mass_flux_z0_sigma());
+    runs.wall_time.push_back(summary->wall_time());
+    runs.jammed += summary->jammed();
+    runs.jam_times.push_back(summary->has_jam_time() ? std::optional(summary->jam_time()) : std::nullopt);
     if (job.result_path) runs.result_paths.push_back(*job.result_path);
   }
   for (Runs& runs : rows) {
@@ -364,32 +348,34 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
 
 grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::WatchRequest* request,
                                     grpc::ServerWriter<v1::WatchEvent>* writer) {
-  PIPEFLOW_CHECK_ACCESS(context);
-  auto parsed = parse_id(request->id(), "id", true);
-  if (auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
+  const auto parsed = job_or_sweep_id_field(request->id(), "id");
+  if (const auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
   const JobOrSweep id = std::get<JobOrSweep>(parsed);
   if (request->field_rows() && !std::holds_alternative<JobId>(id))
     return invalid_argument("field_rows", "is for watching one job, not a sweep");
+  const auto* sweep = std::get_if<SweepId>(&id);
+  if (sweep) {  // a sweep's jobs are listed below; an unknown sweep would list none
+    auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*sweep); });
+    if (!found.ok()) return to_grpc(found.status(), request->id());
+  }
 
   std::map<JobId, std::string> last_sent;  // each job as last sent, serialized, to send only changes
   std::uint64_t rows_sent = 0;
   auto last_event = std::chrono::steady_clock::now();
   for (bool first = true;; first = false) {
-    auto jobs = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<std::vector<Job>> {
-      if (const auto* job = std::get_if<JobId>(&id)) {
-        PIPEFLOW_ASSIGN_OR_RETURN(auto one, store.get(*job));
-        return std::vector<Job>{std::move(one)};
-      }
-      return std::vector<Job>{};
-    });
-    if (jobs.ok() && std::holds_alternative<SweepId>(id)) jobs = sweep_jobs(coordinator_, std::get<SweepId>(id));
+    auto jobs = sweep ? sweep_jobs(coordinator_, *sweep)
+                      : coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<std::vector<Job>> {
+                          PIPEFLOW_ASSIGN_OR_RETURN(auto one, store.get(std::get<JobId>(id)));
+                          return std::vector<Job>{std::move(one)};
+                        });
     if (!jobs.ok()) return to_grpc(jobs.status(), request->id());
 
     std::vector<v1::WatchEvent> events(1);
     *events[0].mutable_time() = google::protobuf::util::TimeUtil::GetCurrentTime();
     bool all_finished = true;
     for (const Job& job : *jobs) {
-      all_finished = all_finished && finished(job.state);
+      all_finished = all_finished && is_finished(job.state);
       v1::Job current = message(job, false);
       std::string serialized = current.SerializeAsString();
       std::string& sent = last_sent[job.id];
@@ -398,11 +384,7 @@ grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::Watc
       if (events.back().jobs_size() == kWatchEventJobs) events.emplace_back().mutable_time()->CopyFrom(events[0].time());
       *events.back().add_jobs() = std::move(current);
     }
-    if (const auto* sweep = std::get_if<SweepId>(&id)) {
-      auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*sweep); });
-      if (!found.ok()) return to_grpc(found.status(), request->id());
-      *events[0].mutable_counts() = counts(*found);
-    }
+    if (sweep) *events[0].mutable_counts() = counts(*jobs);
     if (request->field_rows()) {
       // At most about 1 MiB of rows an event, below gRPC's default message limit of 4 MiB.
       std::size_t bytes = 0;

@@ -2,6 +2,7 @@
 // A result file arriving in pieces: written under a temporary name, checked against the size and digest
 // the worker sends, flushed to disk and only then renamed to its final name, so that a crash never
 // leaves a partial file where a result is expected. Removed unless committed.
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string_view>
@@ -9,6 +10,9 @@
 #include "status.h"
 
 namespace pipeflow::server {
+
+// The largest piece of a result file in one message, either way (service.proto: at most 1 MiB).
+inline constexpr std::size_t kMaxResultChunkBytes = 1 << 20;
 
 class IncomingFile {
  public:

@@ -59,6 +59,23 @@ grpc::Status resource_exhausted(const std::string& subject, const std::string& m
 
 grpc::Status internal_error(const std::string& message) { return grpc::Status(grpc::StatusCode::INTERNAL, message); }
 
+std::variant<JobId, grpc::Status> job_id_field(const std::string& text, const std::string& field) {
+  if (const auto job = parse_job_id(text)) return *job;
+  return invalid_argument(field, "is '" + text + "'; expected a job id (j42)");
+}
+
+std::variant<SweepId, grpc::Status> sweep_id_field(const std::string& text, const std::string& field) {
+  if (const auto sweep = parse_sweep_id(text)) return *sweep;
+  return invalid_argument(field, "is '" + text + "'; expected a sweep id (s7)");
+}
+
+std::variant<std::variant<JobId, SweepId>, grpc::Status> job_or_sweep_id_field(const std::string& text,
+                                                                               const std::string& field) {
+  if (const auto job = parse_job_id(text)) return std::variant<JobId, SweepId>(*job);
+  if (const auto sweep = parse_sweep_id(text)) return std::variant<JobId, SweepId>(*sweep);
+  return invalid_argument(field, "is '" + text + "'; expected a job id (j42) or a sweep id (s7)");
+}
+
 grpc::Status to_grpc(const Status& status, const std::string& subject) {
   switch (status.code()) {
     case StatusCode::ok:

@@ -3,8 +3,10 @@
 #include <grpcpp/support/status.h>
 
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "job_store.h"
 #include "scene_error.h"
 #include "status.h"
 
@@ -18,6 +20,13 @@ grpc::Status not_found(const std::string& resource_type, const std::string& name
 grpc::Status failed_precondition(const std::string& type, const std::string& subject, const std::string& message);
 grpc::Status resource_exhausted(const std::string& subject, const std::string& message);
 grpc::Status internal_error(const std::string& message);
+
+// The id in a request field, or INVALID_ARGUMENT naming the field.
+std::variant<JobId, grpc::Status> job_id_field(const std::string& text, const std::string& field);
+std::variant<SweepId, grpc::Status> sweep_id_field(const std::string& text, const std::string& field);
+// A job or a sweep, for the calls that take either.
+std::variant<std::variant<JobId, SweepId>, grpc::Status> job_or_sweep_id_field(const std::string& text,
+                                                                               const std::string& field);
 
 // A store's Status as the gRPC status the service answers with: NOT_FOUND, FAILED_PRECONDITION and
 // ABORTED get their detail, naming `subject` (the id asked for).

@@ -9,26 +9,11 @@
 #include "result_file.h"
 #include "rpc_status.h"
 #include "scene_file.h"
-#include "scene_preparation.h"
 
 namespace pipeflow::server {
 namespace {
 
 constexpr auto kLongestClaimWait = std::chrono::seconds(30);
-constexpr std::size_t kMaxChunkBytes = 1 << 20;
-
-#define PIPEFLOW_CHECK_WORKER_ACCESS(context)                                                      \
-  do {                                                                                             \
-    if (auto access_status_ = access_.check(*(context), ServiceName::worker); !access_status_.ok()) \
-      return access_status_;                                                                       \
-  } while (false)
-
-grpc::Status parse_job(const std::string& text, JobId& job) {
-  const auto parsed = parse_job_id(text);
-  if (!parsed) return invalid_argument("job_id", "is '" + text + "'; expected a job id (j42)");
-  job = *parsed;
-  return grpc::Status::OK;
-}
 
 std::string short_token(const std::string& token) { return token.substr(0, 16); }
 
@@ -36,7 +21,7 @@ std::string short_token(const std::string& token) { return token.substr(0, 16); 
 
 grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimRequest* request,
                                   v1::ClaimResponse* response) {
-  PIPEFLOW_CHECK_WORKER_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   if (request->worker_id().empty()) return invalid_argument("worker_id", "is empty");
   const CoordinatorOptions& options = coordinator_.options();
   if (request->code_version() != options.code_version) {
@@ -54,11 +39,10 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
     const ::pipeflow::server::Claim& claim = **claimed;
     const std::string job = to_string(claim.job.id);
     try {
-      const v1::Scene given = worker::parse_scene(claim.job.scene_text, job, false);
-      (void)worker::prepare_scene(given);  // throws if it no longer validates
-      *response->mutable_assignment()->mutable_scene() = given;
+      // Validated at submission; the worker validates it again as it prepares the run.
+      *response->mutable_assignment()->mutable_scene() = worker::parse_scene(claim.job.scene_text, job, false);
     } catch (const std::exception& e) {
-      // Validated at submission, so only a changed validation gets here: the job fails, not the worker.
+      // A stored scene that no longer parses: the job fails, not the worker.
       v1::Failure failure;
       failure.set_kind(v1::BAD_SCENE);
       failure.set_message(std::string("the stored scene no longer loads: ") + e.what());
@@ -80,9 +64,10 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
 
 grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
                                       v1::HeartbeatResponse* response) {
-  PIPEFLOW_CHECK_WORKER_ACCESS(context);
-  JobId job;
-  if (auto status = parse_job(request->job_id(), job); !status.ok()) return status;
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
+  const auto id = job_id_field(request->job_id(), "job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  const JobId job = std::get<JobId>(id);
   auto reply = coordinator_.with_store(
       [&](JobStore& store, Timestamp now) { return store.heartbeat(job, request->attempt_token(), now); });
   if (!reply.ok()) return to_grpc(reply.status(), request->job_id());
@@ -95,25 +80,19 @@ grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::He
 
 grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerReader<v1::UploadRequest>* reader,
                                    v1::UploadResponse* response) {
-  PIPEFLOW_CHECK_WORKER_ACCESS(context);
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   v1::UploadRequest message;
   if (!reader->Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
   const v1::UploadHeader header = message.header();
-  JobId job;
-  if (auto status = parse_job(header.job_id(), job); !status.ok()) return status;
+  const auto id = job_id_field(header.job_id(), "header.job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  const JobId job = std::get<JobId>(id);
   const std::string& token = header.attempt_token();
 
-  auto outcome = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.attempt_outcome(job, token); });
-  if (!outcome.ok()) return to_grpc(outcome.status(), header.job_id());
   // A replay of a committed attempt is answered as committed and stores nothing.
-  const bool replay = *outcome == "succeeded";
-  if (outcome->has_value() && !replay) {
-    const Status ended = **outcome == "cancelled"
-                             ? Status(StatusCode::failed_precondition, "job " + header.job_id() + " was cancelled")
-                             : Status(StatusCode::aborted, "this attempt at " + header.job_id() + " has ended (" +
-                                                               **outcome + ")");
-    return to_grpc(ended, header.job_id());
-  }
+  auto committed = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.attempt_committed(job, token); });
+  if (!committed.ok()) return to_grpc(committed.status(), header.job_id());
+  const bool replay = *committed;
 
   // Distinct names for every call, so that two calls for one attempt never write or remove each other's file.
   static std::atomic<std::uint64_t> uploads{0};
@@ -129,7 +108,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         break;
       case v1::UploadRequest::kResultChunk: {
         if (replay) break;
-        if (message.result_chunk().data().size() > kMaxChunkBytes)
+        if (message.result_chunk().data().size() > kMaxResultChunkBytes)
           return resource_exhausted("result_chunk.data", "chunks are at most 1 MiB");
         if (!file) file.emplace(coordinator_.results_dir() / name);
         if (auto status = file->append(message.result_chunk().offset(), message.result_chunk().data()); !status.ok())
@@ -163,7 +142,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
           if (file) file->remove_committed();  // refused, or an identical upload committed first
         }
         if (!stored.ok()) return to_grpc(stored.status(), "end");
-        if (stored->state != JobState::running && stored->state != JobState::queued) coordinator_.live().finish(job);
+        if (is_finished(stored->state)) coordinator_.live().finish(job);
         if (stored->state == JobState::queued) coordinator_.job_queued();
         response->set_committed(stored->state == JobState::succeeded);
         std::cerr << "pipeflow-server: " << header.job_id() << ' ' << to_string(stored->state) << '\n';

@@ -359,13 +359,13 @@ TEST_P(JobStoreTest, SweepJobsKeepTheirPointAndValues) {
 TEST_P(JobStoreTest, APermanentFailureKeepsItsPartialResultUntilRetried) {
   submit(1);
   const Claim claimed = claim();
-  EXPECT_FALSE(value_of(store().attempt_outcome(claimed.job.id, claimed.token)));
+  EXPECT_FALSE(value_of(store().attempt_committed(claimed.job.id, claimed.token)));
   const Job failed = value_of(
       store().fail(claimed.job.id, claimed.token, "unstable", Failure::permanent, kStart + 1s, "results/p.h5"));
   EXPECT_EQ(failed.state, JobState::failed);
   EXPECT_EQ(failed.result_path, "results/p.h5");
-  EXPECT_EQ(value_of(store().attempt_outcome(claimed.job.id, claimed.token)), "failed");
-  expect_code(store().attempt_outcome(claimed.job.id, "other").status(), StatusCode::aborted);
+  expect_code(store().attempt_committed(claimed.job.id, claimed.token).status(), StatusCode::aborted);  // failed
+  expect_code(store().attempt_committed(claimed.job.id, "other").status(), StatusCode::aborted);
   EXPECT_FALSE(value_of(store().retry(claimed.job.id, kStart + 2s)).result_path);
 }
 
