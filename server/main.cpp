@@ -10,7 +10,6 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 #include "access.h"
@@ -41,12 +40,6 @@ bool is_loopback(const std::string& address) {
   const auto colon = address.rfind(':');
   const std::string host = address.substr(0, colon);
   return host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host.starts_with("127.");
-}
-
-std::string read_file(const std::string& path) {
-  std::optional<std::string> content = pipeflow::worker::read_file(path);
-  if (!content) throw std::runtime_error("cannot read " + path);
-  return std::move(*content);
 }
 
 std::filesystem::path default_worker_program() {
@@ -81,7 +74,8 @@ int serve(const ServerOptions& options) {
     }
     if (secure) {
       grpc::SslServerCredentialsOptions ssl;
-      ssl.pem_key_cert_pairs.push_back({read_file(options.tls_key), read_file(options.tls_cert)});
+      ssl.pem_key_cert_pairs.push_back(
+          {pipeflow::worker::read_required_file(options.tls_key), pipeflow::worker::read_required_file(options.tls_cert)});
       credentials = grpc::SslServerCredentials(ssl);
     }
   } catch (const std::exception& e) {

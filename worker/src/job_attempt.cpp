@@ -46,12 +46,6 @@ v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
   return end;
 }
 
-std::string scene_problems(const SceneError& e) {
-  std::string text;
-  for (const SceneProblem& problem : e.problems()) text += (text.empty() ? "" : "; ") + problem.field + ": " + problem.message;
-  return text;
-}
-
 }  // namespace
 
 JobAttempt::JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
@@ -227,7 +221,7 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
   try {
     prepared.emplace(prepare_scene(assignment_.scene()));
   } catch (const SceneError& e) {
-    upload_outcome(failure(v1::BAD_SCENE, scene_problems(e)), nullptr);
+    upload_outcome(failure(v1::BAD_SCENE, e.what()), nullptr);
     return;
   }
   std::filesystem::create_directories(work_dir_);
@@ -261,7 +255,7 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
     *end.mutable_summary() = to_message(summary);
     file = output;
   } catch (const SceneError& e) {
-    end = failure(v1::BAD_SCENE, scene_problems(e));
+    end = failure(v1::BAD_SCENE, e.what());
   } catch (const dem::InstabilityError& e) {
     end = failure(v1::UNSTABLE, e.what());
     std::error_code error;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 namespace pipeflow::worker {
 
@@ -125,6 +126,12 @@ std::optional<std::string> read_file(const std::filesystem::path& path) {
   content << in.rdbuf();
   if (in.bad()) return std::nullopt;
   return content.str();
+}
+
+std::string read_required_file(const std::filesystem::path& path) {
+  std::optional<std::string> content = read_file(path);
+  if (!content) throw std::runtime_error("cannot read " + path.string());
+  return std::move(*content);
 }
 
 void read_message_file(const std::filesystem::path& path, std::string_view kind, pb::Message& message) {

@@ -24,6 +24,8 @@ v1::Scene parse_scene(const std::string& content, const std::string& origin, boo
 
 // The whole content of a file, or nothing when it cannot be read (the caller says what it was for).
 std::optional<std::string> read_file(const std::filesystem::path& path);
+// The same for a file that must be there (a token, a certificate): throws std::runtime_error otherwise.
+std::string read_required_file(const std::filesystem::path& path);
 
 // s without leading and trailing white space.
 std::string_view trim(std::string_view s);

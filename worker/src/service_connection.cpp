@@ -5,22 +5,13 @@
 #include "scene_file.h"
 
 namespace pipeflow::worker {
-namespace {
-
-std::string read_required(const std::string& path) {
-  std::optional<std::string> content = read_file(path);
-  if (!content) throw std::runtime_error("cannot read " + path);
-  return std::move(*content);
-}
-
-}  // namespace
 
 ServiceConnection::ServiceConnection(const ConnectionOptions& options) : address_(options.address) {
-  if (!options.token_file.empty()) token_ = std::string(trim(read_required(options.token_file)));
+  if (!options.token_file.empty()) token_ = std::string(trim(read_required_file(options.token_file)));
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!options.tls_ca_file.empty()) {
     grpc::SslCredentialsOptions ssl;
-    ssl.pem_root_certs = read_required(options.tls_ca_file);
+    ssl.pem_root_certs = read_required_file(options.tls_ca_file);
     credentials = grpc::SslCredentials(ssl);
   }
   grpc::ChannelArguments arguments;
