@@ -28,7 +28,6 @@ target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep 
 
 add_executable(pipeflow-server main.cpp)
 target_link_libraries(pipeflow-server PRIVATE pipeflow_service CLI11::CLI11)
-target_compile_definitions(pipeflow-server PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The paper's laws fitted to a study's points (Eigen's Levenberg-Marquardt); numerics only.

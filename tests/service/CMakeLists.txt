@@ -6,8 +6,7 @@ pipeflow_test(service_test
 target_include_directories(service_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(service_test PRIVATE
   PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
-  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
-  PIPEFLOW_VERSION="${PROJECT_VERSION}")
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>")
 add_dependencies(service_test pipeflow-server pipeflow-worker)
 
 # The pipeflow command as a user runs it, against real pipeflow-server and pipeflow-worker processes.

@@ -34,7 +34,6 @@ add_library(pipeflow_local_run
   state_file.cpp)
 target_include_directories(pipeflow_local_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md)
-target_compile_definitions(pipeflow_local_run PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
 
 add_executable(pipeflow-worker
   main.cpp
@@ -43,5 +42,4 @@ add_executable(pipeflow-worker
   service_connection.cpp
   job_attempt.cpp)
 target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run CLI11::CLI11)
-target_compile_definitions(pipeflow-worker PRIVATE PIPEFLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(pipeflow-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
