@@ -46,6 +46,16 @@ std::string submit(v1::Pipeflow::Stub& stub, const v1::Scene& scene, bool force 
   return response.job().id();
 }
 
+// Cancel of a job or sweep: the call's status, and how many jobs it cancelled in `cancelled`.
+grpc::Status cancel(v1::Pipeflow::Stub& stub, const std::string& id, std::uint64_t* cancelled = nullptr) {
+  v1::CancelRequest request;
+  request.set_id(id);
+  v1::CancelResponse response;
+  const grpc::Status status = stub.Cancel(context().get(), request, &response);
+  if (cancelled != nullptr) *cancelled = response.cancelled();
+  return status;
+}
+
 std::vector<v1::Job> list_jobs(v1::Pipeflow::Stub& stub, const std::string& sweep = "") {
   std::vector<v1::Job> jobs;
   v1::ListJobsRequest request;
@@ -300,11 +310,9 @@ TEST(Service, CancelledRunningJobStopsWithinAHeartbeat) {
   auto stub = server.client();
   const std::string job = submit(*stub, slow_scene());
   ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.progress().step() > 0; }));
-  v1::CancelRequest cancel;
-  cancel.set_id(job);
-  v1::CancelResponse cancelled;
-  ASSERT_TRUE(stub->Cancel(context().get(), cancel, &cancelled).ok());
-  EXPECT_EQ(cancelled.cancelled(), 1u);
+  std::uint64_t cancelled = 0;
+  ASSERT_TRUE(cancel(*stub, job, &cancelled).ok());
+  EXPECT_EQ(cancelled, 1u);
   EXPECT_EQ(get_job(*stub, job).state(), v1::CANCELLED);
   // The worker learns it at its next heartbeat (every second here) and takes the next job.
   EXPECT_TRUE(wait_until([&] { return read_text(dir / "worker.log").find("cancelled") != std::string::npos; },
@@ -364,10 +372,7 @@ TEST(Service, WorkerWithTwoThreadsRunsTwoJobsAtOnce) {
       std::chrono::seconds(20)));
   EXPECT_EQ(get_job(*stub, first).worker_id(), get_job(*stub, second).worker_id());
   for (const std::string& id : {first, second}) {
-    v1::CancelRequest cancel;
-    cancel.set_id(id);
-    v1::CancelResponse cancelled;
-    EXPECT_TRUE(stub->Cancel(context().get(), cancel, &cancelled).ok());
+    EXPECT_TRUE(cancel(*stub, id).ok());
   }
 }
 
@@ -515,10 +520,7 @@ TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
   EXPECT_EQ(failed.state(), v1::FAILED);
   EXPECT_EQ(failed.failure().message(), "disk full");
   EXPECT_EQ(failed.attempts(), 2u);
-  v1::CancelRequest cancel;
-  cancel.set_id(queued);
-  v1::CancelResponse cancelled;
-  EXPECT_EQ(stub->Cancel(context().get(), cancel, &cancelled).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(cancel(*stub, queued).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
 
   server.stop();
   expect_database_intact(server.data_dir());
