@@ -2,6 +2,7 @@
 // names the field.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <iomanip>
 #include <sstream>
@@ -49,6 +50,25 @@ TEST(SceneDefaults, AreTable1OfThePaper) {
   EXPECT_EQ(s.measure().slabs(), 833u);  // round(L / d)
   EXPECT_DOUBLE_EQ(s.measure().settle_time(), 0);
   EXPECT_FALSE(given.particles().has_diameter());  // the given scene stays as given
+}
+
+TEST(SceneDefaults, TimestepFractionScalesTheCollisionTime) {
+  v1::Scene given;
+  given.mutable_particles()->set_fill_fraction(0.15);
+  given.mutable_run()->set_duration(1);
+  const PreparedScene paper = prepare_scene(given);
+  given.mutable_run()->set_timestep_fraction(1.0 / 42);
+  const PreparedScene coarse = prepare_scene(given);
+  EXPECT_NEAR(coarse.resolved.run().timestep(), 2 * paper.resolved.run().timestep(), 1e-15 * paper.resolved.run().timestep());
+  EXPECT_DOUBLE_EQ(coarse.derived.timestep, coarse.derived.collision_time / 42);
+  EXPECT_EQ(coarse.derived.timestep_rule, "T_col(1 m/s)/42 of the stiffest contact type (eqn 5)");
+  // The resolved scene runs again as it is: it holds the timestep, not both.
+  EXPECT_FALSE(coarse.resolved.run().has_timestep_fraction());
+  EXPECT_DOUBLE_EQ(prepare_scene(coarse.resolved).derived.timestep, coarse.derived.timestep);
+  // A softer material allows a longer timestep: T_col grows as Y^(-2/5).
+  given.mutable_run()->clear_timestep_fraction();
+  given.mutable_material()->set_young_modulus(1e6);
+  EXPECT_NEAR(prepare_scene(given).derived.timestep / paper.derived.timestep, std::pow(100.0, 0.4), 1e-9);
 }
 
 TEST(SceneDefaults, FillTheSelectedTextures) {
@@ -299,6 +319,10 @@ const BadInput kBadInputs[] = {
     {"zero_duration", set({"run.duration=0"}), "run.duration", "must be > 0"},
     {"negative_timestep", set({"run.timestep=-1e-7"}), "run.timestep", "must be > 0"},
     {"timestep_past_the_limit", set({"run.timestep=2e-6"}), "run.timestep", "must be at most 1.68"},
+    {"timestep_fraction_past_the_limit", set({"run.timestep_fraction=0.05"}), "run.timestep_fraction",
+     "must lie in (0, 1/30]"},
+    {"timestep_and_its_fraction", set({"run.timestep=1e-7", "run.timestep_fraction=0.01"}), "run.timestep_fraction",
+     "excludes run.timestep"},
     {"startup_without_duration", set({"run.startup.texture.helix.wavelength=0.005"}), "run.startup.duration",
      "required when run.startup is given"},
     {"startup_longer_than_run", set({"run.startup.duration=0.01"}), "run.startup.duration",

@@ -39,7 +39,8 @@ struct SceneSpec {
   TextureSpec texture;
 
   double duration = 0;                  // s
-  std::optional<double> timestep;       // s; default_timestep() when unset
+  std::optional<double> timestep;       // s; timestep_fraction x T_col(1 m/s) when unset
+  double timestep_fraction = 1.0 / 84;  // of T_col(1 m/s) of the stiffest contact type, in (0, 1/30]
   double gravity = 9.81;                // m/s^2, magnitude
   // Unit direction of gravity: the pipe axis downwards. Tests turn it across the pipe to press a
   // sphere onto the wall.

@@ -139,8 +139,10 @@ Derived derive(const SceneSpec& s) {
     d.timestep = *s.timestep;
     d.timestep_rule = "given by the scene";
   } else {
-    d.timestep = d.collision_time / 84.0;
-    d.timestep_rule = "T_col(1 m/s)/84 of the stiffest contact type (eqn 5)";
+    require(s.timestep_fraction > 0 && s.timestep_fraction <= 1.0 / 30,
+            "the timestep fraction must lie in (0, 1/30] of the collision time");
+    d.timestep = d.collision_time * s.timestep_fraction;
+    d.timestep_rule = format("T_col(1 m/s)/%.4g of the stiffest contact type (eqn 5)", 1 / s.timestep_fraction);
   }
   d.total_steps = std::llround(s.duration / d.timestep);
   d.startup_steps = std::llround(s.startup_duration / d.timestep);

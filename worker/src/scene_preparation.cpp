@@ -102,6 +102,7 @@ dem::SceneSpec to_spec(const v1::Scene& s) {
   const v1::Run& run = s.run();
   spec.duration = run.duration();
   if (run.has_timestep()) spec.timestep = run.timestep();
+  if (run.has_timestep_fraction()) spec.timestep_fraction = run.timestep_fraction();
   spec.gravity = run.gravity();
   if (run.has_startup()) {
     spec.startup_duration = run.startup().duration();
@@ -138,6 +139,7 @@ PreparedScene prepare_scene(const v1::Scene& given) {
 
   v1::Run& run = *resolved.mutable_run();
   if (!run.has_timestep()) run.set_timestep(prepared.derived.timestep);
+  run.clear_timestep_fraction();
   v1::Measure& measure = *resolved.mutable_measure();
   if (!measure.has_slabs()) measure.set_slabs(static_cast<std::uint32_t>(prepared.derived.slabs));
   if (!measure.has_settle_time()) measure.set_settle_time(prepared.derived.settle_time);

@@ -320,6 +320,12 @@ void check_run(const v1::Scene& s, Checker& checker) {
   else
     checker.positive("run.duration", run.duration(), "s");
   if (run.has_timestep()) checker.positive("run.timestep", run.timestep(), "s");
+  if (run.has_timestep_fraction()) {
+    checker.check(run.timestep_fraction() > 0 && run.timestep_fraction() <= 1.0 / 30, "run.timestep_fraction",
+                  run.timestep_fraction(), "", "must lie in (0, 1/30] (of the collision time T_col(1 m/s))");
+    checker.check(!run.has_timestep(), "run.timestep_fraction", run.timestep_fraction(), "",
+                  "excludes run.timestep: give one of them");
+  }
   checker.check(run.neighbor_skin() > 0 && run.neighbor_skin() <= 1, "run.neighbor_skin", run.neighbor_skin(),
                 "", "must lie in (0, 1] (a fraction of the particle diameter)");
   checker.check(run.max_overlap() > 0 && run.max_overlap() <= 1, "run.max_overlap", run.max_overlap(), "",
