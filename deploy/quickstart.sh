@@ -5,8 +5,8 @@
 #
 #   deploy/quickstart.sh [SWEEP]
 #
-# SWEEP defaults to examples/sweeps/quickstart.sweep (Df = 3.5, 4, 5 over 3 seeds, 9 short jobs, a
-# minute or two). The data directory is BUILD_DIR/quickstart-data (BUILD_DIR defaults to ./build).
+# SWEEP defaults to examples/sweeps/quickstart.sweep (Df = 3.5, 4, 4.5 over 3 seeds, 9 short jobs,
+# two or three minutes). The data directory is BUILD_DIR/quickstart-data (BUILD_DIR defaults to ./build).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -274,7 +274,7 @@ TEST(SweepFile, ExampleExpandsAndValidates) {
   const auto points = expand_sweep(read_sweep_file(path));
   ASSERT_EQ(points.size(), 9u);
   EXPECT_EQ(values_of(points[0]), "pipe.diameter_ratio=3.5 seed=1 ");
-  EXPECT_EQ(values_of(points[8]), "pipe.diameter_ratio=5 seed=3 ");
+  EXPECT_EQ(values_of(points[8]), "pipe.diameter_ratio=4.5 seed=3 ");
   for (const SweepPoint& point : points) {
     EXPECT_DOUBLE_EQ(point.resolved.pipe().length(), 0.1);  // short pipes
     EXPECT_TRUE(point.resolved.run().has_timestep());
