@@ -18,16 +18,9 @@ data="$build/quickstart-data"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j"$(nproc)" --target pipeflow-server pipeflow-worker pipeflow
 
+source "$root/deploy/local-server.sh"
 bin="$build/bin"
-rm -f "$data/server.address"
-"$bin/pipeflow-server" --data "$data" --listen 127.0.0.1:0 --local-workers 2 2>"$build/quickstart-server.log" &
-server=$!
-trap 'kill $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
-for _ in $(seq 100); do [ -s "$data/server.address" ] && break; sleep 0.1; done
-[ -s "$data/server.address" ] || { cat "$build/quickstart-server.log" >&2; exit 1; }
-export PIPEFLOW_SERVER="$(cat "$data/server.address")"
-
-echo "== pipeflow-server on $PIPEFLOW_SERVER with 2 local workers (log: $build/quickstart-server.log)" >&2
+start_local_server "$bin" "$data" "$build/quickstart-server.log" 2
 id="$("$bin/pipeflow" sweep "$sweep")"
 echo "== pipeflow watch $id" >&2
 "$bin/pipeflow" watch "$id" >/dev/null
