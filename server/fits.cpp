@@ -28,11 +28,6 @@ struct Residuals : Eigen::DenseFunctor<double> {
   bool weighted;
 };
 
-double beverloo(const std::vector<double>& x, double A, double k, const Grains& g) {
-  const double gap = x[0] - k * g.diameter;
-  return gap > 0 ? A * g.density * std::sqrt(g.gravity) * std::pow(gap, 2.5) : 0;
-}
-
 }  // namespace
 
 Fit fit_model(const Model& model, std::span<const Observation> points, const Eigen::VectorXd& start,
@@ -85,26 +80,35 @@ double helix_x(double pipe_diameter, double wavelength) {
   return circumference / std::hypot(wavelength, circumference);
 }
 
+double beverloo_flux(double pipe_diameter, double A, double k, const Grains& grains) {
+  const double gap = pipe_diameter - k * grains.diameter;
+  return gap > 0 ? A * grains.density * std::sqrt(grains.gravity) * std::pow(gap, 2.5) : 0;
+}
+
+double helix_beverloo_flux(double pipe_diameter, double wavelength, double A, double k, double B, const Grains& grains) {
+  return beverloo_flux(pipe_diameter, A, k, grains) * helix_ratio(helix_x(pipe_diameter, wavelength), B);
+}
+
 Fit fit_beverloo(std::span<const Observation> points, const Grains& grains) {
-  return fit_model([&](const std::vector<double>& x, const Eigen::VectorXd& p) { return beverloo(x, p[0], p[1], grains); },
+  return fit_model([&](const std::vector<double>& x, const Eigen::VectorXd& p) { return beverloo_flux(x[0], p[0], p[1], grains); },
                    points, Eigen::Vector2d(1.0, 0.5), {"A", "k"});
 }
 
 Fit fit_helix_law(std::span<const Observation> points) {
-  return fit_model([](const std::vector<double>& x, const Eigen::VectorXd& p) { return 1 - p[0] * helix_x(x[0], x[1]); },
+  return fit_model([](const std::vector<double>& x, const Eigen::VectorXd& p) { return helix_ratio(helix_x(x[0], x[1]), p[0]); },
                    points, Eigen::VectorXd::Constant(1, 0.5), {"B"});
 }
 
 Fit fit_helix_beverloo(std::span<const Observation> points, const Grains& grains) {
   return fit_model(
       [&](const std::vector<double>& x, const Eigen::VectorXd& p) {
-        return beverloo(x, p[0], p[1], grains) * (1 - p[2] * helix_x(x[0], x[1]));
+        return helix_beverloo_flux(x[0], x[1], p[0], p[1], p[2], grains);
       },
       points, Eigen::Vector3d(2.0, 0.8, 0.8), {"A", "k", "B"});
 }
 
 Fit fit_jam_onset(std::span<const Observation> points) {
-  return fit_model([](const std::vector<double>& x, const Eigen::VectorXd& p) { return p[0] / (x[0] * x[0]); },
+  return fit_model([](const std::vector<double>& x, const Eigen::VectorXd& p) { return jam_onset(x[0], p[0]); },
                    points, Eigen::VectorXd::Constant(1, 0.01), {"a0"});
 }
 

@@ -54,6 +54,16 @@ struct Grains {
 // sin(arctan(2 pi D / lambda)) = 2 pi D / sqrt(lambda^2 + (2 pi D)^2) (PHYSICS.md §10.3).
 double helix_x(double pipe_diameter, double wavelength);
 
+// The laws themselves, which the fits below fit and the figures draw.
+// Eqn 7, Q0 = A rho_p sqrt(g) (D - k d)^(5/2) [kg/s], D in m; 0 where D <= k d.
+double beverloo_flux(double pipe_diameter, double A, double k, const Grains& grains);
+// Eqns 9 and 10: Q/Q0 = 1 - B x, sigma/sigma0 = 1 - C x.
+inline double helix_ratio(double x, double B) { return 1 - B * x; }
+// Eqn 11, Q = A rho_p sqrt(g) (D - k d)^(5/2) [1 - B x(D, lambda)] [kg/s].
+double helix_beverloo_flux(double pipe_diameter, double wavelength, double A, double k, double B, const Grains& grains);
+// t0 = a0 Vf^-2 [s].
+inline double jam_onset(double fill_fraction, double a0) { return a0 / (fill_fraction * fill_fraction); }
+
 // Eqn 7, Q0 = A rho_p sqrt(g) (D - k d)^(5/2): points x = {D [m]}, y = Q0 [kg/s]. Parameters A, k.
 Fit fit_beverloo(std::span<const Observation> points, const Grains& grains);
 // Eqn 9 (and 10 for sigma/sigma0): y = 1 - B x(D, lambda); points x = {D, lambda} [m]. Parameter B (or C).

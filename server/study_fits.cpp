@@ -1,7 +1,12 @@
 #include "study_fits.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iterator>
+#include <limits>
+#include <set>
+#include <sstream>
 
 #include "scene_preparation.h"
 
@@ -10,7 +15,7 @@ namespace {
 
 using fits::Observation;
 
-v1::FitResult to_message(const std::string& law, const fits::Fit& fit, const std::vector<std::optional<double>>& paper,
+v1::FitResult to_message(const std::string& law, const fits::Fit& fit, const Eigen::VectorXd& paper,
                          std::optional<double> paper_r_squared) {
   v1::FitResult result;
   result.set_law(law);
@@ -19,7 +24,7 @@ v1::FitResult to_message(const std::string& law, const fits::Fit& fit, const std
     p.set_name(fit.names[static_cast<std::size_t>(i)]);
     p.set_value(fit.parameters[i]);
     p.set_standard_error(fit.standard_errors[i]);
-    if (paper[static_cast<std::size_t>(i)]) p.set_paper(*paper[static_cast<std::size_t>(i)]);
+    p.set_paper(paper[i]);
   }
   result.set_r_squared(fit.r_squared);
   if (paper_r_squared) result.set_paper_r_squared(*paper_r_squared);
@@ -53,11 +58,12 @@ std::vector<Observation> observations(std::span<const StudyPoint> points, const 
   return result;
 }
 
+bool same_diameter(double a, double b) { return std::abs(a - b) <= 1e-9 * b; }
+
 // The smooth row of the same pipe diameter: the reference Q0, sigma0 of a textured row.
 const StudyPoint& smooth_reference(std::span<const StudyPoint> points, const StudyPoint& textured) {
   for (const StudyPoint& point : points)
-    if (point.smooth && point.row->succeeded() > 0 &&
-        std::abs(point.pipe_diameter - textured.pipe_diameter) <= 1e-9 * textured.pipe_diameter)
+    if (point.smooth && point.row->succeeded() > 0 && same_diameter(point.pipe_diameter, textured.pipe_diameter))
       return point;
   throw fits::FitError("the helix law needs a smooth pipe of the same diameter as " + textured.label +
                        " for Q0 and sigma0: give the sweep a smooth point, texture \"{}\"");
@@ -71,17 +77,246 @@ v1::Estimate ratio(const v1::Estimate& a, const v1::Estimate& b) {
   return r;
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Figures
+
+v1::Figure figure(const std::string& title, const std::string& x_axis, const std::string& y_axis) {
+  v1::Figure f;
+  f.set_title(title);
+  f.set_x_axis(x_axis);
+  f.set_y_axis(y_axis);
+  return f;
+}
+
+// A law along the axis it is drawn on, with the fit's (or the paper's) parameters.
+using DrawnLaw = std::function<double(double x, const Eigen::VectorXd& parameters)>;
+
+// y(x) at 201 points evenly spaced along the axis (geometrically on a log axis) over [low, high] and 5 %
+// of that beyond each end, so that the curve reaches past the outermost points.
+v1::FigureSeries curve(const std::string& label, double low, double high, bool log_axis,
+                       const std::function<double(double)>& y) {
+  constexpr int kSteps = 200;
+  const auto along = [&](double x) { return log_axis ? std::log(x) : x; };
+  const double range = along(high) - along(low);
+  const double margin = 0.05 * (range > 0 ? range : std::abs(along(low)));
+  const double first = along(low) - margin, last = along(high) + margin;
+  v1::FigureSeries series;
+  series.set_label(label);
+  series.set_curve(true);
+  for (int i = 0; i <= kSteps; ++i) {
+    const double u = first + (last - first) * i / kSteps;
+    const double x = log_axis ? std::exp(u) : u;
+    series.add_x(x);
+    series.add_y(y(x));
+  }
+  return series;
+}
+
+// To three significant digits, for legends and titles: 4.2, 0.0126, 23.1.
+std::string three_digits(double value) {
+  std::ostringstream text;
+  text.precision(3);
+  text << value;
+  return text.str();
+}
+
+// "fit: A = 1.09, k = 0.59".
+std::string with_values(const std::string& label, const std::vector<std::string>& names, const Eigen::VectorXd& values) {
+  std::string text = label;
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+    text += (i == 0 ? ": " : ", ") + names[static_cast<std::size_t>(i)] + " = " + three_digits(values[i]);
+  return text;
+}
+
+// Adds the observed points at x_of(point), with their standard errors where they have them, and the
+// fitted law and the paper's over their range; `group` ("λ = 25 mm") tells apart those of one figure,
+// in the points' label (the curves share their colour).
+void add_points_and_laws(v1::Figure& figure, std::span<const Observation> points,
+                         const std::function<double(const Observation&)>& x_of, const DrawnLaw& law,
+                         const fits::Fit& fit, const Eigen::VectorXd& paper, const std::string& group = "") {
+  v1::FigureSeries& observed = *figure.add_series();
+  observed.set_label(group.empty() ? "observed" : "observed, " + group);
+  observed.set_group(group);
+  double low = std::numeric_limits<double>::infinity(), high = -low;
+  for (const Observation& point : points) {
+    const double x = x_of(point);
+    low = std::min(low, x);
+    high = std::max(high, x);
+    observed.add_x(x);
+    observed.add_y(point.y);
+    if (point.sigma > 0) observed.add_y_error(point.sigma);  // every point has one or none (drop_partial_errors)
+  }
+  for (const auto& [label, parameters] : {std::pair{"fit", &fit.parameters}, std::pair{"paper", &paper}}) {
+    v1::FigureSeries& drawn = *figure.add_series() = curve(with_values(label, fit.names, *parameters), low, high,
+                                                           figure.log_x(), [&](double x) { return law(x, *parameters); });
+    drawn.set_group(group);
+  }
+}
+
+double millimetres(double metres) { return 1e3 * metres; }
+double from_millimetres(double millimetres) { return 1e-3 * millimetres; }
+
+std::string in_millimetres(double metres) { return three_digits(millimetres(metres)) + " mm"; }
+
+// A row's values for a legend, with the paper's symbols for the usual axes: "Vf = 0.15".
+std::string legend_label(const StudyPoint& point) {
+  std::string label;
+  for (const v1::AxisValue& value : point.row->point_values()) {
+    const std::string& path = value.path();
+    const std::string name = path == "particles.fill_fraction" ? "Vf" : path == "pipe.diameter_ratio" ? "Df" : path;
+    label += (label.empty() ? "" : ", ") + name + " = " + value.value();
+  }
+  return label;
+}
+
+// The positive samples as a probability density: bin centres, count / (n width) and its Poisson error,
+// over Freedman-Diaconis bins (their width 2 IQR n^-1/3 suits long-tailed samples), 5 to 50 of them,
+// even in the value or, for a log axis, in its logarithm (centres then geometric).
+v1::FigureSeries density_histogram(const std::string& label, std::span<const double> samples, bool log_bins) {
+  std::vector<double> binned;  // the values or their logarithms
+  for (const double v : samples)
+    if (v > 0) binned.push_back(log_bins ? std::log(v) : v);
+  std::sort(binned.begin(), binned.end());
+  const auto n = binned.size();
+  const double low = binned.front(), high = binned.back();
+  const double iqr = binned[3 * n / 4] - binned[n / 4];
+  const double fd_width = 2 * iqr / std::cbrt(static_cast<double>(n));
+  const double bins_wanted = fd_width > 0 ? std::ceil((high - low) / fd_width) : std::sqrt(static_cast<double>(n));
+  const auto bins = static_cast<std::size_t>(std::clamp(bins_wanted, 5.0, 50.0));
+  const double step = (high > low ? high - low : std::max(std::abs(low), 1.0)) / static_cast<double>(bins);
+  std::vector<std::size_t> counts(bins);
+  for (const double v : binned) ++counts[std::min(bins - 1, static_cast<std::size_t>((v - low) / step))];
+  const auto value = [&](double u) { return log_bins ? std::exp(u) : u; };
+  v1::FigureSeries series;
+  series.set_label(label);
+  for (std::size_t i = 0; i < bins; ++i) {
+    const double from = low + static_cast<double>(i) * step;
+    const double norm = static_cast<double>(n) * (value(from + step) - value(from));
+    series.add_x(value(from + 0.5 * step));
+    series.add_y(static_cast<double>(counts[i]) / norm);
+    series.add_y_error(std::sqrt(static_cast<double>(counts[i])) / norm);
+  }
+  return series;
+}
+
+// n_jam(t) as a step line from t = 0: 0 until the first jam, then up by 1/runs at each.
+v1::FigureSeries jam_steps(const std::string& label, const fits::Jamming& jamming) {
+  v1::FigureSeries series;
+  series.set_label(label);
+  series.set_curve(true);
+  series.add_x(0);
+  series.add_y(0);
+  double before = 0;
+  for (std::size_t i = 0; i < jamming.times.size(); ++i) {
+    series.add_x(jamming.times[i]);
+    series.add_y(before);
+    series.add_x(jamming.times[i]);
+    series.add_y(jamming.fractions[i]);
+    before = jamming.fractions[i];
+  }
+  return series;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The fits
+
 std::vector<double> diameter(const StudyPoint& p) { return {p.pipe_diameter}; }
 std::vector<double> diameter_and_wavelength(const StudyPoint& p) { return {p.pipe_diameter, *p.helix_wavelength}; }
+v1::Estimate mass_flux(const StudyPoint& p) { return p.row->mass_flux(); }
 bool is_smooth(const StudyPoint& p) { return p.smooth; }
 bool has_helix(const StudyPoint& p) { return p.helix_wavelength.has_value(); }
+
+// Eqns 9 and 10, each with its figure: against 1/lambda when the rows share one pipe diameter (Fig. 10b),
+// on a log axis when it spans a decade; else against x(D, lambda), where the law is a line.
+std::vector<v1::FitResult> fit_helix_laws(std::span<const StudyPoint> points) {
+  const auto flux_ratio = [&](const StudyPoint& p) {
+    return ratio(p.row->mass_flux(), smooth_reference(points, p).row->mass_flux());
+  };
+  const auto sigma_ratio = [&](const StudyPoint& p) {
+    return ratio(p.row->mass_flux_z0_sigma(), smooth_reference(points, p).row->mass_flux_z0_sigma());
+  };
+  const auto q = observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, flux_ratio);
+  const auto sigma = observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, sigma_ratio);
+  const fits::Fit b = fits::fit_helix_law(q);
+  fits::Fit c = fits::fit_helix_law(sigma);
+  c.names = {"C"};
+
+  const double pipe_diameter = q.front().x[0];
+  const bool one_diameter =
+      std::all_of(q.begin(), q.end(), [&](const Observation& o) { return same_diameter(o.x[0], pipe_diameter); });
+  const auto [shortest, longest] = std::minmax_element(q.begin(), q.end(), [](const Observation& a, const Observation& b) {
+    return a.x[1] < b.x[1];
+  });
+  const bool log_x = one_diameter && longest->x[1] >= 10 * shortest->x[1];
+  const auto x_of = [&](const Observation& o) { return one_diameter ? 1 / o.x[1] : fits::helix_x(o.x[0], o.x[1]); };
+  const DrawnLaw law = [&](double x, const Eigen::VectorXd& p) {
+    return fits::helix_ratio(one_diameter ? fits::helix_x(pipe_diameter, 1 / x) : x, p[0]);
+  };
+  const auto with_figure = [&](const std::string& law_fitted, const fits::Fit& fit, double paper,
+                               std::optional<double> paper_r_squared, const std::vector<Observation>& observed,
+                               const std::string& title, const std::string& y_axis) {
+    const Eigen::VectorXd paper_parameters = Eigen::VectorXd::Constant(1, paper);
+    v1::FitResult result = to_message(law_fitted, fit, paper_parameters, paper_r_squared);
+    v1::Figure& f = *result.mutable_figure();
+    f = figure(title + (one_diameter ? ", D = " + in_millimetres(pipe_diameter) : ""),
+               one_diameter ? "1/λ [1/m]" : "x = 2πD/√(λ² + (2πD)²)", y_axis);
+    f.set_log_x(log_x);
+    add_points_and_laws(f, observed, x_of, law, fit, paper_parameters);
+    return result;
+  };
+  return {with_figure("Q/Q0 = 1 - B x(D, lambda)", b, 0.75, std::nullopt, q, "Q/Q₀ = 1 − B x (eqn 9)", "Q/Q₀"),
+          with_figure("sigma/sigma0 = 1 - C x(D, lambda)", c, 0.9, 0.983, sigma, "σ/σ₀ = 1 − C x (eqn 10)", "σ/σ₀")};
+}
+
+// Eqn 7, drawn as Q0 against D as in Fig. 2b.
+v1::FitResult fit_beverloo_law(std::span<const StudyPoint> points, const fits::Grains& grains) {
+  const auto observed = observations(points, "a smooth pipe", is_smooth, diameter, mass_flux);
+  const fits::Fit fit = fits::fit_beverloo(observed, grains);
+  const Eigen::Vector2d paper(1.09, 0.59);
+  v1::FitResult result = to_message("Q0 = A rho_p sqrt(g) (D - k d)^(5/2)", fit, paper, 0.998);
+  *result.mutable_figure() = figure("Q₀(D): Beverloo's law (eqn 7)", "D [mm]", "Q₀ [kg/s]");
+  add_points_and_laws(
+      *result.mutable_figure(), observed, [](const Observation& o) { return millimetres(o.x[0]); },
+      [&](double d, const Eigen::VectorXd& p) { return fits::beverloo_flux(from_millimetres(d), p[0], p[1], grains); },
+      fit, paper);
+  return result;
+}
+
+// Eqn 11, drawn as Q against D with one group of points and curves per wavelength.
+v1::FitResult fit_helix_beverloo_law(std::span<const StudyPoint> points, const fits::Grains& grains) {
+  const auto observed = observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, mass_flux);
+  const fits::Fit fit = fits::fit_helix_beverloo(observed, grains);
+  const Eigen::Vector3d paper(4.2, 1.13, 1.05);
+  v1::FitResult result = to_message("Q = A rho_p sqrt(g) (D - k d)^(5/2) (1 - B x(D, lambda))", fit, paper, 0.976);
+  v1::Figure& f = *result.mutable_figure();
+  f = figure("Q(D) with a helix (eqn 11)", "D [mm]", "Q [kg/s]");
+  std::set<double> wavelengths;
+  for (const Observation& o : observed) wavelengths.insert(o.x[1]);
+  for (const double wavelength : wavelengths) {
+    std::vector<Observation> group;
+    std::copy_if(observed.begin(), observed.end(), std::back_inserter(group),
+                 [&](const Observation& o) { return o.x[1] == wavelength; });
+    add_points_and_laws(
+        f, group, [](const Observation& o) { return millimetres(o.x[0]); },
+        [&](double d, const Eigen::VectorXd& p) {
+          return fits::helix_beverloo_flux(from_millimetres(d), wavelength, p[0], p[1], p[2], grains);
+        },
+        fit, paper, "λ = " + in_millimetres(wavelength));
+  }
+  return result;
+}
+
+// PHYSICS.md §10.4: t0 = a0 Vf^-2 with a0 = 0.012 s, and tau = 1.6 s.
+constexpr double kPaperA0 = 0.012;
 
 std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
   v1::FitResult per_row;
   per_row.set_law("n_jam(t) per row: t0 (> 0.1 % jammed), t50, tau = t50 - t0");
   std::vector<Observation> onsets;
+  v1::Figure steps = figure("n_jam(t): the fraction of runs jammed by t", "t [s]", "n_jam");
   for (const StudyPoint& point : points) {
     const fits::Jamming jamming = fits::jamming_statistics(point.jam_times);
+    if (jamming.jammed > 0) *steps.add_series() = jam_steps(legend_label(point), jamming);
     const auto add = [&](const std::string& name, std::optional<double> value, std::optional<double> paper) {
       if (!value) return;
       v1::FittedParameter& p = *per_row.add_parameters();
@@ -89,17 +324,23 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
       p.set_value(*value);
       if (paper) p.set_paper(*paper);
     };
-    // PHYSICS.md §10.4: t0 = 0.012 s / Vf^2 and tau = 1.6 s.
-    const double paper_t0 = point.fill_fraction > 0 ? 0.012 / (point.fill_fraction * point.fill_fraction) : 0;
-    add("t0", jamming.t0, paper_t0 > 0 ? std::optional(paper_t0) : std::nullopt);
+    add("t0", jamming.t0,
+        point.fill_fraction > 0 ? std::optional(fits::jam_onset(point.fill_fraction, kPaperA0)) : std::nullopt);
     add("t50", jamming.t50, std::nullopt);
     add("tau", jamming.tau, 1.6);
     if (jamming.t0 && point.fill_fraction > 0) onsets.push_back({{point.fill_fraction}, *jamming.t0, 0});
   }
   per_row.set_points(static_cast<std::uint32_t>(points.size()));
+  if (steps.series_size() > 0) *per_row.mutable_figure() = std::move(steps);
   std::vector<v1::FitResult> results{per_row};
   if (onsets.size() >= 2) {
-    results.push_back(to_message("t0 = a0 Vf^-2", fits::fit_jam_onset(onsets), {0.012}, 0.98));
+    const fits::Fit fit = fits::fit_jam_onset(onsets);
+    const Eigen::VectorXd paper = Eigen::VectorXd::Constant(1, kPaperA0);
+    v1::FitResult& onset = results.emplace_back(to_message("t0 = a0 Vf^-2", fit, paper, 0.98));
+    *onset.mutable_figure() = figure("jam onset t₀ = a₀ Vf⁻²", "Vf", "t₀ [s]");
+    add_points_and_laws(
+        *onset.mutable_figure(), onsets, [](const Observation& o) { return o.x[0]; },
+        [](double vf, const Eigen::VectorXd& p) { return fits::jam_onset(vf, p[0]); }, fit, paper);
   }
   return results;
 }
@@ -107,8 +348,27 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
 std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
   v1::FitResult result;
   result.set_law("f(mdot0) lognormal per row: mean Q0 = exp(mu + s^2/2), sigma");
-  for (const StudyPoint& point : points) {
-    const fits::Lognormal f = fits::fit_lognormal(point.flux_z0_samples);
+  std::vector<fits::Lognormal> lognormals;
+  for (const StudyPoint& point : points) lognormals.push_back(fits::fit_lognormal(point.flux_z0_samples));
+  // Rows of fluxes far apart show on log axes, where a lognormal is a parabola.
+  const auto [smallest, largest] = std::minmax_element(
+      lognormals.begin(), lognormals.end(), [](const fits::Lognormal& a, const fits::Lognormal& b) { return a.mean < b.mean; });
+  const bool log_axes = largest->mean > 3 * smallest->mean;
+  v1::Figure& densities = *result.mutable_figure();
+  densities = figure("f(ṁ₀): the flux through z = 0 and its lognormal", "ṁ₀ [kg/s]", "f(ṁ₀) [1/(kg/s)]");
+  densities.set_log_x(log_axes);
+  densities.set_log_y(log_axes);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const StudyPoint& point = points[i];
+    const fits::Lognormal& f = lognormals[i];
+    const std::string row = legend_label(point);
+    v1::FigureSeries histogram = density_histogram(row.empty() ? "ṁ₀ samples" : row, point.flux_z0_samples, log_axes);
+    v1::FigureSeries density = curve("lognormal fit", histogram.x(0), histogram.x(histogram.x_size() - 1), log_axes,
+                                     [&](double x) { return f.density(x); });
+    histogram.set_group(row);
+    density.set_group(row);
+    *densities.add_series() = std::move(histogram);
+    *densities.add_series() = std::move(density);
     const auto add = [&](const std::string& name, double value, double error) {
       v1::FittedParameter& p = *result.add_parameters();
       p.set_name(name + " [" + point.label + "]");
@@ -175,31 +435,13 @@ StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
 std::vector<v1::FitResult> fit_study(v1::StudyFit fit, std::span<const StudyPoint> points) {
   if (points.empty()) throw fits::FitError("the study has no rows");
   const fits::Grains& grains = points.front().grains;
-  const auto mass_flux = [](const StudyPoint& p) { return p.row->mass_flux(); };
   switch (fit) {
-    case v1::BEVERLOO: {
-      const auto observed = observations(points, "a smooth pipe", is_smooth, diameter, mass_flux);
-      return {to_message("Q0 = A rho_p sqrt(g) (D - k d)^(5/2)", fits::fit_beverloo(observed, grains), {1.09, 0.59},
-                         0.998)};
-    }
-    case v1::HELIX: {
-      const auto flux_ratio = [&](const StudyPoint& p) {
-        return ratio(p.row->mass_flux(), smooth_reference(points, p).row->mass_flux());
-      };
-      const auto sigma_ratio = [&](const StudyPoint& p) {
-        return ratio(p.row->mass_flux_z0_sigma(), smooth_reference(points, p).row->mass_flux_z0_sigma());
-      };
-      const fits::Fit b = fits::fit_helix_law(observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, flux_ratio));
-      fits::Fit c = fits::fit_helix_law(observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, sigma_ratio));
-      c.names = {"C"};
-      return {to_message("Q/Q0 = 1 - B x(D, lambda)", b, {0.75}, std::nullopt),
-              to_message("sigma/sigma0 = 1 - C x(D, lambda)", c, {0.9}, 0.983)};
-    }
-    case v1::HELIX_BEVERLOO: {
-      const auto observed = observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, mass_flux);
-      return {to_message("Q = A rho_p sqrt(g) (D - k d)^(5/2) (1 - B x(D, lambda))",
-                         fits::fit_helix_beverloo(observed, grains), {4.2, 1.13, 1.05}, 0.976)};
-    }
+    case v1::BEVERLOO:
+      return {fit_beverloo_law(points, grains)};
+    case v1::HELIX:
+      return fit_helix_laws(points);
+    case v1::HELIX_BEVERLOO:
+      return {fit_helix_beverloo_law(points, grains)};
     case v1::JAMMING:
       return fit_jamming(points);
     case v1::LOGNORMAL:

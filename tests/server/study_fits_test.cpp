@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
+#include <tuple>
 
 #include "scene_file.h"
 #include "scene_preparation.h"
@@ -44,6 +47,24 @@ const v1::FittedParameter& parameter(const v1::FitResult& fit, const std::string
   throw std::runtime_error("no parameter " + name);
 }
 
+// The series of a figure whose label starts with `prefix` ("observed", "fit", "paper").
+const v1::FigureSeries& series(const v1::Figure& figure, const std::string& prefix) {
+  for (const auto& s : figure.series())
+    if (s.label().starts_with(prefix)) return s;
+  throw std::runtime_error("no series " + prefix);
+}
+
+// Every point of a curve lies on `law`, and the curve reaches past both ends of the observed points.
+void expect_curve_on(const v1::FigureSeries& curve, const v1::FigureSeries& observed,
+                     const std::function<double(double)>& law) {
+  EXPECT_TRUE(curve.curve());
+  ASSERT_EQ(curve.x_size(), curve.y_size());
+  for (int i = 0; i < curve.x_size(); ++i) EXPECT_NEAR(curve.y(i), law(curve.x(i)), 1e-9 * std::abs(law(curve.x(i))));
+  const auto [low, high] = std::minmax_element(observed.x().begin(), observed.x().end());
+  EXPECT_LT(curve.x(0), *low);
+  EXPECT_GT(curve.x(curve.x_size() - 1), *high);
+}
+
 TEST(StudyFits, BeverlooTakesTheSmoothRowsWithTheirScenesDiameters) {
   std::vector<v1::StudyRow> rows;
   std::vector<double> ratios{3.5, 4, 5, 6, 7};
@@ -63,6 +84,36 @@ TEST(StudyFits, BeverlooTakesTheSmoothRowsWithTheirScenesDiameters) {
   EXPECT_NEAR(parameter(fits[0], "k").value(), 0.59, 1e-4);
   EXPECT_EQ(parameter(fits[0], "A").paper(), 1.09);
   EXPECT_NEAR(fits[0].r_squared(), 1, 1e-9);
+}
+
+TEST(StudyFits, BeverlooFigureShowsTheRowsAgainstDInMillimetresWithTheFittedAndThePapersLaw) {
+  const std::vector<double> ratios{3.5, 4, 5, 6};
+  std::vector<v1::StudyRow> rows;
+  for (double df : ratios) rows.push_back(row(beverloo(df, 1.3, 0.8), 0.02 * beverloo(df, 1.3, 0.8), 1e-4, 1e-5));
+  std::vector<StudyPoint> points;
+  for (std::size_t i = 0; i < ratios.size(); ++i) points.push_back(describe_point(rows[i], resolved(scene(ratios[i]))));
+  const v1::FitResult fit = fit_study(v1::BEVERLOO, points).at(0);
+  ASSERT_TRUE(fit.has_figure());
+  const v1::Figure& figure = fit.figure();
+  EXPECT_EQ(figure.x_axis(), "D [mm]");
+  EXPECT_EQ(figure.y_axis(), "Q₀ [kg/s]");
+  EXPECT_FALSE(figure.log_x());
+  ASSERT_EQ(figure.series_size(), 3);
+  const v1::FigureSeries& observed = series(figure, "observed");
+  EXPECT_FALSE(observed.curve());
+  ASSERT_EQ(observed.x_size(), 4);
+  ASSERT_EQ(observed.y_error_size(), 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(observed.x(i), ratios[static_cast<std::size_t>(i)] * kD * 1e3);
+    EXPECT_DOUBLE_EQ(observed.y(i), rows[static_cast<std::size_t>(i)].mass_flux().mean());
+    EXPECT_DOUBLE_EQ(observed.y_error(i), rows[static_cast<std::size_t>(i)].mass_flux().standard_error());
+  }
+  const double A = parameter(fit, "A").value(), k = parameter(fit, "k").value();
+  EXPECT_NEAR(A, 1.3, 1e-4);
+  const auto law = [](double A, double k) { return [=](double d_mm) { return beverloo(d_mm / (kD * 1e3), A, k); }; };
+  expect_curve_on(series(figure, "fit"), observed, law(A, k));
+  expect_curve_on(series(figure, "paper"), observed, law(1.09, 0.59));
+  EXPECT_EQ(series(figure, "paper").label(), "paper: A = 1.09, k = 0.59");
 }
 
 TEST(StudyFits, HelixLawDividesByTheSmoothRowOfTheSameDiameter) {
@@ -85,6 +136,99 @@ TEST(StudyFits, HelixLawDividesByTheSmoothRowOfTheSameDiameter) {
   points.erase(points.begin());  // no smooth reference
   EXPECT_THROW(fit_study(v1::HELIX, points), fits::FitError);
   EXPECT_THROW(fit_study(v1::BEVERLOO, points), fits::FitError);  // no smooth rows at all
+}
+
+// Rows of smooth and helix pipes at each ratio Df: Q/Q0 = 1 - 0.75 x and sigma/sigma0 = 1 - 0.9 x.
+std::vector<v1::StudyRow> helix_rows(const std::vector<double>& ratios, const std::vector<double>& wavelengths,
+                                     std::vector<std::string>& scenes) {
+  const double q0 = 7.4e-3, sigma0 = 2.5e-4;
+  std::vector<v1::StudyRow> rows;
+  for (double df : ratios) {
+    rows.push_back(row(q0, 1e-5, sigma0, 1e-6));
+    scenes.push_back(scene(df));
+    for (double lambda : wavelengths) {
+      const double x = fits::helix_x(df * kD, lambda);
+      rows.push_back(row(q0 * (1 - 0.75 * x), 1e-5, sigma0 * (1 - 0.9 * x), 1e-6));
+      scenes.push_back(scene(df, "texture { helix { wavelength: " + std::to_string(lambda) + " } }"));
+    }
+  }
+  return rows;
+}
+
+TEST(StudyFits, HelixFiguresAgainstInverseWavelengthForOneDiameter) {
+  std::vector<std::string> scenes;
+  const std::vector<double> wavelengths{0.1, 0.05, 0.025, 0.0125, 0.00625};
+  const auto rows = helix_rows({3.5}, wavelengths, scenes);
+  std::vector<StudyPoint> points;
+  for (std::size_t i = 0; i < rows.size(); ++i) points.push_back(describe_point(rows[i], resolved(scenes[i])));
+  const auto fits = fit_study(v1::HELIX, points);
+  ASSERT_EQ(fits.size(), 2u);
+  using Measured = const v1::Estimate& (v1::StudyRow::*)() const;
+  for (const auto& [fit, measured, paper] : {std::tuple{&fits[0], Measured{&v1::StudyRow::mass_flux}, 0.75},
+                                             std::tuple{&fits[1], Measured{&v1::StudyRow::mass_flux_z0_sigma}, 0.9}}) {
+    const v1::Figure& figure = fit->figure();
+    EXPECT_EQ(figure.x_axis(), "1/λ [1/m]");
+    EXPECT_TRUE(figure.log_x()) << "1/λ spans 10 to 160 1/m";
+    const v1::FigureSeries& observed = series(figure, "observed");
+    ASSERT_EQ(observed.x_size(), 5);
+    ASSERT_EQ(observed.y_error_size(), 5);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_NEAR(observed.x(i), 1 / wavelengths[static_cast<std::size_t>(i)], 1e-9);
+      const v1::StudyRow& smooth = rows[0], &helix = rows[static_cast<std::size_t>(i) + 1];
+      EXPECT_NEAR(observed.y(i), (helix.*measured)().mean() / (smooth.*measured)().mean(), 1e-12);
+      EXPECT_GT(observed.y_error(i), 0);
+    }
+    const double fitted = fit->parameters(0).value();
+    const auto law = [](double b) { return [=](double inverse) { return 1 - b * fits::helix_x(3.5 * kD, 1 / inverse); }; };
+    expect_curve_on(series(figure, "fit"), observed, law(fitted));
+    expect_curve_on(series(figure, "paper"), observed, law(paper));
+  }
+}
+
+TEST(StudyFits, HelixFiguresAgainstXForSeveralDiameters) {
+  std::vector<std::string> scenes;
+  const auto rows = helix_rows({3.5, 5}, {0.05, 0.0125}, scenes);
+  std::vector<StudyPoint> points;
+  for (std::size_t i = 0; i < rows.size(); ++i) points.push_back(describe_point(rows[i], resolved(scenes[i])));
+  const auto fits = fit_study(v1::HELIX, points);
+  const v1::Figure& figure = fits.at(0).figure();
+  EXPECT_FALSE(figure.log_x());
+  EXPECT_TRUE(figure.x_axis().starts_with("x = "));
+  const v1::FigureSeries& observed = series(figure, "observed");
+  ASSERT_EQ(observed.x_size(), 4);
+  EXPECT_DOUBLE_EQ(observed.x(3), fits::helix_x(5 * kD, 0.0125));
+  expect_curve_on(series(figure, "paper"), observed, [](double x) { return 1 - 0.75 * x; });
+}
+
+TEST(StudyFits, HelixBeverlooFigureHasAGroupPerWavelength) {
+  std::vector<v1::StudyRow> rows;
+  std::vector<StudyPoint> points;
+  const std::vector<double> ratios{3, 3.5, 4, 5, 6};
+  for (double df : ratios)
+    for (double lambda : {0.025, 0.05}) {
+      const double q = beverloo(df, 4.2, 1.13) * (1 - 1.05 * fits::helix_x(df * kD, lambda));
+      rows.push_back(row(q, 0.01 * q, 1e-4, 1e-5));
+    }
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    points.push_back(describe_point(rows[i], resolved(scene(ratios[i / 2], "texture { helix { wavelength: " +
+                                                                              std::string(i % 2 ? "0.05" : "0.025") +
+                                                                              " } }"))));
+  const v1::FitResult fit = fit_study(v1::HELIX_BEVERLOO, points).at(0);
+  const v1::Figure& figure = fit.figure();
+  ASSERT_EQ(figure.series_size(), 6);  // observed, fit, paper for each wavelength
+  const v1::FigureSeries& observed = series(figure, "observed, λ = 25 mm");
+  ASSERT_EQ(observed.x_size(), 5);
+  EXPECT_EQ(observed.group(), "λ = 25 mm");
+  EXPECT_EQ(series(figure, "fit: A = ").group(), "λ = 25 mm");
+  EXPECT_DOUBLE_EQ(observed.x(1), 3.5 * kD * 1e3);
+  const v1::FigureSeries& paper_at_50_mm = figure.series(5);
+  EXPECT_EQ(paper_at_50_mm.label(), "paper: A = 4.2, k = 1.13, B = 1.05");
+  EXPECT_EQ(paper_at_50_mm.group(), "λ = 50 mm");
+  expect_curve_on(paper_at_50_mm, series(figure, "observed, λ = 50 mm"),
+                  [](double d_mm) {
+                    const double df = d_mm / (kD * 1e3);
+                    return beverloo(df, 4.2, 1.13) * (1 - 1.05 * fits::helix_x(df * kD, 0.05));
+                  });
 }
 
 TEST(StudyFits, JammingGivesT0AndTauPerRowAndTheOnsetLaw) {
@@ -111,6 +255,37 @@ TEST(StudyFits, JammingGivesT0AndTauPerRowAndTheOnsetLaw) {
   EXPECT_FALSE(fits[0].has_r_squared());
   EXPECT_NEAR(parameter(fits[1], "a0").value(), 0.012, 1e-9);
   EXPECT_EQ(parameter(fits[1], "a0").paper(), 0.012);
+
+  // n_jam(t) per row: a step line from (0, 0) up by 1/4 at each jam, to 3 of 4 jammed.
+  const v1::Figure& steps = fits[0].figure();
+  ASSERT_EQ(steps.series_size(), 4);
+  const v1::FigureSeries& n_jam = series(steps, "Vf = 0.175");
+  EXPECT_TRUE(n_jam.curve());
+  const double t0 = 0.012 / (0.175 * 0.175);
+  const std::vector<double> x{0, t0, t0, t0 + 1, t0 + 1, t0 + 2, t0 + 2}, y{0, 0, 0.25, 0.25, 0.5, 0.5, 0.75};
+  ASSERT_EQ(n_jam.x_size(), 7);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_NEAR(n_jam.x(i), x[static_cast<std::size_t>(i)], 1e-12);
+    EXPECT_DOUBLE_EQ(n_jam.y(i), y[static_cast<std::size_t>(i)]);
+  }
+  // t0 against Vf with the law.
+  const v1::Figure& onset = fits[1].figure();
+  const v1::FigureSeries& observed = series(onset, "observed");
+  ASSERT_EQ(observed.x_size(), 4);
+  EXPECT_EQ(observed.y_error_size(), 0) << "t0 is read off the runs, without an error";
+  EXPECT_DOUBLE_EQ(observed.x(2), 0.175);
+  EXPECT_NEAR(observed.y(2), t0, 1e-12);
+  const double a0 = parameter(fits[1], "a0").value();
+  expect_curve_on(series(onset, "fit"), observed, [=](double vf) { return a0 / (vf * vf); });
+}
+
+TEST(StudyFits, JammingWithoutJamsHasNoFigure) {
+  v1::StudyRow r = row(1e-3, 1e-4, 1e-4, 1e-5);
+  StudyPoint point = describe_point(r, resolved(scene(2.5)));
+  point.jam_times = {std::nullopt, std::nullopt};
+  const auto fits = fit_study(v1::JAMMING, std::vector<StudyPoint>{point});
+  ASSERT_EQ(fits.size(), 1u);
+  EXPECT_FALSE(fits[0].has_figure());
 }
 
 TEST(StudyFits, LognormalPerRowFromItsPooledSamples) {
@@ -128,6 +303,70 @@ TEST(StudyFits, LognormalPerRowFromItsPooledSamples) {
   EXPECT_LT(q0.standard_error(), 0.02 * mean);
   EXPECT_NEAR(parameter(fits[0], "s []").value(), 0.5, 3 * parameter(fits[0], "s []").standard_error());
   EXPECT_EQ(parameter(fits[0], "samples left out (<= 0) []").value(), 1);
+
+  // The histogram of the 4000 positive samples, a density: it integrates to 1 (every sample is in a
+  // bin), and each bin's error is the Poisson error of its count.
+  const v1::Figure& figure = fits[0].figure();
+  ASSERT_EQ(figure.series_size(), 2);
+  const v1::FigureSeries& histogram = series(figure, "ṁ₀ samples");
+  const v1::FigureSeries& density = series(figure, "lognormal fit");
+  ASSERT_GE(histogram.x_size(), 5);
+  ASSERT_LE(histogram.x_size(), 80);
+  ASSERT_EQ(histogram.y_error_size(), histogram.x_size());
+  const double width = histogram.x(1) - histogram.x(0);
+  double integral = 0;
+  for (int i = 0; i < histogram.x_size(); ++i) {
+    integral += histogram.y(i) * width;
+    EXPECT_NEAR(histogram.y_error(i) * histogram.y_error(i) * 4000 * width, histogram.y(i), 1e-9 * histogram.y(i));
+  }
+  EXPECT_NEAR(integral, 1, 1e-9);
+  // The fitted density: within 5 Poisson errors of its expected count in every bin (and 3 % for the
+  // curvature over a bin), and
+  // integrating to 1 over the samples' range less the tails beyond (~1/4000 each) and the midpoint rule's
+  // error, both well under 1 %.
+  const auto lognormal = fits::fit_lognormal(point.flux_z0_samples);
+  double curve_integral = 0;
+  for (int i = 0; i < histogram.x_size(); ++i) {
+    const double expected = lognormal.density(histogram.x(i));
+    curve_integral += expected * width;
+    EXPECT_NEAR(histogram.y(i), expected, 5 * std::sqrt(expected / (4000 * width)) + 0.03 * expected) << "bin " << i;
+  }
+  EXPECT_NEAR(curve_integral, 1, 0.01);
+  expect_curve_on(density, histogram, [&](double x) { return lognormal.density(x); });
+  EXPECT_FALSE(figure.log_x());
+}
+
+TEST(StudyFits, LognormalsOfFluxesFarApartOnLogAxesWithBinsEvenInTheLogarithm) {
+  std::vector<v1::StudyRow> rows(2, row(7e-3, 1e-4, 3e-3, 1e-4));
+  for (double df : {3.5, 7.0}) {
+    v1::AxisValue& value = *rows[df == 3.5 ? 0 : 1].add_point_values();
+    value.set_path("pipe.diameter_ratio");
+    value.set_value(df == 3.5 ? "3.5" : "7");
+  }
+  std::vector<StudyPoint> points{describe_point(rows[0], resolved(scene(3.5))), describe_point(rows[1], resolved(scene(7)))};
+  std::mt19937 random(5);
+  for (std::size_t i = 0; i < 2; ++i) {
+    std::lognormal_distribution<double> flux(std::log(i == 0 ? 6e-3 : 6e-2), 0.4);
+    for (int k = 0; k < 2000; ++k) points[i].flux_z0_samples.push_back(flux(random));
+  }
+  const v1::Figure figure = fit_study(v1::LOGNORMAL, points).at(0).figure();
+  EXPECT_TRUE(figure.log_x());
+  EXPECT_TRUE(figure.log_y());
+  ASSERT_EQ(figure.series_size(), 4);
+  for (const std::string row : {"Df = 3.5", "Df = 7"}) {
+    const v1::FigureSeries& histogram = series(figure, row);
+    EXPECT_EQ(histogram.group(), row);
+    // Centres c_i of bins [e_i, e_i r]: c_i = e_i sqrt(r), the width e_i (r - 1) = c_i (sqrt(r) - 1/sqrt(r)).
+    const double root_r = histogram.x(1) / histogram.x(0);
+    double integral = 0;
+    for (int i = 0; i < histogram.x_size(); ++i) {
+      if (i > 0) EXPECT_NEAR(histogram.x(i) / histogram.x(i - 1), root_r, 1e-9);
+      integral += histogram.y(i) * histogram.x(i) * (std::sqrt(root_r) - 1 / std::sqrt(root_r));
+    }
+    EXPECT_NEAR(integral, 1, 1e-9) << row;
+  }
+  EXPECT_EQ(figure.series(1).label(), "lognormal fit");
+  EXPECT_EQ(figure.series(1).group(), "Df = 3.5") << "a row's curve shares its points' colour";
 }
 
 TEST(StudyFits, TexturesBesideFigure13) {
@@ -147,6 +386,7 @@ TEST(StudyFits, TexturesBesideFigure13) {
   EXPECT_EQ(parameter(fits[0], "<v_z> [helix]").paper(), 0.71);
   EXPECT_EQ(parameter(fits[0], "Q [random]").paper(), 1.1e-3);
   EXPECT_FALSE(parameter(fits[0], "Q [smooth]").has_paper());
+  EXPECT_FALSE(fits[0].has_figure());
 }
 
 }  // namespace
