@@ -3,7 +3,10 @@
 #include <plplot/plplot.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
+#include <limits>
+#include <map>
 #include <stdexcept>
 
 namespace pipeflow::client {
@@ -11,10 +14,15 @@ namespace {
 
 constexpr int kWidth = 1000, kHeight = 600;
 
-// Black on white, and a blue -> white -> red colour map for the fields.
+constexpr int kFirstSeriesColour = 2;  // cmap0: 0 is the background, 1 black, then kSeriesColours
+constexpr int kSeriesColourCount = std::size(kSeriesColours);
+
+// Black on white, the series' colours, and a blue -> white -> red colour map for the fields.
 void set_colours() {
   plscolbg(255, 255, 255);
   plscol0(1, 0, 0, 0);
+  for (int i = 0; i < kSeriesColourCount; ++i)
+    plscol0(kFirstSeriesColour + i, kSeriesColours[i][0], kSeriesColours[i][1], kSeriesColours[i][2]);
   PLFLT position[] = {0.0, 0.5, 1.0};
   PLFLT red[] = {0.0, 1.0, 0.8}, green[] = {0.2, 1.0, 0.0}, blue[] = {0.8, 1.0, 0.0};
   plscmap1l(1, 3, position, red, green, blue, nullptr);
@@ -101,6 +109,146 @@ void draw_series(const Series& series) {
   plline(static_cast<PLINT>(series.times.size()), series.times.data(), series.values.data());
 }
 
+// A figure's series in the coordinates of its axes (log10 of the values on a log axis), without the
+// points a log axis cannot show, and the window around them.
+struct FigureLayout {
+  struct Series {
+    std::vector<double> x, y, low, high;  // low, high: the error bar's ends; empty without errors
+  };
+  std::vector<Series> series;
+  double x_min, x_max, y_min, y_max;
+};
+
+// Throws std::invalid_argument for a ragged series or nothing to draw: before any page is opened.
+FigureLayout lay_out(const v1::Figure& figure) {
+  FigureLayout layout;
+  const double inf = std::numeric_limits<double>::infinity();
+  double x_low = inf, x_high = -inf, y_low = inf, y_high = -inf;
+  const auto on_axis = [](double v, bool log) { return log ? (v > 0 ? std::log10(v) : NAN) : v; };
+  for (const v1::FigureSeries& given : figure.series()) {
+    if (given.x_size() != given.y_size() || (given.y_error_size() != 0 && given.y_error_size() != given.y_size()))
+      throw std::invalid_argument("the series '" + given.label() + "' of '" + figure.title() +
+                                  "' is ragged: x, y and y_error differ in length");
+    FigureLayout::Series& drawn = layout.series.emplace_back();
+    for (int i = 0; i < given.x_size(); ++i) {
+      const double x = on_axis(given.x(i), figure.log_x()), y = on_axis(given.y(i), figure.log_y());
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      drawn.x.push_back(x);
+      drawn.y.push_back(y);
+      x_low = std::min(x_low, x);
+      x_high = std::max(x_high, x);
+      y_low = std::min(y_low, y);
+      y_high = std::max(y_high, y);
+      if (given.y_error_size() == 0) continue;
+      // An error bar reaching 0 or below on a log axis is drawn to the window's bottom.
+      const double low = on_axis(given.y(i) - given.y_error(i), figure.log_y());
+      const double high = on_axis(given.y(i) + given.y_error(i), figure.log_y());
+      drawn.low.push_back(std::isfinite(low) ? low : -inf);
+      drawn.high.push_back(high);
+      if (std::isfinite(low)) y_low = std::min(y_low, low);
+      y_high = std::max(y_high, high);
+    }
+  }
+  if (!(x_low <= x_high)) throw std::invalid_argument("the figure '" + figure.title() + "' has no point to draw");
+  const auto widen = [](double& low, double& high, bool log) {
+    const double margin = high > low ? 0.05 * (high - low) : low != 0 ? 0.05 * std::abs(low) : 1;
+    low -= margin;
+    high += margin;
+    if (log && std::floor(high) < low) {
+      low = std::floor(low);
+      high = std::ceil(high);
+    }
+  };
+  widen(x_low, x_high, figure.log_x());
+  widen(y_low, y_high, figure.log_y());
+  layout.x_min = x_low;
+  layout.x_max = x_high;
+  layout.y_min = y_low;
+  layout.y_max = y_high;
+  for (FigureLayout::Series& drawn : layout.series)
+    for (double& low : drawn.low) low = std::max(low, y_low);
+  return layout;
+}
+
+void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
+  pladv(0);
+  plvpor(kFigureArea.left, kFigureArea.right, kFigureArea.bottom, kFigureArea.top);
+  plwind(layout.x_min, layout.x_max, layout.y_min, layout.y_max);
+  plcol0(1);
+  // Tick labels of up to 5 digits (0.015) rather than a separate "(x10^-2)" beside the axis.
+  plsxax(5, 0);
+  plsyax(5, 0);
+  plbox(figure.log_x() ? "bcnstl" : "bcnst", 0, 0, figure.log_y() ? "bcnstvl" : "bcnstv", 0, 0);
+  pllab(figure.x_axis().c_str(), figure.y_axis().c_str(), figure.title().c_str());
+
+  // Points as filled symbols, curves as lines of 2 px. Each group, and each series outside one, has the
+  // next colour; each curve has the next line style of its group (or of the curves outside groups); the
+  // legend shows the same.
+  static const char* const kSymbols[] = {"●", "■", "▲", "◆", "▼"};
+  const auto count = static_cast<std::size_t>(figure.series_size());
+  std::vector<PLINT> options(count), colours(count), styles(count, 1);
+  constexpr PLFLT kSymbolScale = 0.7;  // of the character height: dense histograms stay legible
+  std::vector<PLFLT> widths(count, 2), scales(count, kSymbolScale);
+  std::vector<PLINT> symbol_numbers(count, 1);
+  std::vector<const char*> labels(count), symbols(count, "");
+  std::map<std::string, PLINT> group_colours;
+  std::map<std::string, int> group_curves;  // "" for the curves outside groups
+  PLINT colours_used = 0;
+  const auto colour_of = [&](const std::string& group) {
+    if (const auto known = group_colours.find(group); !group.empty() && known != group_colours.end())
+      return known->second;
+    const PLINT colour = kFirstSeriesColour + colours_used++ % kSeriesColourCount;
+    if (!group.empty()) group_colours[group] = colour;
+    return colour;
+  };
+  int point_sets = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const v1::FigureSeries& given = figure.series(static_cast<int>(i));
+    const FigureLayout::Series& drawn = layout.series[i];
+    const auto n = static_cast<PLINT>(drawn.x.size());
+    colours[i] = colour_of(given.group());
+    labels[i] = given.label().c_str();
+    plcol0(colours[i]);
+    if (given.curve()) {
+      options[i] = PL_LEGEND_LINE;
+      styles[i] = 1 + group_curves[given.group()]++ % 8;  // PLplot's eight line styles: full, dashed, dotted, ...
+      pllsty(styles[i]);
+      plwidth(widths[i]);
+      plline(n, drawn.x.data(), drawn.y.data());
+      pllsty(1);
+      plwidth(1);
+    } else {
+      options[i] = PL_LEGEND_SYMBOL;
+      symbols[i] = kSymbols[point_sets++ % std::size(kSymbols)];
+      if (!drawn.low.empty()) plerry(n, drawn.x.data(), drawn.low.data(), drawn.high.data());
+      plschr(0, kSymbolScale);
+      plstring(n, drawn.x.data(), drawn.y.data(), symbols[i]);
+      plschr(0, 1);
+    }
+  }
+  // The legend's top-left corner just right of the plot area's top-right one, in the page's fractions.
+  plcol0(1);
+  PLFLT legend_width = 0, legend_height = 0;
+  pllegend(&legend_width, &legend_height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+           PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE | PL_POSITION_SUBPAGE, kFigureArea.right + 0.02,
+           1 - kFigureArea.top, 0.06, 0, 1, 1, 0, 0, static_cast<PLINT>(count), options.data(), 0.6, 0.75, 2.0, 0,
+           colours.data(), labels.data(), nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(),
+           widths.data(), colours.data(), scales.data(), symbol_numbers.data(), symbols.data());
+}
+
+// Draws into memory as the PNG would show it: RGB from the top-left row by row.
+std::vector<unsigned char> render(int width, int height, const std::function<void()>& draw) {
+  std::vector<unsigned char> pixels(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3, 255);
+  plsdev("memcairo");
+  plsmem(width, height, pixels.data());
+  set_colours();
+  plinit();
+  plcol0(1);
+  draw();
+  plend();
+  return pixels;
+}
+
 }  // namespace
 
 std::vector<std::filesystem::path> plot_field(const Field& field, const std::filesystem::path& stem) {
@@ -113,17 +261,19 @@ std::vector<std::filesystem::path> plot_series(const Series& series, const std::
   return both_formats(stem, [&] { draw_series(series); });
 }
 
+std::vector<std::filesystem::path> plot_figure(const v1::Figure& figure, const std::filesystem::path& stem) {
+  const FigureLayout layout = lay_out(figure);
+  return both_formats(stem, [&] { draw_figure(figure, layout); });
+}
+
 std::vector<unsigned char> render_field(const Field& field, int width, int height) {
   check(field);
-  std::vector<unsigned char> pixels(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3, 255);
-  plsdev("memcairo");
-  plsmem(width, height, pixels.data());
-  set_colours();
-  plinit();
-  plcol0(1);
-  draw_field(field);
-  plend();
-  return pixels;
+  return render(width, height, [&] { draw_field(field); });
+}
+
+std::vector<unsigned char> render_figure(const v1::Figure& figure, int width, int height) {
+  const FigureLayout layout = lay_out(figure);
+  return render(width, height, [&] { draw_figure(figure, layout); });
 }
 
 }  // namespace pipeflow::client

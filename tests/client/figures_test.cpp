@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 
@@ -99,6 +100,93 @@ TEST(Figures, RefuseAnEmptyOrRaggedField) {
   ragged.values.pop_back();
   EXPECT_THROW(plot_field(ragged, "unused"), std::invalid_argument);
   EXPECT_THROW(plot_series(Series{{0, 1}, {0}, "ragged", "-"}, "unused"), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists("unused.png")) << "refused before any file is opened";
+}
+
+v1::FigureSeries figure_series(const std::string& label, bool curve, std::vector<double> x, std::vector<double> y,
+                               std::vector<double> y_error = {}) {
+  v1::FigureSeries series;
+  series.set_label(label);
+  series.set_curve(curve);
+  series.mutable_x()->Add(x.begin(), x.end());
+  series.mutable_y()->Add(y.begin(), y.end());
+  series.mutable_y_error()->Add(y_error.begin(), y_error.end());
+  return series;
+}
+
+// A law and points on it: y = 10^x for x in [0, 2] (a line on a log y axis), the points with errors.
+v1::Figure law_and_points(bool log_y) {
+  v1::Figure figure;
+  figure.set_title("Q₀(D)");
+  figure.set_x_axis("D [mm]");
+  figure.set_y_axis("Q₀ [kg/s]");
+  figure.set_log_y(log_y);
+  std::vector<double> x, y;
+  for (int i = 0; i <= 100; ++i) {
+    x.push_back(i / 50.0);
+    y.push_back(std::pow(10, x.back()));
+  }
+  *figure.add_series() = figure_series("fit: A = 1.09", true, x, y);
+  *figure.add_series() = figure_series("observed", false, {0.5, 1.5}, {std::pow(10, 0.5), std::pow(10, 1.5)}, {0.5, 5});
+  return figure;
+}
+
+// The pixel at fractions (u, v) of the figure's plot area from its bottom-left corner.
+Rgb figure_pixel(const std::vector<unsigned char>& pixels, double u, double v) {
+  const double x = kWidth * (kFigureArea.left + (kFigureArea.right - kFigureArea.left) * u);
+  const double y = kHeight * (1 - (kFigureArea.bottom + (kFigureArea.top - kFigureArea.bottom) * v));
+  const std::size_t at = (static_cast<std::size_t>(y) * kWidth + static_cast<std::size_t>(x)) * 3;
+  return {pixels[at], pixels[at + 1], pixels[at + 2]};
+}
+
+// Whether some pixel within 3 px of (u, v) has the first series' colour.
+bool first_colour_near(const std::vector<unsigned char>& pixels, double u, double v) {
+  const auto& [r, g, b] = kSeriesColours[0];
+  for (int dx = -3; dx <= 3; ++dx)
+    for (int dy = -3; dy <= 3; ++dy) {
+      const Rgb c = figure_pixel(pixels, u + dx / (kWidth * (kFigureArea.right - kFigureArea.left)),
+                                 v + dy / (kHeight * (kFigureArea.top - kFigureArea.bottom)));
+      if (std::abs(c.r - r) < 40 && std::abs(c.g - g) < 40 && std::abs(c.b - b) < 40) return true;
+    }
+  return false;
+}
+
+TEST(Figures, ACurveOnALogAxisIsALineThroughTheWindowsCentre) {
+  v1::Figure figure = law_and_points(true);
+  // A value a log axis cannot show is left out, not drawn at -infinity.
+  figure.mutable_series(0)->add_x(1);
+  figure.mutable_series(0)->add_y(0);
+  const auto pixels = render_figure(figure, kWidth, kHeight);
+  // The window is the data's range and 5 % beyond each end on both axes, so 10^x runs corner to corner.
+  EXPECT_TRUE(first_colour_near(pixels, 0.5, 0.5));
+  EXPECT_TRUE(first_colour_near(pixels, 0.25, 0.25));
+  EXPECT_TRUE(first_colour_near(pixels, 0.75, 0.75));
+  EXPECT_FALSE(first_colour_near(pixels, 0.75, 0.25));
+  EXPECT_FALSE(first_colour_near(pixels, 0.25, 0.75));
+  // On a linear axis the same curve bends: at x = 1 it is at 10, well below the middle.
+  const auto linear = render_figure(law_and_points(false), kWidth, kHeight);
+  EXPECT_FALSE(first_colour_near(linear, 0.5, 0.5));
+}
+
+TEST(Figures, AFigureWritesPngAndSvgAndRefusesRaggedSeries) {
+  const std::filesystem::path stem = std::filesystem::temp_directory_path() / ("pipeflow-fit-" + std::to_string(getpid()));
+  const auto files = plot_figure(law_and_points(false), stem);
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(read_file(files[0]).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const std::string svg = read_file(files[1]);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  for (const auto& file : files) std::filesystem::remove(file);
+
+  v1::Figure ragged = law_and_points(false);
+  ragged.mutable_series(1)->add_x(3);
+  EXPECT_THROW(plot_figure(ragged, "unused"), std::invalid_argument);
+  ragged = law_and_points(false);
+  ragged.mutable_series(1)->add_y_error(1);
+  EXPECT_THROW(plot_figure(ragged, "unused"), std::invalid_argument);
+  v1::Figure nothing_to_draw;
+  nothing_to_draw.set_log_y(true);
+  *nothing_to_draw.add_series() = figure_series("zero", true, {1, 2}, {0, -1});
+  EXPECT_THROW(render_figure(nothing_to_draw, kWidth, kHeight), std::invalid_argument);
   EXPECT_FALSE(std::filesystem::exists("unused.png")) << "refused before any file is opened";
 }
 
