@@ -1,5 +1,6 @@
 // pipeflow plot JOB|RUN.h5 [-o STEM]: the pictures users look at first, from a job's run file: the
 // spatio-temporal diagrams of phi(t, z) and mdot(t, z) (Figs. 1b and 1c) and the kinetic energy over time.
+// pipeflow plot SWEEP --fit LAW [-o STEM]: the figures of a fit of the paper's laws to a sweep's study.
 #include <unistd.h>
 
 #include <filesystem>
@@ -12,14 +13,18 @@
 #include "figures.h"
 #include "result_download.h"
 #include "run_file.h"
+#include "study_fit_option.h"
 
 namespace pipeflow::client {
 
 namespace {
 struct PlotOptions {
-  std::string source;  // a job id or a run file
-  std::string stem;    // default: the job id or the file's name without .h5
+  std::string source;  // a job id, a run file, or with fit a sweep id
+  std::string stem;    // default: the job or sweep id, or the file's name without .h5
+  v1::StudyFit fit = v1::NO_FIT;
 };
+
+using Paths = std::vector<std::filesystem::path>;
 
 Field field(const worker::RunFile& run, const std::string& name, const std::string& title, const std::string& unit) {
   const auto values = run.read("observables/" + name + "/value");
@@ -33,13 +38,14 @@ Field field(const worker::RunFile& run, const std::string& name, const std::stri
   return f;
 }
 
-void plot_run(const std::filesystem::path& file, const std::filesystem::path& stem) {
+void append(Paths& written, const Paths& files) { written.insert(written.end(), files.begin(), files.end()); }
+
+Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& stem) {
   const worker::RunFile run(file);
-  std::vector<std::filesystem::path> written;
-  const auto add = [&](std::vector<std::filesystem::path> files) { written.insert(written.end(), files.begin(), files.end()); };
-  add(plot_field(field(run, "packing_fraction", "packing fraction #gf(t, z)", "#gf"),
-                 stem.string() + "-packing_fraction"));
-  add(plot_field(field(run, "slab_mass_flux", "mass flux #fiṁ#fn(t, z)", "kg/s"), stem.string() + "-mass_flux"));
+  Paths written;
+  append(written, plot_field(field(run, "packing_fraction", "packing fraction #gf(t, z)", "#gf"),
+                             stem.string() + "-packing_fraction"));
+  append(written, plot_field(field(run, "slab_mass_flux", "mass flux #fiṁ#fn(t, z)", "kg/s"), stem.string() + "-mass_flux"));
   Series energy;
   energy.times = run.read("observables/kinetic_energy_translational/time").values;
   energy.values = run.read("observables/kinetic_energy_translational/value").values;
@@ -47,18 +53,12 @@ void plot_run(const std::filesystem::path& file, const std::filesystem::path& st
   for (std::size_t i = 0; i < energy.values.size() && i < rotational.size(); ++i) energy.values[i] += rotational[i];
   energy.title = "kinetic energy (translational + rotational)";
   energy.axis = "E#dkin#u [J]";
-  add(plot_series(energy, stem.string() + "-kinetic_energy"));
-  for (const auto& path : written) std::cout << path.string() << '\n';
+  append(written, plot_series(energy, stem.string() + "-kinetic_energy"));
+  return written;
 }
 
-void run_plot(const ClientOptions& client, const PlotOptions& options) {
-  const std::filesystem::path source(options.source);
-  if (source.extension() == ".h5") {
-    if (!std::filesystem::exists(source)) throw ClientError(ExitCode::bad_input, "no file " + source.string());
-    plot_run(source, options.stem.empty() ? source.stem() : std::filesystem::path(options.stem));
-    return;
-  }
-  // A job: its file is fetched into a temporary one, removed afterwards.
+Paths plot_job(const ClientOptions& client, const std::string& job, const std::filesystem::path& stem) {
+  // Its file is fetched into a temporary one, removed afterwards.
   const std::filesystem::path temporary =
       std::filesystem::temp_directory_path() / ("pipeflow-plot-" + std::to_string(getpid()) + ".h5");
   struct Remove {
@@ -69,18 +69,78 @@ void run_plot(const ClientOptions& client, const PlotOptions& options) {
     }
   } remove{temporary};
   Connection connection(client);
-  download_result(connection, options.source, temporary);
-  plot_run(temporary, options.stem.empty() ? std::filesystem::path(options.source) : std::filesystem::path(options.stem));
+  download_result(connection, job, temporary);
+  return plot_run(temporary, stem);
+}
+
+// What tells apart the figures of a fit with several results, in GetStudy's order (service.proto).
+std::vector<std::string> figure_names(v1::StudyFit fit) {
+  switch (fit) {
+    case v1::HELIX:
+      return {"flux", "sigma"};
+    case v1::JAMMING:
+      return {"n_jam", "onset"};
+    default:
+      return {};
+  }
+}
+
+// STEM-LAW.png and .svg, or STEM-LAW-NAME.* for each of several results with a figure.
+Paths plot_fit(const ClientOptions& client, const std::string& sweep, v1::StudyFit fit, const std::string& stem) {
+  v1::GetStudyRequest request;
+  request.set_sweep_id(sweep);
+  request.set_fit(fit);
+  Connection connection(client);
+  const v1::Study study = connection.call(&v1::Pipeflow::StubInterface::GetStudy, request);
+  const std::string law = study_fit_name(fit), file_stem = stem + "-" + law;
+  const std::vector<std::string> names = figure_names(fit);
+  Paths written;
+  for (int i = 0; i < study.fits_size(); ++i) {
+    if (!study.fits(i).has_figure()) continue;
+    const auto index = static_cast<std::size_t>(i);
+    append(written, plot_figure(study.fits(i).figure(), index < names.size() ? file_stem + "-" + names[index] : file_stem));
+  }
+  if (written.empty())
+    throw ClientError(ExitCode::bad_input, "the " + law + " fit of " + sweep + " has no figure (`pipeflow study " + sweep +
+                                               " --fit " + law + "` prints its table)");
+  return written;
+}
+
+void run_plot(const ClientOptions& client, const PlotOptions& options) {
+  const std::filesystem::path source(options.source);
+  const bool run_file = source.extension() == ".h5";
+  const std::filesystem::path stem = !options.stem.empty() ? std::filesystem::path(options.stem)
+                                     : run_file            ? source.stem()
+                                                           : source;
+  Paths written;
+  if (options.fit != v1::NO_FIT) {
+    if (run_file) throw ClientError(ExitCode::bad_input, "--fit takes a sweep id (s3), not a run file");
+    written = plot_fit(client, options.source, options.fit, stem.string());
+  } else if (run_file) {
+    if (!std::filesystem::exists(source)) throw ClientError(ExitCode::bad_input, "no file " + source.string());
+    written = plot_run(source, stem);
+  } else {
+    written = plot_job(client, options.source, stem);
+  }
+  for (const auto& path : written) std::cout << path.string() << '\n';
 }
 }  // namespace
 
 void add_plot_command(CLI::App& app, const ClientOptions& client) {
   auto options = std::make_shared<PlotOptions>();
   CLI::App* plot = app.add_subcommand(
-      "plot", "Figures of one run as PNG and SVG: phi(t, z), mdot(t, z) and the kinetic energy over time");
-  plot->add_option("source", options->source, "A job id (j42), or a run file RUN.h5 on this machine")->required();
+      "plot",
+      "Figures as PNG and SVG: of one run (JOB or RUN.h5), phi(t, z), mdot(t, z) and the kinetic energy over time; "
+      "of a sweep's fit (SWEEP --fit LAW), its rows beside the fitted law and the paper's");
+  plot->add_option("source", options->source, "A job id (j42), a run file RUN.h5 on this machine, or with --fit a sweep id (s3)")
+      ->required();
   plot->add_option("-o,--output", options->stem,
-                   "Stem of the files: STEM-packing_fraction.png and .svg, ... (default: the job id or file name)");
+                   "Stem of the files: STEM-packing_fraction.png and .svg, ..., or with --fit STEM-LAW.png, "
+                   "STEM-helix-flux.png, ... (default: the job or sweep id, or the file name)");
+  add_study_fit_option(*plot, options->fit,
+                       "Plot this fit of the sweep's rows: beverloo (Q0 against D), helix (Q/Q0 and sigma/sigma0 "
+                       "against 1/lambda or x), helix-beverloo (Q against D, eqn 11), jamming (n_jam(t) per row, "
+                       "t0 against Vf), lognormal (f(mdot0) per row)");
   plot->callback([&client, options] { run_plot(client, *options); });
 }
 

@@ -2,10 +2,10 @@
 #include <iostream>
 #include <memory>
 
-#include "cli_choice.h"
 #include "commands.h"
 #include "connection.h"
 #include "output.h"
+#include "study_fit_option.h"
 
 namespace pipeflow::client {
 
@@ -85,17 +85,10 @@ void add_study_command(CLI::App& app, const ClientOptions& client) {
       "study", "A sweep's results: one row per point of its non-seed axes, mean ± standard error over seeds");
   study->add_option("sweep", options->sweep, "Sweep id, e.g. s3")->required();
   add_output_option(*study, options->format);
-  add_choice_option<v1::StudyFit>(*study, "--fit",
-                                  {{"beverloo", v1::BEVERLOO},
-                                   {"helix", v1::HELIX},
-                                   {"helix-beverloo", v1::HELIX_BEVERLOO},
-                                   {"jamming", v1::JAMMING},
-                                   {"lognormal", v1::LOGNORMAL},
-                                   {"textures", v1::TEXTURES}},
-                                  options->fit,
-                                  "Fit a law of the paper to the rows, beside its values: beverloo (Q0 over D), "
-                                  "helix (Q/Q0 and sigma/sigma0 over x), helix-beverloo (eqn 11), jamming (t0, tau, a0), "
-                                  "lognormal (f(mdot0) per row), textures (Fig. 13)");
+  add_study_fit_option(*study, options->fit,
+                       "Fit a law of the paper to the rows, beside its values: beverloo (Q0 over D), "
+                       "helix (Q/Q0 and sigma/sigma0 over x), helix-beverloo (eqn 11), jamming (t0, tau, a0), "
+                       "lognormal (f(mdot0) per row), textures (Fig. 13)");
   study->callback([&client, options] { run_study(client, *options); });
 }
 
