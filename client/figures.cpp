@@ -170,6 +170,26 @@ FigureLayout lay_out(const v1::Figure& figure) {
   return layout;
 }
 
+// Code points of a UTF-8 text: about its width in characters.
+std::size_t characters(const std::string& text) {
+  return static_cast<std::size_t>(
+      std::count_if(text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+}
+
+// About how many characters the widest tick label of an axis over [low, high] takes: PLplot writes as
+// many decimals as the spacing of its ticks (some 5 of them) needs, "0.014"; on a log axis "10^-3".
+std::size_t widest_tick_label(double low, double high, bool log) {
+  if (log) return 4;
+  const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10((high - low) / 5))));
+  const double largest = std::max(std::abs(low), std::abs(high));
+  const int integer_digits = largest >= 1 ? static_cast<int>(std::floor(std::log10(largest))) + 1 : 1;
+  return static_cast<std::size_t>(integer_digits + (decimals > 0 ? decimals + 1 : 0) + (low < 0 ? 1 : 0));
+}
+
+// Widths in PLplot's character heights, measured on the pages cairo draws: a digit of a tick label, an
+// average character of a legend, and the gap between the axis and its tick labels.
+constexpr double kDigitWidth = 0.9, kLetterWidth = 0.8, kTickLabelGap = 0.6;
+
 void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
   pladv(0);
   plvpor(kFigureArea.left, kFigureArea.right, kFigureArea.bottom, kFigureArea.top);
@@ -179,7 +199,10 @@ void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
   plsxax(5, 0);
   plsyax(5, 0);
   plbox(figure.log_x() ? "bcnstl" : "bcnst", 0, 0, figure.log_y() ? "bcnstvl" : "bcnstv", 0, 0);
-  pllab(figure.x_axis().c_str(), figure.y_axis().c_str(), figure.title().c_str());
+  pllab(figure.x_axis().c_str(), "", figure.title().c_str());
+  // The y title clear of the tick labels, however wide they are.
+  const double tick_labels = kDigitWidth * static_cast<double>(widest_tick_label(layout.y_min, layout.y_max, figure.log_y()));
+  plmtex("l", kTickLabelGap + tick_labels + 1.0, 0.5, 0.5, figure.y_axis().c_str());
 
   // Points as filled symbols, curves as lines of 2 px. Each group, and each series outside one, has the
   // next colour; each curve has the next line style of its group (or of the curves outside groups); the
@@ -226,12 +249,24 @@ void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
       plschr(0, 1);
     }
   }
-  // The legend's top-left corner just right of the plot area's top-right one, in the page's fractions.
+  // The legend's top-left corner just right of the plot area's top-right one, in the page's fractions;
+  // its text smaller where the longest label would not fit beside the plot at 3/4 of the tick labels'.
+  constexpr double kLegendGap = 0.02, kSampleWidth = 0.06, kTextOffset = 0.6;
+  PLFLT default_height = 0, character_height = 0, page_left = 0, page_right = 0, page_bottom = 0, page_top = 0;
+  plgchr(&default_height, &character_height);
+  plgspa(&page_left, &page_right, &page_bottom, &page_top);
+  const double character = character_height / (page_right - page_left);  // a character height across the page
+  std::size_t longest = 0;
+  for (const v1::FigureSeries& given : figure.series()) longest = std::max(longest, characters(given.label()));
+  const double room = 1 - kFigureArea.right - 2 * kLegendGap - kSampleWidth * (kFigureArea.right - kFigureArea.left);
+  const double text_scale =
+      std::min(0.75, room / (character * (kTextOffset + 1 + kLetterWidth * static_cast<double>(longest))));
   plcol0(1);
   PLFLT legend_width = 0, legend_height = 0;
   pllegend(&legend_width, &legend_height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE | PL_POSITION_SUBPAGE, kFigureArea.right + 0.02,
-           1 - kFigureArea.top, 0.06, 0, 1, 1, 0, 0, static_cast<PLINT>(count), options.data(), 0.6, 0.75, 2.0, 0,
+           PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE | PL_POSITION_SUBPAGE, kFigureArea.right + kLegendGap,
+           1 - kFigureArea.top, kSampleWidth, 0, 1, 1, 0, 0, static_cast<PLINT>(count), options.data(), kTextOffset,
+           text_scale, 2.0, 0,
            colours.data(), labels.data(), nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(),
            widths.data(), colours.data(), scales.data(), symbol_numbers.data(), symbols.data());
 }

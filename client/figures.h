@@ -46,7 +46,7 @@ inline constexpr PlotArea kPlotArea{0.10, 0.80, 0.12, 0.90};
 // the data's range (of log10 of the values on a log axis) and 5 % of it beyond each end; a log axis
 // whose window holds no power of ten is widened to whole decades, so that it has labels.
 std::vector<unsigned char> render_figure(const v1::Figure& figure, int width, int height);
-inline constexpr PlotArea kFigureArea{0.10, 0.62, 0.12, 0.90};
+inline constexpr PlotArea kFigureArea{0.12, 0.62, 0.12, 0.90};
 // The series' colours in order, RGB; then they repeat.
 inline constexpr unsigned char kSeriesColours[][3] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44}, {255, 127, 14},
                                                      {148, 103, 189}, {140, 86, 75}, {23, 190, 207}};
