@@ -1,7 +1,6 @@
 // pipeflow plot JOB|RUN.h5 [-o STEM]: the pictures users look at first, from a job's run file: the
 // spatio-temporal diagrams of phi(t, z) and mdot(t, z) (Figs. 1b and 1c) and the kinetic energy over time.
 // pipeflow plot SWEEP --fit LAW [-o STEM]: the figures of a fit of the paper's laws to a sweep's study.
-#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
@@ -58,19 +57,9 @@ Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& s
 }
 
 Paths plot_job(const ClientOptions& client, const std::string& job, const std::filesystem::path& stem) {
-  // Its file is fetched into a temporary one, removed afterwards.
-  const std::filesystem::path temporary =
-      std::filesystem::temp_directory_path() / ("pipeflow-plot-" + std::to_string(getpid()) + ".h5");
-  struct Remove {
-    std::filesystem::path path;
-    ~Remove() {
-      std::error_code ignored;
-      std::filesystem::remove(path, ignored);
-    }
-  } remove{temporary};
   Connection connection(client);
-  download_result(connection, job, temporary);
-  return plot_run(temporary, stem);
+  const FetchedResult file(connection, job);
+  return plot_run(file.path(), stem);
 }
 
 // What tells apart the figures of a fit with several results, in GetStudy's order (service.proto).

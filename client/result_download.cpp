@@ -1,5 +1,7 @@
 #include "result_download.h"
 
+#include <unistd.h>
+
 #include <fstream>
 
 #include "errors.h"
@@ -76,6 +78,17 @@ std::uint64_t download_result(Connection& connection, const std::string& job, co
   throw_if_error(reader->Finish());
   file.commit();
   return written;
+}
+
+FetchedResult::FetchedResult(Connection& connection, const std::string& job)
+    : path_(std::filesystem::temp_directory_path() /
+            ("pipeflow-" + job + "-" + std::to_string(getpid()) + ".h5")) {
+  download_result(connection, job, path_);
+}
+
+FetchedResult::~FetchedResult() {
+  std::error_code ignored;
+  std::filesystem::remove(path_, ignored);
 }
 
 }  // namespace pipeflow::client

@@ -12,4 +12,17 @@ namespace pipeflow::client {
 // Throws RpcError or ClientError.
 std::uint64_t download_result(Connection& connection, const std::string& job, const std::filesystem::path& path);
 
+// A job's run file fetched into a temporary file, for reading; the file goes with this object.
+class FetchedResult {
+ public:
+  FetchedResult(Connection& connection, const std::string& job);
+  ~FetchedResult();
+  FetchedResult(const FetchedResult&) = delete;
+  FetchedResult& operator=(const FetchedResult&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 }  // namespace pipeflow::client
