@@ -360,7 +360,9 @@ TEST(StudyFits, LognormalsOfFluxesFarApartOnLogAxesWithBinsEvenInTheLogarithm) {
     const double root_r = histogram.x(1) / histogram.x(0);
     double integral = 0;
     for (int i = 0; i < histogram.x_size(); ++i) {
-      if (i > 0) EXPECT_NEAR(histogram.x(i) / histogram.x(i - 1), root_r, 1e-9);
+      if (i > 0) {
+        EXPECT_NEAR(histogram.x(i) / histogram.x(i - 1), root_r, 1e-9);
+      }
       integral += histogram.y(i) * histogram.x(i) * (std::sqrt(root_r) - 1 / std::sqrt(root_r));
     }
     EXPECT_NEAR(integral, 1, 1e-9) << row;
