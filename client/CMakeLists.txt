@@ -7,7 +7,8 @@ add_library(pipeflow_client
   job_table.cpp
   output.cpp
   result_download.cpp
-  status_display.cpp)
+  status_display.cpp
+  tradeoff_study.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file gRPC::grpc++
                                              CLI11::CLI11 PRIVATE PkgConfig::PLPLOT)
@@ -24,6 +25,7 @@ add_executable(pipeflow
   study.cpp
   watch.cpp
   watch_display.cpp
-  plot.cpp)
+  plot.cpp
+  tradeoff.cpp)
 target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file)
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

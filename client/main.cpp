@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   add_get_command(app, options);
   add_study_command(app, options);
   add_plot_command(app, options);
+  add_tradeoff_command(app, options);
   add_watch_command(app, options);
 
   try {

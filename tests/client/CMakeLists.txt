@@ -7,3 +7,8 @@ pipeflow_test(client_output_test
 pipeflow_test(client_figures_test
   SOURCES figures_test.cpp
   LIBS pipeflow_client)
+
+# pipeflow tradeoff's settings and comparison; the worker's scene preparation checks the scenes.
+pipeflow_test(client_tradeoff_test
+  SOURCES tradeoff_study_test.cpp
+  LIBS pipeflow_client pipeflow_scene)

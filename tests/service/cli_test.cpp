@@ -4,6 +4,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <regex>
@@ -206,6 +207,15 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   const CommandResult beverloo = pipeflow({"study", sweep, "--fit", "beverloo"});
   EXPECT_EQ(beverloo.exit_code, 4) << beverloo.out;
   EXPECT_NE(beverloo.err.find("needs more than 2 points"), std::string::npos) << beverloo.err;
+  // The lognormal's figure: one histogram and curve per row, as PNG and SVG, named on stdout.
+  const std::string stem = (dir / "study").string();
+  const CommandResult plotted = pipeflow({"plot", sweep, "--fit", "lognormal", "-o", stem});
+  ASSERT_EQ(plotted.exit_code, 0) << plotted.err;
+  EXPECT_EQ(plotted.out, stem + "-lognormal.png\n" + stem + "-lognormal.svg\n");
+  EXPECT_EQ(read_text(stem + "-lognormal.png").substr(0, 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_TRUE(contains(read_text(stem + "-lognormal.svg"), "<svg"));
+  EXPECT_EQ(pipeflow({"plot", sweep, "--fit", "beverloo", "-o", stem}).exit_code, 4);
+  EXPECT_EQ(pipeflow({"plot", sweep, "--fit", "textures", "-o", stem}).exit_code, 2);  // a table, no figure
 
   // Point 0 (pipe.diameter_ratio=4, seed=1) in full, and its file.
   const auto first_point =
@@ -366,6 +376,62 @@ TEST(ServiceCli, TlsServerIsReachedWithItsCertificateOnly) {
   EXPECT_EQ(plaintext.exit_code, 5) << plaintext.err;
 
   kill_server_and_expect_its_local_workers_to_exit(server);
+}
+
+
+// pipeflow tradeoff on a small flow: the deterministic errors (restitution at 1 m/s, the energy balance of
+// an elastic collision) shrink as the timestep shrinks, and a softened material runs at the longer
+// timestep it allows.
+TEST(ServiceCli, TradeoffErrorsShrinkAsTheTimestepShrinks) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--local-workers", "2"});
+  Cli pipeflow(dir, server.address());
+  const std::string scene = dir.write("flow.scene", R"(seed: 3
+particles { fill_fraction: 0.15 }
+pipe { diameter_ratio: 4 length: 0.01 }
+run { duration: 0.02 }
+measure { sample_interval: 0.0005 }
+)").string();
+  const std::filesystem::path frontier = dir / "frontier";
+  const CommandResult result =
+      pipeflow({"tradeoff", scene, "--seeds", "2", "-o", "csv", "--plot", frontier.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.err << server.log();
+  std::map<std::string, std::map<std::string, std::string>> rows;
+  for (auto& row : csv_rows(result.out)) rows[row.at("setting")] = row;
+  const auto value = [&](const std::string& setting, const std::string& column) {
+    const std::string& text = rows.at(setting).at(column);
+    EXPECT_FALSE(text.empty()) << setting << " has no " << column << ":\n" << result.out;
+    return text.empty() ? std::nan("") : std::stod(text);
+  };
+  const std::string reference = "reference (the scene as given)";
+  ASSERT_EQ(rows.count(reference), 1u) << result.out;
+  for (const auto& [setting, row] : rows) EXPECT_TRUE(row.at("failure").empty()) << setting << ": " << row.at("failure");
+
+  // The reference at T_col/84: e within 1 % of the calibrated 0.5, its pairs within 0.1 % of their mean.
+  EXPECT_NEAR(value(reference, "restitution"), 0.5, 0.005);
+  EXPECT_LT(value(reference, "restitution_error"), 1e-3);
+  EXPECT_EQ(value(reference, "Q_error"), 0);
+  for (const std::string column : {"restitution_error", "energy_error"}) {
+    EXPECT_GT(value("dt = T_col/30", column), value("dt = T_col/42", column)) << column;
+    EXPECT_GT(value("dt = T_col/42", column), value("dt = T_col/60", column)) << column;
+  }
+  EXPECT_GT(value("dt = T_col/60", "energy_error"), value(reference, "energy_error"));
+  // The skin changes the neighbour lists, not the contacts: the same collisions, the same e.
+  EXPECT_EQ(value("skin 0.6 d", "restitution_error"), value(reference, "restitution_error"));
+  EXPECT_EQ(value("skin 0.6 d", "timestep"), value(reference, "timestep"));
+  // T_col and the timestep grow as Y^(-2/5).
+  EXPECT_NEAR(value("Y / 100, dt = T_col(Y)/84", "timestep") / value(reference, "timestep"), std::pow(100.0, 0.4), 1e-3);
+  for (const auto& [setting, row] : rows) EXPECT_GT(value(setting, "cost"), 0) << setting;
+
+  EXPECT_TRUE(contains(result.err, "Cheapest within 0.02") || contains(result.err, "No setting has every error within"))
+      << result.err;
+  EXPECT_EQ(read_text(frontier.string() + ".png").substr(0, 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_TRUE(contains(read_text(frontier.string() + ".svg"), "<svg"));
+
+  // Run again: every scene has a stored result, nothing is queued.
+  const CommandResult again = pipeflow({"tradeoff", scene, "--seeds", "2", "-o", "csv"});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(again.out, result.out);
 }
 
 }  // namespace
