@@ -24,18 +24,20 @@ std::string describe(const std::vector<SceneProblem>& problems) {
   return text;
 }
 
-// An axis with its values written out as --set takes them.
+// An axis with its values written out as --set takes them, and the axes linked to it.
 struct Axis {
   std::string path;
   std::vector<std::string> values;
+  std::vector<Axis> linked;
 };
 
 std::string axis_name(std::size_t index) { return "axes[" + std::to_string(index) + "]"; }
 
 // The values of one axis, or the problems that make it unusable. A range is checked against
-// max_points before it is written out, so that a typo in its count cannot exhaust memory.
-std::vector<std::string> axis_values(const v1::SweepAxis& axis, const std::string& name,
-                                     std::size_t max_points, std::vector<SceneProblem>& problems) {
+// max_points before it is written out, so that a typo in its count cannot exhaust memory. A linked
+// axis may repeat a value (the same startup for several textures); an axis may not.
+std::vector<std::string> axis_values(const v1::SweepAxis& axis, const std::string& name, std::size_t max_points,
+                                     bool linked, std::vector<SceneProblem>& problems) {
   const int kinds = (axis.values_size() > 0) + (axis.text_values_size() > 0) + axis.has_range();
   if (kinds != 1) {
     problems.push_back({name, kinds == 0 ? "no values: give values, text_values or range"
@@ -67,42 +69,62 @@ std::vector<std::string> axis_values(const v1::SweepAxis& axis, const std::strin
 
   std::set<std::string> seen;
   for (const std::string& value : values)
-    if (!seen.insert(value).second)
+    if (!linked && !seen.insert(value).second)
       problems.push_back({name, "the value " + value + " appears twice: each point would run twice"});
   return values;
 }
 
-// Each axis and each of its values alone on the base scene, so that an unknown path or a value the
-// field does not take is reported once per axis instead of once per point.
+// An axis and each of its values alone on the base scene, so that an unknown path or a value the field
+// does not take is reported once per axis instead of once per point; `earlier` are the axes (and linked
+// axes) before it, whose fields it may not set again.
+Axis checked_axis(const v1::SweepAxis& given, const std::string& name, const v1::Scene& base, std::size_t max_points,
+                  bool linked, const std::vector<std::string>& earlier, std::vector<SceneProblem>& problems) {
+  Axis axis{std::string(worker::trim(given.path())), axis_values(given, name, max_points, linked, problems), {}};
+  if (axis.path.empty())
+    problems.push_back({name + ".path", "empty: name a scene field, e.g. pipe.diameter_ratio"});
+  for (const std::string& other : earlier) {
+    // A path inside another would be overwritten by it, or overwrite it, depending on the order.
+    const auto [shorter, longer] =
+        std::minmax(other, axis.path, [](const auto& a, const auto& b) { return a.size() < b.size(); });
+    if (longer == shorter || longer.starts_with(shorter + ".") || longer.starts_with(shorter + "["))
+      problems.push_back({name + ".path", "\"" + axis.path + "\" and \"" + other +
+                                              "\" of an earlier axis set the same field: one axis per field"});
+  }
+  if (!axis.path.empty()) {
+    std::set<std::string> reported;  // an unknown path fails every value with the same message
+    for (const std::string& value : axis.values) {
+      v1::Scene scene = base;
+      try {
+        worker::apply_override(scene, axis.path + "=" + value);
+      } catch (const worker::SceneError& e) {
+        for (const SceneProblem& p : e.problems())
+          if (const std::string message = p.field + ": " + p.message; reported.insert(message).second)
+            problems.push_back({name, message});
+      }
+    }
+  }
+  return axis;
+}
+
 std::vector<Axis> checked_axes(const v1::Sweep& sweep, std::size_t max_points) {
   std::vector<SceneProblem> problems;
   std::vector<Axis> axes;
+  std::vector<std::string> paths;
   for (int i = 0; i < sweep.axes_size(); ++i) {
+    const v1::SweepAxis& given = sweep.axes(i);
     const std::string name = axis_name(i);
-    Axis axis{std::string(worker::trim(sweep.axes(i).path())), axis_values(sweep.axes(i), name, max_points, problems)};
-    if (axis.path.empty())
-      problems.push_back({name + ".path", "empty: name a scene field, e.g. pipe.diameter_ratio"});
-    for (const Axis& earlier : axes) {
-      // A path inside another would be overwritten by it, or overwrite it, depending on the order.
-      const auto [shorter, longer] = std::minmax(
-          earlier.path, axis.path, [](const auto& a, const auto& b) { return a.size() < b.size(); });
-      if (longer == shorter || longer.starts_with(shorter + ".") || longer.starts_with(shorter + "["))
-        problems.push_back(
-            {name + ".path", "\"" + axis.path + "\" and \"" + earlier.path +
-                                 "\" of an earlier axis set the same field: one axis per field"});
-    }
-    if (!axis.path.empty()) {
-      std::set<std::string> reported;  // an unknown path fails every value with the same message
-      for (const std::string& value : axis.values) {
-        v1::Scene scene = sweep.base();
-        try {
-          worker::apply_override(scene, axis.path + "=" + value);
-        } catch (const worker::SceneError& e) {
-          for (const SceneProblem& p : e.problems())
-            if (const std::string message = p.field + ": " + p.message; reported.insert(message).second)
-              problems.push_back({name, message});
-        }
-      }
+    Axis axis = checked_axis(given, name, sweep.base(), max_points, false, paths, problems);
+    paths.push_back(axis.path);
+    for (int j = 0; j < given.linked_size(); ++j) {
+      const std::string linked_name = name + ".linked[" + std::to_string(j) + "]";
+      if (given.linked(j).linked_size() > 0)
+        problems.push_back({linked_name + ".linked", "a linked axis has no linked axes of its own"});
+      Axis linked = checked_axis(given.linked(j), linked_name, sweep.base(), max_points, true, paths, problems);
+      if (linked.values.size() != axis.values.size())
+        problems.push_back({linked_name, std::to_string(linked.values.size()) + " values: give one per value of " +
+                                             name + ", " + std::to_string(axis.values.size())});
+      paths.push_back(linked.path);
+      axis.linked.push_back(std::move(linked));
     }
     axes.push_back(std::move(axis));
   }
@@ -183,17 +205,22 @@ std::vector<SweepPoint> expand_sweep(const v1::Sweep& sweep, std::size_t max_poi
     point.index = index;
     point.values.resize(axes.size());
     // The index in mixed radix, the last axis the fastest digit.
+    std::vector<std::size_t> digits(axes.size());
     std::size_t rest = index;
     for (std::size_t a = axes.size(); a-- > 0;) {
-      point.values[a].set_path(axes[a].path);
-      point.values[a].set_value(axes[a].values[rest % axes[a].values.size()]);
+      digits[a] = rest % axes[a].values.size();
       rest /= axes[a].values.size();
+      point.values[a].set_path(axes[a].path);
+      point.values[a].set_value(axes[a].values[digits[a]]);
     }
     const std::string name = point_name(index, point.values);
     try {
       point.scene = sweep.base();
-      for (const v1::AxisValue& value : point.values)
-        worker::apply_override(point.scene, value.path() + "=" + value.value());
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        worker::apply_override(point.scene, axes[a].path + "=" + axes[a].values[digits[a]]);
+        for (const Axis& linked : axes[a].linked)
+          worker::apply_override(point.scene, linked.path + "=" + linked.values[digits[a]]);
+      }
       point.resolved = worker::prepare_scene(point.scene).resolved;
     } catch (const worker::SceneError& e) {
       for (const SceneProblem& p : e.problems()) problems.push_back({name + ": " + p.field, p.message});

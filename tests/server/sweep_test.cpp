@@ -120,6 +120,36 @@ TEST(SweepExpansion, TextValuesSetEnumsAndMessages) {
   EXPECT_DOUBLE_EQ(points[3].scene.texture().helix().wavelength(), 0.005);
 }
 
+TEST(SweepExpansion, LinkedAxesTakeTheValueOfTheSameIndex) {
+  const auto points = expand_sweep(sweep_of(R"(
+    axes {
+      path: "texture"
+      text_values: ["{}", "{helix {wavelength: 0.005}}", "{helix {wavelength: 0.0025}}"]
+      linked { path: "run.startup" text_values: ["{duration: 0.001 texture {helix {wavelength: 0.005}}}", "{}", "{}"] }
+      linked { path: "measure.settle_time" values: [0.0015, 0.001, 0.001] }
+    }
+    axes { path: "seed" range { first: 1 count: 2 } })"));
+  ASSERT_EQ(points.size(), 6u);
+  for (const SweepPoint& point : points) {
+    const bool smooth = point.index < 2;
+    EXPECT_EQ(point.resolved.run().has_startup(), smooth) << point.index;
+    EXPECT_DOUBLE_EQ(point.resolved.measure().settle_time(), smooth ? 0.0015 : 0.001);
+    EXPECT_EQ(point.values.size(), 2u);  // the axes' values, not the linked ones
+  }
+  EXPECT_DOUBLE_EQ(points[4].resolved.texture().helix().wavelength(), 0.0025);
+  EXPECT_EQ(values_of(points[4]), "texture={helix {wavelength: 0.0025}} seed=1 ");
+}
+
+TEST(SweepRefusal, LinkedAxesWithAnotherCountOrAFieldSetTwice) {
+  EXPECT_THAT(problems_of(sweep_of(R"(
+    axes { path: "pipe.diameter_ratio" values: [3, 4] linked { path: "measure.settle_time" values: [0.001] } })")),
+              ElementsAre("axes[0].linked[0]: 1 values: give one per value of axes[0], 2"));
+  EXPECT_THAT(problems_of(sweep_of(R"(
+    axes { path: "seed" values: [1, 2] }
+    axes { path: "pipe.diameter_ratio" values: [3, 4] linked { path: "seed" values: [5, 6] } })")),
+              ElementsAre(HasSubstr("axes[1].linked[0].path: \"seed\" and \"seed\" of an earlier axis")));
+}
+
 TEST(SweepExpansion, NoAxesIsTheBaseAlone) {
   const v1::Sweep sweep = sweep_of("");
   const auto points = expand_sweep(sweep);
