@@ -162,14 +162,16 @@ TEST(RunFile, ValuesMatchTheSummary) {
 
 TEST(RunFile, HoldsTheBeadsOfTheTextures) {
   ScratchDir dir;
+  // A startup needs a smooth pipe or the pipe's own texture (other beads would appear among the
+  // particles when it ends): the same helix during and after it.
   run_tiny(dir, {"texture.helix.wavelength=0.005", "run.startup.duration=0.0005",
-                 "run.startup.texture.rings.wavelength=0.0025"});
+                 "run.startup.texture.helix.wavelength=0.005"});
   const RunFile file(dir / "run.h5");
-  // Helix: 44 beads per 5 mm over 10 mm; rings: 4 rings of 44.
+  // Helix: 44 beads per 5 mm over 10 mm.
   EXPECT_TRUE(file.exists("particles/beads/box/edges"));
   EXPECT_FALSE(file.exists("particles/beads/velocity"));  // the beads are fixed
   EXPECT_EQ(file.read("particles/beads/position").shape, (std::vector<std::uint64_t>{88, 3}));
-  EXPECT_EQ(file.read("particles/startup_beads/position").shape, (std::vector<std::uint64_t>{176, 3}));
+  EXPECT_EQ(file.read("particles/startup_beads/position").shape, (std::vector<std::uint64_t>{88, 3}));
   EXPECT_NEAR(file.read("particles/beads/diameter").values.at(0), 0.1 * 4.8e-3, 1e-15);
   const auto effects = file.read_strings("parameters/startup_effects");
   EXPECT_NE(std::find(effects.begin(), effects.end(), "beads"), effects.end());

@@ -130,6 +130,8 @@ TEST(Override, SetsAMessageFromTextFormat) {
   apply_override(scene, "run.startup={duration: 0.3 texture {helix {wavelength: 0.025}}}");
   EXPECT_DOUBLE_EQ(scene.run().startup().duration(), 0.3);
   EXPECT_DOUBLE_EQ(scene.run().startup().texture().helix().wavelength(), 0.025);
+  apply_override(scene, "run.startup={}");  // removes it: an empty startup would still count as given
+  EXPECT_FALSE(scene.run().has_startup());
 }
 
 TEST(Override, IndexesAndAppendsBodies) {

@@ -97,12 +97,12 @@ TEST(SceneTranslation, MapsEveryField) {
                normal_damping: CONSTANT_RESTITUTION friction_cap: SPRING bead_damping: PARTICLE_VALUES }
     pipe { diameter: 0.0035 length: 0.05 }
     texture { helix { wavelength: 0.025 beads_per_wavelength: 40 bead_diameter_ratio: 0.08 start_angle: 1 } }
-    run { duration: 0.5 gravity: 5 neighbor_skin: 0.2 max_overlap: 0.5
-          startup { duration: 0.1 texture { rings { wavelength: 0.01 } } } }
+    run { duration: 0.5 gravity: 5 neighbor_skin: 0.2 max_overlap: 0.5 }
     measure { sample_interval: 0.002 slabs: 10 snapshot_interval: 0.1 settle_time: 0.2
               jam { speed: 0.01 duration: 0.3 continue_after_jam: true } }
   )";
-  const dem::SceneSpec spec = prepare_scene(parse_scene(every_field, "every field", false)).spec;
+  const v1::Scene scene = parse_scene(every_field, "every field", false);
+  const dem::SceneSpec spec = prepare_scene(scene).spec;
   EXPECT_EQ(spec.seed, 11u);
   EXPECT_DOUBLE_EQ(spec.particle_diameter, 0.001);
   EXPECT_DOUBLE_EQ(spec.material.density, 2000);
@@ -128,9 +128,6 @@ TEST(SceneTranslation, MapsEveryField) {
   EXPECT_DOUBLE_EQ(spec.gravity, 5);
   EXPECT_DOUBLE_EQ(spec.neighbor_skin, 0.2);
   EXPECT_DOUBLE_EQ(spec.max_overlap, 0.5);
-  EXPECT_DOUBLE_EQ(spec.startup_duration, 0.1);
-  EXPECT_EQ(spec.startup_texture.kind, dem::TextureKind::rings);
-  EXPECT_EQ(spec.startup_texture.beads_per_wavelength, 44);
   EXPECT_DOUBLE_EQ(spec.sample_interval, 0.002);
   EXPECT_EQ(spec.slabs, 10);
   EXPECT_DOUBLE_EQ(spec.snapshot_interval, 0.1);
@@ -138,6 +135,17 @@ TEST(SceneTranslation, MapsEveryField) {
   EXPECT_DOUBLE_EQ(spec.jam.speed, 0.01);
   EXPECT_DOUBLE_EQ(spec.jam.duration, 0.3);
   EXPECT_FALSE(spec.jam.stop_run);
+
+  // A startup, for a smooth pipe ("{}" removes the texture).
+  v1::Scene smooth = scene;
+  apply_override(smooth, "texture={}");
+  apply_override(smooth, "run.startup={duration: 0.1 texture {rings {wavelength: 0.01}}}");
+  EXPECT_FALSE(smooth.has_texture());
+  const dem::SceneSpec with_startup = prepare_scene(smooth).spec;
+  EXPECT_EQ(with_startup.texture.kind, dem::TextureKind::none);
+  EXPECT_DOUBLE_EQ(with_startup.startup_duration, 0.1);
+  EXPECT_EQ(with_startup.startup_texture.kind, dem::TextureKind::rings);
+  EXPECT_EQ(with_startup.startup_texture.beads_per_wavelength, 44);
 }
 
 TEST(SceneTranslation, ExplicitBodiesAndTheHelixOfThePaper) {
@@ -323,6 +331,9 @@ const BadInput kBadInputs[] = {
      "must lie in (0, 1/30]"},
     {"timestep_and_its_fraction", set({"run.timestep=1e-7", "run.timestep_fraction=0.01"}), "run.timestep_fraction",
      "excludes run.timestep"},
+    {"startup_texture_unlike_the_texture",
+     set({"run.startup.duration=0.001", "run.startup.texture.helix.wavelength=0.005", "texture.helix.wavelength=0.0025"}),
+     "run.startup.texture", "differs from texture"},
     {"startup_without_duration", set({"run.startup.texture.helix.wavelength=0.005"}), "run.startup.duration",
      "required when run.startup is given"},
     {"startup_longer_than_run", set({"run.startup.duration=0.01"}), "run.startup.duration",

@@ -199,6 +199,11 @@ void apply_override(v1::Scene& scene, std::string_view assignment) {
         fail(path, "\"" + value + "\" is not a valid " + describe_type(*field) +
                        (details.empty() ? "" : " (" + details.front().message + ")"));
       }
+      // "{}" removes a message: an empty one would still count as given (an empty run.startup).
+      const pb::Reflection& reflection = *message->GetReflection();
+      if (field->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE &&
+          reflection.GetMessage(*message, field).ByteSizeLong() == 0)
+        reflection.ClearField(message, field);
       return;
     }
     if (field->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE)

@@ -39,7 +39,8 @@ std::string print_scene(const v1::Scene& scene);
 // Applies one "path=value" override, e.g. "pipe.diameter_ratio=4", "texture.helix.wavelength=0.025"
 // (creates the sub-message, selecting that texture), "material.friction_cap=SPRING" (enum by name),
 // "particles.bodies[1].velocity.z=-2" (an index equal to the count appends a body). A message field
-// takes a text-format value: "run.startup={duration: 0.3 texture {helix {wavelength: 0.025}}}".
+// takes a text-format value: "run.startup={duration: 0.3 texture {helix {wavelength: 0.025}}}", and
+// "run.startup={}" removes it.
 // Throws SceneError naming the path when it or the value is not valid.
 void apply_override(v1::Scene& scene, std::string_view assignment);
 

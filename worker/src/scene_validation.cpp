@@ -2,6 +2,7 @@
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
+#include <google/protobuf/util/message_differencer.h>
 
 #include <algorithm>
 #include <charconv>
@@ -339,6 +340,13 @@ void check_run(const v1::Scene& s, Checker& checker) {
                     startup.duration(), "s",
                     "must lie in (0, run.duration) = (0, " + with_unit(run.duration(), "s") + ")");
     check_texture(startup.texture(), "run.startup.texture", s, checker);
+    // The scene's beads appear when the startup ends, among particles that flowed past the startup's:
+    // they would overlap some, and the run would stop as unstable.
+    if (s.texture().kind_case() != v1::Texture::KIND_NOT_SET &&
+        !google::protobuf::util::MessageDifferencer::Equals(startup.texture(), s.texture()))
+      checker.add("run.startup.texture",
+                  "differs from texture: the texture's beads would appear inside particles when the startup "
+                  "ends; a pipe with a texture needs no startup (its beads stop the free fall)");
   }
 }
 
