@@ -314,8 +314,10 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
   per_row.set_law("n_jam(t) per row: t0 (> 0.1 % jammed), t50, tau = t50 - t0");
   std::vector<Observation> onsets;
   v1::Figure steps = figure("n_jam(t): the fraction of runs jammed by t", "t [s]", "n_jam");
+  std::size_t runs = 0;
   for (const StudyPoint& point : points) {
     const fits::Jamming jamming = fits::jamming_statistics(point.jam_times);
+    runs += jamming.runs;
     if (jamming.jammed > 0) *steps.add_series() = jam_steps(legend_label(point), jamming);
     const auto add = [&](const std::string& name, std::optional<double> value, std::optional<double> paper) {
       if (!value) return;
@@ -330,8 +332,11 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
     add("tau", jamming.tau, 1.6);
     if (jamming.t0 && point.fill_fraction > 0) onsets.push_back({{point.fill_fraction}, *jamming.t0, 0});
   }
+  if (steps.series_size() == 0)
+    throw fits::FitError("no run jammed, of " + std::to_string(runs) +
+                         ": run longer, or in a longer pipe, which has more places where a plug can form");
   per_row.set_points(static_cast<std::uint32_t>(points.size()));
-  if (steps.series_size() > 0) *per_row.mutable_figure() = std::move(steps);
+  *per_row.mutable_figure() = std::move(steps);
   std::vector<v1::FitResult> results{per_row};
   if (onsets.size() >= 2) {
     const fits::Fit fit = fits::fit_jam_onset(onsets);

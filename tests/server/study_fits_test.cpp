@@ -279,13 +279,16 @@ TEST(StudyFits, JammingGivesT0AndTauPerRowAndTheOnsetLaw) {
   expect_curve_on(series(onset, "fit"), observed, [=](double vf) { return a0 / (vf * vf); });
 }
 
-TEST(StudyFits, JammingWithoutJamsHasNoFigure) {
+TEST(StudyFits, JammingWithoutJamsIsRefusedSayingSo) {
   v1::StudyRow r = row(1e-3, 1e-4, 1e-4, 1e-5);
   StudyPoint point = describe_point(r, resolved(scene(2.5)));
   point.jam_times = {std::nullopt, std::nullopt};
-  const auto fits = fit_study(v1::JAMMING, std::vector<StudyPoint>{point});
-  ASSERT_EQ(fits.size(), 1u);
-  EXPECT_FALSE(fits[0].has_figure());
+  try {
+    fit_study(v1::JAMMING, std::vector<StudyPoint>{point});
+    FAIL() << "fitted";
+  } catch (const fits::FitError& e) {
+    EXPECT_NE(std::string(e.what()).find("no run jammed, of 2"), std::string::npos) << e.what();
+  }
 }
 
 TEST(StudyFits, LognormalPerRowFromItsPooledSamples) {
