@@ -16,7 +16,6 @@
 #include "commands.h"
 #include "connection.h"
 #include "figures.h"
-#include "job_table.h"
 #include "output.h"
 #include "result_download.h"
 #include "run_file.h"
