@@ -200,7 +200,8 @@ v1::FigureSeries density_histogram(const std::string& label, std::span<const dou
 }
 
 // n_jam(t) as a step line from t = 0: 0 until the first jam, then up by 1/runs at each.
-v1::FigureSeries jam_steps(const std::string& label, const fits::Jamming& jamming) {
+// n_jam(t) as a step line from (0, 0) to the end of the runs, `end`.
+v1::FigureSeries jam_steps(const std::string& label, const fits::Jamming& jamming, double end) {
   v1::FigureSeries series;
   series.set_label(label);
   series.set_curve(true);
@@ -213,6 +214,10 @@ v1::FigureSeries jam_steps(const std::string& label, const fits::Jamming& jammin
     series.add_x(jamming.times[i]);
     series.add_y(jamming.fractions[i]);
     before = jamming.fractions[i];
+  }
+  if (end > series.x(series.x_size() - 1)) {
+    series.add_x(end);
+    series.add_y(before);
   }
   return series;
 }
@@ -318,7 +323,7 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
   for (const StudyPoint& point : points) {
     const fits::Jamming jamming = fits::jamming_statistics(point.jam_times);
     runs += jamming.runs;
-    if (jamming.jammed > 0) *steps.add_series() = jam_steps(legend_label(point), jamming);
+    if (jamming.jammed > 0) *steps.add_series() = jam_steps(legend_label(point), jamming, point.run_duration);
     const auto add = [&](const std::string& name, std::optional<double> value, std::optional<double> paper) {
       if (!value) return;
       v1::FittedParameter& p = *per_row.add_parameters();
@@ -433,6 +438,7 @@ StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
     point.texture = v1::Texture::descriptor()->FindFieldByNumber(resolved.texture().kind_case())->name();
   if (resolved.texture().has_helix()) point.helix_wavelength = resolved.texture().helix().wavelength();
   if (resolved.particles().has_fill_fraction()) point.fill_fraction = resolved.particles().fill_fraction();
+  point.run_duration = resolved.run().duration();
   point.grains = {resolved.particles().diameter(), resolved.particles().density(), resolved.run().gravity()};
   return point;
 }

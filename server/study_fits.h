@@ -20,6 +20,7 @@ struct StudyPoint {
   std::optional<double> helix_wavelength;  // lambda, m, with a helix
   std::string texture = "smooth";          // "helix", "rings", "random", "line"
   double fill_fraction = 0;                // Vf; 0 when the scene gives a count or bodies
+  double run_duration = 0;                 // s, run.duration: how long a run that never jams ran
   fits::Grains grains;
   std::vector<std::optional<double>> jam_times;  // of its succeeded runs; empty optional: never jammed
   std::vector<double> flux_z0_samples;  // mdot(t, z = 0) after the settle time, its runs pooled (LOGNORMAL)

@@ -242,7 +242,9 @@ TEST(StudyFits, JammingGivesT0AndTauPerRowAndTheOnsetLaw) {
     value.set_value(std::to_string(vf));
   }
   for (std::size_t i = 0; i < fills.size(); ++i) {
-    points.push_back(describe_point(rows[i], resolved(scene(2.5, "", fills[i]))));
+    v1::Scene four_seconds = resolved(scene(2.5, "", fills[i]));
+    four_seconds.mutable_run()->set_duration(4);
+    points.push_back(describe_point(rows[i], four_seconds));
     // 4 runs: jams at t0, t0 + 1, t0 + 2 and one that never jams; t0 = 0.012 / Vf^2.
     const double t0 = 0.012 / (fills[i] * fills[i]);
     points.back().jam_times = {t0 + 2, std::nullopt, t0, t0 + 1};
@@ -256,15 +258,16 @@ TEST(StudyFits, JammingGivesT0AndTauPerRowAndTheOnsetLaw) {
   EXPECT_NEAR(parameter(fits[1], "a0").value(), 0.012, 1e-9);
   EXPECT_EQ(parameter(fits[1], "a0").paper(), 0.012);
 
-  // n_jam(t) per row: a step line from (0, 0) up by 1/4 at each jam, to 3 of 4 jammed.
+  // n_jam(t) per row: a step line from (0, 0) up by 1/4 at each jam, to 3 of 4 jammed at the runs' end.
   const v1::Figure& steps = fits[0].figure();
   ASSERT_EQ(steps.series_size(), 4);
   const v1::FigureSeries& n_jam = series(steps, "Vf = 0.175");
   EXPECT_TRUE(n_jam.curve());
   const double t0 = 0.012 / (0.175 * 0.175);
-  const std::vector<double> x{0, t0, t0, t0 + 1, t0 + 1, t0 + 2, t0 + 2}, y{0, 0, 0.25, 0.25, 0.5, 0.5, 0.75};
-  ASSERT_EQ(n_jam.x_size(), 7);
-  for (int i = 0; i < 7; ++i) {
+  const std::vector<double> x{0, t0, t0, t0 + 1, t0 + 1, t0 + 2, t0 + 2, 4},
+      y{0, 0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75};
+  ASSERT_EQ(n_jam.x_size(), 8);
+  for (int i = 0; i < 8; ++i) {
     EXPECT_NEAR(n_jam.x(i), x[static_cast<std::size_t>(i)], 1e-12);
     EXPECT_DOUBLE_EQ(n_jam.y(i), y[static_cast<std::size_t>(i)]);
   }
