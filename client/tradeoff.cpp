@@ -105,17 +105,28 @@ std::string failure_text(const v1::Job& job) {
   return v1::FailureKind_Name(job.failure().kind()) + ": " + job.failure().message();
 }
 
-// e of each pair of a collision job, from the velocities of its run file's last snapshot.
-std::vector<double> pair_restitutions(Connection& connection, const std::string& job) {
-  const FetchedResult file(connection, job);
-  const auto velocity = worker::RunFile(file.path()).read("particles/grains/velocity/value");
-  if (velocity.shape.size() != 3 || velocity.shape[0] == 0 || velocity.shape[2] != 3)
-    throw ClientError(ExitCode::other, "the collision " + job + " has no velocities of T x N x 3");
-  const std::size_t frame = velocity.shape[1] * 3;
-  return tradeoff::restitutions(std::span(velocity.values).last(frame));
-}
+// e of each pair of a collision job, from the velocities of its run file's last snapshot; each job's
+// file is fetched once, however many settings share it (the skins share the reference's).
+class CollisionResults {
+ public:
+  explicit CollisionResults(Connection& connection) : connection_(connection) {}
 
-Measured measure(Connection& connection, const SettingJobs& setting, const std::map<std::string, v1::Job>& jobs) {
+  const std::vector<double>& restitutions(const std::string& job) {
+    if (const auto known = restitutions_.find(job); known != restitutions_.end()) return known->second;
+    const FetchedResult file(connection_, job);
+    const auto velocity = worker::RunFile(file.path()).read("particles/grains/velocity/value");
+    if (velocity.shape.size() != 3 || velocity.shape[0] == 0 || velocity.shape[2] != 3)
+      throw ClientError(ExitCode::other, "the collision " + job + " has no velocities of T x N x 3");
+    const std::size_t frame = velocity.shape[1] * 3;
+    return restitutions_[job] = tradeoff::restitutions(std::span(velocity.values).last(frame));
+  }
+
+ private:
+  Connection& connection_;
+  std::map<std::string, std::vector<double>> restitutions_;
+};
+
+Measured measure(CollisionResults& collisions, const SettingJobs& setting, const std::map<std::string, v1::Job>& jobs) {
   Measured m;
   m.setting = setting.setting;
   for (const std::string& id : setting.flow) {
@@ -130,7 +141,7 @@ Measured measure(Connection& connection, const SettingJobs& setting, const std::
   for (const auto& [id, restitutions] : {std::pair{setting.collision, &m.restitutions},
                                           std::pair{setting.elastic_collision, &m.elastic_restitutions}}) {
     if (const v1::Job& job = jobs.at(id); job.state() == v1::SUCCEEDED)
-      *restitutions = pair_restitutions(connection, id);
+      *restitutions = collisions.restitutions(id);
     else if (m.failure.empty())
       m.failure = id + " (collisions) " + failure_text(job);
   }
@@ -262,7 +273,8 @@ void run_tradeoff(const ClientOptions& client, const TradeoffOptions& options) {
 
   const auto jobs = wait_for(connection, ids);
   std::vector<Measured> measured;
-  for (const SettingJobs& setting : plan) measured.push_back(measure(connection, setting, jobs));
+  CollisionResults collisions(connection);
+  for (const SettingJobs& setting : plan) measured.push_back(measure(collisions, setting, jobs));
   const Comparison comparison = tradeoff::compare(measured);
 
   print_table(std::cout, comparison_table(comparison), options.format);
