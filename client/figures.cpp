@@ -28,16 +28,21 @@ void set_colours() {
   plscmap1l(1, 3, position, red, green, blue, nullptr);
 }
 
-// Opens a PLplot stream on `device` (pngcairo, svgcairo), runs draw, and closes it.
-void with_page(const char* device, const std::string& file, const std::function<void()>& draw) {
-  plsdev(device);
-  plsfnam(file.c_str());
-  plspage(0, 0, kWidth, kHeight, 0, 0);
+// Starts the stream whose device and page the caller has set, runs draw, and closes it.
+void draw_stream(const std::function<void()>& draw) {
   set_colours();
   plinit();
   plcol0(1);
   draw();
   plend();
+}
+
+// Opens a PLplot stream on `device` (pngcairo, svgcairo), runs draw, and closes it.
+void with_page(const char* device, const std::string& file, const std::function<void()>& draw) {
+  plsdev(device);
+  plsfnam(file.c_str());
+  plspage(0, 0, kWidth, kHeight, 0, 0);
+  draw_stream(draw);
 }
 
 std::vector<std::filesystem::path> both_formats(const std::filesystem::path& stem,
@@ -276,11 +281,7 @@ std::vector<unsigned char> render(int width, int height, const std::function<voi
   std::vector<unsigned char> pixels(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3, 255);
   plsdev("memcairo");
   plsmem(width, height, pixels.data());
-  set_colours();
-  plinit();
-  plcol0(1);
-  draw();
-  plend();
+  draw_stream(draw);
   return pixels;
 }
 
