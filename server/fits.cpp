@@ -44,7 +44,8 @@ Fit fit_model(const Model& model, std::span<const Observation> points, const Eig
   Eigen::LevenbergMarquardt<Eigen::NumericalDiff<Residuals>> solver(differentiated);
   Eigen::VectorXd parameters = start;
   const auto status = solver.minimize(parameters);
-  if (status == Eigen::LevenbergMarquardtSpace::ImproperInputParameters || !parameters.allFinite())
+  if (status == Eigen::LevenbergMarquardtSpace::ImproperInputParameters ||
+      status == Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation || !parameters.allFinite())
     throw FitError("the fit did not converge");
 
   Eigen::VectorXd r(n);
@@ -57,13 +58,15 @@ Fit fit_model(const Model& model, std::span<const Observation> points, const Eig
   Eigen::MatrixXd covariance = normal.ldlt().solve(Eigen::MatrixXd::Identity(p, p));
   if (!weighted) covariance *= reduced;
 
+  // R² of the unweighted residuals: r holds them divided by sigma when weighted.
   double mean = 0;
   for (const Observation& o : points) mean += o.y;
   mean /= static_cast<double>(n);
   double total = 0, residual = 0;
-  for (const Observation& o : points) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Observation& o = points[static_cast<std::size_t>(i)];
     total += (o.y - mean) * (o.y - mean);
-    residual += std::pow(o.y - model(o.x, parameters), 2);
+    residual += std::pow(r[i] * (weighted ? o.sigma : 1.0), 2);
   }
   Fit fit;
   fit.names = std::move(names);
@@ -94,9 +97,9 @@ Fit fit_beverloo(std::span<const Observation> points, const Grains& grains) {
                    points, Eigen::Vector2d(1.0, 0.5), {"A", "k"});
 }
 
-Fit fit_helix_law(std::span<const Observation> points) {
+Fit fit_helix_law(std::span<const Observation> points, const std::string& parameter) {
   return fit_model([](const std::vector<double>& x, const Eigen::VectorXd& p) { return helix_ratio(helix_x(x[0], x[1]), p[0]); },
-                   points, Eigen::VectorXd::Constant(1, 0.5), {"B"});
+                   points, Eigen::VectorXd::Constant(1, 0.5), {parameter});
 }
 
 Fit fit_helix_beverloo(std::span<const Observation> points, const Grains& grains) {

@@ -66,8 +66,9 @@ inline double jam_onset(double fill_fraction, double a0) { return a0 / (fill_fra
 
 // Eqn 7, Q0 = A rho_p sqrt(g) (D - k d)^(5/2): points x = {D [m]}, y = Q0 [kg/s]. Parameters A, k.
 Fit fit_beverloo(std::span<const Observation> points, const Grains& grains);
-// Eqn 9 (and 10 for sigma/sigma0): y = 1 - B x(D, lambda); points x = {D, lambda} [m]. Parameter B (or C).
-Fit fit_helix_law(std::span<const Observation> points);
+// Eqn 9 (and 10 for sigma/sigma0): y = 1 - B x(D, lambda); points x = {D, lambda} [m]. The parameter is
+// named `parameter` (C for eqn 10).
+Fit fit_helix_law(std::span<const Observation> points, const std::string& parameter = "B");
 // Eqn 11, Q = A rho_p sqrt(g) (D - k d)^(5/2) [1 - B x(D, lambda)]: points x = {D, lambda}. A, k, B.
 Fit fit_helix_beverloo(std::span<const Observation> points, const Grains& grains);
 // t0 = a0 Vf^-2 (PHYSICS.md §10.4): points x = {Vf}, y = t0 [s]. Parameter a0.

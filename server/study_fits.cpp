@@ -69,11 +69,12 @@ const StudyPoint& smooth_reference(std::span<const StudyPoint> points, const Stu
                        " for Q0 and sigma0: give the sweep a smooth point, texture \"{}\"");
 }
 
-// a/b with the standard errors combined in quadrature.
+// a/b with the standard errors combined in quadrature (written so that a = 0, a helix row whose runs
+// all jammed, keeps b's share of the error instead of 0/0).
 v1::Estimate ratio(const v1::Estimate& a, const v1::Estimate& b) {
   v1::Estimate r;
   r.set_mean(a.mean() / b.mean());
-  r.set_standard_error(std::abs(r.mean()) * std::hypot(a.standard_error() / a.mean(), b.standard_error() / b.mean()));
+  r.set_standard_error(std::hypot(a.standard_error() / b.mean(), a.mean() * b.standard_error() / (b.mean() * b.mean())));
   return r;
 }
 
@@ -234,17 +235,19 @@ bool has_helix(const StudyPoint& p) { return p.helix_wavelength.has_value(); }
 // Eqns 9 and 10, each with its figure: against 1/lambda when the rows share one pipe diameter (Fig. 10b),
 // on a log axis when it spans a decade; else against x(D, lambda), where the law is a line.
 std::vector<v1::FitResult> fit_helix_laws(std::span<const StudyPoint> points) {
-  const auto flux_ratio = [&](const StudyPoint& p) {
-    return ratio(p.row->mass_flux(), smooth_reference(points, p).row->mass_flux());
+  // A helix row's estimate over that of the smooth row of its diameter.
+  const auto relative_to_smooth = [&](const v1::Estimate& (v1::StudyRow::*estimate)() const) {
+    return [&points, estimate](const StudyPoint& p) {
+      return ratio((p.row->*estimate)(), (smooth_reference(points, p).row->*estimate)());
+    };
   };
-  const auto sigma_ratio = [&](const StudyPoint& p) {
-    return ratio(p.row->mass_flux_z0_sigma(), smooth_reference(points, p).row->mass_flux_z0_sigma());
+  const auto helix_rows = [&](const v1::Estimate& (v1::StudyRow::*estimate)() const) {
+    return observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, relative_to_smooth(estimate));
   };
-  const auto q = observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, flux_ratio);
-  const auto sigma = observations(points, "a pipe with a helix", has_helix, diameter_and_wavelength, sigma_ratio);
-  const fits::Fit b = fits::fit_helix_law(q);
-  fits::Fit c = fits::fit_helix_law(sigma);
-  c.names = {"C"};
+  const auto q = helix_rows(&v1::StudyRow::mass_flux);
+  const auto sigma = helix_rows(&v1::StudyRow::mass_flux_z0_sigma);
+  const fits::Fit b = fits::fit_helix_law(q, "B");
+  const fits::Fit c = fits::fit_helix_law(sigma, "C");
 
   const double pipe_diameter = q.front().x[0];
   const bool one_diameter =
