@@ -57,9 +57,7 @@ void expect_calibrated(const Coverage& c, const Eigen::VectorXd& truth, double b
   }
 }
 
-double beverloo_value(double D, double A, double k) {
-  return A * kGrains.density * std::sqrt(kGrains.gravity) * std::pow(D - k * kGrains.diameter, 2.5);
-}
+double beverloo_value(double D, double A, double k) { return beverloo_flux(D, A, k, kGrains); }
 
 TEST(Fits, HelixXIsThatOfThePaper) {
   // PHYSICS.md §10.3, Df 3.5: x = 0.0264, 0.2552, 0.7260, 0.9731 at lambda = 1000, 100, 25, 6.25 mm.
@@ -90,16 +88,32 @@ TEST(Fits, BeverlooRecoversAAndKWithCalibratedErrors) {
 TEST(Fits, HelixLawRecoversB) {
   std::vector<Observation> exact;
   for (double lambda : {1.0, 0.1, 0.05, 0.025, 0.0125, 0.00625})
-    exact.push_back({{kD35, lambda}, 1 - 0.75 * helix_x(kD35, lambda)});
+    exact.push_back({{kD35, lambda}, helix_ratio(helix_x(kD35, lambda), 0.75)});
   const Eigen::VectorXd truth = Eigen::VectorXd::Constant(1, 0.75);
-  expect_calibrated(coverage(fit_helix_law, exact, truth, 0.03), truth, 0.01);
+  expect_calibrated(coverage([](auto p) { return fit_helix_law(p); }, exact, truth, 0.03), truth, 0.01);
+}
+
+TEST(Fits, GivenErrorsSetTheUncertaintyAsTheCovarianceOfALinearLaw) {
+  // y = 1 - B x is linear in B: with standard errors sigma_i its error is (sum x_i^2 / sigma_i^2)^(-1/2),
+  // whatever the scatter. Exact data (residuals 0) would give 0 if the covariance were scaled by it.
+  std::vector<Observation> exact;
+  double information = 0;
+  for (double lambda : {0.1, 0.05, 0.025, 0.0125}) {
+    const double x = helix_x(kD35, lambda), sigma = 0.01 + 0.02 * x;
+    exact.push_back({{kD35, lambda}, helix_ratio(x, 0.75), sigma});
+    information += x * x / (sigma * sigma);
+  }
+  const Fit fit = fit_helix_law(exact, "C");
+  EXPECT_EQ(fit.names, std::vector<std::string>{"C"});
+  EXPECT_NEAR(fit.parameters[0], 0.75, 1e-9);
+  EXPECT_NEAR(fit.standard_errors[0], 1 / std::sqrt(information), 1e-6 / std::sqrt(information));
 }
 
 TEST(Fits, HelixBeverlooRecoversAKAndBTogether) {
   std::vector<Observation> exact;
   for (double df : {2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 7.0}) {
     const double D = df * kGrains.diameter;
-    exact.push_back({{D, 0.025}, beverloo_value(D, 4.2, 1.13) * (1 - 1.05 * helix_x(D, 0.025))});
+    exact.push_back({{D, 0.025}, helix_beverloo_flux(D, 0.025, 4.2, 1.13, 1.05, kGrains)});
   }
   // PHYSICS.md §10.3: eqn 11 at lambda = 25 mm gives 3.57e-3 kg/s at Df 3.5 and 7.41e-3 at Df 7.
   EXPECT_NEAR(exact[2].y, 3.57e-3, 0.01e-3);
@@ -110,7 +124,7 @@ TEST(Fits, HelixBeverlooRecoversAKAndBTogether) {
 
 TEST(Fits, JamOnsetLawRecoversA0) {
   std::vector<Observation> exact;
-  for (double vf : {0.10, 0.125, 0.15, 0.175, 0.20, 0.25}) exact.push_back({{vf}, 0.012 / (vf * vf)});
+  for (double vf : {0.10, 0.125, 0.15, 0.175, 0.20, 0.25}) exact.push_back({{vf}, jam_onset(vf, 0.012)});
   EXPECT_NEAR(exact[3].y, 0.392, 0.001);  // PHYSICS.md §10.4: t0 = 0.392 s at Vf = 0.175
   const Eigen::VectorXd truth = Eigen::VectorXd::Constant(1, 0.012);
   expect_calibrated(coverage(fit_jam_onset, exact, truth, 0.05), truth, 0.01);
