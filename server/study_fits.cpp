@@ -317,6 +317,16 @@ v1::FitResult fit_helix_beverloo_law(std::span<const StudyPoint> points, const f
 // PHYSICS.md §10.4: t0 = a0 Vf^-2 with a0 = 0.012 s, and tau = 1.6 s.
 constexpr double kPaperA0 = 0.012;
 
+// A value of one row as a FitResult parameter, "NAME [ROW]", with its error and the paper's value.
+void add_row_parameter(v1::FitResult& result, const std::string& name, const std::string& row, double value,
+                       double error = 0, std::optional<double> paper = std::nullopt) {
+  v1::FittedParameter& p = *result.add_parameters();
+  p.set_name(name + " [" + row + "]");
+  p.set_value(value);
+  p.set_standard_error(error);
+  if (paper) p.set_paper(*paper);
+}
+
 std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
   v1::FitResult per_row;
   per_row.set_law("n_jam(t) per row: t0 (> 0.1 % jammed), t50, tau = t50 - t0");
@@ -328,11 +338,7 @@ std::vector<v1::FitResult> fit_jamming(std::span<const StudyPoint> points) {
     runs += jamming.runs;
     if (jamming.jammed > 0) *steps.add_series() = jam_steps(legend_label(point), jamming, point.run_duration);
     const auto add = [&](const std::string& name, std::optional<double> value, std::optional<double> paper) {
-      if (!value) return;
-      v1::FittedParameter& p = *per_row.add_parameters();
-      p.set_name(name + " [" + point.label + "]");
-      p.set_value(*value);
-      if (paper) p.set_paper(*paper);
+      if (value) add_row_parameter(per_row, name, point.label, *value, 0, paper);
     };
     add("t0", jamming.t0,
         point.fill_fraction > 0 ? std::optional(fits::jam_onset(point.fill_fraction, kPaperA0)) : std::nullopt);
@@ -382,20 +388,14 @@ std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
     density.set_group(row);
     *densities.add_series() = std::move(histogram);
     *densities.add_series() = std::move(density);
-    const auto add = [&](const std::string& name, double value, double error) {
-      v1::FittedParameter& p = *result.add_parameters();
-      p.set_name(name + " [" + point.label + "]");
-      p.set_value(value);
-      p.set_standard_error(error);
-    };
     // The mean's error from those of mu and s: d mean = mean (d mu + s d s). They treat the samples as
     // independent; successive samples of one run are correlated, so the true errors are larger.
-    add("Q0", f.mean, f.mean * std::hypot(f.mu_error, f.s * f.s_error));
-    add("sigma", f.standard_deviation, 0);
-    add("mu", f.mu, f.mu_error);
-    add("s", f.s, f.s_error);
-    add("samples used", static_cast<double>(f.used), 0);
-    add("samples left out (<= 0)", static_cast<double>(f.left_out), 0);
+    add_row_parameter(result, "Q0", point.label, f.mean, f.mean * std::hypot(f.mu_error, f.s * f.s_error));
+    add_row_parameter(result, "sigma", point.label, f.standard_deviation);
+    add_row_parameter(result, "mu", point.label, f.mu, f.mu_error);
+    add_row_parameter(result, "s", point.label, f.s, f.s_error);
+    add_row_parameter(result, "samples used", point.label, static_cast<double>(f.used));
+    add_row_parameter(result, "samples left out (<= 0)", point.label, static_cast<double>(f.left_out));
   }
   result.set_points(static_cast<std::uint32_t>(points.size()));
   return {result};
@@ -407,22 +407,21 @@ std::vector<v1::FitResult> compare_textures(std::span<const StudyPoint> points) 
   v1::FitResult result;
   result.set_law("textures at Df 2.5, Vf 0.15, lambda 23 mm (Fig. 13): <v_z>, Q, sigma(mdot0), jammed");
   for (const StudyPoint& point : points) {
-    const std::string row = " [" + point.texture + (point.label.empty() ? "" : ", " + point.label) + "]";
+    const std::string row = point.texture + (point.label.empty() ? "" : ", " + point.label);
     const auto add = [&](const std::string& name, const v1::Estimate& value, std::optional<double> paper) {
-      v1::FittedParameter& p = *result.add_parameters();
-      p.set_name(name + row);
-      p.set_value(value.mean());
-      p.set_standard_error(value.standard_error());
-      if (paper) p.set_paper(*paper);
+      add_row_parameter(result, name, row, value.mean(), value.standard_error(), paper);
     };
-    const bool helix = point.texture == "helix", random = point.texture == "random";
-    add("<v_z>", point.row->mean_axial_velocity(),
-        helix ? std::optional(0.71) : random ? std::optional(0.39) : std::nullopt);
-    add("Q", point.row->mass_flux(), helix ? std::optional(2.0e-3) : random ? std::optional(1.1e-3) : std::nullopt);
+    // The paper's <v_z> and Q, for the two textures it gives them for.
+    struct PaperValues {
+      std::optional<double> axial_velocity, mass_flux;
+    };
+    const PaperValues paper = point.texture == "helix"    ? PaperValues{0.71, 2.0e-3}
+                              : point.texture == "random" ? PaperValues{0.39, 1.1e-3}
+                                                          : PaperValues{};
+    add("<v_z>", point.row->mean_axial_velocity(), paper.axial_velocity);
+    add("Q", point.row->mass_flux(), paper.mass_flux);
     add("sigma(mdot0)", point.row->mass_flux_z0_sigma(), std::nullopt);
-    v1::Estimate jammed;
-    jammed.set_mean(point.row->jammed_fraction());
-    add("jammed fraction", jammed, std::nullopt);
+    add_row_parameter(result, "jammed fraction", row, point.row->jammed_fraction());
   }
   result.set_points(static_cast<std::uint32_t>(points.size()));
   return {result};
