@@ -90,7 +90,9 @@ TEST(Fits, HelixLawRecoversB) {
   for (double lambda : {1.0, 0.1, 0.05, 0.025, 0.0125, 0.00625})
     exact.push_back({{kD35, lambda}, helix_ratio(helix_x(kD35, lambda), 0.75)});
   const Eigen::VectorXd truth = Eigen::VectorXd::Constant(1, 0.75);
-  expect_calibrated(coverage([](auto p) { return fit_helix_law(p); }, exact, truth, 0.03), truth, 0.01);
+  // B's error is about 0.8 %, so the mean of 400 fits lies within 0.04 % of the truth (one s.e.): 0.2 %
+  // allows 5 of those.
+  expect_calibrated(coverage([](auto p) { return fit_helix_law(p); }, exact, truth, 0.03), truth, 0.002);
 }
 
 TEST(Fits, GivenErrorsSetTheUncertaintyAsTheCovarianceOfALinearLaw) {
@@ -127,7 +129,8 @@ TEST(Fits, JamOnsetLawRecoversA0) {
   for (double vf : {0.10, 0.125, 0.15, 0.175, 0.20, 0.25}) exact.push_back({{vf}, jam_onset(vf, 0.012)});
   EXPECT_NEAR(exact[3].y, 0.392, 0.001);  // PHYSICS.md §10.4: t0 = 0.392 s at Vf = 0.175
   const Eigen::VectorXd truth = Eigen::VectorXd::Constant(1, 0.012);
-  expect_calibrated(coverage(fit_jam_onset, exact, truth, 0.05), truth, 0.01);
+  // a0's error is about 2 % (5 % per point, 6 points), the mean of 400 fits's 0.1 %: 0.4 % allows 4.
+  expect_calibrated(coverage(fit_jam_onset, exact, truth, 0.05), truth, 0.004);
 }
 
 TEST(Fits, WithoutStandardErrorsTheScatterSetsTheUncertainty) {

@@ -80,8 +80,8 @@ TEST(StudyFits, BeverlooTakesTheSmoothRowsWithTheirScenesDiameters) {
   const auto fits = fit_study(v1::BEVERLOO, points);
   ASSERT_EQ(fits.size(), 1u);
   EXPECT_EQ(fits[0].points(), 5u);
-  EXPECT_NEAR(parameter(fits[0], "A").value(), 1.09, 1e-4);
-  EXPECT_NEAR(parameter(fits[0], "k").value(), 0.59, 1e-4);
+  EXPECT_NEAR(parameter(fits[0], "A").value(), 1.09, 1e-6);
+  EXPECT_NEAR(parameter(fits[0], "k").value(), 0.59, 1e-6);
   EXPECT_EQ(parameter(fits[0], "A").paper(), 1.09);
   EXPECT_NEAR(fits[0].r_squared(), 1, 1e-9);
 }
@@ -317,7 +317,7 @@ TEST(StudyFits, LognormalPerRowFromItsPooledSamples) {
   const v1::FigureSeries& histogram = series(figure, "ṁ₀ samples");
   const v1::FigureSeries& density = series(figure, "lognormal fit");
   ASSERT_GE(histogram.x_size(), 5);
-  ASSERT_LE(histogram.x_size(), 80);
+  ASSERT_LE(histogram.x_size(), 50);  // Freedman-Diaconis, clamped to 5-50 bins
   ASSERT_EQ(histogram.y_error_size(), histogram.x_size());
   const double width = histogram.x(1) - histogram.x(0);
   double integral = 0;
