@@ -1,0 +1,12 @@
+# The DEM core: a library that depends on Eigen alone. Its headers are included as "dem/...".
+add_library(pipeflow_dem
+  errors.cpp
+  restitution.cpp
+  contact_params.cpp
+  texture.cpp
+  neighbor_list.cpp
+  placement.cpp
+  simulation.cpp
+  measurements.cpp)
+target_include_directories(pipeflow_dem PUBLIC ${PROJECT_SOURCE_DIR}/worker)
+target_link_libraries(pipeflow_dem PUBLIC Eigen3::Eigen)
