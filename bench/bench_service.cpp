@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "coordinator.h"
-#include "fnv1a.h"
+#include "common/fnv1a.h"
 #include "pipeflow_service.h"
 #include "worker_service.h"
 

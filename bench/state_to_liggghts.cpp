@@ -34,15 +34,15 @@
 
 #include "dem/errors.h"
 #include "dem/simulation.h"
-#include "scene_error.h"
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "scene/scene_error.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 
 namespace {
 
 namespace v1 = pipeflow::v1;
 namespace dem = pipeflow::dem;
-namespace worker = pipeflow::worker;
+namespace scene = pipeflow::scene;
 
 struct Options {
   std::string state, data, vars, scene;
@@ -63,7 +63,7 @@ double wrap(double z, double length) {
 }
 
 int convert(const Options& opt) {
-  const worker::PreparedScene prepared = worker::prepare_scene(worker::read_scene_file(opt.state));
+  const scene::PreparedScene prepared = scene::prepare_scene(scene::read_scene_file(opt.state));
   const v1::Scene& resolved = prepared.resolved;
   const dem::SceneSpec& spec = prepared.spec;
   const dem::Derived& derived = prepared.derived;
@@ -71,17 +71,17 @@ int convert(const Options& opt) {
   const v1::Material& mat = resolved.material();
   if (opt.lammps) {
     if (mat.normal_damping() != v1::VISCOELASTIC)
-      throw worker::SceneError("material.normal_damping", "must be VISCOELASTIC (LAMMPS `damping viscoelastic`)");
+      throw scene::SceneError("material.normal_damping", "must be VISCOELASTIC (LAMMPS `damping viscoelastic`)");
     if (mat.friction_cap() != v1::TOTAL)
-      throw worker::SceneError("material.friction_cap", "must be TOTAL (LAMMPS `tangential mindlin`)");
+      throw scene::SceneError("material.friction_cap", "must be TOTAL (LAMMPS `tangential mindlin`)");
   } else {
     if (mat.normal_damping() != v1::CONSTANT_RESTITUTION)
-      throw worker::SceneError("material.normal_damping", "must be CONSTANT_RESTITUTION (LIGGGHTS `model hertz`)");
+      throw scene::SceneError("material.normal_damping", "must be CONSTANT_RESTITUTION (LIGGGHTS `model hertz`)");
     if (mat.friction_cap() != v1::SPRING)
-      throw worker::SceneError("material.friction_cap", "must be SPRING (LIGGGHTS `tangential history`)");
+      throw scene::SceneError("material.friction_cap", "must be SPRING (LIGGGHTS `tangential history`)");
   }
   if (mat.bead_damping() != v1::SAME_RESTITUTION)
-    throw worker::SceneError("material.bead_damping", "must be SAME_RESTITUTION (LIGGGHTS has no other)");
+    throw scene::SceneError("material.bead_damping", "must be SAME_RESTITUTION (LIGGGHTS has no other)");
 
   std::vector<dem::BodyState> grains;
   if (opt.random) {
@@ -90,7 +90,7 @@ int convert(const Options& opt) {
       grains.push_back({initial.positions()[i], initial.velocities()[i], initial.angular_velocities()[i]});
   } else {
     if (spec.bodies.empty())
-      throw worker::SceneError("particles.bodies", "the state has no bodies (or use --random)");
+      throw scene::SceneError("particles.bodies", "the state has no bodies (or use --random)");
     grains = spec.bodies;
   }
 
@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
   }
   try {
     return convert(opt);
-  } catch (const worker::SceneError& e) {
+  } catch (const scene::SceneError& e) {
     std::cerr << "pipeflow_state_to_liggghts: " << e.what() << '\n';
     return 2;
   } catch (const dem::ConfigError& e) {

@@ -1,17 +1,17 @@
 #include "connection.h"
 
-#include "scene_file.h"
+#include "common/text_file.h"
 
 namespace pipeflow::client {
 
 namespace {
 std::string read_local_file(const std::string& path, const std::string& what) {
-  std::optional<std::string> content = worker::read_file(path);
+  std::optional<std::string> content = read_file(path);
   if (!content) throw ClientError(ExitCode::bad_input, "cannot read the " + what + " " + path);
   return std::move(*content);
 }
 
-std::string trimmed(const std::string& text) { return std::string(worker::trim(text)); }
+std::string trimmed(const std::string& text) { return std::string(trim(text)); }
 
 std::shared_ptr<grpc::ChannelCredentials> credentials(const ClientOptions& options) {
   if (options.tls_ca.empty()) return grpc::InsecureChannelCredentials();

@@ -7,7 +7,7 @@
 #include "commands.h"
 #include "errors.h"
 #include "exit_codes.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 #include "status_display.h"
 
 namespace {
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   } catch (const ClientError& e) {
     std::cerr << "pipeflow: " << e.what() << '\n';
     return exit_status(e.exit_code());
-  } catch (const pipeflow::worker::SceneError& e) {  // a scene or sweep file that cannot be read
+  } catch (const pipeflow::scene::SceneError& e) {  // a scene or sweep file that cannot be read
     std::cerr << "pipeflow: " << e.what() << '\n';
     return exit_status(ExitCode::bad_input);
   } catch (const std::exception& e) {

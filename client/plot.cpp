@@ -11,7 +11,7 @@
 #include "errors.h"
 #include "figures.h"
 #include "result_download.h"
-#include "run_file.h"
+#include "runfile/run_file.h"
 #include "study_fit_option.h"
 
 namespace pipeflow::client {
@@ -25,7 +25,7 @@ struct PlotOptions {
 
 using Paths = std::vector<std::filesystem::path>;
 
-Field field(const worker::RunFile& run, const std::string& name, const std::string& title, const std::string& unit) {
+Field field(const runfile::RunFile& run, const std::string& name, const std::string& title, const std::string& unit) {
   const auto values = run.read("observables/" + name + "/value");
   Field f;
   f.times = run.read("observables/" + name + "/time").values;
@@ -40,7 +40,7 @@ Field field(const worker::RunFile& run, const std::string& name, const std::stri
 void append(Paths& written, const Paths& files) { written.insert(written.end(), files.begin(), files.end()); }
 
 Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& stem) {
-  const worker::RunFile run(file);
+  const runfile::RunFile run(file);
   Paths written;
   append(written, plot_field(field(run, "packing_fraction", "packing fraction #gf(t, z)", "#gf"),
                              stem.string() + "-packing_fraction"));

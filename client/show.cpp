@@ -8,7 +8,7 @@
 #include "connection.h"
 #include "job_table.h"
 #include "output.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 namespace pipeflow::client {
 
@@ -88,7 +88,7 @@ void print_for_people(std::ostream& out, const v1::Job& job) {
     row("failure", v1::FailureKind_Name(job.failure().kind()) + ": " + indented(job.failure().message()));
   if (job.state() == v1::SUCCEEDED) print_summary(out, job.summary());
   out << "scene:\n";
-  if (const std::string scene = worker::print_scene(job.scene()); !scene.empty())
+  if (const std::string scene = scene::print_scene(job.scene()); !scene.empty())
     out << "  " << indented(scene) << '\n';
 }
 

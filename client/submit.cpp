@@ -6,7 +6,7 @@
 #include "connection.h"
 #include "job_table.h"
 #include "output.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 namespace pipeflow::client {
 
@@ -21,8 +21,8 @@ struct SubmitOptions {
 void run_submit(const ClientOptions& client, const SubmitOptions& options) {
   v1::SubmitRequest request;
   v1::Scene& scene = *request.mutable_scene();
-  scene = worker::read_scene_file(options.scene);
-  for (const std::string& assignment : options.overrides) worker::apply_override(scene, assignment);
+  scene = scene::read_scene_file(options.scene);
+  for (const std::string& assignment : options.overrides) scene::apply_override(scene, assignment);
   request.set_force(options.force);
 
   Connection connection(client);

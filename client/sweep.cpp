@@ -5,7 +5,7 @@
 #include "commands.h"
 #include "connection.h"
 #include "output.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 namespace pipeflow::client {
 
@@ -18,7 +18,7 @@ struct SweepOptions {
 
 void run_sweep(const ClientOptions& client, const SweepOptions& options) {
   v1::SubmitSweepRequest request;
-  worker::read_message_file(options.sweep, "sweep", *request.mutable_sweep());
+  scene::read_message_file(options.sweep, "sweep", *request.mutable_sweep());
   request.set_force(options.force);
 
   Connection connection(client);

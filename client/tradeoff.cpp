@@ -18,8 +18,8 @@
 #include "figures.h"
 #include "output.h"
 #include "result_download.h"
-#include "run_file.h"
-#include "scene_file.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
 #include "tradeoff_study.h"
 
 namespace pipeflow::client {
@@ -114,7 +114,7 @@ class CollisionResults {
   const std::vector<double>& restitutions(const std::string& job) {
     if (const auto known = restitutions_.find(job); known != restitutions_.end()) return known->second;
     const FetchedResult file(connection_, job);
-    const auto velocity = worker::RunFile(file.path()).read("particles/grains/velocity/value");
+    const auto velocity = runfile::RunFile(file.path()).read("particles/grains/velocity/value");
     if (velocity.shape.size() != 3 || velocity.shape[0] == 0 || velocity.shape[2] != 3)
       throw ClientError(ExitCode::other, "the collision " + job + " has no velocities of T x N x 3");
     const std::size_t frame = velocity.shape[1] * 3;
@@ -237,8 +237,8 @@ void print_conclusion(std::ostream& out, const Comparison& comparison, double to
 }
 
 void run_tradeoff(const ClientOptions& client, const TradeoffOptions& options) {
-  v1::Scene reference = worker::read_scene_file(options.scene);
-  for (const std::string& assignment : options.overrides) worker::apply_override(reference, assignment);
+  v1::Scene reference = scene::read_scene_file(options.scene);
+  for (const std::string& assignment : options.overrides) scene::apply_override(reference, assignment);
   const std::uint64_t first_seed = reference.has_seed() ? reference.seed() : 1;
 
   Connection connection(client);

@@ -8,7 +8,7 @@ target_link_libraries(pipeflow_job_store PUBLIC SQLite::SQLite3)
 # Sweeps: reading a sweep file, expanding it into validated scenes, and the canonical scene hash.
 add_library(pipeflow_sweep sweep.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto)
+target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto PRIVATE pipeflow_common)
 
 # The gRPC services over the job store, and the server program.
 add_library(pipeflow_service
@@ -24,10 +24,10 @@ add_library(pipeflow_service
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto
-                                       PRIVATE pipeflow_h5md)
+                                       PRIVATE pipeflow_h5md pipeflow_common)
 
 add_executable(pipeflow-server main.cpp)
-target_link_libraries(pipeflow-server PRIVATE pipeflow_service CLI11::CLI11)
+target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_common CLI11::CLI11)
 set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The paper's laws fitted to a study's points (Eigen's Levenberg-Marquardt); numerics only.

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "scene_file.h"
+#include "common/text_file.h"
 
 namespace pipeflow::server {
 namespace {
@@ -21,9 +21,9 @@ AccessControl::AccessControl(std::string client_token, std::optional<std::string
     : client_token_(std::move(client_token)), worker_token_(std::move(worker_token)) {}
 
 std::string AccessControl::read_token(const std::filesystem::path& file) {
-  const std::optional<std::string> content = worker::read_file(file);
+  const std::optional<std::string> content = read_file(file);
   if (!content) throw std::runtime_error("cannot read the token file " + file.string());
-  const std::string token(worker::trim(*content));
+  const std::string token(trim(*content));
   if (token.empty()) throw std::runtime_error("the token file " + file.string() + " is empty");
   return token;
 }

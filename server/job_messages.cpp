@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::server {
 namespace {
@@ -43,8 +43,8 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
   if (options.with_scenes) {
     // Stored scenes were validated at submission; one that no longer parses is reported, not fatal.
     try {
-      *message.mutable_scene() = worker::parse_scene(job.scene_text, to_string(job.id), false);
-      *message.mutable_resolved_scene() = worker::prepare_scene(message.scene()).resolved;
+      *message.mutable_scene() = scene::parse_scene(job.scene_text, to_string(job.id), false);
+      *message.mutable_resolved_scene() = scene::prepare_scene(message.scene()).resolved;
     } catch (const std::exception& e) {
       message.mutable_failure()->set_message(std::string("the stored scene does not load: ") + e.what());
     }

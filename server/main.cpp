@@ -13,10 +13,11 @@
 #include <thread>
 
 #include "access.h"
+#include "common/text_file.h"
 #include "coordinator.h"
 #include "local_workers.h"
 #include "pipeflow_service.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 #include "worker_service.h"
 
 namespace {
@@ -75,7 +76,7 @@ int serve(const ServerOptions& options) {
     if (secure) {
       grpc::SslServerCredentialsOptions ssl;
       ssl.pem_key_cert_pairs.push_back(
-          {pipeflow::worker::read_required_file(options.tls_key), pipeflow::worker::read_required_file(options.tls_cert)});
+          {pipeflow::read_required_file(options.tls_key), pipeflow::read_required_file(options.tls_cert)});
       credentials = grpc::SslServerCredentials(ssl);
     }
   } catch (const std::exception& e) {

@@ -13,9 +13,9 @@
 #include "job_messages.h"
 #include "result_file.h"
 #include "rpc_status.h"
-#include "run_file.h"
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 #include "study_fits.h"
 #include "sweep.h"
 
@@ -67,7 +67,7 @@ v1::SweepCounts counts(const std::vector<Job>& jobs) {
 
 // The samples of mdot(t, z = 0) from the settle time on in a run file (as its summary's statistics).
 void append_flux_z0_samples(const std::filesystem::path& file, std::vector<double>& samples) {
-  const worker::RunFile run(file);
+  const runfile::RunFile run(file);
   const auto times = run.read("observables/mass_flux_z0/time").values;
   const auto values = run.read("observables/mass_flux_z0/value").values;
   const double settle_time = run.read("parameters/derived/settle_time").values.at(0);
@@ -105,14 +105,14 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
                                      v1::SubmitResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   if (!request->has_scene()) return invalid_argument("scene", "is missing");
-  worker::PreparedScene prepared;
+  scene::PreparedScene prepared;
   try {
-    prepared = worker::prepare_scene(request->scene());
-  } catch (const worker::SceneError& e) {
+    prepared = scene::prepare_scene(request->scene());
+  } catch (const scene::SceneError& e) {
     return invalid_argument(e.problems(), "scene.");
   }
   SceneToRun scene;
-  scene.text = worker::print_scene(request->scene());
+  scene.text = scene::print_scene(request->scene());
   scene.hash = hash_to_text(canonical_scene_hash(prepared.resolved, coordinator_.options().code_version));
   auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.submit(scene, std::nullopt, request->force(), now);
@@ -140,7 +140,7 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
   std::vector<SceneToRun> scenes;
   scenes.reserve(points.size());
   for (const SweepPoint& point : points) {
-    scenes.push_back({worker::print_scene(point.scene), hash_to_text(canonical_scene_hash(point.resolved, code_version)),
+    scenes.push_back({scene::print_scene(point.scene), hash_to_text(canonical_scene_hash(point.resolved, code_version)),
                       static_cast<std::int64_t>(point.index), to_text(point.values)});
   }
   std::string spec_text;
@@ -328,8 +328,8 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
   try {
     std::vector<StudyPoint> points;
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      const v1::Scene given = worker::parse_scene(rows[i].scene_text, request->sweep_id(), false);
-      points.push_back(describe_point(response->rows(static_cast<int>(i)), worker::prepare_scene(given).resolved));
+      const v1::Scene given = scene::parse_scene(rows[i].scene_text, request->sweep_id(), false);
+      points.push_back(describe_point(response->rows(static_cast<int>(i)), scene::prepare_scene(given).resolved));
       points.back().jam_times = std::move(rows[i].jam_times);
       if (request->fit() == v1::LOGNORMAL)
         for (const std::string& path : rows[i].result_paths)
@@ -338,7 +338,7 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     for (v1::FitResult& fit : fit_study(request->fit(), points)) *response->add_fits() = std::move(fit);
   } catch (const fits::FitError& e) {
     return failed_precondition("FIT", request->sweep_id(), std::string(v1::StudyFit_Name(request->fit())) + ": " + e.what());
-  } catch (const worker::SceneError& e) {
+  } catch (const scene::SceneError& e) {
     return internal_error(std::string("a stored scene no longer loads: ") + e.what());
   } catch (const std::exception& e) {  // a result file that does not read, or lacks a dataset
     return internal_error(std::string("a stored result file does not read: ") + e.what());

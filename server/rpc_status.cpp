@@ -16,10 +16,10 @@ grpc::Status with_detail(grpc::StatusCode code, const std::string& message, cons
 
 }  // namespace
 
-grpc::Status invalid_argument(const std::vector<worker::SceneProblem>& problems, const std::string& prefix) {
+grpc::Status invalid_argument(const std::vector<scene::SceneProblem>& problems, const std::string& prefix) {
   google::rpc::BadRequest detail;
   std::string message;
-  for (const worker::SceneProblem& problem : problems) {
+  for (const scene::SceneProblem& problem : problems) {
     auto* violation = detail.add_field_violations();
     violation->set_field(prefix + problem.field);
     violation->set_description(problem.message);
@@ -29,7 +29,7 @@ grpc::Status invalid_argument(const std::vector<worker::SceneProblem>& problems,
 }
 
 grpc::Status invalid_argument(const std::string& field, const std::string& description) {
-  return invalid_argument({worker::SceneProblem{field, description}});
+  return invalid_argument({scene::SceneProblem{field, description}});
 }
 
 grpc::Status not_found(const std::string& resource_type, const std::string& name, const std::string& message) {

@@ -7,14 +7,14 @@
 #include <vector>
 
 #include "job_store.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 #include "status.h"
 
 namespace pipeflow::server {
 
 // INVALID_ARGUMENT with one BadRequest violation per problem; `prefix` is prepended to each field path
 // ("scene." for a Submit).
-grpc::Status invalid_argument(const std::vector<worker::SceneProblem>& problems, const std::string& prefix = "");
+grpc::Status invalid_argument(const std::vector<scene::SceneProblem>& problems, const std::string& prefix = "");
 grpc::Status invalid_argument(const std::string& field, const std::string& description);
 grpc::Status not_found(const std::string& resource_type, const std::string& name, const std::string& message);
 grpc::Status failed_precondition(const std::string& type, const std::string& subject, const std::string& message);

@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "scene_preparation.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::server {
 namespace {
@@ -434,7 +434,7 @@ StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
   point.row = &row;
   for (const v1::AxisValue& value : row.point_values())
     point.label += (point.label.empty() ? "" : ", ") + value.path() + "=" + value.value();
-  point.pipe_diameter = worker::nominal_pipe_diameter(resolved);
+  point.pipe_diameter = scene::nominal_pipe_diameter(resolved);
   point.smooth = resolved.texture().kind_case() == v1::Texture::KIND_NOT_SET;
   if (!point.smooth)
     point.texture = v1::Texture::descriptor()->FindFieldByNumber(resolved.texture().kind_case())->name();

@@ -8,14 +8,15 @@
 #include <limits>
 #include <set>
 
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "common/text_file.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::server {
 
 namespace {
 namespace pb = google::protobuf;
-using worker::SceneProblem;
+using scene::SceneProblem;
 
 std::string describe(const std::vector<SceneProblem>& problems) {
   std::string text =
@@ -65,7 +66,7 @@ std::vector<std::string> axis_values(const v1::SweepAxis& axis, const std::strin
     return values;
   }
   for (double value : axis.values()) values.push_back(format_axis_value(value));
-  for (const std::string& value : axis.text_values()) values.push_back(std::string(worker::trim(value)));
+  for (const std::string& value : axis.text_values()) values.push_back(std::string(trim(value)));
 
   std::set<std::string> seen;
   for (const std::string& value : values)
@@ -79,7 +80,7 @@ std::vector<std::string> axis_values(const v1::SweepAxis& axis, const std::strin
 // axes) before it, whose fields it may not set again.
 Axis checked_axis(const v1::SweepAxis& given, const std::string& name, const v1::Scene& base, std::size_t max_points,
                   bool linked, const std::vector<std::string>& earlier, std::vector<SceneProblem>& problems) {
-  Axis axis{std::string(worker::trim(given.path())), axis_values(given, name, max_points, linked, problems), {}};
+  Axis axis{std::string(trim(given.path())), axis_values(given, name, max_points, linked, problems), {}};
   if (axis.path.empty())
     problems.push_back({name + ".path", "empty: name a scene field, e.g. pipe.diameter_ratio"});
   for (const std::string& other : earlier) {
@@ -95,8 +96,8 @@ Axis checked_axis(const v1::SweepAxis& given, const std::string& name, const v1:
     for (const std::string& value : axis.values) {
       v1::Scene scene = base;
       try {
-        worker::apply_override(scene, axis.path + "=" + value);
-      } catch (const worker::SceneError& e) {
+        scene::apply_override(scene, axis.path + "=" + value);
+      } catch (const scene::SceneError& e) {
         for (const SceneProblem& p : e.problems())
           if (const std::string message = p.field + ": " + p.message; reported.insert(message).second)
             problems.push_back({name, message});
@@ -175,8 +176,8 @@ SweepTooLargeError::SweepTooLargeError(double points, std::size_t max_points)
 v1::Sweep parse_sweep(const std::string& content, const std::string& origin, bool json) {
   v1::Sweep sweep;
   try {
-    worker::parse_message(content, origin, json, "sweep", sweep);
-  } catch (const worker::SceneError& e) {
+    scene::parse_message(content, origin, json, "sweep", sweep);
+  } catch (const scene::SceneError& e) {
     throw SweepError(e.problems());
   }
   return sweep;
@@ -185,8 +186,8 @@ v1::Sweep parse_sweep(const std::string& content, const std::string& origin, boo
 v1::Sweep read_sweep_file(const std::filesystem::path& path) {
   v1::Sweep sweep;
   try {
-    worker::read_message_file(path, "sweep", sweep);
-  } catch (const worker::SceneError& e) {
+    scene::read_message_file(path, "sweep", sweep);
+  } catch (const scene::SceneError& e) {
     throw SweepError(e.problems());
   }
   return sweep;
@@ -217,12 +218,12 @@ std::vector<SweepPoint> expand_sweep(const v1::Sweep& sweep, std::size_t max_poi
     try {
       point.scene = sweep.base();
       for (std::size_t a = 0; a < axes.size(); ++a) {
-        worker::apply_override(point.scene, axes[a].path + "=" + axes[a].values[digits[a]]);
+        scene::apply_override(point.scene, axes[a].path + "=" + axes[a].values[digits[a]]);
         for (const Axis& linked : axes[a].linked)
-          worker::apply_override(point.scene, linked.path + "=" + linked.values[digits[a]]);
+          scene::apply_override(point.scene, linked.path + "=" + linked.values[digits[a]]);
       }
-      point.resolved = worker::prepare_scene(point.scene).resolved;
-    } catch (const worker::SceneError& e) {
+      point.resolved = scene::prepare_scene(point.scene).resolved;
+    } catch (const scene::SceneError& e) {
       for (const SceneProblem& p : e.problems()) problems.push_back({name + ": " + p.field, p.message});
     }
   }

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
-#include "fnv1a.h"
+#include "common/fnv1a.h"
 #include "pipeflow/v1/service.pb.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 
 namespace pipeflow::server {
 
@@ -23,11 +23,11 @@ inline constexpr std::size_t kDefaultMaxSweepPoints = 100'000;
 // particles.fill_fraction", so that the user sees which combination fails.
 class SweepError : public std::runtime_error {
  public:
-  explicit SweepError(std::vector<worker::SceneProblem> problems);
-  const std::vector<worker::SceneProblem>& problems() const { return problems_; }
+  explicit SweepError(std::vector<scene::SceneProblem> problems);
+  const std::vector<scene::SceneProblem>& problems() const { return problems_; }
 
  private:
-  std::vector<worker::SceneProblem> problems_;
+  std::vector<scene::SceneProblem> problems_;
 };
 
 // More points than allowed (the service answers RESOURCE_EXHAUSTED rather than INVALID_ARGUMENT).

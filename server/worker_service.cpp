@@ -8,7 +8,7 @@
 #include "job_messages.h"
 #include "result_file.h"
 #include "rpc_status.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 namespace pipeflow::server {
 namespace {
@@ -40,7 +40,7 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
     const std::string job = to_string(claim.job.id);
     try {
       // Validated at submission; the worker validates it again as it prepares the run.
-      *response->mutable_assignment()->mutable_scene() = worker::parse_scene(claim.job.scene_text, job, false);
+      *response->mutable_assignment()->mutable_scene() = scene::parse_scene(claim.job.scene_text, job, false);
     } catch (const std::exception& e) {
       // A stored scene that no longer parses: the job fails, not the worker.
       v1::Failure failure;

@@ -4,15 +4,15 @@
 
 #include <cmath>
 
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 #include "tradeoff_study.h"
 
 namespace pipeflow::client::tradeoff {
 namespace {
 
 v1::Scene flow_scene() {
-  return worker::parse_scene("particles { fill_fraction: 0.15 } pipe { length: 0.01 } run { duration: 0.01 }",
+  return scene::parse_scene("particles { fill_fraction: 0.15 } pipe { length: 0.01 } run { duration: 0.01 }",
                              "flow", false);
 }
 
@@ -28,11 +28,11 @@ TEST(TradeoffSettings, StartWithTheReferenceAndChangeOneThingEach) {
 TEST(TradeoffSettings, GiveValidScenesWithTheTimestepTheyName) {
   v1::Scene reference = flow_scene();
   reference.mutable_run()->set_timestep(5e-7);  // replaced by the settings that change the timestep
-  const worker::PreparedScene prepared = worker::prepare_scene(reference);
-  const double paper_timestep = worker::prepare_scene(flow_scene()).derived.timestep;
+  const scene::PreparedScene prepared = scene::prepare_scene(reference);
+  const double paper_timestep = scene::prepare_scene(flow_scene()).derived.timestep;
   for (const Setting& setting : settings()) {
     const v1::Scene scene = apply(setting, reference, prepared.resolved);
-    const worker::PreparedScene p = worker::prepare_scene(scene);  // throws for an invalid scene
+    const scene::PreparedScene p = scene::prepare_scene(scene);  // throws for an invalid scene
     if (setting.timestep_fraction)
       EXPECT_NEAR(p.derived.timestep, *setting.timestep_fraction * p.derived.collision_time, 1e-18) << setting.name;
     else if (setting.softening)  // T_col and with it the timestep grow as Y^(-2/5)
@@ -45,7 +45,7 @@ TEST(TradeoffSettings, GiveValidScenesWithTheTimestepTheyName) {
 
     for (const double restitution : {0.0, 1.0}) {
       const v1::Scene collision = head_on_collisions(scene, prepared.resolved.particles().diameter(), restitution);
-      const worker::PreparedScene c = worker::prepare_scene(collision);  // pairs apart from each other and the wall
+      const scene::PreparedScene c = scene::prepare_scene(collision);  // pairs apart from each other and the wall
       EXPECT_EQ(c.spec.bodies.size(), 2u * kCollisionPairs);
       EXPECT_EQ(c.resolved.run().gravity(), 0);
       EXPECT_EQ(c.resolved.material().young_modulus(), p.resolved.material().young_modulus()) << setting.name;

@@ -8,13 +8,13 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "../worker/test_support.h"
+#include "support/test_support.h"
 
 namespace pipeflow::server {
 namespace {
 
 using namespace std::chrono_literals;
-using worker::testing::ScratchDir;
+using testing::ScratchDir;
 
 constexpr Timestamp kStart{std::chrono::milliseconds(1'800'000'000'000)};
 constexpr std::chrono::seconds kLease = 30s;

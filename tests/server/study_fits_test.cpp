@@ -9,8 +9,8 @@
 #include <random>
 #include <tuple>
 
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::server {
 namespace {
@@ -18,7 +18,7 @@ namespace {
 constexpr double kD = 1.2e-3;  // the paper's particle diameter, m
 
 v1::Scene resolved(const std::string& text) {
-  return worker::prepare_scene(worker::parse_scene(text, "test", false)).resolved;
+  return scene::prepare_scene(scene::parse_scene(text, "test", false)).resolved;
 }
 
 v1::StudyRow row(double q, double q_error, double sigma, double sigma_error) {

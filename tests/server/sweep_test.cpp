@@ -9,8 +9,8 @@
 #include <set>
 #include <string>
 
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::server {
 namespace {
@@ -51,14 +51,14 @@ std::string values_of(const SweepPoint& point) {
 }
 
 v1::Scene resolved(const std::string& scene_text, bool json = false) {
-  return worker::prepare_scene(worker::parse_scene(scene_text, "test.scene", json)).resolved;
+  return scene::prepare_scene(scene::parse_scene(scene_text, "test.scene", json)).resolved;
 }
 
 // The resolved scene of `scene_text` with one --set override.
 v1::Scene resolved_with(const std::string& scene_text, const std::string& assignment) {
-  v1::Scene scene = worker::parse_scene(scene_text, "test.scene", false);
-  worker::apply_override(scene, assignment);
-  return worker::prepare_scene(scene).resolved;
+  v1::Scene scene = scene::parse_scene(scene_text, "test.scene", false);
+  scene::apply_override(scene, assignment);
+  return scene::prepare_scene(scene).resolved;
 }
 
 TEST(SweepExpansion, CartesianProductWithTheFirstAxisSlowest) {

@@ -3,7 +3,6 @@ pipeflow_test(service_test
   SOURCES service_test.cpp
   LIBS pipeflow_job_store pipeflow_h5md pipeflow_scene_file pipeflow_proto
   LABELS service)
-target_include_directories(service_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(service_test PRIVATE
   PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
   PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>")
@@ -14,7 +13,6 @@ pipeflow_test(service_cli_test
   SOURCES cli_test.cpp
   LIBS pipeflow_proto
   LABELS service)
-target_include_directories(service_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(service_cli_test PRIVATE
   PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
   PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"

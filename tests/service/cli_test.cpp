@@ -10,13 +10,13 @@
 #include <regex>
 
 #include "service_harness.h"
-#include "../worker/test_support.h"
+#include "support/test_support.h"
 
 namespace pipeflow::testing {
 namespace {
 
-using worker::testing::kTinyFlowScene;
-using worker::testing::ScratchDir;
+using testing::kTinyFlowScene;
+using testing::ScratchDir;
 
 // The pipeflow command against one server, given as PIPEFLOW_SERVER; each call's output is kept in the
 // scratch directory (pipeflow-N.stdout, pipeflow-N.stderr).

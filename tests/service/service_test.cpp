@@ -5,21 +5,21 @@
 
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
-#include "fnv1a.h"
+#include "common/fnv1a.h"
 #include "job_store.h"
-#include "run_file.h"
-#include "scene_file.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
 #include "service_harness.h"
-#include "../worker/test_support.h"
+#include "support/test_support.h"
 
 namespace pipeflow::testing {
 namespace {
 
-using worker::testing::kTinyFlowScene;
-using worker::testing::ScratchDir;
+using testing::kTinyFlowScene;
+using testing::ScratchDir;
 
 v1::Scene tiny_scene(double duration = 0.002) {
-  v1::Scene scene = worker::parse_scene(kTinyFlowScene, "tiny", false);
+  v1::Scene scene = scene::parse_scene(kTinyFlowScene, "tiny", false);
   scene.mutable_run()->set_duration(duration);
   return scene;
 }
@@ -181,13 +181,13 @@ TEST(Service, SweepOverTwoWorkersGivesItsStudyAndFilesAsLocalRuns) {
   const v1::Job job = get_job(*stub, jobs[5].id());
   const std::filesystem::path served = dir / "served.h5";
   std::ofstream(served, std::ios::binary) << download(*stub, job.id());
-  const std::filesystem::path scene = dir.write("point.scene", worker::print_scene(job.scene()));
+  const std::filesystem::path scene = dir.write("point.scene", scene::print_scene(job.scene()));
   const std::filesystem::path local = dir / "local.h5";
   ASSERT_EQ(std::system((std::string(PIPEFLOW_WORKER) + " run " + scene.string() + " --out " + local.string() +
                          " > /dev/null 2>&1")
                             .c_str()),
             0);
-  const worker::RunFile served_file(served), local_file(local);
+  const runfile::RunFile served_file(served), local_file(local);
   for (const char* dataset :
        {"particles/grains/position/value", "particles/grains/velocity/value", "observables/packing_fraction/value",
         "observables/slab_mass_flux/value", "observables/kinetic_energy_translational/value",
@@ -344,7 +344,7 @@ TEST(Service, WatchStreamsEveryFieldRowOfTheRunFile) {
 
   const std::filesystem::path file = dir / "run.h5";
   std::ofstream(file, std::ios::binary) << download(*stub, job);
-  const worker::RunFile run(file);
+  const runfile::RunFile run(file);
   const auto phi = run.read("observables/packing_fraction/value");
   const auto mdot = run.read("observables/slab_mass_flux/value");
   const auto times = run.read("observables/packing_fraction/time");

@@ -1,15 +1,7 @@
-# Tests of the worker: scene files, validation, HDF5 output and the command line.
-pipeflow_test(worker_scene_test
-  SOURCES scene_file_test.cpp scene_validation_test.cpp
-  LIBS pipeflow_scene)
-
+# Tests of the worker: its summary, the examples and the command line.
 pipeflow_test(worker_summary_test
   SOURCES run_summary_test.cpp
   LIBS pipeflow_local_run)
-
-pipeflow_test(worker_run_file_test
-  SOURCES run_file_test.cpp
-  LIBS pipeflow_local_run pipeflow_h5md HDF5::HDF5)
 
 pipeflow_test(worker_examples_test
   SOURCES examples_test.cpp

@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <fstream>
 
-#include "run_file.h"
-#include "scene_file.h"
-#include "test_support.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "support/test_support.h"
 
 namespace pipeflow::worker {
 namespace {
@@ -83,7 +83,7 @@ TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
   EXPECT_EQ(field(derived, "slabs").number_value(), 8);
   EXPECT_EQ(field(summary, "output").string_value(), "tiny.h5");
   // The output file agrees with the summary.
-  const RunFile file(dir / "tiny.h5");
+  const runfile::RunFile file(dir / "tiny.h5");
   EXPECT_EQ(file.read("particles/grains/position/value").shape.at(1), 30u);
   // Without a terminal the progress bar writes one line per tenth of the run.
   EXPECT_NE(run.err.find("100% [########################] t = 0.002"), std::string::npos) << run.err;
@@ -185,7 +185,7 @@ measure { sample_interval: 0.00001 }
   // What was written so far stays under the partial name; the final name never appears.
   EXPECT_FALSE(std::filesystem::exists(dir / "collision.h5"));
   // It is a complete file, holding the samples so far and the state that failed.
-  const RunFile partial(dir / "collision.h5.partial");
+  const runfile::RunFile partial(dir / "collision.h5.partial");
   EXPECT_GT(partial.read("observables/kinetic_energy_translational/value").values.size(), 0u);
   const std::vector<double> steps = partial.read("particles/grains/position/step").values;
   ASSERT_EQ(steps.size(), 1u);  // snapshot_interval 0: only the last state, here the one that failed
@@ -199,7 +199,7 @@ TEST(Cli, SavedStateContinuesTheRun) {
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_EQ(field(parse_json(first.out), "saved_state").string_value(), "state.scene");
 
-  const v1::Scene state = read_scene_file(dir / "state.scene");
+  const v1::Scene state = scene::read_scene_file(dir / "state.scene");
   ASSERT_EQ(state.particles().bodies_size(), 30);
   EXPECT_FALSE(state.particles().has_fill_fraction());
   EXPECT_FALSE(state.run().has_startup());
@@ -209,10 +209,10 @@ TEST(Cli, SavedStateContinuesTheRun) {
   EXPECT_EQ(field(parse_json(second.out), "particles").number_value(), 30);
 
   // The second run starts exactly where the first ended.
-  const RunFile::Array end = RunFile(dir / "first.h5").read("particles/grains/position/value");
-  const RunFile::Array start = RunFile(dir / "second.h5").read("particles/grains/position/value");
-  const RunFile::Array end_v = RunFile(dir / "first.h5").read("particles/grains/velocity/value");
-  const RunFile::Array start_v = RunFile(dir / "second.h5").read("particles/grains/velocity/value");
+  const runfile::RunFile::Array end = runfile::RunFile(dir / "first.h5").read("particles/grains/position/value");
+  const runfile::RunFile::Array start = runfile::RunFile(dir / "second.h5").read("particles/grains/position/value");
+  const runfile::RunFile::Array end_v = runfile::RunFile(dir / "first.h5").read("particles/grains/velocity/value");
+  const runfile::RunFile::Array start_v = runfile::RunFile(dir / "second.h5").read("particles/grains/velocity/value");
   const std::size_t row = 30 * 3, last = end.values.size() - row;
   for (std::size_t k = 0; k < row; ++k) {
     EXPECT_EQ(start.values[k], end.values[last + k]) << k;

@@ -2,9 +2,9 @@
 #include <gtest/gtest.h>
 
 #include "local_run.h"
-#include "run_file.h"
-#include "scene_file.h"
-#include "test_support.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "support/test_support.h"
 
 namespace pipeflow::worker {
 namespace {
@@ -16,7 +16,7 @@ TEST(Examples, AreValidScenesWithShortVersions) {
     if (path.extension() != ".scene") continue;
     ++scenes;
     SCOPED_TRACE(path.string());
-    const PreparedScene scene = prepare_scene(read_scene_file(path));
+    const scene::PreparedScene scene = scene::prepare_scene(scene::read_scene_file(path));
     const std::string name = path.stem().string();
     const bool is_short = name.ends_with("-short");
     if (name == "collision") continue;
@@ -36,10 +36,10 @@ TEST(Examples, CollisionLosesThreeQuartersOfItsEnergy) {
   testing::ScratchDir dir;
   LocalRunOptions options;
   options.output = dir / "collision.h5";
-  run_local(prepare_scene(read_scene_file(std::filesystem::path(PIPEFLOW_EXAMPLES_DIR) / "collision.scene")),
+  run_local(scene::prepare_scene(scene::read_scene_file(std::filesystem::path(PIPEFLOW_EXAMPLES_DIR) / "collision.scene")),
             options);
   const std::vector<double> energy =
-      RunFile(options.output).read("observables/kinetic_energy_translational/value").values;
+      runfile::RunFile(options.output).read("observables/kinetic_energy_translational/value").values;
   EXPECT_NEAR(energy.back() / energy.front(), 0.25, 0.25 * 0.01);
 }
 

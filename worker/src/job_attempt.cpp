@@ -5,8 +5,8 @@
 #include <thread>
 
 #include "dem/errors.h"
-#include "fnv1a.h"
-#include "scene_preparation.h"
+#include "common/fnv1a.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::worker {
 namespace {
@@ -217,10 +217,10 @@ void JobAttempt::execute() {
 }
 
 void JobAttempt::run_and_upload(const std::filesystem::path& output) {
-  std::optional<PreparedScene> prepared;
+  std::optional<scene::PreparedScene> prepared;
   try {
-    prepared.emplace(prepare_scene(assignment_.scene()));
-  } catch (const SceneError& e) {
+    prepared.emplace(scene::prepare_scene(assignment_.scene()));
+  } catch (const scene::SceneError& e) {
     upload_outcome(failure(v1::BAD_SCENE, e.what()), nullptr);
     return;
   }
@@ -254,7 +254,7 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
     const RunSummary summary = run_local(*prepared, options);
     *end.mutable_summary() = to_message(summary);
     file = output;
-  } catch (const SceneError& e) {
+  } catch (const scene::SceneError& e) {
     end = failure(v1::BAD_SCENE, e.what());
   } catch (const dem::InstabilityError& e) {
     end = failure(v1::UNSTABLE, e.what());

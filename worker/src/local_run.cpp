@@ -6,9 +6,9 @@
 
 #include "dem/errors.h"
 #include "dem/measurements.h"
-#include "h5md_writer.h"
+#include "runfile/h5md_writer.h"
 #include "progress_bar.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 #include "state_file.h"
 
 namespace pipeflow::worker {
@@ -19,14 +19,14 @@ std::int64_t steps_between(double interval, double timestep) {
   return interval > 0 ? std::max<std::int64_t>(1, std::llround(interval / timestep)) : 0;
 }
 
-RunDescription describe(const PreparedScene& scene) {
+runfile::RunDescription describe(const scene::PreparedScene& scene) {
   const char* user = std::getenv("USER");
-  RunDescription d;
+  runfile::RunDescription d;
   d.author = user != nullptr ? user : "unknown";
   d.creator_version = PIPEFLOW_VERSION;
-  d.scene_given = print_scene(scene.given);
-  d.scene_resolved = print_scene(scene.resolved);
-  d.derived = derived_values(scene.derived);
+  d.scene_given = scene::print_scene(scene.given);
+  d.scene_resolved = scene::print_scene(scene.resolved);
+  d.derived = scene::derived_values(scene.derived);
   d.effects = dem::Effects::for_scene(scene.spec, scene.derived.wall).names();
   if (scene.derived.startup_steps > 0)
     d.startup_effects = dem::Effects::for_scene(scene.spec, scene.derived.startup_wall).names();
@@ -47,22 +47,22 @@ class MonitorSink : public dem::SampleSink {
 }  // namespace
 
 std::filesystem::path partial_output_path(const std::filesystem::path& output) {
-  return H5mdWriter::partial_path_for(output);
+  return runfile::H5mdWriter::partial_path_for(output);
 }
 
-RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options) {
+RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options) {
   // The core places the particles here and refuses a fill it cannot place: a bad scene.
   std::optional<dem::Simulation> constructed;
   try {
     constructed.emplace(scene.spec);
   } catch (const dem::ConfigError& e) {
-    throw SceneError("particles", e.what());
+    throw scene::SceneError("particles", e.what());
   }
   dem::Simulation& sim = *constructed;
   const dem::Derived& derived = sim.derived();
-  const RunDescription description = describe(scene);
+  const runfile::RunDescription description = describe(scene);
 
-  H5mdWriter writer(options.output, sim, description,
+  runfile::H5mdWriter writer(options.output, sim, description,
                     steps_between(scene.spec.snapshot_interval, derived.timestep));
   // Without gravity nothing drives a flow, so a still packing is not a jam.
   dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/scene.spec.gravity != 0);

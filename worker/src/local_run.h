@@ -7,7 +7,7 @@
 
 #include "dem/measurements.h"
 #include "run_summary.h"
-#include "scene_preparation.h"
+#include "scene/scene_preparation.h"
 
 namespace pipeflow::worker {
 
@@ -31,7 +31,7 @@ struct LocalRunOptions {
 // Throws SceneError when the core cannot set the scene up (a fill fraction that cannot be placed),
 // dem::InstabilityError when the run becomes unstable (the output stays under its partial name, with
 // the samples so far and a snapshot of the state that failed).
-RunSummary run_local(const PreparedScene& scene, const LocalRunOptions& options);
+RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options);
 
 // Where run_local leaves the output of a run that became unstable.
 std::filesystem::path partial_output_path(const std::filesystem::path& output);

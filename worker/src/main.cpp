@@ -7,7 +7,7 @@
 #include "dem/errors.h"
 #include "run_command.h"
 #include "serve_command.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 
 namespace {
 constexpr int kOtherError = 1;
@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kOtherError;  // --help is a success, usage errors are not
-  } catch (const pipeflow::worker::SceneError& e) {
+  } catch (const pipeflow::scene::SceneError& e) {
     std::cerr << e.what() << '\n';
     return kBadScene;
   } catch (const pipeflow::dem::ConfigError& e) {

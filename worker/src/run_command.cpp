@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "local_run.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 namespace pipeflow::worker {
 
@@ -20,9 +20,9 @@ struct RunOptions {
 };
 
 void run_scene(const RunOptions& options) {
-  v1::Scene given = read_scene_file(options.scene);
-  for (const std::string& assignment : options.overrides) apply_override(given, assignment);
-  const PreparedScene prepared = prepare_scene(given);
+  v1::Scene given = scene::read_scene_file(options.scene);
+  for (const std::string& assignment : options.overrides) scene::apply_override(given, assignment);
+  const scene::PreparedScene prepared = scene::prepare_scene(given);
 
   LocalRunOptions run;
   run.output = options.output.empty()

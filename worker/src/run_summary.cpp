@@ -49,7 +49,7 @@ std::string json_object(const Members& members, int indent) {
   return object + "\n" + std::string(indent, ' ') + "}";
 }
 
-std::string json_value(const DerivedValue& d) {
+std::string json_value(const scene::DerivedValue& d) {
   if (const double* x = std::get_if<double>(&d.value)) return json_number(*x);
   if (const std::int64_t* n = std::get_if<std::int64_t>(&d.value)) return std::to_string(*n);
   return quoted(std::get<std::string>(d.value));
@@ -72,7 +72,7 @@ std::string to_json(const RunSummary& s) {
   // The derived values: top-level ones, then one object per contact type, in the list's order.
   Members derived;
   std::vector<std::pair<std::string, Members>> contact_types;
-  for (const DerivedValue& d : s.derived) {
+  for (const scene::DerivedValue& d : s.derived) {
     if (d.group.empty()) {
       derived.emplace_back(d.name, json_value(d));
       continue;
@@ -139,7 +139,7 @@ std::string to_text(const RunSummary& s) {
   if (!s.startup_effects.empty()) row("effects during startup", join(s.startup_effects));
   row("neighbour list rebuilds", std::to_string(s.neighbor_rebuilds));
   out << "  derived:\n";
-  for (const DerivedValue& d : s.derived) {
+  for (const scene::DerivedValue& d : s.derived) {
     std::string value;
     if (const double* x = std::get_if<double>(&d.value))
       value = format("%.6g", *x);

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "derived_values.h"
+#include "scene/derived_values.h"
 
 namespace pipeflow::worker {
 
@@ -31,7 +31,7 @@ struct RunSummary {
   double timestep = 0;  // s
   std::string timestep_rule;
   std::int64_t neighbor_rebuilds = 0;
-  std::vector<DerivedValue> derived;
+  std::vector<scene::DerivedValue> derived;
   std::string output;       // the HDF5 file
   std::string saved_state;  // "" unless --save-state
 };

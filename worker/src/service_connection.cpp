@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "scene_file.h"
+#include "common/text_file.h"
 
 namespace pipeflow::worker {
 

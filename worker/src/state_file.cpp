@@ -4,7 +4,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 namespace pipeflow::worker {
 
@@ -36,7 +36,7 @@ v1::Scene state_scene(const v1::Scene& resolved, const dem::Simulation& sim) {
 
 void save_state(const std::filesystem::path& path, const v1::Scene& resolved, const dem::Simulation& sim,
                 const std::string& origin) {
-  const std::string text = print_scene(state_scene(resolved, sim));
+  const std::string text = scene::print_scene(state_scene(resolved, sim));
 
   char time[32];
   std::snprintf(time, sizeof time, "%.17g", sim.time());

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 struct SceneProblem {
   std::string field;    // path in the scene, e.g. "particles.diameter"; a file name for parse errors
@@ -22,4 +22,4 @@ class SceneError : public std::runtime_error {
   std::vector<SceneProblem> problems_;
 };
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -1,10 +1,10 @@
-#include "scene_defaults.h"
+#include "scene/scene_defaults.h"
 
 #include <utility>
 
 #include "dem/scene_spec.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 namespace {
 // The core's own defaults are the paper's Table 1; taking them from there keeps one copy.
@@ -79,4 +79,4 @@ v1::Scene with_defaults(const v1::Scene& given) {
   return scene;
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -1,11 +1,11 @@
 // Reading scenes (text format and JSON) and overriding fields with --set.
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 
-#include "test_support.h"
+#include "support/test_support.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 namespace {
 
 using testing::ScratchDir;
@@ -173,4 +173,4 @@ TEST(Override, BadValuesAreNamed) {
 }
 
 }  // namespace
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-namespace pipeflow::worker::h5 {
+namespace pipeflow::runfile::h5 {
 
 class Error : public std::runtime_error {
  public:
@@ -54,4 +54,4 @@ using Datatype = Handle<H5Tclose>;
 using Attribute = Handle<H5Aclose>;
 using PropertyList = Handle<H5Pclose>;
 
-}  // namespace pipeflow::worker::h5
+}  // namespace pipeflow::runfile::h5

@@ -2,7 +2,7 @@
 // The defaults of the scene (those stated in scene.proto), applied to the fields a user left unset.
 #include "pipeflow/v1/scene.pb.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 // D / d when neither pipe.diameter nor pipe.diameter_ratio is given.
 inline constexpr double kDefaultDiameterRatio = 4.0;
@@ -16,4 +16,4 @@ v1::Scene with_defaults(const v1::Scene& given);
 const v1::BeadTexture* selected_beads(const v1::Texture& texture);
 v1::BeadTexture* selected_beads(v1::Texture& texture);
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

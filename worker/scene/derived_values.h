@@ -8,7 +8,7 @@
 
 #include "dem/simulation.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 struct DerivedValue {
   std::string group;  // "" or the contact type ("particle_particle", "particle_wall", "particle_bead")
@@ -19,4 +19,4 @@ struct DerivedValue {
 
 std::vector<DerivedValue> derived_values(const dem::Derived& derived);
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

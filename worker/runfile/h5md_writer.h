@@ -25,16 +25,16 @@
 #include "dem/measurements.h"
 #include "dem/observer.h"
 #include "dem/simulation.h"
-#include "derived_values.h"
+#include "scene/derived_values.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::runfile {
 
 struct RunDescription {
   std::string author;           // who ran it (h5md/author/name)
   std::string creator_version;  // of pipeflow-worker
   std::string scene_given;      // text format, as read (after overrides)
   std::string scene_resolved;   // text format, with every default applied
-  std::vector<DerivedValue> derived;
+  std::vector<scene::DerivedValue> derived;
   std::vector<std::string> effects;          // after the startup (or throughout)
   std::vector<std::string> startup_effects;  // during the startup; empty without one
 };
@@ -71,4 +71,4 @@ class H5mdWriter : public dem::Observer, public dem::SampleSink {
   std::unique_ptr<File> file_;
 };
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::runfile

@@ -1,30 +1,30 @@
 // The HDF5 run file: its H5MD layout read back with the HDF5 C API, its values against the summary,
 // and the reader's refusal of unknown versions.
-#include "run_file.h"
+#include "runfile/run_file.h"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
 #include <numeric>
 
-#include "h5_handle.h"
+#include "runfile/h5_handle.h"
 #include "local_run.h"
-#include "scene_file.h"
-#include "test_support.h"
+#include "scene/scene_file.h"
+#include "support/test_support.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::runfile {
 namespace {
 
 using testing::ScratchDir;
 
-RunSummary run_tiny(const ScratchDir& dir, const std::vector<std::string>& overrides = {}) {
-  v1::Scene scene = parse_scene(testing::kTinyFlowScene, "tiny", false);
-  for (const std::string& o : overrides) apply_override(scene, o);
-  LocalRunOptions options;
+worker::RunSummary run_tiny(const ScratchDir& dir, const std::vector<std::string>& overrides = {}) {
+  v1::Scene scene = scene::parse_scene(testing::kTinyFlowScene, "tiny", false);
+  for (const std::string& o : overrides) scene::apply_override(scene, o);
+  worker::LocalRunOptions options;
   options.output = dir / "run.h5";
   options.save_state = dir / "state.scene";
   options.origin = "tiny";
-  return run_local(prepare_scene(scene), options);
+  return worker::run_local(scene::prepare_scene(scene), options);
 }
 
 std::vector<hsize_t> shape_of(hid_t file, const char* path) {
@@ -57,7 +57,7 @@ double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.
 
 TEST(RunFile, HasTheH5mdLayout) {
   ScratchDir dir;
-  const RunSummary summary = run_tiny(dir);
+  const worker::RunSummary summary = run_tiny(dir);
   ASSERT_TRUE(std::filesystem::exists(dir / "run.h5"));
   EXPECT_FALSE(std::filesystem::exists(dir / "run.h5.partial"));  // renamed once complete
 
@@ -106,7 +106,7 @@ TEST(RunFile, HasTheH5mdLayout) {
 
 TEST(RunFile, ValuesMatchTheSummary) {
   ScratchDir dir;
-  const RunSummary summary = run_tiny(dir);
+  const worker::RunSummary summary = run_tiny(dir);
   const RunFile file(dir / "run.h5");
   EXPECT_EQ(file.format_version(), 1);
 
@@ -147,10 +147,10 @@ TEST(RunFile, ValuesMatchTheSummary) {
   EXPECT_NE(given.find("fill_fraction: 0.15"), std::string::npos) << given;
   EXPECT_EQ(given.find("young_modulus"), std::string::npos) << given;  // as given: no defaults
   EXPECT_NE(resolved.find("young_modulus: 100000000"), std::string::npos) << resolved;
-  EXPECT_EQ(parse_scene(resolved, "resolved", false).run().timestep(), summary.timestep);
+  EXPECT_EQ(scene::parse_scene(resolved, "resolved", false).run().timestep(), summary.timestep);
 
   // The last snapshot is the saved state.
-  const v1::Scene state = read_scene_file(dir / "state.scene");
+  const v1::Scene state = scene::read_scene_file(dir / "state.scene");
   const RunFile::Array position = file.read("particles/grains/position/value");
   const std::size_t last = (position.shape[0] - 1) * position.shape[1] * 3;
   ASSERT_EQ(state.particles().bodies_size(), 30);
@@ -176,7 +176,7 @@ TEST(RunFile, HoldsTheBeadsOfTheTextures) {
   const auto effects = file.read_strings("parameters/startup_effects");
   EXPECT_NE(std::find(effects.begin(), effects.end(), "beads"), effects.end());
   // The saved state, among the helix's beads, loads again: its contacts overlap less than the limit.
-  EXPECT_EQ(prepare_scene(read_scene_file(dir / "state.scene")).spec.bodies.size(), 30u);
+  EXPECT_EQ(scene::prepare_scene(scene::read_scene_file(dir / "state.scene")).spec.bodies.size(), 30u);
 }
 
 void write_fake_run_file(const std::filesystem::path& path, int format_version) {
@@ -212,4 +212,4 @@ TEST(RunFile, RefusesFilesThatAreNotRunFiles) {
 }
 
 }  // namespace
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::runfile

@@ -1,13 +1,13 @@
-#include "scene_preparation.h"
+#include "scene/scene_preparation.h"
 
 #include <cmath>
 #include <stdexcept>
 
 #include "dem/errors.h"
-#include "scene_defaults.h"
-#include "scene_validation.h"
+#include "scene/scene_defaults.h"
+#include "scene/scene_validation.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 namespace {
 Eigen::Vector3d vector(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -146,4 +146,4 @@ PreparedScene prepare_scene(const v1::Scene& given) {
   return prepared;
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -7,12 +7,12 @@
 #include <iomanip>
 #include <sstream>
 
-#include "scene_defaults.h"
-#include "scene_file.h"
-#include "scene_preparation.h"
-#include "test_support.h"
+#include "scene/scene_defaults.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
+#include "support/test_support.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 namespace {
 
 v1::Scene tiny_scene() { return parse_scene(testing::kTinyFlowScene, "tiny", false); }
@@ -408,4 +408,4 @@ TEST(SceneValidation, AcceptsTheTimestepAtItsLimit) {
 }
 
 }  // namespace
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -5,9 +5,9 @@
 
 #include "dem/simulation.h"
 #include "pipeflow/v1/scene.pb.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 // The largest number of particles or beads a scene may ask for: beyond it a run would not fit in
 // memory, and a typo (a wavelength in mm instead of m) should be an error, not an allocation failure.
@@ -25,4 +25,4 @@ std::vector<SceneProblem> find_problems(const v1::Scene& given, const v1::Scene&
 std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const dem::Derived& derived,
                                                 double timestep);
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

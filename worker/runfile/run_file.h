@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace pipeflow::worker {
+namespace pipeflow::runfile {
 
 class RunFileError : public std::runtime_error {
  public:
@@ -41,4 +41,4 @@ class RunFile {
   int format_version_ = 0;
 };
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::runfile

@@ -1,6 +1,6 @@
-#include "scene_error.h"
+#include "scene/scene_error.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 namespace {
 std::string describe(const std::vector<SceneProblem>& problems) {
@@ -17,4 +17,4 @@ SceneError::SceneError(std::vector<SceneProblem> problems)
 SceneError::SceneError(std::string field, std::string message)
     : SceneError(std::vector<SceneProblem>{{std::move(field), std::move(message)}}) {}
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

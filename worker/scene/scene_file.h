@@ -6,9 +6,9 @@
 #include <string_view>
 
 #include "pipeflow/v1/scene.pb.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 // Reads a message (a scene, a sweep) in protobuf text format (with # comments) or JSON: JSON when the
 // name ends in .json or the first non-blank character is '{'. Unknown fields and syntax errors throw
@@ -21,14 +21,6 @@ void parse_message(const std::string& content, const std::string& origin, bool j
 
 v1::Scene read_scene_file(const std::filesystem::path& path);
 v1::Scene parse_scene(const std::string& content, const std::string& origin, bool json);
-
-// The whole content of a file, or nothing when it cannot be read (the caller says what it was for).
-std::optional<std::string> read_file(const std::filesystem::path& path);
-// The same for a file that must be there (a token, a certificate): throws std::runtime_error otherwise.
-std::string read_required_file(const std::filesystem::path& path);
-
-// s without leading and trailing white space.
-std::string_view trim(std::string_view s);
 
 // "A, B, C": the names of an enum's values, for messages.
 std::string value_names(const google::protobuf::EnumDescriptor& type);
@@ -44,4 +36,4 @@ std::string print_scene(const v1::Scene& scene);
 // Throws SceneError naming the path when it or the value is not valid.
 void apply_override(v1::Scene& scene, std::string_view assignment);
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -1,16 +1,16 @@
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 
-#include <cctype>
-#include <fstream>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 
-namespace pipeflow::worker {
+#include "common/text_file.h"
+
+namespace pipeflow::scene {
 
 namespace {
 namespace pb = google::protobuf;
@@ -97,12 +97,6 @@ pb::Message& sub_message(pb::Message& parent, const pb::FieldDescriptor& field, 
 }
 }  // namespace
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
 void parse_message(const std::string& content, const std::string& origin, bool json, std::string_view kind,
                    pb::Message& message) {
   if (json) {
@@ -117,21 +111,6 @@ void parse_message(const std::string& content, const std::string& origin, bool j
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&problems);
   if (!parser.ParseFromString(content, &message)) throw SceneError(problems.take());
-}
-
-std::optional<std::string> read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) return std::nullopt;
-  return content.str();
-}
-
-std::string read_required_file(const std::filesystem::path& path) {
-  std::optional<std::string> content = read_file(path);
-  if (!content) throw std::runtime_error("cannot read " + path.string());
-  return std::move(*content);
 }
 
 void read_message_file(const std::filesystem::path& path, std::string_view kind, pb::Message& message) {
@@ -213,4 +192,4 @@ void apply_override(v1::Scene& scene, std::string_view assignment) {
   }
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

@@ -4,9 +4,9 @@
 #include "dem/scene_spec.h"
 #include "dem/simulation.h"
 #include "pipeflow/v1/scene.pb.h"
-#include "scene_error.h"
+#include "scene/scene_error.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 struct PreparedScene {
   v1::Scene given;     // as read, after the overrides
@@ -31,4 +31,4 @@ double pipe_volume_in_particles(double pipe_diameter, double pipe_length, double
 std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
                                         double particle_diameter);
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

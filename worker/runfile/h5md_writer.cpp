@@ -1,4 +1,4 @@
-#include "h5md_writer.h"
+#include "runfile/h5md_writer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,10 +6,10 @@
 #include <map>
 #include <optional>
 
-#include "h5_handle.h"
-#include "h5md_format.h"
+#include "runfile/h5_handle.h"
+#include "runfile/h5md_format.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::runfile {
 
 namespace {
 using h5::check;
@@ -248,7 +248,7 @@ void write_parameters(hid_t file, const RunDescription& description) {
   write_dataset(parameters.get(), "startup_effects", description.startup_effects);
   const h5::Group derived = create_group(parameters.get(), "derived");
   std::map<std::string, h5::Group> contact_groups;
-  for (const DerivedValue& v : description.derived) {
+  for (const scene::DerivedValue& v : description.derived) {
     hid_t parent = derived.get();
     if (!v.group.empty()) {
       auto [it, created] = contact_groups.try_emplace(v.group);
@@ -370,4 +370,4 @@ void H5mdWriter::commit() {
   std::filesystem::rename(partial_path_, path_);
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::runfile

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers of the worker tests: a scratch directory per test and tiny scenes that run in milliseconds.
+// Helpers that worker, server and service tests share: a scratch directory per test and tiny scenes that run in milliseconds.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-namespace pipeflow::worker::testing {
+namespace pipeflow::testing {
 
 // A fresh directory for one test, removed with everything in it at the end.
 class ScratchDir {
@@ -45,4 +45,4 @@ run { duration: 0.002 }
 measure { sample_interval: 0.0002 snapshot_interval: 0.001 }
 )";
 
-}  // namespace pipeflow::worker::testing
+}  // namespace pipeflow::testing

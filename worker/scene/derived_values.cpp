@@ -1,6 +1,6 @@
-#include "derived_values.h"
+#include "scene/derived_values.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 namespace {
 void add_contact(std::vector<DerivedValue>& values, const std::string& type, const dem::ContactParams& p) {
@@ -46,4 +46,4 @@ std::vector<DerivedValue> derived_values(const dem::Derived& d) {
   return values;
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

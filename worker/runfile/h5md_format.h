@@ -1,7 +1,7 @@
 #pragma once
 // The version marks of a pipeflow run file, shared by its writer and reader.
 
-namespace pipeflow::worker {
+namespace pipeflow::runfile {
 
 // The H5MD specification the layout follows (h5md/version).
 inline constexpr int kH5mdVersion[2] = {1, 1};
@@ -10,4 +10,4 @@ inline constexpr int kH5mdVersion[2] = {1, 1};
 inline constexpr int kRunFileFormatVersion = 1;
 inline constexpr const char* kFormatVersionAttribute = "pipeflow_format_version";
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::runfile

@@ -1,4 +1,4 @@
-#include "scene_validation.h"
+#include "scene/scene_validation.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
@@ -11,11 +11,11 @@
 #include <numbers>
 #include <numeric>
 
-#include "scene_defaults.h"
-#include "scene_file.h"
-#include "scene_preparation.h"
+#include "scene/scene_defaults.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::scene {
 
 namespace {
 namespace pb = google::protobuf;
@@ -419,4 +419,4 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
   return checker.take();
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::scene

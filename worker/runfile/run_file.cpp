@@ -1,11 +1,11 @@
-#include "run_file.h"
+#include "runfile/run_file.h"
 
 #include <algorithm>
 
-#include "h5_handle.h"
-#include "h5md_format.h"
+#include "runfile/h5_handle.h"
+#include "runfile/h5md_format.h"
 
-namespace pipeflow::worker {
+namespace pipeflow::runfile {
 
 namespace {
 // Reads an integer array attribute of `count` values from the object at `path`.
@@ -94,4 +94,4 @@ std::vector<std::string> RunFile::read_strings(const std::string& path) const {
   return strings;
 }
 
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::runfile
