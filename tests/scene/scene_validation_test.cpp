@@ -1,5 +1,6 @@
 // Defaults, translation into dem::SceneSpec, and the rejection of every bad input with a message that
 // names the field.
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,6 +70,31 @@ TEST(SceneDefaults, TimestepFractionScalesTheCollisionTime) {
   given.mutable_run()->clear_timestep_fraction();
   given.mutable_material()->set_young_modulus(1e6);
   EXPECT_NEAR(prepare_scene(given).derived.timestep / paper.derived.timestep, std::pow(100.0, 0.4), 1e-9);
+}
+
+// What the server resolved at submission runs as it is: the same resolved scene, spec and derived values.
+TEST(SceneDefaults, AResolvedSceneIsAFixedPoint) {
+  v1::Scene given = tiny_scene();
+  apply_override(given, "run.startup={duration: 0.001 texture {helix {wavelength: 0.005}}}");
+  const PreparedScene first = prepare_scene(given);
+  const PreparedScene again = prepare_resolved(given, first.resolved);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(again.resolved, first.resolved));
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(again.given, given));
+  EXPECT_EQ(again.derived.timestep, first.derived.timestep);
+  EXPECT_EQ(again.derived.timestep_rule, first.derived.timestep_rule);
+  EXPECT_EQ(again.derived.total_steps, first.derived.total_steps);
+  EXPECT_EQ(again.derived.startup_steps, first.derived.startup_steps);
+  EXPECT_EQ(again.derived.slabs, first.derived.slabs);
+  EXPECT_EQ(again.spec.timestep, first.derived.timestep);
+  // It is checked again: a resolved scene the core cannot run is refused, naming the field.
+  v1::Scene broken = first.resolved;
+  broken.mutable_run()->set_timestep(1.0);
+  try {
+    prepare_resolved(given, broken);
+    FAIL() << "a timestep of 1 s ran";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.timestep"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SceneDefaults, FillTheSelectedTextures) {

@@ -137,13 +137,14 @@ Derived derive(const SceneSpec& s) {
             format("the timestep exceeds the stable limit T_col(1 m/s)/30 = %.4g s for this scene",
                    d.max_timestep));
     d.timestep = *s.timestep;
-    d.timestep_rule = "given by the scene";
   } else {
     require(s.timestep_fraction > 0 && s.timestep_fraction <= 1.0 / 30,
             "the timestep fraction must lie in (0, 1/30] of the collision time");
     d.timestep = d.collision_time * s.timestep_fraction;
-    d.timestep_rule = format("T_col(1 m/s)/%.4g of the stiffest contact type (eqn 5)", 1 / s.timestep_fraction);
   }
+  // The same words whether the scene gave the timestep or its fraction, so that a resolved scene (which
+  // holds the timestep) reports its run as the scene it was resolved from.
+  d.timestep_rule = format("T_col(1 m/s)/%.4g of the stiffest contact type (eqn 5)", d.collision_time / d.timestep);
   d.total_steps = std::llround(s.duration / d.timestep);
   d.startup_steps = std::llround(s.startup_duration / d.timestep);
   require(s.startup_duration == 0 || d.startup_steps > 0, "the startup must last at least one timestep");

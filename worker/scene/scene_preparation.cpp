@@ -120,30 +120,41 @@ dem::SceneSpec to_spec(const v1::Scene& s) {
   return spec;
 }
 
-PreparedScene prepare_scene(const v1::Scene& given) {
-  PreparedScene prepared{given, with_defaults(given), {}, {}};
-  v1::Scene& resolved = prepared.resolved;
-  if (auto problems = find_problems(given, resolved); !problems.empty())
+namespace {
+// Validates `resolved` (given: as the user wrote it, for the checks that need it) and derives the core's
+// values once; a scene that the core refuses for its timestep is derived again at the default timestep
+// to say so under run.timestep. Fills the defaults that follow from the core where they are unset.
+PreparedScene prepare(const v1::Scene& given, v1::Scene resolved) {
+  PreparedScene prepared{given, std::move(resolved), {}, {}};
+  v1::Scene& r = prepared.resolved;
+  if (auto problems = find_problems(given, r); !problems.empty()) throw SceneError(std::move(problems));
+  prepared.spec = to_spec(r);
+  try {
+    prepared.derived = derive_checked(prepared.spec);
+  } catch (const SceneError&) {
+    if (!prepared.spec.timestep) throw;
+    dem::SceneSpec at_default_timestep = prepared.spec;
+    at_default_timestep.timestep.reset();
+    const dem::Derived derived = derive_checked(at_default_timestep);
+    if (auto problems = find_derived_problems(r, derived, *prepared.spec.timestep); !problems.empty())
+      throw SceneError(std::move(problems));
+    throw;
+  }
+  if (auto problems = find_derived_problems(r, prepared.derived, prepared.derived.timestep); !problems.empty())
     throw SceneError(std::move(problems));
 
-  prepared.spec = to_spec(resolved);
-  // The limit and the default timestep come from the core; a timestep past the limit is checked here
-  // so that the message names run.timestep.
-  dem::SceneSpec at_default_timestep = prepared.spec;
-  at_default_timestep.timestep.reset();
-  prepared.derived = derive_checked(at_default_timestep);
-  const double timestep = prepared.spec.timestep.value_or(prepared.derived.timestep);
-  if (auto problems = find_derived_problems(resolved, prepared.derived, timestep); !problems.empty())
-    throw SceneError(std::move(problems));
-  if (prepared.spec.timestep) prepared.derived = derive_checked(prepared.spec);
-
-  v1::Run& run = *resolved.mutable_run();
+  v1::Run& run = *r.mutable_run();
   if (!run.has_timestep()) run.set_timestep(prepared.derived.timestep);
   run.clear_timestep_fraction();
-  v1::Measure& measure = *resolved.mutable_measure();
+  v1::Measure& measure = *r.mutable_measure();
   if (!measure.has_slabs()) measure.set_slabs(static_cast<std::uint32_t>(prepared.derived.slabs));
   if (!measure.has_settle_time()) measure.set_settle_time(prepared.derived.settle_time);
   return prepared;
 }
+}  // namespace
+
+PreparedScene prepare_scene(const v1::Scene& given) { return prepare(given, with_defaults(given)); }
+
+PreparedScene prepare_resolved(const v1::Scene& given, const v1::Scene& resolved) { return prepare(given, resolved); }
 
 }  // namespace pipeflow::scene

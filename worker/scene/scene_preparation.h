@@ -17,6 +17,9 @@ struct PreparedScene {
 
 // Throws SceneError listing every problem, including what the core refuses (dem::ConfigError).
 PreparedScene prepare_scene(const v1::Scene& given);
+// A scene that prepare_scene resolved before (the server, at submission), run as it is: checked again
+// as prepare_scene checks, its defaults not applied again.
+PreparedScene prepare_resolved(const v1::Scene& given, const v1::Scene& resolved);
 
 // The core's description of a validated scene with defaults applied (as in PreparedScene::resolved).
 dem::SceneSpec to_spec(const v1::Scene& resolved);
