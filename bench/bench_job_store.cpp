@@ -33,7 +33,8 @@ void claim_and_complete(benchmark::State& state, sqlite::Synchronous synchronous
     // One queued job for every iteration the benchmark may run, queued before the clock starts.
     std::vector<SceneToRun> scenes;
     for (benchmark::IterationCount n = 0; n < state.max_iterations; ++n) {
-      scenes.push_back({"run { duration: 0.001 }", "noop-" + std::to_string(n)});
+      scenes.push_back({.text = "run { duration: 0.001 }", .resolved_text = "run { duration: 0.001 }",
+                        .hash = static_cast<std::uint64_t>(n)});
     }
     const Timestamp now{std::chrono::milliseconds(1'800'000'000'000)};
     value_of(store.create_sweep("bench", scenes, false, now));

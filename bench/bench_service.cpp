@@ -52,7 +52,9 @@ void claim_and_upload(benchmark::State& state, server::sqlite::Synchronous synch
     // One queued job for every iteration the benchmark may run, queued before the clock starts.
     std::vector<server::SceneToRun> scenes;
     for (benchmark::IterationCount n = 0; n < state.max_iterations; ++n)
-      scenes.emplace_back("seed: " + std::to_string(n + 1) + kScene, "noop-" + std::to_string(n));
+      scenes.push_back({.text = "seed: " + std::to_string(n + 1) + kScene,
+                        .resolved_text = "seed: " + std::to_string(n + 1) + kScene,
+                        .hash = static_cast<std::uint64_t>(n)});
     value_of(coordinator->with_store([&](server::JobStore& store, server::Timestamp now) {
       return store.create_sweep("bench", scenes, false, now);
     }));

@@ -3,12 +3,11 @@
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/time_util.h>
 
-#include <algorithm>
-#include <cstdio>
 #include <sstream>
 
 #include "scene/scene_file.h"
 #include "scene/scene_preparation.h"
+#include "sweep.h"
 
 namespace pipeflow::server {
 namespace {
@@ -38,18 +37,18 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
   message.set_id(to_string(job.id));
   if (job.sweep) message.set_sweep_id(to_string(*job.sweep));
   message.set_sweep_point(static_cast<std::uint64_t>(job.sweep_point));
-  for (v1::AxisValue& value : axis_values_from_text(job.point_values)) *message.add_point_values() = std::move(value);
+  for (v1::AxisValue& value : point_values_of(job)) *message.add_point_values() = std::move(value);
   message.set_state(to_message(job.state));
   if (options.with_scenes) {
     // Stored scenes were validated at submission; one that no longer parses is reported, not fatal.
     try {
       *message.mutable_scene() = scene::parse_scene(job.scene_text, to_string(job.id), false);
-      *message.mutable_resolved_scene() = scene::prepare_scene(message.scene()).resolved;
+      *message.mutable_resolved_scene() = scene::parse_scene(job.resolved_text, to_string(job.id), false);
     } catch (const std::exception& e) {
       message.mutable_failure()->set_message(std::string("the stored scene does not load: ") + e.what());
     }
   }
-  message.set_scene_hash(std::strtoull(job.scene_hash.c_str(), nullptr, 16));  // 0 if not hex: never throws
+  message.set_scene_hash(job.scene_hash);
   message.set_code_version(options.code_version);
   if (job.result_of) message.set_result_of(to_string(*job.result_of));
   message.set_attempts(static_cast<std::uint32_t>(job.failed_attempts));
@@ -93,33 +92,41 @@ v1::Failure failure_from_text(const std::string& text) {
   return failure;
 }
 
-std::string to_text(const std::vector<v1::AxisValue>& values) {
-  std::string text;
-  for (const v1::AxisValue& value : values) {
-    std::string one_line = value.value();
-    std::replace(one_line.begin(), one_line.end(), '\n', ' ');
-    text += value.path() + '=' + one_line + '\n';
-  }
-  return text;
+SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::string_view code_version,
+                        std::int64_t sweep_point, const std::vector<v1::AxisValue>& point_values) {
+  v1::PointValues values;
+  for (const v1::AxisValue& value : point_values) *values.add_values() = value;
+  return {.text = scene::print_scene(given),
+          .resolved_text = scene::print_scene(resolved),
+          .hash = canonical_scene_hash(resolved, code_version),
+          .sweep_point = sweep_point,
+          .point_values = values.SerializeAsString()};
 }
 
-std::vector<v1::AxisValue> axis_values_from_text(const std::string& text) {
-  std::vector<v1::AxisValue> values;
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    const auto equals = line.find('=');
-    if (equals == std::string::npos) continue;
-    v1::AxisValue& value = values.emplace_back();
-    value.set_path(line.substr(0, equals));
-    value.set_value(line.substr(equals + 1));
-  }
-  return values;
+std::vector<v1::AxisValue> point_values_of(const Job& job) {
+  v1::PointValues values;
+  if (!values.ParseFromString(job.point_values)) return {};
+  return {values.values().begin(), values.values().end()};
 }
 
-std::string hash_to_text(std::uint64_t hash) {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
-  return text;
+JobStore::Upgrade version1_upgrade(std::string code_version) {
+  return [code_version = std::move(code_version)](const JobStore::Version1Job& old) -> Result<SceneToRun> {
+    std::vector<v1::AxisValue> values;
+    std::istringstream lines(old.point_values_text);
+    for (std::string line; std::getline(lines, line);) {
+      const auto equals = line.find('=');
+      if (equals == std::string::npos) continue;
+      v1::AxisValue& value = values.emplace_back();
+      value.set_path(line.substr(0, equals));
+      value.set_value(line.substr(equals + 1));
+    }
+    try {
+      const v1::Scene given = scene::parse_scene(old.scene_text, "the stored scene", false);
+      return scene_to_run(given, scene::prepare_scene(given).resolved, code_version, 0, values);
+    } catch (const scene::SceneError& e) {
+      return Status(StatusCode::failed_precondition, std::string("the stored scene no longer loads: ") + e.what());
+    }
+  };
 }
 
 }  // namespace pipeflow::server

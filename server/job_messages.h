@@ -27,11 +27,15 @@ std::optional<v1::RunSummary> summary_of(const Job& job);
 // Empty message when the stored text is not JSON of it (a reason written by the store itself).
 v1::Failure failure_from_text(const std::string& text);
 
-// A point's axis values as stored: "path=value" lines (a value's line breaks become spaces, which text
-// format reads alike).
-std::string to_text(const std::vector<v1::AxisValue>& values);
-std::vector<v1::AxisValue> axis_values_from_text(const std::string& text);
+// A scene as the store keeps it: as given and as resolved at submission (both printed), the canonical hash
+// of the resolved scene with the code version, and its sweep point with the point's axis values.
+SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::string_view code_version,
+                        std::int64_t sweep_point = 0, const std::vector<v1::AxisValue>& point_values = {});
+// The axis values stored with a job by scene_to_run.
+std::vector<v1::AxisValue> point_values_of(const Job& job);
 
-std::string hash_to_text(std::uint64_t hash);
+// JobStore::Options::upgrade_version1: a version-1 job's scene resolved and hashed for code_version, its
+// "path=value" lines as axis values. A stored scene that no longer loads is refused with its reason.
+JobStore::Upgrade version1_upgrade(std::string code_version);
 
 }  // namespace pipeflow::server

@@ -10,8 +10,9 @@ namespace {
 using sqlite::Statement;
 using sqlite::Transaction;
 
-// JobStore::kSchemaVersion, set at the end. Times are milliseconds since the epoch. A job's latest_attempt stays set after the
-// attempt ends, so that a late heartbeat or upload with its token finds out what became of it.
+// JobStore::kSchemaVersion, set at the end. Times are milliseconds since the epoch. A job's latest_attempt
+// stays set after the attempt ends, so that a late heartbeat or upload with its token finds out what
+// became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits.
 constexpr const char* kSchema = R"sql(
 CREATE TABLE sweeps (
   id INTEGER PRIMARY KEY,
@@ -22,10 +23,11 @@ CREATE TABLE jobs (
   id INTEGER PRIMARY KEY,
   sweep_id INTEGER REFERENCES sweeps(id),
   sweep_point INTEGER NOT NULL DEFAULT 0,
-  point_values TEXT NOT NULL DEFAULT '',
+  point_values BLOB NOT NULL DEFAULT x'',
   state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
   scene_text TEXT NOT NULL,
-  scene_hash TEXT NOT NULL,
+  resolved_text TEXT NOT NULL,
+  scene_hash INTEGER NOT NULL,
   failed_attempts INTEGER NOT NULL DEFAULT 0,
   failure_reason TEXT,
   result_path TEXT,
@@ -51,7 +53,7 @@ CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
 CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
 CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
-PRAGMA user_version = 1;
+PRAGMA user_version = 2;
 )sql";
 
 constexpr std::array<std::string_view, kJobStateCount> kStateNames = {"queued", "running", "succeeded", "failed",
@@ -93,11 +95,48 @@ std::string random_token() {
   return token;
 }
 
+// Version 1 kept the scene hash as hex text, the axis values as "path=value" lines, and no resolved
+// scene. Columns are added, filled by `upgrade` row by row, and put in the old ones' place (the table
+// itself stays, so that the attempts' foreign keys hold throughout).
+Status upgrade_from_version1(sqlite::Database& db, const JobStore::Upgrade& upgrade) {
+  PIPEFLOW_RETURN_IF_ERROR(db.execute(R"sql(
+      DROP INDEX jobs_succeeded_by_hash;
+      ALTER TABLE jobs ADD COLUMN resolved_text TEXT NOT NULL DEFAULT '';
+      ALTER TABLE jobs ADD COLUMN hash INTEGER NOT NULL DEFAULT 0;
+      ALTER TABLE jobs ADD COLUMN axis_values BLOB NOT NULL DEFAULT x'';)sql"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto old_jobs, db.prepare("SELECT id, scene_text, point_values FROM jobs ORDER BY id"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto update, db.prepare(
+      "UPDATE jobs SET resolved_text = :resolved, hash = :hash, axis_values = :values WHERE id = :id"));
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool row, old_jobs.step());
+    if (!row) break;
+    const JobId id{old_jobs.column<std::int64_t>(0)};
+    auto upgraded = upgrade({old_jobs.column<std::string>(1), old_jobs.column<std::string>(2)});
+    if (!upgraded.ok()) {
+      return Status(upgraded.status().code(),
+                    "upgrading " + job_name(id) + " from schema version 1: " + upgraded.status().message());
+    }
+    update.reset();
+    PIPEFLOW_RETURN_IF_ERROR(update.bind(":resolved", upgraded->resolved_text)
+                                 .bind(":hash", upgraded->hash)
+                                 .bind(":values", sqlite::Blob{upgraded->point_values})
+                                 .bind(":id", id.value)
+                                 .run());
+  }
+  return db.execute(R"sql(
+      ALTER TABLE jobs DROP COLUMN scene_hash;
+      ALTER TABLE jobs RENAME COLUMN hash TO scene_hash;
+      ALTER TABLE jobs DROP COLUMN point_values;
+      ALTER TABLE jobs RENAME COLUMN axis_values TO point_values;
+      CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
+      PRAGMA user_version = 2;)sql");
+}
+
 constexpr std::string_view kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
        CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
-       j.sweep_point, j.point_values, a.started_at
+       j.sweep_point, j.point_values, a.started_at, j.resolved_text
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -112,7 +151,8 @@ Result<Job> read_job(const Statement& row) {
   if (const auto sweep = row.column<std::optional<std::int64_t>>(1)) job.sweep = SweepId{*sweep};
   job.state = static_cast<JobState>(state - kStateNames.begin());
   job.scene_text = row.column<std::string>(3);
-  job.scene_hash = row.column<std::string>(4);
+  job.resolved_text = row.column<std::string>(17);
+  job.scene_hash = row.column<std::uint64_t>(4);
   job.failed_attempts = row.column<int>(5);
   job.failure_reason = row.column<std::optional<std::string>>(6);
   job.result_path = row.column<std::optional<std::string>>(7);
@@ -123,7 +163,7 @@ Result<Job> read_job(const Statement& row) {
   job.created_at = timestamp(row.column<std::int64_t>(12));
   job.updated_at = timestamp(row.column<std::int64_t>(13));
   job.sweep_point = row.column<std::int64_t>(14);
-  job.point_values = row.column<std::string>(15);
+  job.point_values = row.column<sqlite::Blob>(15).bytes;
   if (const auto started = row.column<std::optional<std::int64_t>>(16)) job.started_at = timestamp(*started);
   return job;
 }
@@ -143,14 +183,14 @@ class JobInserter {
         SELECT id, result_path, summary_json FROM jobs WHERE scene_hash = :hash AND state = 'succeeded'
         ORDER BY id LIMIT 1)sql"));
     PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
-        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, scene_hash, result_path,
-                          summary_json, result_of, created_at, updated_at)
-        VALUES (:sweep, :point, :values, :state, :text, :hash, :result_path, :summary_json, :result_of, :now,
-                :now))sql"));
+        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, resolved_text, scene_hash,
+                          result_path, summary_json, result_of, created_at, updated_at)
+        VALUES (:sweep, :point, :values, :state, :text, :resolved, :hash, :result_path, :summary_json, :result_of,
+                :now, :now))sql"));
     return JobInserter(db, std::move(find), std::move(insert));
   }
 
-  Result<std::optional<StoredResult>> find_result(std::string_view scene_hash) {
+  Result<std::optional<StoredResult>> find_result(std::uint64_t scene_hash) {
     find_.reset();
     PIPEFLOW_ASSIGN_OR_RETURN(const bool found, find_.bind(":hash", scene_hash).step());
     if (!found) return std::optional<StoredResult>();
@@ -161,13 +201,14 @@ class JobInserter {
   // A queued job, or with a stored result a succeeded one that refers to it.
   Result<JobId> insert(const SceneToRun& scene, std::optional<SweepId> sweep, const std::optional<StoredResult>& stored,
                        Timestamp now) {
-    if (scene.hash.empty()) return invalid_argument("scene_hash is empty");
+    if (scene.resolved_text.empty()) return invalid_argument("the resolved scene is empty");
     insert_.reset();
     insert_.bind(":sweep", id_or_null(sweep))
         .bind(":point", scene.sweep_point)
-        .bind(":values", scene.point_values)
+        .bind(":values", sqlite::Blob{scene.point_values})
         .bind(":state", kStateNames[static_cast<int>(stored ? JobState::succeeded : JobState::queued)])
         .bind(":text", scene.text)
+        .bind(":resolved", scene.resolved_text)
         .bind(":hash", scene.hash)
         .bind(":now", millis(now));
     if (stored) {
@@ -257,8 +298,9 @@ Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::
 
 }  // namespace
 
-std::string to_string(JobId job) { return "j" + std::to_string(job.value); }
-std::string to_string(SweepId sweep) { return "s" + std::to_string(sweep.value); }
+// The letter is put in front by insert, not by operator+ (whose inlining GCC 12 misreads: -Wrestrict).
+std::string to_string(JobId job) { return std::to_string(job.value).insert(0, 1, 'j'); }
+std::string to_string(SweepId sweep) { return std::to_string(sweep.value).insert(0, 1, 's'); }
 std::optional<JobId> parse_job_id(std::string_view text) {
   const auto value = parse_id(text, 'j');
   return value ? std::optional(JobId{*value}) : std::nullopt;
@@ -284,6 +326,7 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
   PIPEFLOW_ASSIGN_OR_RETURN(auto version_query, db.prepare("PRAGMA user_version"));
   PIPEFLOW_RETURN_IF_ERROR(version_query.step());
   const int version = version_query.column<int>(0);
+  version_query.reset();  // a statement in progress would lock the schema against the upgrade
   if (version == 0) {
     PIPEFLOW_ASSIGN_OR_RETURN(auto tables, db.prepare("SELECT count(*) FROM sqlite_schema"));
     PIPEFLOW_RETURN_IF_ERROR(tables.step());
@@ -291,6 +334,8 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
       return failed_precondition(path.string() + " is not a pipeflow database: it has tables but no schema version");
     }
     PIPEFLOW_RETURN_IF_ERROR(db.execute(kSchema));
+  } else if (version == 1 && options.upgrade_version1) {
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
   } else if (version != kSchemaVersion) {
     return failed_precondition(path.string() + " has schema version " + std::to_string(version) +
                                "; this build reads version " + std::to_string(kSchemaVersion) +

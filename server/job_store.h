@@ -16,6 +16,7 @@
 #include <compare>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -51,27 +52,25 @@ std::string to_string(SweepId sweep);
 std::optional<JobId> parse_job_id(std::string_view text);
 std::optional<SweepId> parse_sweep_id(std::string_view text);
 
-// A scene to run: its text and the canonical hash of the scene and the code version, which
-// identifies runs that would give the same result.
+// A scene to run: as submitted and as resolved at submission (what a worker runs), and the canonical
+// hash of the resolved scene and the code version, which identifies runs that would give the same result.
 struct SceneToRun {
-  SceneToRun() = default;
-  SceneToRun(std::string text, std::string hash, std::int64_t sweep_point = 0, std::string point_values = {})
-      : text(std::move(text)), hash(std::move(hash)), sweep_point(sweep_point), point_values(std::move(point_values)) {}
-
-  std::string text;
-  std::string hash;
+  std::string text{};
+  std::string resolved_text{};
+  std::uint64_t hash = 0;
   std::int64_t sweep_point = 0;  // its point in a sweep (create_sweep)
-  std::string point_values;      // that point's axis values, as the caller writes them
+  std::string point_values{};    // that point's axis values, serialized by the caller (bytes)
 };
 
 struct Job {
   JobId id;
   std::optional<SweepId> sweep;
   std::int64_t sweep_point = 0;
-  std::string point_values;
+  std::string point_values;  // as the caller serialized them (SceneToRun::point_values)
   JobState state = JobState::queued;
   std::string scene_text;
-  std::string scene_hash;
+  std::string resolved_text{};
+  std::uint64_t scene_hash = 0;
   int failed_attempts = 0;                    // attempts that failed; lost workers are not counted
   std::optional<std::string> failure_reason;  // state failed: why
   std::optional<std::string> result_path;     // state succeeded: the committed result file ...
@@ -124,16 +123,28 @@ struct JobFilter {
 
 class JobStore {
  public:
-  inline static constexpr int kSchemaVersion = 1;
+  inline static constexpr int kSchemaVersion = 2;
+
+  // A job as schema version 1 stored it: the scene as submitted, the axis values as "path=value" lines.
+  struct Version1Job {
+    std::string scene_text;
+    std::string point_values_text;
+  };
+  // What version 2 keeps of it beyond version 1 (resolved_text, hash and point_values; text is unused).
+  using Upgrade = std::function<Result<SceneToRun>(const Version1Job&)>;
 
   struct Options {
     sqlite::Synchronous synchronous = sqlite::Synchronous::full;
     std::chrono::milliseconds busy_timeout{5000};
     int max_attempts = 3;  // failed attempts after which a retryable failure fails the job
+    // Turns a version-1 job into version 2's columns, which need the scene code and the contract that
+    // the store does not link. Without it a version-1 database is refused.
+    Upgrade upgrade_version1{};
   };
 
-  // Opens the database, creating the schema in an empty one. A database of another schema
-  // version, or one that is not a pipeflow database, is refused (FAILED_PRECONDITION).
+  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1 in
+  // one transaction. A database of another schema version, or one that is not a pipeflow database, is
+  // refused (FAILED_PRECONDITION).
   static Result<JobStore> open(const std::filesystem::path& path, const Options& options);
 
   // Queues a scene, alone or into an existing sweep. Unless force, a scene whose hash has already

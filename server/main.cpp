@@ -15,6 +15,7 @@
 #include "access.h"
 #include "common/text_file.h"
 #include "coordinator.h"
+#include "job_messages.h"
 #include "local_workers.h"
 #include "pipeflow_service.h"
 #include "scene/scene_file.h"
@@ -91,6 +92,7 @@ int serve(const ServerOptions& options) {
   coordinator_options.store.max_attempts = options.max_attempts;
   coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
   coordinator_options.code_version = PIPEFLOW_VERSION;
+  coordinator_options.store.upgrade_version1 = version1_upgrade(coordinator_options.code_version);
   auto coordinator = Coordinator::open(coordinator_options);
   if (!coordinator.ok()) {
     std::cerr << "pipeflow-server: " << coordinator.status().message() << '\n';

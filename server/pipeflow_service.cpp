@@ -111,9 +111,7 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
   } catch (const scene::SceneError& e) {
     return invalid_argument(e.problems(), "scene.");
   }
-  SceneToRun scene;
-  scene.text = scene::print_scene(request->scene());
-  scene.hash = hash_to_text(canonical_scene_hash(prepared.resolved, coordinator_.options().code_version));
+  const SceneToRun scene = scene_to_run(request->scene(), prepared.resolved, coordinator_.options().code_version);
   auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.submit(scene, std::nullopt, request->force(), now);
   });
@@ -140,8 +138,8 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
   std::vector<SceneToRun> scenes;
   scenes.reserve(points.size());
   for (const SweepPoint& point : points) {
-    scenes.push_back({scene::print_scene(point.scene), hash_to_text(canonical_scene_hash(point.resolved, code_version)),
-                      static_cast<std::int64_t>(point.index), to_text(point.values)});
+    scenes.push_back(
+        scene_to_run(point.scene, point.resolved, code_version, static_cast<std::int64_t>(point.index), point.values));
   }
   std::string spec_text;
   google::protobuf::TextFormat::PrintToString(request->sweep(), &spec_text);
@@ -285,7 +283,7 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
     v1::StudyRow row;
     std::vector<double> mass_flux, velocity, sigma, wall_time;
     int jammed = 0;
-    std::string scene_text;  // of its first run: the rows' runs differ in the seed only
+    std::string resolved_text;  // of its first run: the rows' runs differ in the seed only
     std::vector<std::optional<double>> jam_times;
     std::vector<std::string> result_paths;
   };
@@ -293,15 +291,17 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
   std::map<std::string, std::size_t> row_of_point;
   response->set_sweep_id(request->sweep_id());
   for (const Job& job : *jobs) {
-    std::vector<v1::AxisValue> parameters = axis_values_from_text(job.point_values);
+    std::vector<v1::AxisValue> parameters = point_values_of(job);
     std::erase_if(parameters, [](const v1::AxisValue& value) { return value.path() == "seed"; });
     if (rows.empty())
       for (const v1::AxisValue& value : parameters) response->add_parameters(value.path());
-    const auto [entry, is_new] = row_of_point.try_emplace(to_text(parameters), rows.size());
+    v1::PointValues point;
+    for (const v1::AxisValue& value : parameters) *point.add_values() = value;
+    const auto [entry, is_new] = row_of_point.try_emplace(point.SerializeAsString(), rows.size());
     if (is_new) {
       Runs& runs = rows.emplace_back();
       for (v1::AxisValue& value : parameters) *runs.row.add_point_values() = std::move(value);
-      runs.scene_text = job.scene_text;
+      runs.resolved_text = job.resolved_text;
     }
     Runs& runs = rows[entry->second];
     runs.row.set_runs(runs.row.runs() + 1);
@@ -328,8 +328,8 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
   try {
     std::vector<StudyPoint> points;
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      const v1::Scene given = scene::parse_scene(rows[i].scene_text, request->sweep_id(), false);
-      points.push_back(describe_point(response->rows(static_cast<int>(i)), scene::prepare_scene(given).resolved));
+      const v1::Scene resolved = scene::parse_scene(rows[i].resolved_text, request->sweep_id(), false);
+      points.push_back(describe_point(response->rows(static_cast<int>(i)), resolved));
       points.back().jam_times = std::move(rows[i].jam_times);
       if (request->fit() == v1::LOGNORMAL)
         for (const std::string& path : rows[i].result_paths)

@@ -72,6 +72,11 @@ Statement& Statement::bind(int index, std::string_view value) {
                     index);
 }
 
+Statement& Statement::bind(int index, const Blob& value) {
+  return check_bind(sqlite3_bind_blob64(stmt_.get(), index, value.bytes.data(), value.bytes.size(), SQLITE_TRANSIENT),
+                    index);
+}
+
 Statement& Statement::bind(int index, std::nullopt_t) {
   return check_bind(sqlite3_bind_null(stmt_.get(), index), index);
 }

@@ -54,6 +54,11 @@ class Database {
   std::unique_ptr<sqlite3, Close> db_;
 };
 
+// Bytes stored as a BLOB (a serialized message), not as text.
+struct Blob {
+  std::string bytes;
+};
+
 // A prepared statement, finalized when destroyed. Binding methods return the statement so that
 // bindings read as one expression; a binding error is kept and returned by the next step().
 class Statement {
@@ -67,6 +72,7 @@ class Statement {
   }
   Statement& bind(int index, double value);
   Statement& bind(int index, std::string_view value);  // copied by SQLite
+  Statement& bind(int index, const Blob& value);        // copied by SQLite
   Statement& bind(int index, std::nullopt_t);
   template <class T>
   Statement& bind(int index, const std::optional<T>& value) {
@@ -90,6 +96,9 @@ class Statement {
     if constexpr (std::same_as<T, std::string>) {
       const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(stmt_.get(), index));
       return text ? std::string(text, sqlite3_column_bytes(stmt_.get(), index)) : std::string();
+    } else if constexpr (std::same_as<T, Blob>) {
+      const auto* bytes = static_cast<const char*>(sqlite3_column_blob(stmt_.get(), index));
+      return Blob{bytes ? std::string(bytes, sqlite3_column_bytes(stmt_.get(), index)) : std::string()};
     } else if constexpr (std::same_as<T, double>) {
       return sqlite3_column_double(stmt_.get(), index);
     } else if constexpr (std::integral<T>) {

@@ -39,8 +39,10 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
     const ::pipeflow::server::Claim& claim = **claimed;
     const std::string job = to_string(claim.job.id);
     try {
-      // Validated at submission; the worker validates it again as it prepares the run.
-      *response->mutable_assignment()->mutable_scene() = scene::parse_scene(claim.job.scene_text, job, false);
+      // Resolved and validated at submission; the worker runs the resolved scene as it is.
+      v1::Assignment& assignment = *response->mutable_assignment();
+      *assignment.mutable_scene() = scene::parse_scene(claim.job.scene_text, job, false);
+      *assignment.mutable_resolved_scene() = scene::parse_scene(claim.job.resolved_text, job, false);
     } catch (const std::exception& e) {
       // A stored scene that no longer parses: the job fails, not the worker.
       v1::Failure failure;

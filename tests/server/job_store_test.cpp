@@ -26,7 +26,12 @@ T value_of(Result<T> result) {
   return std::move(result).value();
 }
 
-SceneToRun scene(int n) { return {"seed: " + std::to_string(n) + "\n", "hash-" + std::to_string(n)}; }
+// Scene n, with a resolved text and a hash of its own (1000 + n).
+SceneToRun scene(int n) {
+  return {.text = "seed: " + std::to_string(n) + "\n",
+          .resolved_text = "seed: " + std::to_string(n) + " run { timestep: 1e-6 }\n",
+          .hash = 1000 + static_cast<std::uint64_t>(n)};
+}
 
 void expect_code(const Status& status, StatusCode code) { EXPECT_EQ(status.code(), code) << status.message(); }
 
@@ -83,7 +88,8 @@ TEST_P(JobStoreTest, SubmitQueuesAJob) {
   const Job stored = job(submitted.job.id);
   EXPECT_EQ(stored.state, JobState::queued);
   EXPECT_EQ(stored.scene_text, "seed: 1\n");
-  EXPECT_EQ(stored.scene_hash, "hash-1");
+  EXPECT_EQ(stored.resolved_text, "seed: 1 run { timestep: 1e-6 }\n");
+  EXPECT_EQ(stored.scene_hash, 1001u);
   EXPECT_EQ(stored.failed_attempts, 0);
   EXPECT_FALSE(stored.sweep);
   EXPECT_FALSE(stored.worker_id);
@@ -334,7 +340,7 @@ TEST_P(JobStoreTest, SweepCreatesOneJobPerSceneAndReusesStoredResults) {
   EXPECT_EQ(jobs[0].state, JobState::succeeded);
   EXPECT_EQ(jobs[0].result_of, original);
   EXPECT_EQ(jobs[0].result_path, "results/1.h5");
-  EXPECT_EQ(jobs[1].scene_hash, "hash-2");
+  EXPECT_EQ(jobs[1].scene_hash, 1002u);
   for (const Job& j : jobs) EXPECT_EQ(j.sweep, sweep.id);
 
   const Sweep forced = value_of(store().create_sweep("again", scenes, true, kStart + 2s));
@@ -342,13 +348,20 @@ TEST_P(JobStoreTest, SweepCreatesOneJobPerSceneAndReusesStoredResults) {
 }
 
 TEST_P(JobStoreTest, SweepJobsKeepTheirPointAndValues) {
-  const std::vector<SceneToRun> scenes = {{"seed: 1\n", "h1", 0, "seed=1\n"}, {"seed: 2\n", "h2", 1, "seed=2\n"}};
+  // Point values are bytes (a serialized message), NUL included; a hash may use all 64 bits.
+  const std::string values("\x0a\x00\xff", 3);
+  const std::vector<SceneToRun> scenes = {{.text = "seed: 1\n", .resolved_text = "r1", .hash = 1, .sweep_point = 0},
+                                          {.text = "seed: 2\n", .resolved_text = "r2", .hash = ~std::uint64_t{0},
+                                           .sweep_point = 1, .point_values = values}};
   const Sweep sweep = value_of(store().create_sweep("spec", scenes, false, kStart));
   const auto jobs = value_of(store().list({.sweep = sweep.id}));
   ASSERT_EQ(jobs.size(), 2u);
   EXPECT_EQ(jobs[1].sweep_point, 1);
-  EXPECT_EQ(jobs[1].point_values, "seed=2\n");
-  EXPECT_EQ(to_string(jobs[1].id), "j" + std::to_string(jobs[1].id.value));
+  EXPECT_EQ(jobs[1].point_values, values);
+  EXPECT_EQ(jobs[1].scene_hash, ~std::uint64_t{0});
+  const std::string id = to_string(jobs[1].id);  // "j" + the number (built apart: GCC 12's -Wrestrict bug)
+  EXPECT_EQ(id.front(), 'j');
+  EXPECT_EQ(id.substr(1), std::to_string(jobs[1].id.value));
   EXPECT_EQ(parse_job_id(to_string(jobs[1].id)), jobs[1].id);
   EXPECT_EQ(parse_sweep_id(to_string(sweep.id)), sweep.id);
   for (const char* bad : {"", "j", "j0", "j01", "s1x", "j-1", "1", "x1", "j99999999999999999999"})
@@ -405,7 +418,7 @@ TEST_P(JobStoreTest, TenThousandJobSweepIsCreatedAndListed) {
   const auto all = value_of(store().list({.sweep = sweep.id, .limit = 20'000}));
   ASSERT_EQ(all.size(), 10'000u);
   for (std::size_t i = 1; i < all.size(); ++i) ASSERT_LT(all[i - 1].id, all[i].id);
-  EXPECT_EQ(all.back().scene_hash, "hash-9999");
+  EXPECT_EQ(all.back().scene_hash, 10'999u);
 
   const auto last_page = value_of(store().list({.sweep = sweep.id, .limit = 100, .offset = 9'950}));
   ASSERT_EQ(last_page.size(), 50u);
@@ -426,7 +439,7 @@ TEST_P(JobStoreTest, ListFiltersBySweepAndState) {
   EXPECT_EQ(running_in_sweep[0].id, in_sweep.job.id);
   const auto queued_in_sweep = value_of(store().list({.sweep = sweep, .state = JobState::queued}));
   ASSERT_EQ(queued_in_sweep.size(), 1u);
-  EXPECT_EQ(queued_in_sweep[0].scene_hash, "hash-3");
+  EXPECT_EQ(queued_in_sweep[0].scene_hash, 1003u);
   EXPECT_TRUE(value_of(store().list({.state = JobState::failed})).empty());
 }
 
@@ -434,9 +447,9 @@ TEST_P(JobStoreTest, MalformedRequestsAreRefused) {
   submit(1);
   expect_code(store().claim("", kLease, kStart).status(), StatusCode::invalid_argument);
   expect_code(store().claim("worker-a", 0s, kStart).status(), StatusCode::invalid_argument);
-  expect_code(store().submit({"seed: 1", ""}, std::nullopt, false, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().submit({.text = "seed: 1"}, std::nullopt, false, kStart).status(), StatusCode::invalid_argument);
   expect_code(store().create_sweep("spec", {}, false, kStart).status(), StatusCode::invalid_argument);
-  expect_code(store().create_sweep("spec", std::vector{scene(2), SceneToRun{"x", ""}}, false, kStart).status(),
+  expect_code(store().create_sweep("spec", std::vector{scene(2), SceneToRun{.text = "x"}}, false, kStart).status(),
               StatusCode::invalid_argument);
   expect_code(store().list({.limit = -1}).status(), StatusCode::invalid_argument);
   const Claim claimed = claim();
@@ -495,12 +508,106 @@ TEST_F(JobStoreFileTest, ANewerSchemaVersionIsRefused) {
   open_store();
   {
     auto db = value_of(sqlite::Database::open(path_, {}));
-    ASSERT_TRUE(db.execute("PRAGMA user_version = 2").ok());
+    ASSERT_TRUE(db.execute("PRAGMA user_version = 3").ok());
   }
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
-  EXPECT_NE(refused.message().find("schema version 2"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("schema version 3"), std::string::npos) << refused.message();
   EXPECT_NE(refused.message().find("newer"), std::string::npos) << refused.message();
+}
+
+// The tables as pipeflow 0.1.0 wrote them (schema version 1), with a sweep of two jobs: one succeeded,
+// one running under an attempt.
+constexpr const char* kVersion1Database = R"sql(
+CREATE TABLE sweeps (id INTEGER PRIMARY KEY, spec_text TEXT NOT NULL, created_at INTEGER NOT NULL);
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY, sweep_id INTEGER REFERENCES sweeps(id), sweep_point INTEGER NOT NULL DEFAULT 0,
+  point_values TEXT NOT NULL DEFAULT '',
+  state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  scene_text TEXT NOT NULL, scene_hash TEXT NOT NULL, failed_attempts INTEGER NOT NULL DEFAULT 0,
+  failure_reason TEXT, result_path TEXT, summary_json TEXT, result_of INTEGER REFERENCES jobs(id),
+  latest_attempt INTEGER REFERENCES attempts(id), created_at INTEGER NOT NULL, updated_at INTEGER NOT NULL);
+CREATE TABLE attempts (
+  id INTEGER PRIMARY KEY, job_id INTEGER NOT NULL REFERENCES jobs(id), token TEXT NOT NULL UNIQUE,
+  worker_id TEXT NOT NULL, lease_ms INTEGER NOT NULL, started_at INTEGER NOT NULL,
+  lease_expires_at INTEGER NOT NULL, ended_at INTEGER,
+  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled')), failure_reason TEXT);
+CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
+CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
+INSERT INTO sweeps VALUES (1, 'spec', 1800000000000);
+INSERT INTO jobs (id, sweep_id, sweep_point, point_values, state, scene_text, scene_hash, result_path,
+                  summary_json, created_at, updated_at)
+  VALUES (1, 1, 0, 'seed=1' || char(10), 'succeeded', 'seed: 1', '00000000000003e9', 'results/1.h5', '{}',
+          1800000000000, 1800000001000);
+INSERT INTO jobs (id, sweep_id, sweep_point, point_values, state, scene_text, scene_hash, created_at,
+                  updated_at)
+  VALUES (2, 1, 1, 'seed=2' || char(10), 'running', 'seed: 2', '00000000000003ea', 1800000000000,
+          1800000000000);
+INSERT INTO attempts (id, job_id, token, worker_id, lease_ms, started_at, lease_expires_at)
+  VALUES (1, 2, 'token-2', 'worker-a', 30000, 1800000000000, 1800000030000);
+UPDATE jobs SET latest_attempt = 1 WHERE id = 2;
+PRAGMA user_version = 1;
+)sql";
+
+TEST_F(JobStoreFileTest, AVersion1DatabaseIsUpgradedInPlace) {
+  {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    const Status created = db.execute(kVersion1Database);
+    ASSERT_TRUE(created.ok()) << created.message();
+  }
+  const Status refused = JobStore::open(path_, {}).status();
+  expect_code(refused, StatusCode::failed_precondition);
+  EXPECT_NE(refused.message().find("schema version 1"), std::string::npos) << refused.message();
+
+  std::vector<std::string> seen;
+  JobStore::Options options;
+  options.upgrade_version1 = [&](const JobStore::Version1Job& old) -> Result<SceneToRun> {
+    seen.push_back(old.scene_text + "|" + old.point_values_text);
+    return SceneToRun{.resolved_text = old.scene_text + " resolved", .hash = 7 + seen.size(),
+                      .point_values = "values of " + old.point_values_text};
+  };
+  {
+    JobStore store = value_of(JobStore::open(path_, options));
+    EXPECT_EQ(seen, (std::vector<std::string>{"seed: 1|seed=1\n", "seed: 2|seed=2\n"}));
+    const Job done = value_of(store.get(JobId{1}));
+    EXPECT_EQ(done.state, JobState::succeeded);
+    EXPECT_EQ(done.scene_text, "seed: 1");
+    EXPECT_EQ(done.resolved_text, "seed: 1 resolved");
+    EXPECT_EQ(done.scene_hash, 8u);
+    EXPECT_EQ(done.point_values, "values of seed=1\n");
+    EXPECT_EQ(done.result_path, "results/1.h5");
+    // The running attempt is still the job's: its token holds, and reuse finds the succeeded job by its
+    // new hash.
+    EXPECT_FALSE(value_of(store.heartbeat(JobId{2}, "token-2", kStart + 1s)).cancelled);
+    EXPECT_TRUE(value_of(store.submit({.text = "seed: 1", .resolved_text = "r", .hash = 8}, std::nullopt, false,
+                                      kStart + 2s))
+                    .reused);
+  }
+  // Upgraded once: the next open reads version 2 without calling the upgrade.
+  seen.clear();
+  open_store();
+  EXPECT_TRUE(seen.empty());
+}
+
+TEST_F(JobStoreFileTest, AnUpgradeThatFailsLeavesVersion1Untouched) {
+  {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    const Status created = db.execute(kVersion1Database);
+    ASSERT_TRUE(created.ok()) << created.message();
+  }
+  JobStore::Options options;
+  options.upgrade_version1 = [](const JobStore::Version1Job&) -> Result<SceneToRun> {
+    return Status(StatusCode::failed_precondition, "the stored scene no longer loads");
+  };
+  const Status refused = JobStore::open(path_, options).status();
+  expect_code(refused, StatusCode::failed_precondition);
+  EXPECT_NE(refused.message().find("job j1"), std::string::npos) << refused.message();
+  auto db = value_of(sqlite::Database::open(path_, {}));
+  auto version = value_of(db.prepare("PRAGMA user_version"));
+  ASSERT_TRUE(value_of(version.step()));
+  EXPECT_EQ(version.column<int>(0), 1);
 }
 
 TEST_F(JobStoreFileTest, ADatabaseOfSomethingElseIsRefused) {

@@ -219,7 +219,7 @@ void JobAttempt::execute() {
 void JobAttempt::run_and_upload(const std::filesystem::path& output) {
   std::optional<scene::PreparedScene> prepared;
   try {
-    prepared.emplace(scene::prepare_scene(assignment_.scene()));
+    prepared.emplace(scene::prepare_resolved(assignment_.scene(), assignment_.resolved_scene()));
   } catch (const scene::SceneError& e) {
     upload_outcome(failure(v1::BAD_SCENE, e.what()), nullptr);
     return;
