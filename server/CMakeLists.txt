@@ -20,6 +20,7 @@ add_library(pipeflow_service
   pipeflow_service.cpp
   result_file.cpp
   rpc_status.cpp
+  study.cpp
   study_fits.cpp
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

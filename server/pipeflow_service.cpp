@@ -4,19 +4,18 @@
 #include <google/protobuf/util/time_util.h>
 
 #include <array>
-#include <cmath>
 #include <fstream>
 #include <map>
 #include <thread>
 #include <variant>
 
+#include "fits.h"
 #include "job_messages.h"
 #include "result_file.h"
 #include "rpc_status.h"
-#include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "scene/scene_preparation.h"
-#include "study_fits.h"
+#include "study.h"
 #include "sweep.h"
 
 namespace pipeflow::server {
@@ -63,31 +62,6 @@ v1::SweepCounts counts(const std::vector<Job>& jobs) {
   counts.set_failed(in[static_cast<int>(JobState::failed)]);
   counts.set_cancelled(in[static_cast<int>(JobState::cancelled)]);
   return counts;
-}
-
-// The samples of mdot(t, z = 0) from the settle time on in a run file (as its summary's statistics).
-void append_flux_z0_samples(const std::filesystem::path& file, std::vector<double>& samples) {
-  const runfile::RunFile run(file);
-  const auto times = run.read("observables/mass_flux_z0/time").values;
-  const auto values = run.read("observables/mass_flux_z0/value").values;
-  const double settle_time = run.read("parameters/derived/settle_time").values.at(0);
-  for (std::size_t i = 0; i < values.size() && i < times.size(); ++i)
-    if (times[i] >= settle_time) samples.push_back(values[i]);
-}
-
-v1::Estimate estimate(const std::vector<double>& values) {
-  v1::Estimate result;
-  if (values.empty()) return result;
-  double mean = 0;
-  for (double v : values) mean += v;
-  mean /= static_cast<double>(values.size());
-  double squares = 0;
-  for (double v : values) squares += (v - mean) * (v - mean);
-  result.set_mean(mean);
-  if (values.size() > 1)
-    result.set_standard_error(std::sqrt(squares / static_cast<double>(values.size() - 1) /
-                                        static_cast<double>(values.size())));
-  return result;
 }
 
 }  // namespace
@@ -279,69 +253,12 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
   if (!found.ok()) return to_grpc(found.status(), request->sweep_id());
   auto jobs = sweep_jobs(coordinator_, sweep);
   if (!jobs.ok()) return to_grpc(jobs.status(), request->sweep_id());
-
-  // One row per point of the non-seed axes, in point order; the seeds are the runs of a row.
-  struct Runs {
-    v1::StudyRow row;
-    std::vector<double> mass_flux, velocity, sigma, wall_time;
-    int jammed = 0;
-    std::string scene_text;  // of its first run: the rows' runs differ in the seed only
-    std::vector<std::optional<double>> jam_times;
-    std::vector<std::string> result_paths;
-  };
-  std::vector<Runs> rows;
-  std::map<std::string, std::size_t> row_of_point;
-  response->set_sweep_id(request->sweep_id());
-  for (const Job& job : *jobs) {
-    std::vector<v1::AxisValue> parameters = axis_values_from_text(job.point_values);
-    std::erase_if(parameters, [](const v1::AxisValue& value) { return value.path() == "seed"; });
-    if (rows.empty())
-      for (const v1::AxisValue& value : parameters) response->add_parameters(value.path());
-    const auto [entry, is_new] = row_of_point.try_emplace(to_text(parameters), rows.size());
-    if (is_new) {
-      Runs& runs = rows.emplace_back();
-      for (v1::AxisValue& value : parameters) *runs.row.add_point_values() = std::move(value);
-      runs.scene_text = job.scene_text;
-    }
-    Runs& runs = rows[entry->second];
-    runs.row.set_runs(runs.row.runs() + 1);
-    const std::optional<v1::RunSummary> summary = summary_of(job);
-    if (job.state != JobState::succeeded || !summary) continue;
-    runs.row.set_succeeded(runs.row.succeeded() + 1);
-    runs.mass_flux.push_back(summary->mass_flux());
-    runs.velocity.push_back(summary->mean_axial_velocity());
-    runs.sigma.push_back(summary->mass_flux_z0_sigma());
-    runs.wall_time.push_back(summary->wall_time());
-    runs.jammed += summary->jammed();
-    runs.jam_times.push_back(summary->has_jam_time() ? std::optional(summary->jam_time()) : std::nullopt);
-    if (job.result_path) runs.result_paths.push_back(*job.result_path);
-  }
-  for (Runs& runs : rows) {
-    *runs.row.mutable_mass_flux() = estimate(runs.mass_flux);
-    *runs.row.mutable_mean_axial_velocity() = estimate(runs.velocity);
-    *runs.row.mutable_mass_flux_z0_sigma() = estimate(runs.sigma);
-    *runs.row.mutable_wall_time() = estimate(runs.wall_time);
-    if (runs.row.succeeded() > 0) runs.row.set_jammed_fraction(static_cast<double>(runs.jammed) / runs.row.succeeded());
-    *response->add_rows() = std::move(runs.row);
-  }
-  if (request->fit() == v1::NO_FIT) return grpc::Status::OK;
   try {
-    std::vector<StudyPoint> points;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const v1::Scene given = scene::parse_scene(rows[i].scene_text, request->sweep_id(), false);
-      points.push_back(describe_point(response->rows(static_cast<int>(i)), scene::prepare_scene(given).resolved));
-      points.back().jam_times = std::move(rows[i].jam_times);
-      if (request->fit() == v1::LOGNORMAL)
-        for (const std::string& path : rows[i].result_paths)
-          append_flux_z0_samples(coordinator_.options().data_dir / path, points.back().flux_z0_samples);
-    }
-    for (v1::FitResult& fit : fit_study(request->fit(), points)) *response->add_fits() = std::move(fit);
+    *response = build_study(*jobs, *request, coordinator_.options().data_dir);
   } catch (const fits::FitError& e) {
     return failed_precondition("FIT", request->sweep_id(), std::string(v1::StudyFit_Name(request->fit())) + ": " + e.what());
-  } catch (const scene::SceneError& e) {
-    return internal_error(std::string("a stored scene no longer loads: ") + e.what());
-  } catch (const std::exception& e) {  // a result file that does not read, or lacks a dataset
-    return internal_error(std::string("a stored result file does not read: ") + e.what());
+  } catch (const StoredDataError& e) {
+    return internal_error(e.what());
   }
   return grpc::Status::OK;
 }

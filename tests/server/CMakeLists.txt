@@ -15,3 +15,7 @@ pipeflow_test(server_fits_test
 pipeflow_test(server_study_fits_test
   SOURCES study_fits_test.cpp
   LIBS pipeflow_service)
+
+pipeflow_test(server_study_test
+  SOURCES study_test.cpp
+  LIBS pipeflow_service)
