@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "common/text_file.h"
+#include "rpc_status.h"
 
 namespace pipeflow::server {
 namespace {
@@ -34,14 +35,14 @@ grpc::Status AccessControl::check(const grpc::ServerContext& context, ServiceNam
   const auto header = metadata.find("authorization");
   constexpr std::string_view kBearer = "Bearer ";
   if (header == metadata.end() || !std::string_view(header->second.data(), header->second.size()).starts_with(kBearer))
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "this server needs a token: authorization: Bearer TOKEN");
+    return unauthenticated("this server needs a token: authorization: Bearer TOKEN");
   const std::string_view token(header->second.data() + kBearer.size(), header->second.size() - kBearer.size());
   if (same_secret(token, *client_token_)) return grpc::Status::OK;
   if (worker_token_ && same_secret(token, *worker_token_)) {
     if (service == ServiceName::worker) return grpc::Status::OK;
-    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED, "a worker's token cannot use the Pipeflow service");
+    return permission_denied("a worker's token cannot use the Pipeflow service");
   }
-  return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "wrong token");
+  return unauthenticated("wrong token");
 }
 
 }  // namespace pipeflow::server

@@ -59,6 +59,14 @@ grpc::Status resource_exhausted(const std::string& subject, const std::string& m
 
 grpc::Status internal_error(const std::string& message) { return grpc::Status(grpc::StatusCode::INTERNAL, message); }
 
+grpc::Status unauthenticated(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, message);
+}
+
+grpc::Status permission_denied(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::PERMISSION_DENIED, message);
+}
+
 std::variant<JobId, grpc::Status> job_id_field(const std::string& text, const std::string& field) {
   if (const auto job = parse_job_id(text)) return *job;
   return invalid_argument(field, "is '" + text + "'; expected a job id (j42)");

@@ -1,5 +1,6 @@
 #pragma once
-// gRPC statuses with google.rpc error details (service.proto's header lists which code carries which).
+// Every gRPC status the server answers with, made here only: with the google.rpc error details that
+// service.proto's header lists for its code, or the message alone (INTERNAL, UNAUTHENTICATED, ...).
 #include <grpcpp/support/status.h>
 
 #include <string>
@@ -20,6 +21,9 @@ grpc::Status not_found(const std::string& resource_type, const std::string& name
 grpc::Status failed_precondition(const std::string& type, const std::string& subject, const std::string& message);
 grpc::Status resource_exhausted(const std::string& subject, const std::string& message);
 grpc::Status internal_error(const std::string& message);
+// The access check's refusals: the message alone, which says what token is missing or wrong.
+grpc::Status unauthenticated(const std::string& message);
+grpc::Status permission_denied(const std::string& message);
 
 // The id in a request field, or INVALID_ARGUMENT naming the field.
 std::variant<JobId, grpc::Status> job_id_field(const std::string& text, const std::string& field);
