@@ -10,8 +10,8 @@ add_library(pipeflow_client
   status_display.cpp
   tradeoff_study.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file gRPC::grpc++
-                                             CLI11::CLI11 PRIVATE pipeflow_common PkgConfig::PLPLOT)
+target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file pipeflow_common
+                                             gRPC::grpc++ CLI11::CLI11 PRIVATE PkgConfig::PLPLOT)
 
 add_executable(pipeflow
   main.cpp

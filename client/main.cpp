@@ -12,8 +12,8 @@
 
 namespace {
 using namespace pipeflow::client;
-
-int exit_status(ExitCode code) { return static_cast<int>(code); }
+using pipeflow::ExitCode;
+using pipeflow::exit_status;
 }  // namespace
 
 int main(int argc, char** argv) {

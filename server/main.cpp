@@ -1,6 +1,7 @@
 // pipeflow-server: owns a data directory (the SQLite job queue and the result files) and serves the
 // Pipeflow and Worker services over gRPC, optionally with worker processes of its own.
-// Exit status: 0 after SIGINT/SIGTERM, 2 for bad options, 1 when it cannot start.
+// Exit status (the list the three programs share, common/exit_codes.h): 0 after SIGINT/SIGTERM, 2 for
+// bad options or an unreadable token or certificate file, 1 when it cannot start.
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
@@ -13,6 +14,7 @@
 #include <thread>
 
 #include "access.h"
+#include "common/exit_codes.h"
 #include "common/text_file.h"
 #include "coordinator.h"
 #include "local_workers.h"
@@ -23,6 +25,8 @@
 namespace {
 
 using namespace pipeflow::server;
+using pipeflow::ExitCode;
+using pipeflow::exit_status;
 
 struct ServerOptions {
   std::string data_dir;
@@ -54,15 +58,15 @@ int serve(const ServerOptions& options) {
   if (!is_loopback(options.listen) && (!secure || options.token_file.empty())) {
     std::cerr << "pipeflow-server: " << options.listen
               << " is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file\n";
-    return 2;
+    return exit_status(ExitCode::bad_input);
   }
   if (!options.worker_token_file.empty() && options.token_file.empty()) {
     std::cerr << "pipeflow-server: --worker-token-file needs --token-file (without it every call is let in)\n";
-    return 2;
+    return exit_status(ExitCode::bad_input);
   }
   if (secure && (options.tls_cert.empty() || options.tls_key.empty())) {
     std::cerr << "pipeflow-server: TLS needs both --tls-cert and --tls-key\n";
-    return 2;
+    return exit_status(ExitCode::bad_input);
   }
   AccessControl access;
   std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
@@ -81,7 +85,7 @@ int serve(const ServerOptions& options) {
     }
   } catch (const std::exception& e) {
     std::cerr << "pipeflow-server: " << e.what() << '\n';
-    return 2;
+    return exit_status(ExitCode::bad_input);
   }
 
   CoordinatorOptions coordinator_options;
@@ -94,7 +98,7 @@ int serve(const ServerOptions& options) {
   auto coordinator = Coordinator::open(coordinator_options);
   if (!coordinator.ok()) {
     std::cerr << "pipeflow-server: " << coordinator.status().message() << '\n';
-    return 1;
+    return exit_status(ExitCode::other);
   }
 
   PipeflowService pipeflow_service(**coordinator, access);
@@ -108,7 +112,7 @@ int serve(const ServerOptions& options) {
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || (port == 0 && !options.listen.starts_with("unix:"))) {
     std::cerr << "pipeflow-server: cannot listen on " << options.listen << '\n';
-    return 1;
+    return exit_status(ExitCode::other);
   }
   for (const char* service : {"", "pipeflow.v1.Pipeflow", "pipeflow.v1.Worker"})
     server->GetHealthCheckService()->SetServingStatus(service, true);
@@ -154,11 +158,11 @@ int serve(const ServerOptions& options) {
   std::thread watchdog([] {
     std::this_thread::sleep_for(std::chrono::seconds(10));
     std::cerr << "pipeflow-server: calls still running after 10 s; exiting without them\n";
-    std::_Exit(0);
+    std::_Exit(exit_status(ExitCode::ok));
   });
   watchdog.detach();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  return 0;
+  return exit_status(ExitCode::ok);
 }
 
 }  // namespace
@@ -201,12 +205,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? exit_status(ExitCode::ok) : exit_status(ExitCode::bad_input);
   }
   try {
     return serve(options);
   } catch (const std::exception& e) {
     std::cerr << "pipeflow-server: " << e.what() << '\n';
-    return 1;
+    return exit_status(ExitCode::other);
   }
 }

@@ -1,4 +1,4 @@
-// The real pipeflow-worker binary: exit codes (0 done, 1 usage, 2 bad scene, 3 unstable), messages
+// The real pipeflow-worker binary: exit codes (0 done, 2 usage or a bad scene, 3 unstable), messages
 // that name the field, the JSON summary, and the --save-state round trip.
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
@@ -158,11 +158,21 @@ TEST(Cli, RejectsAMissingSceneFileWithExitCode2) {
   EXPECT_NE(run.err.find("nowhere.scene: cannot read the scene file"), std::string::npos) << run.err;
 }
 
-TEST(Cli, UsageErrorsExitWith1) {
+TEST(Cli, UsageErrorsExitWith2) {
   ScratchDir dir;
-  EXPECT_EQ(run_worker(dir, "run").exit_code, 1);
-  EXPECT_EQ(run_worker(dir, "fly x.scene").exit_code, 1);
+  EXPECT_EQ(run_worker(dir, "run").exit_code, 2);
+  EXPECT_EQ(run_worker(dir, "fly x.scene").exit_code, 2);
   EXPECT_EQ(run_worker(dir, "run --help").exit_code, 0);
+}
+
+// 2, as in pipeflow-server and pipeflow (common/exit_codes.h): the worker's usage errors used to exit 1.
+TEST(Cli, ServeAndRunOptionErrorsExitWith2) {
+  ScratchDir dir;
+  const Outcome no_server = run_worker(dir, "serve");
+  EXPECT_EQ(no_server.exit_code, 2) << no_server.err;
+  EXPECT_NE(no_server.err.find("--server"), std::string::npos) << no_server.err;
+  EXPECT_EQ(run_worker(dir, "serve --server 127.0.0.1:1 --threads 0").exit_code, 2);
+  EXPECT_EQ(run_worker(dir, "run x.scene --no-such-option").exit_code, 2);
 }
 
 TEST(Cli, AnExplodingCollisionExitsWith3NamingTimeBodyAndReason) {

@@ -1,18 +1,19 @@
 // pipeflow-worker: runs DEM simulations of granular flow in vertical pipes. Each subcommand lives in
-// its own file; main maps errors to exit codes: 0 done, 2 bad scene, 3 numerically unstable, 1 other.
+// its own file; main maps errors to the exit codes the three programs share (common/exit_codes.h):
+// 0 done, 2 bad input (usage, a bad scene), 3 numerically unstable, 1 other.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
 
+#include "common/exit_codes.h"
 #include "dem/errors.h"
 #include "run_command.h"
 #include "serve_command.h"
 #include "scene/scene_error.h"
 
 namespace {
-constexpr int kOtherError = 1;
-constexpr int kBadScene = 2;
-constexpr int kUnstable = 3;
+using pipeflow::ExitCode;
+using pipeflow::exit_status;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -23,19 +24,20 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kOtherError;  // --help is a success, usage errors are not
+    return app.exit(e) == 0 ? exit_status(ExitCode::ok)
+                            : exit_status(ExitCode::bad_input);  // --help is a success, usage errors are not
   } catch (const pipeflow::scene::SceneError& e) {
     std::cerr << e.what() << '\n';
-    return kBadScene;
+    return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::ConfigError& e) {
     std::cerr << "bad scene: " << e.what() << '\n';
-    return kBadScene;
+    return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::InstabilityError& e) {
     std::cerr << e.what() << '\n';  // names the time, the body and the reason
-    return kUnstable;
+    return exit_status(ExitCode::unstable);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
-    return kOtherError;
+    return exit_status(ExitCode::other);
   }
-  return 0;
+  return exit_status(ExitCode::ok);
 }
