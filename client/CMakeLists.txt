@@ -1,5 +1,6 @@
 # pipeflow, the command-line client, and pipeflow_client, its parts that the tests link. The client
-# links the contract, the scene-file and run-file readers and PLplot, no DEM code.
+# links the contract, the scene-file and run-file readers and PLplot, no DEM code; `tradeoff` runs the
+# library pipeflow_tradeoff (tradeoff/).
 add_library(pipeflow_client
   connection.cpp
   exit_codes.cpp
@@ -7,8 +8,7 @@ add_library(pipeflow_client
   job_table.cpp
   output.cpp
   result_download.cpp
-  status_display.cpp
-  tradeoff_study.cpp)
+  status_display.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file pipeflow_common
                                              gRPC::grpc++ CLI11::CLI11 PRIVATE PkgConfig::PLPLOT)
@@ -27,5 +27,7 @@ add_executable(pipeflow
   watch_display.cpp
   plot.cpp
   tradeoff.cpp)
-target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file)
+target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_tradeoff pipeflow_scene_file)
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_subdirectory(tradeoff)

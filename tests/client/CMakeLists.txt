@@ -11,4 +11,4 @@ pipeflow_test(client_figures_test
 # pipeflow tradeoff's settings and comparison; the worker's scene preparation checks the scenes.
 pipeflow_test(client_tradeoff_test
   SOURCES tradeoff_study_test.cpp
-  LIBS pipeflow_client pipeflow_scene)
+  LIBS pipeflow_tradeoff pipeflow_scene)

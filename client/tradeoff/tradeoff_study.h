@@ -1,7 +1,7 @@
 #pragma once
 // What accuracy costs in time (pipeflow tradeoff): the numerical settings a scene is run with, the
 // collisions that measure a setting's restitution and energy balance, and the comparison of every
-// setting with the reference, the scene as given. No service calls: the command submits and collects.
+// setting with the reference, the scene as given. No service calls: tradeoff_run.h submits and collects.
 #include <optional>
 #include <span>
 #include <string>
