@@ -10,7 +10,8 @@ add_library(pipeflow_sweep sweep.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto PRIVATE pipeflow_common)
 
-# The gRPC services over the job store, and the server program.
+# The gRPC services over the job store, and the server program. The run-file reader is for studies
+# (the lognormal fit reads the stored result files); the server writes none.
 add_library(pipeflow_service
   access.cpp
   coordinator.cpp
@@ -25,7 +26,7 @@ add_library(pipeflow_service
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto
-                                       PRIVATE pipeflow_h5md pipeflow_common)
+                                       PRIVATE pipeflow_run_file pipeflow_common)
 
 add_executable(pipeflow-server main.cpp)
 target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_common CLI11::CLI11)

@@ -19,7 +19,6 @@
 #include "coordinator.h"
 #include "local_workers.h"
 #include "pipeflow_service.h"
-#include "scene/scene_file.h"
 #include "worker_service.h"
 
 namespace {

@@ -6,7 +6,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "sweep.h"
+#include "common/fnv1a.h"
 
 namespace pipeflow::server {
 namespace {
