@@ -1,5 +1,6 @@
 #pragma once
 // Errors the DEM core reports. Both carry a message meant for the user.
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -23,5 +24,13 @@ class InstabilityError : public std::runtime_error {
   double time_;
   long body_;
 };
+
+// A message with printf-style numbers in it, e.g. format_message("%.4g s", dt).
+template <class... Numbers>
+std::string format_message(const char* fmt, Numbers... numbers) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, fmt, numbers...);
+  return buffer;
+}
 
 }  // namespace pipeflow::dem

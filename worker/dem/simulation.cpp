@@ -1,12 +1,12 @@
 #include "dem/simulation.h"
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
 #include "dem/bead_grid.h"
 #include "dem/contact_laws.h"
 #include "dem/errors.h"
+#include "dem/limits.h"
 #include "dem/neighbor_list.h"
 #include "dem/placement.h"
 #include "dem/restitution.h"
@@ -49,12 +49,6 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw ConfigError(message);
 }
 
-std::string format(const char* fmt, double value) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof buffer, fmt, value);
-  return buffer;
-}
-
 ContactParams bead_params(const SceneSpec& scene, const Derived& d, const WallGeometry& wall) {
   if (wall.beads.empty()) return {};
   ContactParams p = make_contact_params(scene.material, d.particle_radius, d.particle_mass,
@@ -77,17 +71,23 @@ Derived derive(const SceneSpec& s) {
   require(s.particle_diameter > 0, "particle diameter must be > 0");
   require(m.density > 0, "density must be > 0");
   require(m.young_modulus > 0, "Young's modulus must be > 0");
-  require(m.poisson_ratio > -1 && m.poisson_ratio < 0.5, "Poisson ratio must lie in (-1, 0.5)");
+  require(m.poisson_ratio > limits::kMinPoissonRatio && m.poisson_ratio < limits::kMaxPoissonRatio,
+          format_message("Poisson ratio must lie in (%g, %g)", limits::kMinPoissonRatio, limits::kMaxPoissonRatio));
   require(m.friction >= 0, "friction must be >= 0");
-  require(m.restitution > 0 && m.restitution <= 1, "restitution must lie in (0, 1]");
+  require(m.restitution > 0 && m.restitution <= limits::kMaxRestitution,
+          format_message("restitution must lie in (0, %g]", limits::kMaxRestitution));
   require(m.restitution_speed > 0, "restitution speed must be > 0");
-  require(s.pipe_diameter > s.particle_diameter, "the pipe diameter must exceed the particle diameter");
-  require(s.pipe_length >= 4 * s.particle_diameter, "the pipe length must be at least 4 particle diameters");
+  require(s.pipe_diameter > limits::kMinPipeDiameter * s.particle_diameter,
+          "the pipe diameter must exceed the particle diameter");
+  require(s.pipe_length >= limits::kMinPipeLength * s.particle_diameter,
+          format_message("the pipe length must be at least %g particle diameters", limits::kMinPipeLength));
   require(s.duration > 0, "the duration must be > 0");
   require(s.startup_duration >= 0 && s.startup_duration <= s.duration,
           "the startup must lie within the duration");
-  require(s.neighbor_skin > 0 && s.neighbor_skin <= 1, "the neighbour skin must lie in (0, 1] diameters");
-  require(s.max_overlap > 0 && s.max_overlap <= 1, "the overlap limit must lie in (0, 1] radii");
+  require(s.neighbor_skin > 0 && s.neighbor_skin <= limits::kMaxNeighborSkin,
+          format_message("the neighbour skin must lie in (0, %g] diameters", limits::kMaxNeighborSkin));
+  require(s.max_overlap > 0 && s.max_overlap <= limits::kMaxOverlapLimit,
+          format_message("the overlap limit must lie in (0, %g] radii", limits::kMaxOverlapLimit));
   require(std::isfinite(s.gravity), "gravity must be finite");
   require(s.sample_interval > 0, "the sample interval must be > 0");
   require(s.snapshot_interval >= 0, "the snapshot interval must be >= 0");
@@ -108,7 +108,8 @@ Derived derive(const SceneSpec& s) {
   for (const auto* texture : {&s.texture, &s.startup_texture}) {
     if (texture->kind == TextureKind::none) continue;
     require(texture->wavelength > 0, "the texture wavelength must be > 0");
-    require(texture->beads_per_wavelength >= 1, "a texture needs at least one bead per wavelength");
+    require(texture->beads_per_wavelength >= limits::kMinBeadsPerWavelength,
+            format_message("a texture needs at least %d bead per wavelength", limits::kMinBeadsPerWavelength));
     require(texture->bead_diameter_ratio > 0, "the bead diameter ratio must be > 0");
     require(std::isfinite(texture->start_angle), "the texture start angle must be finite");
   }
@@ -119,7 +120,7 @@ Derived derive(const SceneSpec& s) {
   // Beads that narrow the pipe below a particle diameter are allowed (a sieve); beads that fill it are not.
   for (const WallGeometry* wall : {&d.wall, &d.startup_wall})
     require(wall->bead_diameter < wall->diameter,
-            format("the beads fill the pipe: bead diameter %.6g m is not smaller than the pipe diameter",
+            format_message("the beads fill the pipe: bead diameter %.6g m is not smaller than the pipe diameter",
                    wall->bead_diameter));
   d.particle_bead = bead_params(s, d, d.wall.beads.empty() ? d.startup_wall : d.wall);
 
@@ -127,22 +128,21 @@ Derived derive(const SceneSpec& s) {
   d.collision_time = collision_time(d.particle_wall, 1.0);
   if (d.particles > 1) d.collision_time = std::min(d.collision_time, collision_time(d.particle_particle, 1.0));
   if (d.particle_bead.rho_el > 0) d.collision_time = std::min(d.collision_time, collision_time(d.particle_bead, 1.0));
-  // The paper's accuracy rule is dt < T_col/50; at T_col/30 the integration is still far from its
-  // stability limit (17 steps per contact at 10 m/s) and the restitution is within 1.2e-3 of the exact
-  // value at 1 and 10 m/s (tests/dem/test_stability.cpp), so that is where a scene is refused.
-  d.max_timestep = d.collision_time / 30.0;
+  // tests/dem/test_stability.cpp checks the restitution at this limit.
+  d.max_timestep = d.collision_time / limits::kMinStepsPerCollision;
   if (s.timestep) {
     require(*s.timestep > 0, "the timestep must be > 0");
     require(*s.timestep <= d.max_timestep,
-            format("the timestep exceeds the stable limit T_col(1 m/s)/30 = %.4g s for this scene",
-                   d.max_timestep));
+            format_message("the timestep exceeds the stable limit T_col(1 m/s)/%g = %.4g s for this scene",
+                           limits::kMinStepsPerCollision, d.max_timestep));
     d.timestep = *s.timestep;
     d.timestep_rule = "given by the scene";
   } else {
-    require(s.timestep_fraction > 0 && s.timestep_fraction <= 1.0 / 30,
-            "the timestep fraction must lie in (0, 1/30] of the collision time");
+    require(s.timestep_fraction > 0 && s.timestep_fraction <= 1.0 / limits::kMinStepsPerCollision,
+            format_message("the timestep fraction must lie in (0, 1/%g] of the collision time",
+                           limits::kMinStepsPerCollision));
     d.timestep = d.collision_time * s.timestep_fraction;
-    d.timestep_rule = format("T_col(1 m/s)/%.4g of the stiffest contact type (eqn 5)", 1 / s.timestep_fraction);
+    d.timestep_rule = format_message("T_col(1 m/s)/%.4g of the stiffest contact type (eqn 5)", 1 / s.timestep_fraction);
   }
   d.total_steps = std::llround(s.duration / d.timestep);
   d.startup_steps = std::llround(s.startup_duration / d.timestep);
@@ -292,7 +292,7 @@ class KernelFor final : public Kernel {
       if (s.max_xi > s.overlap_limit) {
         throw InstabilityError(
             s.time(), s.max_xi_body,
-            format("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
+            format_message("overlap of %.4g particle radii exceeds the limit (run.max_overlap); impacts are "
                    "too fast for this timestep or the material too soft",
                    s.max_xi / s.geometry.radius));
       }
