@@ -6,7 +6,11 @@ add_library(pipeflow_dem
   texture.cpp
   neighbor_list.cpp
   placement.cpp
+  derive.cpp
   simulation.cpp
+  kernel_table.cpp
+  guards.cpp
+  run.cpp
   measurements.cpp)
 target_include_directories(pipeflow_dem PUBLIC ${PROJECT_SOURCE_DIR}/worker)
 target_link_libraries(pipeflow_dem PUBLIC Eigen3::Eigen)

@@ -55,7 +55,8 @@ struct Derived {
 // Derives the constants, checks what the core needs to run safely (ConfigError otherwise).
 Derived derive(const SceneSpec& scene);
 
-// Gather all internal state behind one pointer so the kernels (simulation.cpp) stay private.
+// All internal state behind one pointer, so that the state and the kernels (dem/simulation_state.h,
+// dem/kernel.h) stay private to the core.
 struct SimulationState;
 
 class Simulation {

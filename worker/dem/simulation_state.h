@@ -1,0 +1,73 @@
+#pragma once
+// The state of one run behind Simulation's pointer: bodies, contacts, the wall and the kernel in use.
+// Internal to the core; the kernels (dem/contact_kernels.h, dem/integration.h) work on it.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dem/bead_grid.h"
+#include "dem/contact_params.h"
+#include "dem/neighbor_list.h"
+#include "dem/simulation.h"
+#include "dem/texture.h"
+
+namespace pipeflow::dem {
+
+class Kernel;
+
+// The sizes the overlap tests need. The kernels copy them into locals, so that their writes to
+// forces (doubles too) cannot force the compiler to reload them.
+struct Geometry {
+  double length = 0, radius = 0, wall_radius = 0, bead_radius = 0, skin = 0;
+};
+
+struct WallContact {
+  bool touching = false;
+  Eigen::Vector3d shear = Eigen::Vector3d::Zero();
+};
+// The beads a body may touch while it stays within a skin of `reference`: beads are fixed, so each
+// body's list is rebuilt on its own when that body has moved.
+struct BeadList {
+  bool valid = false;
+  bool touching = false;  // some entry touched at the last force evaluation
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  std::vector<NeighborList::Entry> entries;  // j is the bead's index
+};
+
+struct SimulationState {
+  std::vector<Eigen::Vector3d> x, v, w, f, t;
+  // Between calls to advance() v and w are the leapfrog's half-step velocities and f, t the forces
+  // not yet applied for the second half kick, so that where a run is cut into calls (the observers'
+  // intervals) does not change its trajectory even by rounding. Observers see synchronised copies.
+  bool half_step = false;
+  mutable bool synchronised_valid = false;
+  mutable std::vector<Eigen::Vector3d> v_synchronised, w_synchronised;
+  std::vector<int> image;
+  Geometry geometry;
+  double inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
+  double dt = 0;
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2
+  double overlap_limit = 0;  // m
+  ContactParams pp, pw, pb;
+  WallGeometry wall;
+  BeadGrid beads;
+  NeighborList neighbors;
+  std::vector<WallContact> wall_contacts;
+  std::vector<BeadList> bead_lists;
+  std::vector<NeighborList::Entry> bead_scratch;  // the list being replaced, reused between rebuilds
+  Effects effects;
+  std::unique_ptr<Kernel> kernel;
+  std::int64_t step = 0;
+  double gravity_displacement = 0;  // sum over bodies and steps of g.v dt: gravity's work / m
+  double max_xi = 0;
+  long max_xi_body = -1;
+
+  double time() const { return step * dt; }
+};
+
+// The constants of contacts with the beads of `wall` (none without beads): derive() reports them for
+// the scene's walls, and Simulation::set_wall() uses them for the wall it sets.
+ContactParams bead_params(const SceneSpec& scene, const Derived& d, const WallGeometry& wall);
+
+}  // namespace pipeflow::dem
