@@ -23,6 +23,7 @@ inline Eigen::Vector3d& current_history(bool& touching, Eigen::Vector3d& shear) 
 
 template <class M>
 struct ContactKernel {
+  using Normal = typename M::Normal;
   using Damping = typename M::Damping;
   using Tangential = typename M::Tangential;
 
@@ -63,7 +64,7 @@ struct ContactKernel {
         const double lever = g.radius - 0.5 * xi;
         Eigen::Vector3d spin = Eigen::Vector3d::Zero();
         if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
-        const ContactForce c = contact_force<Damping, Tangential>(
+        const ContactForce c = contact_force<Damping, Tangential, Normal>(
             pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
         s.f[i] += c.total;
         s.f[e.j] -= c.total;
@@ -91,6 +92,25 @@ struct ContactKernel {
     s.max_xi_body = max_xi_body;
   }
 
+  // The elastic energy of every contact at the current positions, J.
+  static double elastic_energy(const SimulationState& s) {
+    double sum = 0;
+    double xi;
+    Eigen::Vector3d n;
+    const Geometry& g = s.geometry;
+    for (int i = 0; i < static_cast<int>(s.x.size()); ++i) {
+      for (int k = s.neighbors.begin(i); k < s.neighbors.begin(i + 1); ++k)
+        if (sphere_overlap(s.x[i], s.x[s.neighbors.entries()[k].j], 2.0 * g.radius, g.length, xi, n))
+          sum += Normal::energy(s.pp, xi);
+      if (wall_overlap(s.x[i], g, xi, n)) sum += Normal::energy(s.pw, xi);
+      if (near_beads(s.x[i], g))
+        s.beads.for_each_near(s.x[i].z(), [&](int, const Eigen::Vector3d& b) {
+          if (sphere_overlap(s.x[i], b, g.radius + g.bead_radius, g.length, xi, n)) sum += Normal::energy(s.pb, xi);
+        });
+    }
+    return sum;
+  }
+
   // A contact with a partner of infinite mass at rest (the wall or a bead).
   [[gnu::always_inline]] static void apply_fixed_partner(SimulationState& s, int i, const Geometry& g,
                                                          const ContactParams& p, double xi, const Eigen::Vector3d& n,
@@ -98,7 +118,7 @@ struct ContactKernel {
     const double lever = g.radius - 0.5 * xi;
     Eigen::Vector3d spin = Eigen::Vector3d::Zero();
     if constexpr (Tangential::enabled) spin = lever * s.w[i];
-    const ContactForce c = contact_force<Damping, Tangential>(p, n, xi, s.v[i], spin, shear, history_dt);
+    const ContactForce c = contact_force<Damping, Tangential, Normal>(p, n, xi, s.v[i], spin, shear, history_dt);
     s.f[i] += c.total;
     if constexpr (Tangential::enabled) s.t[i] -= lever * n.cross(c.tangential);
   }

@@ -9,6 +9,16 @@
 
 namespace pipeflow::dem {
 
+// --- The elastic normal force f_n(xi) and its energy U(xi), with f_n = dU/dxi ---
+
+struct HertzNormal {  // eqn 3: f_n = rho_el xi^(3/2), U = (2/5) rho_el xi^(5/2)
+  // sqrt_xi is sqrt(xi), which the contact needs for its other laws too.
+  [[gnu::always_inline]] static double force(const ContactParams& p, double xi, double sqrt_xi) {
+    return p.rho_el * xi * sqrt_xi;
+  }
+  static double energy(const ContactParams& p, double xi) { return 0.4 * p.rho_el * xi * xi * std::sqrt(xi); }
+};
+
 // --- Normal and tangential damping: gamma_n multiplies dxi/dt, gamma_t the tangential velocity ---
 
 struct NoDamping {  // e = 1
@@ -73,15 +83,15 @@ struct ContactForce {
   Eigen::Vector3d tangential;
 };
 
-// Always inlined: it is the body of the innermost loops.
-template <class Damping, class Tangential>
+// Always inlined: it is the body of the innermost loops. The normal law defaults to the paper's.
+template <class Damping, class Tangential, class Normal = HertzNormal>
 [[gnu::always_inline]] inline ContactForce contact_force(const ContactParams& p, const Eigen::Vector3d& n, double xi,
                                   const Eigen::Vector3d& v_rel, const Eigen::Vector3d& spin,
                                   Eigen::Vector3d& shear, double dt) {
   const double sqrt_xi = std::sqrt(xi);
   double gn, gt;
   Damping::coefficients(p, sqrt_xi, gn, gt);
-  double fn = p.rho_el * xi * sqrt_xi;
+  double fn = Normal::force(p, xi, sqrt_xi);
   // The clip at zero: no attraction at the end of a collision (delayed recovery).
   if constexpr (Damping::enabled) fn = std::max(0.0, fn - gn * v_rel.dot(n));
   ContactForce out{fn * n, Eigen::Vector3d::Zero()};

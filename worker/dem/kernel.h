@@ -20,6 +20,8 @@ class Kernel {
   virtual void synchronise(SimulationState& s) const = 0;
   // The velocities at the current step into s.v_synchronised and s.w_synchronised.
   virtual void synchronised_velocities(const SimulationState& s) const = 0;
+  // The elastic energy of the contacts at the current positions, by the kernel's normal law.
+  virtual double elastic_energy(const SimulationState& s) const = 0;
 };
 
 // The kernel compiled for these effects.

@@ -9,8 +9,9 @@ namespace {
 
 // The laws and switches one kernel is compiled from. Local to this file, so that every kernel built
 // from it is too: the compiler then inlines the contact loops called from one place.
-template <class DampingLaw, class TangentialLaw, bool kBeads, bool kGravity>
+template <class NormalLaw, class DampingLaw, class TangentialLaw, bool kBeads, bool kGravity>
 struct Model {
+  using Normal = NormalLaw;
   using Damping = DampingLaw;
   using Tangential = TangentialLaw;
   static constexpr bool beads = kBeads;
@@ -28,12 +29,13 @@ class KernelFor final : public Kernel {
   void synchronised_velocities(const SimulationState& s) const override {
     VelocityVerlet<M>::synchronised_velocities(s);
   }
+  double elastic_energy(const SimulationState& s) const override { return ContactKernel<M>::elastic_energy(s); }
 };
 
 template <class Damping, class Tangential, bool kBeads>
 std::unique_ptr<Kernel> kernel_with_gravity(bool gravity) {
-  if (gravity) return std::make_unique<KernelFor<Model<Damping, Tangential, kBeads, true>>>();
-  return std::make_unique<KernelFor<Model<Damping, Tangential, kBeads, false>>>();
+  if (gravity) return std::make_unique<KernelFor<Model<HertzNormal, Damping, Tangential, kBeads, true>>>();
+  return std::make_unique<KernelFor<Model<HertzNormal, Damping, Tangential, kBeads, false>>>();
 }
 
 template <class Damping, class Tangential>

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "dem/kernel.h"
-#include "dem/overlap.h"
 #include "dem/placement.h"
 #include "dem/simulation_state.h"
 
@@ -104,26 +103,7 @@ double Simulation::kinetic_energy_rotational() const {
   return 0.5 * state_->inertia * sum;
 }
 
-double Simulation::elastic_energy() const {
-  const SimulationState& s = *state_;
-  // U = (2/5) rho_el xi^(5/2) for each contact.
-  auto energy = [](const ContactParams& p, double xi) { return 0.4 * p.rho_el * xi * xi * std::sqrt(xi); };
-  double sum = 0;
-  double xi;
-  Vector3d n;
-  const Geometry& g = s.geometry;
-  for (int i = 0; i < static_cast<int>(s.x.size()); ++i) {
-    for (int k = s.neighbors.begin(i); k < s.neighbors.begin(i + 1); ++k)
-      if (sphere_overlap(s.x[i], s.x[s.neighbors.entries()[k].j], 2.0 * g.radius, g.length, xi, n))
-        sum += energy(s.pp, xi);
-    if (wall_overlap(s.x[i], g, xi, n)) sum += energy(s.pw, xi);
-    if (near_beads(s.x[i], g))
-      s.beads.for_each_near(s.x[i].z(), [&](int, const Vector3d& b) {
-        if (sphere_overlap(s.x[i], b, g.radius + g.bead_radius, g.length, xi, n)) sum += energy(s.pb, xi);
-      });
-  }
-  return sum;
-}
+double Simulation::elastic_energy() const { return state_->kernel->elastic_energy(*state_); }
 
 double Simulation::gravity_work() const {
   return state_->mass * state_->gravity_displacement;

@@ -87,7 +87,7 @@ class Simulation {
 
   double kinetic_energy_translational() const;  // J
   double kinetic_energy_rotational() const;     // J
-  double elastic_energy() const;                // J: sum of (2/5) rho_el xi^(5/2) over contacts
+  double elastic_energy() const;                // J: the normal law's U(xi) over contacts, (2/5) rho_el xi^(5/2)
   double gravity_work() const;                  // J: work done by gravity since the start
   double max_overlap() const;                   // largest xi / R in the last force evaluation
   std::int64_t neighbor_rebuilds() const;
