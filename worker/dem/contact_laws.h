@@ -1,17 +1,25 @@
 #pragma once
 // Contact laws as small stateless pieces, composed once per run by template parameters (PHYSICS.md
-// §3-§5). A slot whose effect the scene does not call for compiles to nothing.
+// §3-§5). A slot whose effect the scene does not call for compiles to nothing. Each law carries the
+// effect names the run summary lists for it (none for a law that leaves its effect out).
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <string_view>
 
 #include "dem/contact_params.h"
 
 namespace pipeflow::dem {
 
+template <std::size_t N>
+using EffectNames = std::array<std::string_view, N>;
+
 // --- The elastic normal force f_n(xi) and its energy U(xi), with f_n = dU/dxi ---
 
 struct HertzNormal {  // eqn 3: f_n = rho_el xi^(3/2), U = (2/5) rho_el xi^(5/2)
+  static constexpr EffectNames<1> names{"hertz"};
   // sqrt_xi is sqrt(xi), which the contact needs for its other laws too.
   [[gnu::always_inline]] static double force(const ContactParams& p, double xi, double sqrt_xi) {
     return p.rho_el * xi * sqrt_xi;
@@ -23,11 +31,13 @@ struct HertzNormal {  // eqn 3: f_n = rho_el xi^(3/2), U = (2/5) rho_el xi^(5/2)
 
 struct NoDamping {  // e = 1
   static constexpr bool enabled = false;
+  static constexpr EffectNames<0> names{};
   static void coefficients(const ContactParams&, double, double& gn, double& gt) { gn = gt = 0; }
 };
 
 struct ViscoelasticDamping {  // eqn 1: gamma = 1.5 A_n rho_el sqrt(xi), and gamma_t = gamma_n
   static constexpr bool enabled = true;
+  static constexpr EffectNames<1> names{"damping:viscoelastic"};
   static void coefficients(const ContactParams& p, double sqrt_xi, double& gn, double& gt) {
     gn = p.damp_n * sqrt_xi;
     gt = p.damp_t * sqrt_xi;
@@ -36,6 +46,7 @@ struct ViscoelasticDamping {  // eqn 1: gamma = 1.5 A_n rho_el sqrt(xi), and gam
 
 struct ConstantRestitutionDamping {  // LIGGGHTS `model hertz`: gamma proportional to xi^(1/4)
   static constexpr bool enabled = true;
+  static constexpr EffectNames<1> names{"damping:constant_restitution"};
   static void coefficients(const ContactParams& p, double sqrt_xi, double& gn, double& gt) {
     const double quarter = std::sqrt(sqrt_xi);
     gn = p.damp_n * quarter;
@@ -47,10 +58,12 @@ struct ConstantRestitutionDamping {  // LIGGGHTS `model hertz`: gamma proportion
 
 struct Frictionless {  // mu = 0: no tangential force, no torque, no rotation
   static constexpr bool enabled = false;
+  static constexpr EffectNames<0> names{};
 };
 
 struct CapOnTotal {  // eqn 4: spring plus damping capped at mu f_n (LAMMPS mindlin)
   static constexpr bool enabled = true;
+  static constexpr EffectNames<2> names{"friction:cap_total", "rotation"};
   [[gnu::always_inline]] static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt,
                                                       double gt, double cap) {
     const Eigen::Vector3d trial = -kt * s - gt * vt;
@@ -64,6 +77,7 @@ struct CapOnTotal {  // eqn 4: spring plus damping capped at mu f_n (LAMMPS mind
 
 struct CapOnSpring {  // LIGGGHTS `tangential history`: only the spring is tested; damping while sticking
   static constexpr bool enabled = true;
+  static constexpr EffectNames<2> names{"friction:cap_spring", "rotation"};
   [[gnu::always_inline]] static Eigen::Vector3d force(Eigen::Vector3d& s, const Eigen::Vector3d& vt, double kt,
                                                       double gt, double cap) {
     const Eigen::Vector3d spring = -kt * s;

@@ -22,20 +22,6 @@ Effects Effects::for_scene(const SceneSpec& scene, const WallGeometry& wall) {
   return e;
 }
 
-std::vector<std::string> Effects::names() const {
-  std::vector<std::string> names{"hertz", "wall"};
-  if (normal_damping)
-    names.push_back(damping_model == NormalDamping::viscoelastic ? "damping:viscoelastic"
-                                                                 : "damping:constant_restitution");
-  if (tangential) {
-    names.push_back(friction_cap == FrictionCap::total ? "friction:cap_total" : "friction:cap_spring");
-    names.push_back("rotation");
-  }
-  if (beads) names.push_back("beads");
-  if (gravity) names.push_back("gravity");
-  return names;
-}
-
 namespace {
 
 void require(bool ok, const std::string& message) {
