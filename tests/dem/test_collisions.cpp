@@ -64,6 +64,36 @@ TEST(HeadOnAtThePapersStep, RestitutionFallsWithImpactSpeed) {
   }
 }
 
+// With constant-restitution damping (gamma proportional to xi^(1/4)) and no clip, the head-on equation in
+// units of the impact speed and (M_eff v^2 / rho_el)^(2/5) is x'' + sqrt(5) |beta_L| x^(1/4) x' + x^(3/2)
+// = 0 at every speed, and its restitution is e (RK4 to 1e-8 for e = 0.1, 0.5, 0.9). Velocity Verlet
+// adds a first-order error, the damping seeing the half-step velocity: below 0.075 dt / T_col (eqn 5,
+// that contact type, that speed) over 0.01-10 m/s and dt = 25-100 ns, so 0.1 dt / T_col bounds it. At
+// 25 ns that is 2e-5 to 8e-5, far below the 2e-3 (e = 0.9) and 5e-2 (e = 0.5) that the clip adds.
+class UnclippedConstantRestitution : public ::testing::TestWithParam<double> {};
+
+TEST_P(UnclippedConstantRestitution, GivesTheNominalRestitutionAtEverySpeed) {
+  constexpr double kStep = 2.5e-8;
+  const double e = GetParam();
+  SceneSpec s = testing::open_space({}, kStep);
+  s.material.restitution = e;
+  s.material.normal_damping = NormalDamping::constant_restitution;
+  s.material.friction = 0;
+  s.material.normal_force_clip = false;
+  const Derived d = derive([&] { SceneSpec p = s; p.count = 2; return p; }());
+  for (double v : {0.01, 1.0, 10.0}) {
+    EXPECT_NEAR(testing::head_on_pair(s, v).restitution, e, 0.1 * kStep / collision_time(d.particle_particle, v))
+        << "v = " << v;
+    EXPECT_NEAR(testing::wall_impact(s, v).restitution, e, 0.1 * kStep / collision_time(d.particle_wall, v))
+        << "v = " << v;
+  }
+  // With the clip (the default) the bodies part while still compressed and keep more of the energy.
+  s.material.normal_force_clip = true;
+  EXPECT_GT(testing::head_on_pair(s, 1.0).restitution, e + 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Restitutions, UnclippedConstantRestitution, ::testing::Values(0.5, 0.9));
+
 SceneSpec elastic(double timestep) {
   SceneSpec s = testing::open_space({}, timestep);
   s.material.restitution = 1.0;

@@ -66,6 +66,15 @@ TEST(Kernels, SmoothWallEqualsNoBeads) {
   expect_same_trajectory(s, all_effects(s));
 }
 
+TEST(Kernels, UnclippedEqualsClippedWithoutDamping) {
+  SceneSpec s = flow();
+  s.material.restitution = 1.0;
+  s.material.normal_force_clip = false;  // without damping nothing can pull, so the clip is neutral
+  Effects general = all_effects(s);
+  general.normal_force_clip = false;
+  expect_same_trajectory(s, general);
+}
+
 TEST(Kernels, TheSummaryNamesTheEffectsThatRan) {
   SceneSpec s = flow();
   s.material.friction = 0;
@@ -76,6 +85,22 @@ TEST(Kernels, TheSummaryNamesTheEffectsThatRan) {
   Simulation full(flow());
   EXPECT_EQ(full.effects().names(), (std::vector<std::string>{"hertz", "wall", "damping:viscoelastic",
                                                              "friction:cap_total", "rotation", "beads", "gravity"}));
+}
+
+TEST(Kernels, TheSummaryNamesTheClipOnlyWhenItIsOff) {
+  SceneSpec s = flow();
+  s.material.normal_damping = NormalDamping::constant_restitution;
+  s.material.friction_cap = FrictionCap::spring;
+  s.material.normal_force_clip = false;
+  Simulation unclipped(s);
+  EXPECT_EQ(unclipped.effects().names(),
+            (std::vector<std::string>{"hertz", "wall", "damping:constant_restitution", "no_force_clip",
+                                      "friction:cap_spring", "rotation", "beads", "gravity"}));
+  s.material.restitution = 1.0;  // nothing left that could pull
+  Simulation elastic(s);
+  EXPECT_TRUE(elastic.effects().normal_force_clip);
+  EXPECT_EQ(elastic.effects().names(),
+            (std::vector<std::string>{"hertz", "wall", "friction:cap_spring", "rotation", "beads", "gravity"}));
 }
 
 }  // namespace

@@ -25,6 +25,7 @@ template <class M>
 struct ContactKernel {
   using Normal = typename M::Normal;
   using Damping = typename M::Damping;
+  using Clip = typename M::Clip;
   using Tangential = typename M::Tangential;
 
   static void compute_forces(SimulationState& s, double history_dt) {
@@ -64,7 +65,7 @@ struct ContactKernel {
         const double lever = g.radius - 0.5 * xi;
         Eigen::Vector3d spin = Eigen::Vector3d::Zero();
         if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
-        const ContactForce c = contact_force<Damping, Tangential, Normal>(
+        const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(
             pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
         s.f[i] += c.total;
         s.f[e.j] -= c.total;
@@ -118,7 +119,7 @@ struct ContactKernel {
     const double lever = g.radius - 0.5 * xi;
     Eigen::Vector3d spin = Eigen::Vector3d::Zero();
     if constexpr (Tangential::enabled) spin = lever * s.w[i];
-    const ContactForce c = contact_force<Damping, Tangential, Normal>(p, n, xi, s.v[i], spin, shear, history_dt);
+    const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(p, n, xi, s.v[i], spin, shear, history_dt);
     s.f[i] += c.total;
     if constexpr (Tangential::enabled) s.t[i] -= lever * n.cross(c.tangential);
   }

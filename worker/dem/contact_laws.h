@@ -54,6 +54,20 @@ struct ConstantRestitutionDamping {  // LIGGGHTS `model hertz`: gamma proportion
   }
 };
 
+// --- How the elastic and the damping force make f_n, and the f_n that loads the Coulomb cap ---
+
+struct ClipAtZero {  // no attraction: the bodies separate when the force reaches zero (delayed recovery)
+  static constexpr EffectNames<0> names{};
+  static double normal(double elastic, double damping) { return std::max(0.0, elastic - damping); }
+  static double load(double fn) { return fn; }  // already >= 0
+};
+
+struct NoClip {  // LIGGGHTS `limitForce off`: the damping pulls the bodies together near the end
+  static constexpr EffectNames<1> names{"no_force_clip"};
+  static double normal(double elastic, double damping) { return elastic - damping; }
+  static double load(double fn) { return std::abs(fn); }  // the cap is mu |f_n| while f_n pulls
+};
+
 // --- Tangential force from the spring history s, the tangential velocity and the Coulomb cap ---
 
 struct Frictionless {  // mu = 0: no tangential force, no torque, no rotation
@@ -97,8 +111,9 @@ struct ContactForce {
   Eigen::Vector3d tangential;
 };
 
-// Always inlined: it is the body of the innermost loops. The normal law defaults to the paper's.
-template <class Damping, class Tangential, class Normal = HertzNormal>
+// Always inlined: it is the body of the innermost loops. The normal law and the clip default to the
+// paper's.
+template <class Damping, class Tangential, class Normal = HertzNormal, class Clip = ClipAtZero>
 [[gnu::always_inline]] inline ContactForce contact_force(const ContactParams& p, const Eigen::Vector3d& n, double xi,
                                   const Eigen::Vector3d& v_rel, const Eigen::Vector3d& spin,
                                   Eigen::Vector3d& shear, double dt) {
@@ -106,15 +121,14 @@ template <class Damping, class Tangential, class Normal = HertzNormal>
   double gn, gt;
   Damping::coefficients(p, sqrt_xi, gn, gt);
   double fn = Normal::force(p, xi, sqrt_xi);
-  // The clip at zero: no attraction at the end of a collision (delayed recovery).
-  if constexpr (Damping::enabled) fn = std::max(0.0, fn - gn * v_rel.dot(n));
+  if constexpr (Damping::enabled) fn = Clip::normal(fn, gn * v_rel.dot(n));
   ContactForce out{fn * n, Eigen::Vector3d::Zero()};
   if constexpr (Tangential::enabled) {
     const Eigen::Vector3d v_contact = v_rel - spin.cross(n);
     const Eigen::Vector3d vt = v_contact - v_contact.dot(n) * n;
     shear += vt * dt;
     shear -= shear.dot(n) * n;  // keep the history in the current tangent plane
-    out.tangential = Tangential::force(shear, vt, p.kt_coeff * sqrt_xi, gt, p.friction * fn);
+    out.tangential = Tangential::force(shear, vt, p.kt_coeff * sqrt_xi, gt, p.friction * Clip::load(fn));
     out.total += out.tangential;
   }
   return out;

@@ -19,6 +19,9 @@ struct Material {
   NormalDamping normal_damping = NormalDamping::viscoelastic;
   FrictionCap friction_cap = FrictionCap::total;
   BeadDamping bead_damping = BeadDamping::same_restitution;
+  // Whether the normal force is clipped at zero, so that the damping never pulls the bodies together
+  // (the paper's model); false is LIGGGHTS' `limitForce off`.
+  bool normal_force_clip = true;
 };
 
 // Effective modulus E* = Y / (2 (1 - nu^2)) of two bodies of the same material.

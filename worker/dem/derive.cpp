@@ -15,6 +15,7 @@ Effects Effects::for_scene(const SceneSpec& scene, const WallGeometry& wall) {
   Effects e;
   e.normal_damping = scene.material.restitution < 1.0;
   e.damping_model = scene.material.normal_damping;
+  e.normal_force_clip = scene.material.normal_force_clip || !e.normal_damping;
   e.tangential = scene.material.friction > 0.0;
   e.friction_cap = scene.material.friction_cap;
   e.beads = !wall.beads.empty();

@@ -43,12 +43,13 @@ struct WithGravity {
 
 // The laws and switches one kernel is compiled from, one per slot. Local to this file, so that every
 // kernel built from it is too: the compiler then inlines the contact loops called from one place.
-template <class NormalLaw, class WallOption, class DampingLaw, class TangentialLaw, class BeadsOption,
-          class GravityOption>
+template <class NormalLaw, class WallOption, class DampingLaw, class ClipLaw, class TangentialLaw,
+          class BeadsOption, class GravityOption>
 struct Model {
   using Normal = NormalLaw;
   using Wall = WallOption;
   using Damping = DampingLaw;
+  using Clip = ClipLaw;
   using Tangential = TangentialLaw;
   static constexpr bool beads = BeadsOption::enabled;
   static constexpr bool gravity = GravityOption::enabled;
@@ -150,6 +151,8 @@ using Kernels = Table<
          Option<ConstantRestitutionDamping, [](const Effects& e) {
            return e.normal_damping && e.damping_model == NormalDamping::constant_restitution;
          }>>,
+    Slot<Option<ClipAtZero, [](const Effects& e) { return e.normal_force_clip; }>,
+         Option<NoClip, [](const Effects& e) { return !e.normal_force_clip; }>>,
     Slot<Option<Frictionless, [](const Effects& e) { return !e.tangential; }>,
          Option<CapOnTotal, [](const Effects& e) { return e.tangential && e.friction_cap == FrictionCap::total; }>,
          Option<CapOnSpring, [](const Effects& e) { return e.tangential && e.friction_cap == FrictionCap::spring; }>>,

@@ -17,16 +17,17 @@ namespace pipeflow::dem {
 // The physical effects a run computes. Chosen once per run (and again when the wall changes); each
 // combination is its own compiled kernel, so no contact branches on them.
 struct Effects {
-  bool normal_damping = true;  // false when e = 1
+  bool normal_damping = true;     // false when e = 1
   NormalDamping damping_model = NormalDamping::viscoelastic;
-  bool tangential = true;      // friction and rotation; false when mu = 0
+  bool normal_force_clip = true;  // f_n >= 0; off only with damping, the one part that can pull
+  bool tangential = true;         // friction and rotation; false when mu = 0
   FrictionCap friction_cap = FrictionCap::total;
-  bool beads = true;           // false without a texture
-  bool gravity = true;         // false when g = 0
+  bool beads = true;              // false without a texture
+  bool gravity = true;            // false when g = 0
 
   // What the scene calls for on this wall.
   static Effects for_scene(const SceneSpec& scene, const WallGeometry& wall);
-  // Names for the summary, e.g. "hertz", "damping:viscoelastic", "friction:total", "rotation".
+  // Names for the summary, e.g. "hertz", "damping:viscoelastic", "friction:cap_total", "rotation".
   std::vector<std::string> names() const;
   bool operator==(const Effects&) const = default;
 };
