@@ -127,17 +127,17 @@ struct Table {
   }
 
   template <std::size_t K, std::size_t... J>
-  static std::unique_ptr<Kernel> make_at(std::index_sequence<J...>) {
+  static std::unique_ptr<Kernel> build_at(std::index_sequence<J...>) {
     using M = Model<typename std::tuple_element_t<J, std::tuple<Slots...>>::template Law<digit(K, J)>...>;
     return std::make_unique<KernelFor<M>>();
   }
   template <std::size_t K>
-  static std::unique_ptr<Kernel> make_kernel() {
-    return make_at<K>(std::index_sequence_for<Slots...>{});
+  static std::unique_ptr<Kernel> build() {
+    return build_at<K>(std::index_sequence_for<Slots...>{});
   }
   template <std::size_t... K>
   static constexpr std::array<Factory, kernels> all_factories(std::index_sequence<K...>) {
-    return {&make_kernel<K>...};
+    return {&build<K>...};
   }
 };
 
