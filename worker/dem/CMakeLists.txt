@@ -9,7 +9,6 @@ add_library(pipeflow_dem
   derive.cpp
   simulation.cpp
   kernel_table.cpp
-  guards.cpp
   run.cpp
   measurements.cpp)
 target_include_directories(pipeflow_dem PUBLIC ${PROJECT_SOURCE_DIR}/worker)

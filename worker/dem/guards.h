@@ -1,22 +1,25 @@
 #pragma once
-// The checks that stop a run which has become numerically unstable (InstabilityError). They run every
-// step; the paths that word the error are out of line. Internal to the core.
+// The checks that stop a run which has become numerically unstable (InstabilityError), every step.
+// Always inlined into the step loop: called out of line, they made GCC compile the contact loop with
+// more spills (2 % more instructions per step). Internal to the core.
+#include "dem/errors.h"
 #include "dem/neighbor_list.h"
 #include "dem/simulation_state.h"
 
 namespace pipeflow::dem {
 
-[[noreturn]] void throw_overlap_beyond_limit(const SimulationState& s);
-[[noreturn]] void throw_position_not_finite(const SimulationState& s);
-
 // After a force evaluation: an overlap beyond scene.max_overlap.
-inline void check_overlap(const SimulationState& s) {
-  if (s.max_xi > s.overlap_limit) throw_overlap_beyond_limit(s);
+[[gnu::always_inline]] inline void check_overlap(const SimulationState& s) {
+  if (s.max_xi > s.overlap_limit)
+    throw InstabilityError(s.time(), s.max_xi_body,
+                           format_message("overlap of %.4g particle radii exceeds the limit (run.max_overlap); "
+                                          "impacts are too fast for this timestep or the material too soft",
+                                          s.max_xi / s.geometry.radius));
 }
 
 // After a drift: a NaN or Inf position, which the drift check's sum carries.
-inline void check_positions(const SimulationState& s, const NeighborList::DriftCheck& drift) {
-  if (!drift.finite()) throw_position_not_finite(s);
+[[gnu::always_inline]] inline void check_positions(const SimulationState& s, const NeighborList::DriftCheck& drift) {
+  if (!drift.finite()) throw InstabilityError(s.time(), first_non_finite(s.x), "position is NaN or infinite");
 }
 
 }  // namespace pipeflow::dem
