@@ -17,16 +17,17 @@ namespace pipeflow::dem {
 // The physical effects a run computes. Chosen once per run (and again when the wall changes); each
 // combination is its own compiled kernel, so no contact branches on them.
 struct Effects {
-  bool normal_damping = true;  // false when e = 1
+  bool normal_damping = true;     // false when e = 1
   NormalDamping damping_model = NormalDamping::viscoelastic;
-  bool tangential = true;      // friction and rotation; false when mu = 0
+  bool normal_force_clip = true;  // f_n >= 0; off only with damping, the one part that can pull
+  bool tangential = true;         // friction and rotation; false when mu = 0
   FrictionCap friction_cap = FrictionCap::total;
-  bool beads = true;           // false without a texture
-  bool gravity = true;         // false when g = 0
+  bool beads = true;              // false without a texture
+  bool gravity = true;            // false when g = 0
 
   // What the scene calls for on this wall.
   static Effects for_scene(const SceneSpec& scene, const WallGeometry& wall);
-  // Names for the summary, e.g. "hertz", "damping:viscoelastic", "friction:total", "rotation".
+  // Names for the summary, e.g. "hertz", "damping:viscoelastic", "friction:cap_total", "rotation".
   std::vector<std::string> names() const;
   bool operator==(const Effects&) const = default;
 };
@@ -55,7 +56,8 @@ struct Derived {
 // Derives the constants, checks what the core needs to run safely (ConfigError otherwise).
 Derived derive(const SceneSpec& scene);
 
-// Gather all internal state behind one pointer so the kernels (simulation.cpp) stay private.
+// All internal state behind one pointer, so that the state and the kernels (dem/simulation_state.h,
+// dem/kernel.h) stay private to the core.
 struct SimulationState;
 
 class Simulation {
@@ -86,7 +88,7 @@ class Simulation {
 
   double kinetic_energy_translational() const;  // J
   double kinetic_energy_rotational() const;     // J
-  double elastic_energy() const;                // J: sum of (2/5) rho_el xi^(5/2) over contacts
+  double elastic_energy() const;                // J: the normal law's U(xi) over contacts, (2/5) rho_el xi^(5/2)
   double gravity_work() const;                  // J: work done by gravity since the start
   double max_overlap() const;                   // largest xi / R in the last force evaluation
   std::int64_t neighbor_rebuilds() const;
