@@ -97,6 +97,23 @@ TEST(SceneDefaults, AResolvedSceneIsAFixedPoint) {
   }
 }
 
+// A run takes the derived values that preparation computed (Simulation(spec, derived)) instead of
+// deriving again: they are the core's own for that spec.
+TEST(SceneDefaults, PreparedDerivedValuesAreTheCoresOwn) {
+  v1::Scene given = tiny_scene();
+  apply_override(given, "texture.helix.wavelength=0.005");
+  const PreparedScene prepared = prepare_scene(given);
+  const dem::Derived core = dem::derive(prepared.spec);
+  EXPECT_EQ(core.timestep, prepared.derived.timestep);
+  EXPECT_EQ(core.timestep_rule, prepared.derived.timestep_rule);
+  EXPECT_EQ(core.total_steps, prepared.derived.total_steps);
+  EXPECT_EQ(core.particles, prepared.derived.particles);
+  EXPECT_EQ(core.collision_time, prepared.derived.collision_time);
+  EXPECT_EQ(core.particle_bead.rho_el, prepared.derived.particle_bead.rho_el);
+  EXPECT_EQ(core.wall.beads.size(), prepared.derived.wall.beads.size());
+  EXPECT_EQ(core.slabs, prepared.derived.slabs);
+}
+
 TEST(SceneDefaults, FillTheSelectedTextures) {
   v1::Scene given;
   given.mutable_texture()->mutable_random()->set_wavelength(0.023);

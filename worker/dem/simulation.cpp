@@ -11,8 +11,8 @@ namespace pipeflow::dem {
 
 using Eigen::Vector3d;
 
-Simulation::Simulation(const SceneSpec& scene, std::optional<Effects> effects_override)
-    : scene_(scene), derived_(derive(scene)), effects_override_(effects_override),
+Simulation::Simulation(const SceneSpec& scene, Derived derived, std::optional<Effects> effects_override)
+    : scene_(scene), derived_(std::move(derived)), effects_override_(effects_override),
       state_(std::make_unique<SimulationState>()) {
   SimulationState& s = *state_;
   const Derived& d = derived_;

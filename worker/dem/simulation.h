@@ -64,7 +64,11 @@ class Simulation {
  public:
   // Places the particles (random filling or the scene's bodies) and builds the initial wall.
   // effects_override replaces Effects::for_scene (tests compare kernels with it).
-  explicit Simulation(const SceneSpec& scene, std::optional<Effects> effects_override = {});
+  explicit Simulation(const SceneSpec& scene, std::optional<Effects> effects_override = {})
+      : Simulation(scene, derive(scene), effects_override) {}
+  // The same with derive(scene) given: a caller that derived the scene to check it (the worker's scene
+  // preparation) passes the result on, so that a run derives once.
+  Simulation(const SceneSpec& scene, Derived derived, std::optional<Effects> effects_override = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "dem/limits.h"
 #include "scene/scene_defaults.h"
 #include "scene/scene_file.h"
 #include "scene/scene_preparation.h"
@@ -19,6 +20,7 @@ namespace pipeflow::scene {
 
 namespace {
 namespace pb = google::protobuf;
+namespace limits = dem::limits;
 
 // Beyond this many problems of one kind (overlapping bodies, say) the rest are counted, not listed.
 constexpr std::size_t kListedBodyProblems = 10;
@@ -125,8 +127,9 @@ void check_texture(const v1::Texture& texture, const std::string& prefix, const 
                   beads->wavelength(), "m",
                   "gives " + approx(bead_count) + " beads; at most " + number(kMaxBodies) + " are allowed");
   }
-  if (beads->beads_per_wavelength() < 1)
-    checker.add(path + ".beads_per_wavelength", "is 0; must be at least 1");
+  if (beads->beads_per_wavelength() < limits::kMinBeadsPerWavelength)
+    checker.add(path + ".beads_per_wavelength",
+                "is 0; must be at least " + number(limits::kMinBeadsPerWavelength));
   // A particle must pass between beads on opposite sides: D - ds > d.
   const double ratio = beads->bead_diameter_ratio();
   checker.check(
@@ -209,7 +212,8 @@ void check_bodies(const v1::Scene& s, Checker& checker) {
   const auto& bodies = s.particles().bodies();
   const double d = s.particles().diameter(), R = 0.5 * d, D = nominal_pipe_diameter(s), L = s.pipe().length();
   const double tolerance = s.run().max_overlap() * R;
-  if (bodies.empty() || !(d > 0 && D > d && L >= 4 * d && tolerance > 0)) return;
+  if (bodies.empty() || !(d > 0 && D > limits::kMinPipeDiameter * d && L >= limits::kMinPipeLength * d && tolerance > 0))
+    return;
   BodyReport report(checker);
 
   for (int i = 0; i < bodies.size(); ++i) {
@@ -291,11 +295,12 @@ void check_bodies_against_beads(const v1::Scene& s, const dem::WallGeometry& wal
 
 void check_material(const v1::Material& m, Checker& checker) {
   checker.positive("material.young_modulus", m.young_modulus(), "Pa");
-  checker.check(m.poisson_ratio() > -1 && m.poisson_ratio() < 0.5, "material.poisson_ratio",
-                m.poisson_ratio(), "", "must lie in (-1, 0.5)");
+  checker.check(m.poisson_ratio() > limits::kMinPoissonRatio && m.poisson_ratio() < limits::kMaxPoissonRatio,
+                "material.poisson_ratio", m.poisson_ratio(), "",
+                "must lie in (" + number(limits::kMinPoissonRatio) + ", " + number(limits::kMaxPoissonRatio) + ")");
   checker.non_negative("material.friction", m.friction(), "");
-  checker.check(m.restitution() > 0 && m.restitution() <= 1, "material.restitution", m.restitution(), "",
-                "must lie in (0, 1]");
+  checker.check(m.restitution() > 0 && m.restitution() <= limits::kMaxRestitution, "material.restitution",
+                m.restitution(), "", "must lie in (0, " + number(limits::kMaxRestitution) + "]");
   checker.positive("material.restitution_speed", m.restitution_speed(), "m/s");
 }
 
@@ -305,13 +310,14 @@ void check_pipe(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
   if (given.pipe().has_diameter() && given.pipe().has_diameter_ratio())
     checker.add("pipe", "gives both diameter and diameter_ratio; give exactly one");
   if (pipe.has_diameter())
-    checker.check(pipe.diameter() > d, "pipe.diameter", pipe.diameter(), "m",
+    checker.check(pipe.diameter() > limits::kMinPipeDiameter * d, "pipe.diameter", pipe.diameter(), "m",
                   "must be larger than a particle, particles.diameter = " + with_unit(d, "m"));
   else
-    checker.check(pipe.diameter_ratio() > 1, "pipe.diameter_ratio", pipe.diameter_ratio(), "",
-                  "must be > 1: the pipe must be wider than a particle");
-  checker.check(pipe.length() >= 4 * d, "pipe.length", pipe.length(), "m",
-                "must be at least 4 particle diameters = " + approx(4 * d, "m"));
+    checker.check(pipe.diameter_ratio() > limits::kMinPipeDiameter, "pipe.diameter_ratio", pipe.diameter_ratio(),
+                  "", "must be > " + number(limits::kMinPipeDiameter) + ": the pipe must be wider than a particle");
+  checker.check(pipe.length() >= limits::kMinPipeLength * d, "pipe.length", pipe.length(), "m",
+                "must be at least " + number(limits::kMinPipeLength) + " particle diameters = " +
+                    approx(limits::kMinPipeLength * d, "m"));
 }
 
 void check_run(const v1::Scene& s, Checker& checker) {
@@ -322,15 +328,19 @@ void check_run(const v1::Scene& s, Checker& checker) {
     checker.positive("run.duration", run.duration(), "s");
   if (run.has_timestep()) checker.positive("run.timestep", run.timestep(), "s");
   if (run.has_timestep_fraction()) {
-    checker.check(run.timestep_fraction() > 0 && run.timestep_fraction() <= 1.0 / 30, "run.timestep_fraction",
-                  run.timestep_fraction(), "", "must lie in (0, 1/30] (of the collision time T_col(1 m/s))");
+    checker.check(run.timestep_fraction() > 0 && run.timestep_fraction() <= 1.0 / limits::kMinStepsPerCollision,
+                  "run.timestep_fraction", run.timestep_fraction(), "",
+                  "must lie in (0, 1/" + number(limits::kMinStepsPerCollision) +
+                      "] (of the collision time T_col(1 m/s))");
     checker.check(!run.has_timestep(), "run.timestep_fraction", run.timestep_fraction(), "",
                   "excludes run.timestep: give one of them");
   }
-  checker.check(run.neighbor_skin() > 0 && run.neighbor_skin() <= 1, "run.neighbor_skin", run.neighbor_skin(),
-                "", "must lie in (0, 1] (a fraction of the particle diameter)");
-  checker.check(run.max_overlap() > 0 && run.max_overlap() <= 1, "run.max_overlap", run.max_overlap(), "",
-                "must lie in (0, 1] (a fraction of the particle radius)");
+  checker.check(run.neighbor_skin() > 0 && run.neighbor_skin() <= limits::kMaxNeighborSkin, "run.neighbor_skin",
+                run.neighbor_skin(), "",
+                "must lie in (0, " + number(limits::kMaxNeighborSkin) + "] (a fraction of the particle diameter)");
+  checker.check(run.max_overlap() > 0 && run.max_overlap() <= limits::kMaxOverlapLimit, "run.max_overlap",
+                run.max_overlap(), "",
+                "must lie in (0, " + number(limits::kMaxOverlapLimit) + "] (a fraction of the particle radius)");
   if (run.has_startup()) {
     const v1::Startup& startup = run.startup();
     if (!startup.has_duration())
@@ -392,7 +402,8 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
   const double dt = timestep;
   checker.check(dt <= derived.max_timestep, "run.timestep", dt, "s",
                 "must be at most " + with_unit(derived.max_timestep, "s") +
-                    ", the stable limit T_col(1 m/s) / 30 of the stiffest contact type (T_col = " +
+                    ", the stable limit T_col(1 m/s) / " + number(limits::kMinStepsPerCollision) +
+                    " of the stiffest contact type (T_col = " +
                     with_unit(derived.collision_time, "s") + ")");
   const double steps = resolved.run().duration() / dt;
   checker.check(steps <= kMaxSteps, "run.duration", resolved.run().duration(), "s",

@@ -54,7 +54,7 @@ RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& o
   // The core places the particles here and refuses a fill it cannot place: a bad scene.
   std::optional<dem::Simulation> constructed;
   try {
-    constructed.emplace(scene.spec);
+    constructed.emplace(scene.spec, scene.derived);
   } catch (const dem::ConfigError& e) {
     throw scene::SceneError("particles", e.what());
   }
