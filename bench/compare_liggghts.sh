@@ -135,8 +135,9 @@ min_cpu() {  # min_cpu BEST FILE: the smaller of BEST (0 = none yet) and the use
   awk -v best="$1" '{ t = $1 + $2 } END { print (best == 0 || t < best ? t : best) }' "$2"
 }
 
-json_number() {  # json_number FIELD FILE: the number after "FIELD": in a JSON summary
-  sed -n "s/.*\"$1\"[[:space:]]*:[[:space:]]*\([-+0-9.eE]*\).*/\1/p" "$2" | head -n 1
+json_number() {  # json_number FIELD FILE: the number after "FIELD": in a JSON summary, quoted or not
+  # (protobuf's JSON mapping quotes 64-bit integers: "steps": "20000")
+  sed -n "s/.*\"$1\"[[:space:]]*:[[:space:]]*\"\{0,1\}\([-+0-9.eE]*\).*/\1/p" "$2" | head -n 1
 }
 
 h5_series() {  # h5_series RUN.h5 GROUP: "step value" lines of the time series GROUP of a run file

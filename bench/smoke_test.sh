@@ -16,7 +16,7 @@ for name in pipe_df3.5 pipe_df3.5_helix; do
   "$convert" "$root/bench/scenes/$name.scene" --steps "$steps" --random \
     --data "$work/$name.data" --vars "$work/$name.vars" --scene "$work/$name.scene"
   "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.json" 2>/dev/null
-  grep -q "\"steps\": $steps," "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
+  grep -q "\"steps\": \"$steps\"," "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
   if command -v liggghts >/dev/null; then
     (cd "$work" && liggghts -in "$root/bench/liggghts/pipe.in" -log none -echo none \
       -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.liggghts.log" 2>&1)
@@ -32,7 +32,7 @@ name=pipe_df3.5_paper
 "$convert" "$root/bench/scenes/$name.scene" --steps "$steps" --random --lammps \
   --data "$work/$name.data" --vars "$work/$name.vars" --scene "$work/$name.scene"
 "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.json" 2>/dev/null
-grep -q "\"steps\": $steps," "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
+grep -q "\"steps\": \"$steps\"," "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
 lmp="$(command -v lmp || command -v lmp_serial || true)"
 if [ -n "$lmp" ]; then
   (cd "$work" && "$lmp" -nocite -in "$root/bench/lammps/pipe.in" -log none -echo none \

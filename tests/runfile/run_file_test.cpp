@@ -17,7 +17,7 @@ namespace {
 
 using testing::ScratchDir;
 
-worker::RunSummary run_tiny(const ScratchDir& dir, const std::vector<std::string>& overrides = {}) {
+v1::RunSummary run_tiny(const ScratchDir& dir, const std::vector<std::string>& overrides = {}) {
   v1::Scene scene = scene::parse_scene(testing::kTinyFlowScene, "tiny", false);
   for (const std::string& o : overrides) scene::apply_override(scene, o);
   worker::LocalRunOptions options;
@@ -57,7 +57,7 @@ double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.
 
 TEST(RunFile, HasTheH5mdLayout) {
   ScratchDir dir;
-  const worker::RunSummary summary = run_tiny(dir);
+  const v1::RunSummary summary = run_tiny(dir);
   ASSERT_TRUE(std::filesystem::exists(dir / "run.h5"));
   EXPECT_FALSE(std::filesystem::exists(dir / "run.h5.partial"));  // renamed once complete
 
@@ -72,10 +72,10 @@ TEST(RunFile, HasTheH5mdLayout) {
   EXPECT_FALSE(has_link(f, "particles/beads"));  // no texture
 
   // Snapshots every 1 ms of a 2 ms run, plus the final state.
-  const auto N = static_cast<hsize_t>(summary.particles);
+  const auto N = static_cast<hsize_t>(summary.particles());
   EXPECT_EQ(N, 30u);  // Vf 0.15 of a 4 d x 10 mm pipe
-  const std::int64_t every = std::llround(1e-3 / summary.timestep);
-  const auto snapshots = static_cast<hsize_t>(summary.steps / every + 1 + (summary.steps % every != 0));
+  const std::int64_t every = std::llround(1e-3 / summary.timestep());
+  const auto snapshots = static_cast<hsize_t>(summary.steps() / every + 1 + (summary.steps() % every != 0));
   for (const char* element : {"position", "velocity", "angular_velocity", "image"}) {
     const std::string group = std::string("particles/grains/") + element;
     EXPECT_EQ(shape_of(f, (group + "/value").c_str()), (std::vector<hsize_t>{snapshots, N, 3})) << element;
@@ -83,10 +83,10 @@ TEST(RunFile, HasTheH5mdLayout) {
     EXPECT_EQ(shape_of(f, (group + "/time").c_str()), std::vector<hsize_t>{snapshots}) << element;
   }
 
-  const auto samples = static_cast<hsize_t>(summary.samples);  // settle time 0: every sample counts
+  const auto samples = static_cast<hsize_t>(summary.samples());  // settle time 0: every sample counts
   // Every 0.2 ms from 0 to 2 ms, and the final state where the steps do not divide evenly.
-  const std::int64_t sample_every = std::llround(2e-4 / summary.timestep);
-  EXPECT_EQ(samples, static_cast<hsize_t>(summary.steps / sample_every + 1 + (summary.steps % sample_every != 0)));
+  const std::int64_t sample_every = std::llround(2e-4 / summary.timestep());
+  EXPECT_EQ(samples, static_cast<hsize_t>(summary.steps() / sample_every + 1 + (summary.steps() % sample_every != 0)));
   for (const char* series :
        {"kinetic_energy_translational", "kinetic_energy_rotational", "elastic_energy", "gravity_work",
         "mean_axial_velocity", "mass_flux", "mass_flux_z0", "seam_flux"}) {
@@ -106,24 +106,24 @@ TEST(RunFile, HasTheH5mdLayout) {
 
 TEST(RunFile, ValuesMatchTheSummary) {
   ScratchDir dir;
-  const worker::RunSummary summary = run_tiny(dir);
+  const v1::RunSummary summary = run_tiny(dir);
   const RunFile file(dir / "run.h5");
   EXPECT_EQ(file.format_version(), 1);
 
-  EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux,
-              1e-12 * std::abs(summary.mass_flux));
-  EXPECT_NEAR(mean(file.read("observables/mass_flux_z0/value").values), summary.mass_flux_z0, 1e-15);
-  EXPECT_NEAR(mean(file.read("observables/mean_axial_velocity/value").values), summary.mean_axial_velocity,
+  EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux(),
+              1e-12 * std::abs(summary.mass_flux()));
+  EXPECT_NEAR(mean(file.read("observables/mass_flux_z0/value").values), summary.mass_flux_z0(), 1e-15);
+  EXPECT_NEAR(mean(file.read("observables/mean_axial_velocity/value").values), summary.mean_axial_velocity(),
               1e-12);
-  EXPECT_GT(summary.mean_axial_velocity, 0);  // falling
+  EXPECT_GT(summary.mean_axial_velocity(), 0);  // falling
 
   // Steps and times are shared by every series and agree with the timestep.
   const auto steps = file.read("observables/mass_flux/step").values;
   const auto times = file.read("observables/packing_fraction/time").values;
   EXPECT_EQ(steps, file.read("observables/seam_flux/step").values);
   ASSERT_EQ(steps.size(), times.size());
-  for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_NEAR(times[k], steps[k] * summary.timestep, 1e-15);
-  EXPECT_EQ(file.read("particles/grains/position/step").values.back(), summary.steps);
+  for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_NEAR(times[k], steps[k] * summary.timestep(), 1e-15);
+  EXPECT_EQ(file.read("particles/grains/position/step").values.back(), summary.steps());
 
   // The slabs hold all the particle volume: their mean packing fraction is Vf = 0.15.
   const RunFile::Array phi = file.read("observables/packing_fraction/value");
@@ -136,18 +136,19 @@ TEST(RunFile, ValuesMatchTheSummary) {
   const double kinetic0 = file.read("observables/kinetic_energy_translational/value").values.front();
   EXPECT_LE(kinetic0, 30 * 0.5 * 2.3977e-6 * 1e-4);
 
-  EXPECT_DOUBLE_EQ(file.read("parameters/derived/timestep").values.at(0), summary.timestep);
+  EXPECT_DOUBLE_EQ(file.read("parameters/derived/timestep").values.at(0), summary.timestep());
   EXPECT_NEAR(file.read("parameters/derived/particle_particle/a_n").values.at(0), 7.3124e-6, 0.0001e-6);
   EXPECT_NEAR(file.read("parameters/derived/particle_wall/a_t").values.at(0), 891.31, 0.01);
   EXPECT_EQ(file.read("parameters/derived/particles").values.at(0), 30);
-  EXPECT_EQ(file.read_strings("parameters/effects"), summary.effects);
-  EXPECT_EQ(file.read_strings("parameters/derived/timestep_rule").at(0), summary.timestep_rule);
+  EXPECT_EQ(file.read_strings("parameters/effects"),
+            std::vector<std::string>(summary.effects().begin(), summary.effects().end()));
+  EXPECT_EQ(file.read_strings("parameters/derived/timestep_rule").at(0), summary.timestep_rule());
   const std::string given = file.read_strings("parameters/scene_given").at(0);
   const std::string resolved = file.read_strings("parameters/scene").at(0);
   EXPECT_NE(given.find("fill_fraction: 0.15"), std::string::npos) << given;
   EXPECT_EQ(given.find("young_modulus"), std::string::npos) << given;  // as given: no defaults
   EXPECT_NE(resolved.find("young_modulus: 100000000"), std::string::npos) << resolved;
-  EXPECT_EQ(scene::parse_scene(resolved, "resolved", false).run().timestep(), summary.timestep);
+  EXPECT_EQ(scene::parse_scene(resolved, "resolved", false).run().timestep(), summary.timestep());
 
   // The last snapshot is the saved state.
   const v1::Scene state = scene::read_scene_file(dir / "state.scene");

@@ -1,7 +1,7 @@
 # Tests of the worker: its summary, the examples and the command line.
 pipeflow_test(worker_summary_test
   SOURCES run_summary_test.cpp
-  LIBS pipeflow_local_run)
+  LIBS pipeflow_summary)
 
 pipeflow_test(worker_examples_test
   SOURCES examples_test.cpp

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "pipeflow/v1/service.pb.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -53,35 +54,50 @@ const google::protobuf::Value& field(const google::protobuf::Struct& s, const st
   return it == s.fields().end() ? missing : it->second;
 }
 
+// --json is v1::RunSummary in protobuf's JSON mapping: it parses as the message, with no field unknown.
+v1::RunSummary parse_summary(const std::string& json) {
+  v1::RunSummary summary;
+  const auto status = google::protobuf::util::JsonStringToMessage(json, &summary);
+  EXPECT_TRUE(status.ok()) << status.ToString() << '\n' << json;
+  return summary;
+}
+
+const v1::DerivedValue& derived(const v1::RunSummary& summary, const std::string& group, const std::string& name) {
+  static const v1::DerivedValue missing;
+  for (const v1::DerivedValue& d : summary.derived())
+    if (d.group() == group && d.name() == name) return d;
+  ADD_FAILURE() << "no derived value " << group << "." << name;
+  return missing;
+}
+
 TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
   ScratchDir dir;
   dir.write("tiny.scene", testing::kTinyFlowScene);
   const Outcome run = run_worker(dir, "run tiny.scene --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  const google::protobuf::Struct summary = parse_json(run.out);
-  EXPECT_EQ(field(summary, "particles").number_value(), 30);
-  const double timestep = field(summary, "timestep").number_value();
+  const v1::RunSummary summary = parse_summary(run.out);
+  EXPECT_EQ(summary.particles(), 30u);
+  const double timestep = summary.timestep();
   EXPECT_NEAR(timestep, 6.0e-7, 0.01e-7);
-  EXPECT_EQ(field(summary, "steps").number_value(), std::llround(0.002 / timestep));
-  EXPECT_NEAR(field(summary, "simulated_time").number_value(), 0.002, timestep);
-  EXPECT_GT(field(summary, "wall_time").number_value(), 0);
-  EXPECT_GT(field(summary, "particle_steps_per_second").number_value(), 0);
-  EXPECT_GT(field(summary, "mean_axial_velocity").number_value(), 0);
-  EXPECT_GT(field(summary, "mass_flux").number_value(), 0);
-  EXPECT_TRUE(field(summary, "mass_flux_z0").has_number_value());
-  EXPECT_TRUE(field(summary, "mass_flux_z0_sigma").has_number_value());
-  EXPECT_FALSE(field(summary, "jammed").bool_value());
-  EXPECT_TRUE(field(summary, "jam_time").has_null_value());
-  EXPECT_TRUE(field(summary, "neighbor_rebuilds").has_number_value());
-  std::vector<std::string> effects;
-  for (const auto& e : field(summary, "effects").list_value().values()) effects.push_back(e.string_value());
-  EXPECT_EQ(effects, (std::vector<std::string>{"hertz", "wall", "damping:viscoelastic", "friction:cap_total",
-                                               "rotation", "gravity"}));
-  const auto& derived = field(summary, "derived").struct_value();
-  EXPECT_NEAR(field(field(derived, "particle_particle").struct_value(), "a_n").number_value(), 7.3124e-6,
-              1e-10);
-  EXPECT_EQ(field(derived, "slabs").number_value(), 8);
-  EXPECT_EQ(field(summary, "output").string_value(), "tiny.h5");
+  EXPECT_EQ(summary.steps(), static_cast<std::uint64_t>(std::llround(0.002 / timestep)));
+  EXPECT_NEAR(summary.simulated_time(), 0.002, timestep);
+  EXPECT_GT(summary.wall_time(), 0);
+  EXPECT_GT(summary.particle_steps_per_second(), 0);
+  EXPECT_GT(summary.mean_axial_velocity(), 0);
+  EXPECT_GT(summary.mass_flux(), 0);
+  EXPECT_FALSE(summary.jammed());
+  EXPECT_FALSE(summary.has_jam_time());
+  EXPECT_GT(summary.neighbor_rebuilds(), 0u);
+  EXPECT_EQ(std::vector<std::string>(summary.effects().begin(), summary.effects().end()),
+            (std::vector<std::string>{"hertz", "wall", "damping:viscoelastic", "friction:cap_total", "rotation",
+                                      "gravity"}));
+  EXPECT_NEAR(derived(summary, "particle_particle", "a_n").number(), 7.3124e-6, 1e-10);
+  EXPECT_EQ(derived(summary, "particle_particle", "a_n").unit(), "s");
+  EXPECT_EQ(derived(summary, "", "slabs").count(), 8);
+  // Fields at their defaults are printed too, so that scripts need no defaults.
+  const google::protobuf::Struct json = parse_json(run.out);
+  for (const char* name : {"mass_flux_z0", "mass_flux_z0_sigma", "jammed", "stopped_early", "startup_effects"})
+    field(json, name);
   // The output file agrees with the summary.
   const runfile::RunFile file(dir / "tiny.h5");
   EXPECT_EQ(file.read("particles/grains/position/value").shape.at(1), 30u);
@@ -101,6 +117,7 @@ TEST(Cli, PrintsAReadableSummaryAndTakesOverrides) {
   EXPECT_NE(run.out.find("effects                     hertz wall damping:viscoelastic gravity"),
             std::string::npos)
       << run.out;  // no friction: no tangential or rotation work
+  EXPECT_NE(run.out.find("output                      other.h5\n"), std::string::npos) << run.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "other.h5"));
 }
 
@@ -110,7 +127,7 @@ TEST(Cli, ReadsJsonScenes) {
             R"({"particles": {"count": 5}, "pipe": {"length": 0.01}, "run": {"duration": 0.0005}})");
   const Outcome run = run_worker(dir, "run tiny.json --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(field(parse_json(run.out), "particles").number_value(), 5);
+  EXPECT_EQ(parse_summary(run.out).particles(), 5u);
 }
 
 // A bad scene: exit 2, a message that names the field, no output file.
@@ -195,9 +212,11 @@ measure { sample_interval: 0.00001 }
 TEST(Cli, SavedStateContinuesTheRun) {
   ScratchDir dir;
   dir.write("tiny.scene", testing::kTinyFlowScene);
-  const Outcome first = run_worker(dir, "run tiny.scene --out first.h5 --save-state state.scene --json");
+  const Outcome first = run_worker(dir, "run tiny.scene --out first.h5 --save-state state.scene");
   ASSERT_EQ(first.exit_code, 0) << first.err;
-  EXPECT_EQ(field(parse_json(first.out), "saved_state").string_value(), "state.scene");
+  EXPECT_NE(first.out.find("\n  output                      first.h5\n  saved state                 state.scene\n"),
+            std::string::npos)
+      << first.out;
 
   const v1::Scene state = scene::read_scene_file(dir / "state.scene");
   ASSERT_EQ(state.particles().bodies_size(), 30);
@@ -206,7 +225,7 @@ TEST(Cli, SavedStateContinuesTheRun) {
 
   const Outcome second = run_worker(dir, "run state.scene --out second.h5 --set run.duration=0.0005 --json");
   ASSERT_EQ(second.exit_code, 0) << second.err;
-  EXPECT_EQ(field(parse_json(second.out), "particles").number_value(), 30);
+  EXPECT_EQ(parse_summary(second.out).particles(), 30u);
 
   // The second run starts exactly where the first ended.
   const runfile::RunFile::Array end = runfile::RunFile(dir / "first.h5").read("particles/grains/position/value");

@@ -1,69 +1,94 @@
-// The summary as JSON: valid, complete, null where a value does not exist.
+// The summary for people and as JSON: protobuf's mapping, complete, zeros and every digit included.
+#include "summary/run_summary.h"
+
 #include <gtest/gtest.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
-#include "run_summary.h"
-
-namespace pipeflow::worker {
+namespace pipeflow::summary {
 namespace {
 
-google::protobuf::Struct parsed(const RunSummary& summary) {
-  google::protobuf::Struct json;
-  const std::string text = to_json(summary);
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(text, &json).ok()) << text;
-  return json;
-}
-
-RunSummary jammed_before_settling() {
-  RunSummary s;
-  s.particles = 108;
-  s.steps = 1369436;
-  s.samples = 0;
-  s.settle_time = 1.0;
-  s.jammed = true;
-  s.jam_time = 0.322;
-  s.stopped_early = true;
-  s.effects = {"hertz", "wall"};
-  s.timestep_rule = R"(a "quoted" \ rule)";
-  s.derived = {{"", "slabs", std::int64_t{77}, ""}, {"particle_wall", "a_n", 8.4e-6, "s"}};
-  s.output = "run.h5";
+v1::RunSummary jammed_before_settling() {
+  v1::RunSummary s;
+  s.set_particles(108);
+  s.set_steps(1369436);
+  s.set_samples(0);
+  s.set_settle_time(1.0);
+  s.set_jammed(true);
+  s.set_jam_time(0.322);
+  s.set_stopped_early(true);
+  s.add_effects("hertz");
+  s.add_effects("wall");
+  s.set_timestep_rule(R"(a "quoted" \ rule)");
+  v1::DerivedValue* slabs = s.add_derived();
+  slabs->set_name("slabs");
+  slabs->set_count(77);
+  v1::DerivedValue* a_n = s.add_derived();
+  a_n->set_group("particle_wall");
+  a_n->set_name("a_n");
+  a_n->set_number(8.4e-6);
+  a_n->set_unit("s");
   return s;
 }
 
-TEST(RunSummary, JsonHasNullWhereThereIsNoValue) {
-  const auto json = parsed(jammed_before_settling());
-  const auto& f = json.fields();
-  EXPECT_TRUE(f.at("mass_flux").has_null_value());  // no sample after the settle time
-  EXPECT_TRUE(f.at("mean_axial_velocity").has_null_value());
-  EXPECT_TRUE(f.at("mass_flux_z0_sigma").has_null_value());
-  EXPECT_TRUE(f.at("saved_state").has_null_value());
-  EXPECT_EQ(f.at("jam_time").number_value(), 0.322);
-  EXPECT_TRUE(f.at("jammed").bool_value());
-  EXPECT_EQ(f.at("steps").number_value(), 1369436);
-  EXPECT_EQ(f.at("timestep_rule").string_value(), R"(a "quoted" \ rule)");
-  EXPECT_EQ(f.at("effects").list_value().values(1).string_value(), "wall");
-  const auto& derived = f.at("derived").struct_value().fields();
-  EXPECT_EQ(derived.at("slabs").number_value(), 77);
-  EXPECT_EQ(derived.at("particle_wall").struct_value().fields().at("a_n").number_value(), 8.4e-6);
+google::protobuf::Struct parsed(const std::string& json) {
+  google::protobuf::Struct parsed;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json, &parsed).ok()) << json;
+  return parsed;
 }
 
-TEST(RunSummary, JsonKeepsEveryDigit) {
-  RunSummary s = jammed_before_settling();
-  s.samples = 3;
-  s.mass_flux = 0.1 + 0.2;  // 0.30000000000000004
-  s.jam_time.reset();
-  const auto json = parsed(s);
+TEST(RunSummary, JsonIsTheProtoMappingWithEveryField) {
+  const v1::RunSummary s = jammed_before_settling();
+  const std::string json = to_json(s);
+  v1::RunSummary back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &back).ok()) << json;
+  EXPECT_EQ(back.SerializeAsString(), s.SerializeAsString());
+
+  const google::protobuf::Struct object = parsed(json);
+  const auto& f = object.fields();
+  EXPECT_EQ(f.at("mass_flux").number_value(), 0);  // no sample after the settle time: present, 0
+  EXPECT_EQ(f.at("samples").string_value(), "0");  // 64-bit integers are strings in the mapping
+  EXPECT_EQ(f.at("steps").string_value(), "1369436");
+  EXPECT_EQ(f.at("jam_time").number_value(), 0.322);
+  EXPECT_TRUE(f.at("jammed").bool_value());
+  EXPECT_EQ(f.at("timestep_rule").string_value(), R"(a "quoted" \ rule)");
+  EXPECT_EQ(f.at("effects").list_value().values(1).string_value(), "wall");
+  EXPECT_EQ(f.at("startup_effects").list_value().values_size(), 0);
+  EXPECT_EQ(f.at("neighbor_rebuilds").string_value(), "0");
+  const auto& derived = f.at("derived").list_value();
+  ASSERT_EQ(derived.values_size(), 2);
+  const auto& slabs = derived.values(0).struct_value().fields();
+  EXPECT_EQ(slabs.at("name").string_value(), "slabs");
+  EXPECT_EQ(slabs.at("group").string_value(), "");
+  EXPECT_EQ(slabs.at("count").string_value(), "77");
+  const auto& a_n = derived.values(1).struct_value().fields();
+  EXPECT_EQ(a_n.at("group").string_value(), "particle_wall");
+  EXPECT_EQ(a_n.at("number").number_value(), 8.4e-6);
+  EXPECT_EQ(a_n.at("unit").string_value(), "s");
+}
+
+TEST(RunSummary, JsonKeepsEveryDigitAndLeavesOutAnUnsetJamTime) {
+  v1::RunSummary s = jammed_before_settling();
+  s.set_samples(3);
+  s.set_mass_flux(0.1 + 0.2);  // 0.30000000000000004
+  s.clear_jam_time();
+  const auto json = parsed(to_json(s));
   EXPECT_EQ(json.fields().at("mass_flux").number_value(), 0.1 + 0.2);
-  EXPECT_TRUE(json.fields().at("jam_time").has_null_value());
+  EXPECT_FALSE(json.fields().contains("jam_time"));
 }
 
 TEST(RunSummary, TextSaysWhenThereAreNoStatistics) {
   const std::string text = to_text(jammed_before_settling());
   EXPECT_NE(text.find("none: the run ended before the settle time, t = 1 s"), std::string::npos) << text;
   EXPECT_NE(text.find("yes, from t = 0.322 s (run stopped)"), std::string::npos) << text;
+  EXPECT_NE(text.find("    slabs = 77\n"), std::string::npos) << text;
   EXPECT_NE(text.find("particle_wall.a_n = 8.4e-06 s"), std::string::npos) << text;
 }
 
+TEST(RunSummary, TextRowsShareOneColumn) {
+  EXPECT_NE(to_text(jammed_before_settling()).find("  particles                   108\n"), std::string::npos);
+  EXPECT_EQ(text_row("output", "run.h5"), "  output                      run.h5\n");
+}
+
 }  // namespace
-}  // namespace pipeflow::worker
+}  // namespace pipeflow::summary

@@ -16,29 +16,6 @@ constexpr auto kLongestUploadRetry = std::chrono::minutes(10);
 constexpr std::size_t kChunkBytes = 1 << 20;
 constexpr std::size_t kRowsPerCall = 500;
 
-v1::RunSummary to_message(const RunSummary& s) {
-  v1::RunSummary m;
-  m.set_particles(s.particles);
-  m.set_steps(s.steps);
-  m.set_simulated_time(s.simulated_time);
-  m.set_wall_time(s.wall_time);
-  m.set_particle_steps_per_second(s.particle_steps_per_second);
-  m.set_samples(s.samples);
-  m.set_settle_time(s.settle_time);
-  m.set_mean_axial_velocity(s.mean_axial_velocity);
-  m.set_mass_flux(s.mass_flux);
-  m.set_mass_flux_z0(s.mass_flux_z0);
-  m.set_mass_flux_z0_sigma(s.mass_flux_z0_sigma);
-  m.set_jammed(s.jammed);
-  if (s.jam_time) m.set_jam_time(*s.jam_time);
-  m.set_stopped_early(s.stopped_early);
-  for (const std::string& effect : s.effects) m.add_effects(effect);
-  for (const std::string& effect : s.startup_effects) m.add_startup_effects(effect);
-  m.set_timestep(s.timestep);
-  m.set_timestep_rule(s.timestep_rule);
-  return m;
-}
-
 v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
   v1::UploadEnd end;
   end.mutable_failure()->set_kind(kind);
@@ -251,8 +228,7 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
     LocalRunOptions options;
     options.output = output;
     options.monitor = this;
-    const RunSummary summary = run_local(*prepared, options);
-    *end.mutable_summary() = to_message(summary);
+    *end.mutable_summary() = run_local(*prepared, options);
     file = output;
   } catch (const scene::SceneError& e) {
     end = failure(v1::BAD_SCENE, e.what());

@@ -33,6 +33,17 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   return d;
 }
 
+v1::DerivedValue to_message(const scene::DerivedValue& d) {
+  v1::DerivedValue m;
+  m.set_group(d.group);
+  m.set_name(d.name);
+  if (const double* x = std::get_if<double>(&d.value)) m.set_number(*x);
+  else if (const std::int64_t* n = std::get_if<std::int64_t>(&d.value)) m.set_count(*n);
+  else m.set_text(std::get<std::string>(d.value));
+  m.set_unit(d.unit);
+  return m;
+}
+
 // Hands each sample with the statistics to a RunMonitor.
 class MonitorSink : public dem::SampleSink {
  public:
@@ -50,7 +61,7 @@ std::filesystem::path partial_output_path(const std::filesystem::path& output) {
   return runfile::H5mdWriter::partial_path_for(output);
 }
 
-RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options) {
+v1::RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options) {
   // The core places the particles here and refuses a fill it cannot place: a bad scene.
   std::optional<dem::Simulation> constructed;
   try {
@@ -89,33 +100,29 @@ RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& o
   const double wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   writer.commit();
 
-  RunSummary s;
-  s.particles = static_cast<std::int64_t>(sim.size());
-  s.steps = sim.step();
-  s.simulated_time = sim.time();
-  s.wall_time = wall_time;
-  s.particle_steps_per_second =
-      wall_time > 0 ? static_cast<double>(s.particles) * static_cast<double>(s.steps) / wall_time : 0;
-  s.samples = statistics.samples();
-  s.settle_time = derived.settle_time;
-  s.mean_axial_velocity = statistics.mean_axial_velocity();
-  s.mass_flux = statistics.mean_mass_flux();
-  s.mass_flux_z0 = statistics.mean_mass_flux_z0();
-  s.mass_flux_z0_sigma = statistics.std_mass_flux_z0();
-  s.jammed = statistics.jammed();
-  s.jam_time = statistics.jam_time();
-  s.stopped_early = outcome.stopped_by_observer;
-  s.effects = description.effects;
-  s.startup_effects = description.startup_effects;
-  s.timestep = derived.timestep;
-  s.timestep_rule = derived.timestep_rule;
-  s.neighbor_rebuilds = sim.neighbor_rebuilds();
-  s.derived = description.derived;
-  s.output = options.output.string();
-  if (options.save_state) {
-    save_state(*options.save_state, scene.resolved, sim, options.origin);
-    s.saved_state = options.save_state->string();
-  }
+  v1::RunSummary s;
+  s.set_particles(sim.size());
+  s.set_steps(sim.step());
+  s.set_simulated_time(sim.time());
+  s.set_wall_time(wall_time);
+  s.set_particle_steps_per_second(
+      wall_time > 0 ? static_cast<double>(s.particles()) * static_cast<double>(s.steps()) / wall_time : 0);
+  s.set_samples(statistics.samples());
+  s.set_settle_time(derived.settle_time);
+  s.set_mean_axial_velocity(statistics.mean_axial_velocity());
+  s.set_mass_flux(statistics.mean_mass_flux());
+  s.set_mass_flux_z0(statistics.mean_mass_flux_z0());
+  s.set_mass_flux_z0_sigma(statistics.std_mass_flux_z0());
+  s.set_jammed(statistics.jammed());
+  if (const auto jam_time = statistics.jam_time()) s.set_jam_time(*jam_time);
+  s.set_stopped_early(outcome.stopped_by_observer);
+  s.mutable_effects()->Add(description.effects.begin(), description.effects.end());
+  s.mutable_startup_effects()->Add(description.startup_effects.begin(), description.startup_effects.end());
+  s.set_timestep(derived.timestep);
+  s.set_timestep_rule(derived.timestep_rule);
+  s.set_neighbor_rebuilds(sim.neighbor_rebuilds());
+  for (const scene::DerivedValue& d : description.derived) *s.add_derived() = to_message(d);
+  if (options.save_state) save_state(*options.save_state, scene.resolved, sim, options.origin);
   return s;
 }
 

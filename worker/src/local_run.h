@@ -6,7 +6,7 @@
 #include <ostream>
 
 #include "dem/measurements.h"
-#include "run_summary.h"
+#include "pipeflow/v1/service.pb.h"
 #include "scene/scene_preparation.h"
 
 namespace pipeflow::worker {
@@ -28,10 +28,11 @@ struct LocalRunOptions {
   RunMonitor* monitor = nullptr;                    // or none
 };
 
-// Throws SceneError when the core cannot set the scene up (a fill fraction that cannot be placed),
-// dem::InstabilityError when the run becomes unstable (the output stays under its partial name, with
-// the samples so far and a snapshot of the state that failed).
-RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options);
+// Writes options.output (and options.save_state) and returns the summary. Throws SceneError when the
+// core cannot set the scene up (a fill fraction that cannot be placed), dem::InstabilityError when the
+// run becomes unstable (the output stays under its partial name, with the samples so far and a
+// snapshot of the state that failed).
+v1::RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options);
 
 // Where run_local leaves the output of a run that became unstable.
 std::filesystem::path partial_output_path(const std::filesystem::path& output);

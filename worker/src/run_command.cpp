@@ -7,6 +7,7 @@
 
 #include "local_run.h"
 #include "scene/scene_file.h"
+#include "summary/run_summary.h"
 
 namespace pipeflow::worker {
 
@@ -32,8 +33,17 @@ void run_scene(const RunOptions& options) {
   run.origin = options.scene;
   run.log = &std::cerr;
   run.interactive = isatty(STDERR_FILENO) != 0;
-  const RunSummary summary = run_local(prepared, run);
-  std::cout << (options.json ? to_json(summary) : to_text(summary)) << std::flush;
+  const v1::RunSummary summary = run_local(prepared, run);
+  // The files are facts of this run, not of its summary: the text names them after it; the JSON is the
+  // summary alone, as the server stores it, and the caller knows the files (--out or the scene's name).
+  if (options.json) {
+    std::cout << summary::to_json(summary) << std::flush;
+    return;
+  }
+  std::cout << "pipeflow run summary\n" << summary::to_text(summary);
+  std::cout << summary::text_row("output", run.output.string());
+  if (run.save_state) std::cout << summary::text_row("saved state", run.save_state->string());
+  std::cout << std::flush;
 }
 }  // namespace
 
