@@ -1,5 +1,5 @@
 # pipeflow, the command-line client, and pipeflow_client, its parts that the tests link. The client
-# links the contract, the scene-file and run-file readers and PLplot, no DEM code.
+# links the contract, the scene-file and run-file readers, the run summary's text and PLplot, no DEM code.
 add_library(pipeflow_client
   connection.cpp
   exit_codes.cpp
@@ -27,5 +27,5 @@ add_executable(pipeflow
   watch_display.cpp
   plot.cpp
   tradeoff.cpp)
-target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file)
+target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_scene_file pipeflow_summary)
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -9,6 +9,7 @@
 #include "job_table.h"
 #include "output.h"
 #include "scene/scene_file.h"
+#include "summary/run_summary.h"
 
 namespace pipeflow::client {
 
@@ -24,39 +25,6 @@ std::string indented(const std::string& text) {
   for (char c : text) result += c == '\n' ? std::string("\n  ") : std::string(1, c);
   while (!result.empty() && (result.back() == ' ' || result.back() == '\n')) result.pop_back();
   return result;
-}
-
-std::string joined(const google::protobuf::RepeatedPtrField<std::string>& words) {
-  std::string text;
-  for (const std::string& word : words) text += (text.empty() ? "" : " ") + word;
-  return text;
-}
-
-void print_summary(std::ostream& out, const v1::RunSummary& s) {
-  auto row = [&out](const char* name, const std::string& value) {
-    out << "  " << name << ": " << value << '\n';
-  };
-  out << "summary:\n";
-  row("particles", std::to_string(s.particles()));
-  row("steps", std::to_string(s.steps()));
-  row("simulated time", formatted("%.6g s", s.simulated_time()));
-  row("wall time", formatted("%.3f s", s.wall_time()));
-  row("particle-steps per second", formatted("%.4g", s.particle_steps_per_second()));
-  row("timestep", formatted("%.4g s", s.timestep()) + " (" + s.timestep_rule() + ")");
-  if (s.samples() > 0) {
-    row("statistics", std::to_string(s.samples()) + formatted(" samples from t = %.4g s", s.settle_time()));
-    row("mean axial velocity", formatted("%.5g m/s (downward positive)", s.mean_axial_velocity()));
-    row("mass flux Q", formatted("%.5g kg/s", s.mass_flux()));
-    row("mass flux at z = 0",
-        formatted("%.5g kg/s, sigma %.4g kg/s", s.mass_flux_z0(), s.mass_flux_z0_sigma()));
-  } else {
-    row("statistics", formatted("none: the run ended before the settle time, t = %.4g s", s.settle_time()));
-  }
-  row("jammed", s.has_jam_time() ? formatted("yes, from t = %.4g s", s.jam_time()) +
-                                       (s.stopped_early() ? " (run stopped)" : "")
-                                 : "no");
-  row("effects", joined(s.effects()));
-  if (!s.startup_effects().empty()) row("effects during startup", joined(s.startup_effects()));
 }
 
 void print_for_people(std::ostream& out, const v1::Job& job) {
@@ -86,7 +54,7 @@ void print_for_people(std::ostream& out, const v1::Job& job) {
                         std::to_string(job.progress().total_steps()) + ": " + progress_text(job.progress()));
   if (job.state() == v1::FAILED)
     row("failure", v1::FailureKind_Name(job.failure().kind()) + ": " + indented(job.failure().message()));
-  if (job.state() == v1::SUCCEEDED) print_summary(out, job.summary());
+  if (job.state() == v1::SUCCEEDED) out << "summary:\n" << summary::to_text(job.summary());
   out << "scene:\n";
   if (const std::string scene = scene::print_scene(job.scene()); !scene.empty())
     out << "  " << indented(scene) << '\n';

@@ -226,6 +226,10 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
   EXPECT_TRUE(contains(shown.out, "id: " + job + "\n")) << shown.out;
   EXPECT_TRUE(contains(shown.out, "state: succeeded\n")) << shown.out;
+  // The summary's rows as pipeflow-worker run prints them, the derived values included.
+  EXPECT_TRUE(contains(shown.out, "summary:\n  particles                   30\n")) << shown.out;
+  EXPECT_TRUE(contains(shown.out, "\n  neighbour list rebuilds     ")) << shown.out;
+  EXPECT_TRUE(contains(shown.out, "\n    particle_particle.a_n = 7.3124e-06 s\n")) << shown.out;
 
   const std::filesystem::path downloaded = dir / "out.h5";
   const CommandResult got = pipeflow({"get", job, "-o", downloaded.string()});

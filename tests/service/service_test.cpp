@@ -151,6 +151,8 @@ TEST(Service, SweepOverTwoWorkersGivesItsStudyAndFilesAsLocalRuns) {
   for (const v1::Job& job : jobs) {
     EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.id() << ": " << job.failure().message();
     EXPECT_GT(job.summary().steps(), 0u);
+    EXPECT_GT(job.summary().neighbor_rebuilds(), 0u);  // the whole summary went through the store
+    EXPECT_GT(job.summary().derived_size(), 0);
     workers.insert(job.worker_id());
   }
   EXPECT_EQ(workers.size(), 2u) << "both workers ran jobs";
