@@ -1,5 +1,7 @@
 // The HDF5 run file: its H5MD layout read back with the HDF5 C API, its values against the summary,
-// and the reader's refusal of unknown versions.
+// and the reader's refusal of unknown versions. The layout tests (and the fake files) spell the paths
+// out on purpose: they hold the file to the layout documented in README and h5md_format.h, which a
+// test through the names would follow wherever they moved. The others read through the names.
 #include "runfile/run_file.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include <numeric>
 
 #include "runfile/h5_handle.h"
+#include "runfile/h5md_format.h"
 #include "local_run.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -110,41 +113,41 @@ TEST(RunFile, ValuesMatchTheSummary) {
   const RunFile file(dir / "run.h5");
   EXPECT_EQ(file.format_version(), 1);
 
-  EXPECT_NEAR(mean(file.read("observables/mass_flux/value").values), summary.mass_flux(),
+  EXPECT_NEAR(mean(file.read(observable(kMassFlux).value()).values), summary.mass_flux(),
               1e-12 * std::abs(summary.mass_flux()));
-  EXPECT_NEAR(mean(file.read("observables/mass_flux_z0/value").values), summary.mass_flux_z0(), 1e-15);
-  EXPECT_NEAR(mean(file.read("observables/mean_axial_velocity/value").values), summary.mean_axial_velocity(),
+  EXPECT_NEAR(mean(file.read(observable(kMassFluxZ0).value()).values), summary.mass_flux_z0(), 1e-15);
+  EXPECT_NEAR(mean(file.read(observable(kMeanAxialVelocity).value()).values), summary.mean_axial_velocity(),
               1e-12);
   EXPECT_GT(summary.mean_axial_velocity(), 0);  // falling
 
   // Steps and times are shared by every series and agree with the timestep.
-  const auto steps = file.read("observables/mass_flux/step").values;
-  const auto times = file.read("observables/packing_fraction/time").values;
-  EXPECT_EQ(steps, file.read("observables/seam_flux/step").values);
+  const auto steps = file.read(observable(kMassFlux).step()).values;
+  const auto times = file.read(observable(kPackingFraction).time()).values;
+  EXPECT_EQ(steps, file.read(observable(kSeamFlux).step()).values);
   ASSERT_EQ(steps.size(), times.size());
   for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_NEAR(times[k], steps[k] * summary.timestep(), 1e-15);
-  EXPECT_EQ(file.read("particles/grains/position/step").values.back(), summary.steps());
+  EXPECT_EQ(file.read(snapshot(kPosition).step()).values.back(), summary.steps());
 
   // The slabs hold all the particle volume: their mean packing fraction is Vf = 0.15.
-  const RunFile::Array phi = file.read("observables/packing_fraction/value");
+  const RunFile::Array phi = file.read(observable(kPackingFraction).value());
   const std::size_t slabs = phi.shape[1];
   for (std::size_t k = 0; k < phi.shape[0]; ++k)
     EXPECT_NEAR(std::accumulate(&phi.values[k * slabs], &phi.values[(k + 1) * slabs], 0.0) / slabs, 0.15,
                 1e-9);
 
   // The first samples: at rest but for the radial agitation, energy (1/2) m v^2 of |v_r| <= 0.01 m/s.
-  const double kinetic0 = file.read("observables/kinetic_energy_translational/value").values.front();
+  const double kinetic0 = file.read(observable(kKineticEnergyTranslational).value()).values.front();
   EXPECT_LE(kinetic0, 30 * 0.5 * 2.3977e-6 * 1e-4);
 
-  EXPECT_DOUBLE_EQ(file.read("parameters/derived/timestep").values.at(0), summary.timestep());
-  EXPECT_NEAR(file.read("parameters/derived/particle_particle/a_n").values.at(0), 7.3124e-6, 0.0001e-6);
-  EXPECT_NEAR(file.read("parameters/derived/particle_wall/a_t").values.at(0), 891.31, 0.01);
-  EXPECT_EQ(file.read("parameters/derived/particles").values.at(0), 30);
-  EXPECT_EQ(file.read_strings("parameters/effects"),
+  EXPECT_DOUBLE_EQ(file.read(derived_value("timestep")).values.at(0), summary.timestep());
+  EXPECT_NEAR(file.read(derived_value("a_n", "particle_particle")).values.at(0), 7.3124e-6, 0.0001e-6);
+  EXPECT_NEAR(file.read(derived_value("a_t", "particle_wall")).values.at(0), 891.31, 0.01);
+  EXPECT_EQ(file.read(derived_value("particles")).values.at(0), 30);
+  EXPECT_EQ(file.read_strings(parameter(kEffects)),
             std::vector<std::string>(summary.effects().begin(), summary.effects().end()));
-  EXPECT_EQ(file.read_strings("parameters/derived/timestep_rule").at(0), summary.timestep_rule());
-  const std::string given = file.read_strings("parameters/scene_given").at(0);
-  const std::string resolved = file.read_strings("parameters/scene").at(0);
+  EXPECT_EQ(file.read_strings(derived_value("timestep_rule")).at(0), summary.timestep_rule());
+  const std::string given = file.read_strings(parameter(kSceneGiven)).at(0);
+  const std::string resolved = file.read_strings(parameter(kScene)).at(0);
   EXPECT_NE(given.find("fill_fraction: 0.15"), std::string::npos) << given;
   EXPECT_EQ(given.find("young_modulus"), std::string::npos) << given;  // as given: no defaults
   EXPECT_NE(resolved.find("young_modulus: 100000000"), std::string::npos) << resolved;
@@ -152,7 +155,7 @@ TEST(RunFile, ValuesMatchTheSummary) {
 
   // The last snapshot is the saved state.
   const v1::Scene state = scene::read_scene_file(dir / "state.scene");
-  const RunFile::Array position = file.read("particles/grains/position/value");
+  const RunFile::Array position = file.read(snapshot(kPosition).value());
   const std::size_t last = (position.shape[0] - 1) * position.shape[1] * 3;
   ASSERT_EQ(state.particles().bodies_size(), 30);
   for (int i = 0; i < 30; ++i) {

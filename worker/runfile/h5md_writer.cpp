@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <deque>
-#include <map>
 #include <optional>
+#include <set>
 
 #include "runfile/h5_handle.h"
 #include "runfile/h5md_format.h"
@@ -90,14 +90,14 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<std:
 
 void write_dataset(hid_t parent, const std::string& name, double value, const std::string& unit) {
   const h5::Dataset dataset = write_dataset(parent, name, H5T_NATIVE_DOUBLE, scalar_space(), &value);
-  if (!unit.empty()) write_attribute(dataset.get(), "unit", unit);
+  if (!unit.empty()) write_attribute(dataset.get(), kUnitAttribute, unit);
 }
 
 void write_dataset(hid_t parent, const std::string& name, const std::vector<Eigen::Vector3d>& vectors,
                    const std::string& unit) {
   const h5::Dataset dataset =
       write_dataset(parent, name, H5T_NATIVE_DOUBLE, simple_space({vectors.size(), 3}), vectors.data());
-  write_attribute(dataset.get(), "unit", unit);
+  write_attribute(dataset.get(), kUnitAttribute, unit);
 }
 
 // A chunked dataset that grows along its first axis by one row of row_shape values per append.
@@ -154,17 +154,17 @@ class ElementGroup {
                       const std::string& unit) {
     const h5::Group& group = groups_.emplace_back(create_group(parent_, name));
     if (!step_) {
-      step_.emplace(group.get(), "step", H5T_NATIVE_INT64, std::vector<hsize_t>{});
-      time_.emplace(group.get(), "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{});
-      write_attribute(time_->id(), "unit", "s");
+      step_.emplace(group.get(), kStep, H5T_NATIVE_INT64, std::vector<hsize_t>{});
+      time_.emplace(group.get(), kTime, H5T_NATIVE_DOUBLE, std::vector<hsize_t>{});
+      write_attribute(time_->id(), kUnitAttribute, "s");
     } else {
-      check(H5Lcreate_hard(step_->id(), ".", group.get(), "step", H5P_DEFAULT, H5P_DEFAULT),
-            "link " + name + "/step");
-      check(H5Lcreate_hard(time_->id(), ".", group.get(), "time", H5P_DEFAULT, H5P_DEFAULT),
-            "link " + name + "/time");
+      check(H5Lcreate_hard(step_->id(), ".", group.get(), kStep, H5P_DEFAULT, H5P_DEFAULT),
+            "link " + path_in(name, kStep));
+      check(H5Lcreate_hard(time_->id(), ".", group.get(), kTime, H5P_DEFAULT, H5P_DEFAULT),
+            "link " + path_in(name, kTime));
     }
-    GrowingDataset& value = values_.emplace_back(group.get(), "value", type, row_shape);
-    if (!unit.empty()) write_attribute(value.id(), "unit", unit);
+    GrowingDataset& value = values_.emplace_back(group.get(), kValue, type, row_shape);
+    if (!unit.empty()) write_attribute(value.id(), kUnitAttribute, unit);
     return value;
   }
 
@@ -186,14 +186,14 @@ struct ScalarSeries {
   double dem::FlowSample::*member;
 };
 constexpr ScalarSeries kScalarSeries[] = {
-    {"kinetic_energy_translational", "J", &dem::FlowSample::kinetic_translational},
-    {"kinetic_energy_rotational", "J", &dem::FlowSample::kinetic_rotational},
-    {"elastic_energy", "J", &dem::FlowSample::elastic_energy},
-    {"gravity_work", "J", &dem::FlowSample::gravity_work},
-    {"mean_axial_velocity", "m s-1", &dem::FlowSample::mean_axial_velocity},
-    {"mass_flux", "kg s-1", &dem::FlowSample::mass_flux},
-    {"mass_flux_z0", "kg s-1", &dem::FlowSample::mass_flux_z0},
-    {"seam_flux", "kg s-1", &dem::FlowSample::seam_flux},
+    {kKineticEnergyTranslational, "J", &dem::FlowSample::kinetic_translational},
+    {kKineticEnergyRotational, "J", &dem::FlowSample::kinetic_rotational},
+    {kElasticEnergy, "J", &dem::FlowSample::elastic_energy},
+    {kGravityWork, "J", &dem::FlowSample::gravity_work},
+    {kMeanAxialVelocity, "m s-1", &dem::FlowSample::mean_axial_velocity},
+    {kMassFlux, "kg s-1", &dem::FlowSample::mass_flux},
+    {kMassFluxZ0, "kg s-1", &dem::FlowSample::mass_flux_z0},
+    {kSeamFlux, "kg s-1", &dem::FlowSample::seam_flux},
 };
 
 struct FieldSeries {
@@ -202,65 +202,62 @@ struct FieldSeries {
   std::vector<double> dem::FlowSample::*member;
 };
 constexpr FieldSeries kFieldSeries[] = {
-    {"packing_fraction", "", &dem::FlowSample::packing_fraction},
-    {"axial_velocity", "m s-1", &dem::FlowSample::axial_velocity},
-    {"slab_mass_flux", "kg s-1", &dem::FlowSample::slab_mass_flux},
+    {kPackingFraction, "", &dem::FlowSample::packing_fraction},
+    {kAxialVelocity, "m s-1", &dem::FlowSample::axial_velocity},
+    {kSlabMassFlux, "kg s-1", &dem::FlowSample::slab_mass_flux},
 };
 
-void write_box(hid_t particles, double wall_diameter, double length) {
-  const h5::Group box = create_group(particles, "box");
+// Paths below are from the file's root group (h5md_format.h), whose groups exist by then.
+void write_box(hid_t file, const char* particle_group, double wall_diameter, double length) {
+  const h5::Group box = create_group(file, box_group(particle_group));
   write_attribute(box.get(), "dimension", 3);
   write_attribute(box.get(), "boundary", std::vector<std::string>{"none", "none", "periodic"});
   const double edges[3] = {wall_diameter, wall_diameter, length};
-  const h5::Dataset dataset = write_dataset(box.get(), "edges", H5T_NATIVE_DOUBLE, simple_space({3}), edges);
-  write_attribute(dataset.get(), "unit", "m");
+  const h5::Dataset dataset =
+      write_dataset(file, box_edges(particle_group), H5T_NATIVE_DOUBLE, simple_space({3}), edges);
+  write_attribute(dataset.get(), kUnitAttribute, "m");
 }
 
-void write_beads(hid_t particles_root, const std::string& name, const dem::WallGeometry& wall,
-                 double length) {
+void write_beads(hid_t file, const char* bead_group, const dem::WallGeometry& wall, double length) {
   if (wall.beads.empty()) return;
-  const h5::Group beads = create_group(particles_root, name);
-  write_box(beads.get(), wall.diameter, length);
-  write_dataset(beads.get(), "position", wall.beads, "m");
-  write_dataset(beads.get(), "diameter", wall.bead_diameter, "m");
+  create_group(file, bead_group);
+  write_box(file, bead_group, wall.diameter, length);
+  write_dataset(file, path_in(bead_group, kPosition), wall.beads, "m");
+  write_dataset(file, path_in(bead_group, kDiameter), wall.bead_diameter, "m");
 }
 
 void write_h5md_metadata(hid_t file, const RunDescription& description) {
-  const h5::Group h5md = create_group(file, "h5md");
-  write_attribute(h5md.get(), "version", H5T_NATIVE_INT, simple_space({2}), kH5mdVersion);
-  const h5::Group author = create_group(h5md.get(), "author");
+  const h5::Group h5md = create_group(file, kH5md);
+  write_attribute(h5md.get(), kVersionAttribute, H5T_NATIVE_INT, simple_space({2}), kH5mdVersion);
+  const h5::Group author = create_group(file, kH5mdAuthor);
   write_attribute(author.get(), "name", description.author);
-  const h5::Group creator = create_group(h5md.get(), "creator");
+  const h5::Group creator = create_group(file, kH5mdCreator);
   write_attribute(creator.get(), "name", "pipeflow-worker");
-  write_attribute(creator.get(), "version", description.creator_version);
-  const h5::Group modules = create_group(h5md.get(), "modules");
-  const h5::Group units = create_group(modules.get(), "units");
+  write_attribute(creator.get(), kVersionAttribute, description.creator_version);
+  create_group(file, kH5mdModules);
+  const h5::Group units = create_group(file, kH5mdUnits);
   const int units_version[2] = {1, 0};
-  write_attribute(units.get(), "version", H5T_NATIVE_INT, simple_space({2}), units_version);
+  write_attribute(units.get(), kVersionAttribute, H5T_NATIVE_INT, simple_space({2}), units_version);
   write_attribute(units.get(), "system", "SI");
 }
 
 void write_parameters(hid_t file, const RunDescription& description) {
-  const h5::Group parameters = create_group(file, "parameters");
-  write_dataset(parameters.get(), "scene_given", description.scene_given);
-  write_dataset(parameters.get(), "scene", description.scene_resolved);
-  write_dataset(parameters.get(), "effects", description.effects);
-  write_dataset(parameters.get(), "startup_effects", description.startup_effects);
-  const h5::Group derived = create_group(parameters.get(), "derived");
-  std::map<std::string, h5::Group> contact_groups;
+  create_group(file, kParameters);
+  write_dataset(file, parameter(kSceneGiven), description.scene_given);
+  write_dataset(file, parameter(kScene), description.scene_resolved);
+  write_dataset(file, parameter(kEffects), description.effects);
+  write_dataset(file, parameter(kStartupEffects), description.startup_effects);
+  create_group(file, kDerived);
+  std::set<std::string> contact_types;
   for (const scene::DerivedValue& v : description.derived) {
-    hid_t parent = derived.get();
-    if (!v.group.empty()) {
-      auto [it, created] = contact_groups.try_emplace(v.group);
-      if (created) it->second = create_group(derived.get(), v.group);
-      parent = it->second.get();
-    }
+    if (!v.group.empty() && contact_types.insert(v.group).second) create_group(file, derived_group(v.group));
+    const std::string name = derived_value(v.name, v.group);
     if (const double* x = std::get_if<double>(&v.value)) {
-      write_dataset(parent, v.name, *x, v.unit);
+      write_dataset(file, name, *x, v.unit);
     } else if (const std::int64_t* n = std::get_if<std::int64_t>(&v.value)) {
-      write_dataset(parent, v.name, H5T_NATIVE_INT64, scalar_space(), n);
+      write_dataset(file, name, H5T_NATIVE_INT64, scalar_space(), n);
     } else {
-      write_dataset(parent, v.name, std::get<std::string>(v.value));
+      write_dataset(file, name, std::get<std::string>(v.value));
     }
   }
 }
@@ -277,9 +274,9 @@ struct H5mdWriter::File {
 
   File(const std::filesystem::path& path, const dem::Simulation& sim, const RunDescription& description)
       : file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string()),
-        particles(create_group(file.get(), "particles")),
-        grains(create_group(particles.get(), "grains")),
-        observables(create_group(file.get(), "observables")),
+        particles(create_group(file.get(), kParticles)),
+        grains(create_group(file.get(), kGrains)),
+        observables(create_group(file.get(), kObservables)),
         snapshots(grains.get()),
         samples(observables.get()),
         slabs(static_cast<std::size_t>(sim.derived().slabs)) {
@@ -288,17 +285,16 @@ struct H5mdWriter::File {
 
     const dem::Derived& derived = sim.derived();
     const double length = sim.scene().pipe_length;
-    write_box(grains.get(), derived.wall.diameter, length);
-    write_dataset(grains.get(), "mass", derived.particle_mass, "kg");
-    write_dataset(grains.get(), "diameter", sim.scene().particle_diameter, "m");
+    write_box(file.get(), kGrains, derived.wall.diameter, length);
+    write_dataset(grains.get(), kMass, derived.particle_mass, "kg");
+    write_dataset(grains.get(), kDiameter, sim.scene().particle_diameter, "m");
     const std::vector<hsize_t> per_particle{sim.size(), 3};
-    position = &snapshots.add("position", H5T_NATIVE_DOUBLE, per_particle, "m");
-    velocity = &snapshots.add("velocity", H5T_NATIVE_DOUBLE, per_particle, "m s-1");
-    angular_velocity = &snapshots.add("angular_velocity", H5T_NATIVE_DOUBLE, per_particle, "s-1");
-    image = &snapshots.add("image", H5T_NATIVE_INT, per_particle, "");
-    write_beads(particles.get(), "beads", derived.wall, length);
-    if (derived.startup_steps > 0)
-      write_beads(particles.get(), "startup_beads", derived.startup_wall, length);
+    position = &snapshots.add(kPosition, H5T_NATIVE_DOUBLE, per_particle, "m");
+    velocity = &snapshots.add(kVelocity, H5T_NATIVE_DOUBLE, per_particle, "m s-1");
+    angular_velocity = &snapshots.add(kAngularVelocity, H5T_NATIVE_DOUBLE, per_particle, "s-1");
+    image = &snapshots.add(kImage, H5T_NATIVE_INT, per_particle, "");
+    write_beads(file.get(), kBeads, derived.wall, length);
+    if (derived.startup_steps > 0) write_beads(file.get(), kStartupBeads, derived.startup_wall, length);
 
     for (const ScalarSeries& series : kScalarSeries)
       scalar_values.push_back(&samples.add(series.name, H5T_NATIVE_DOUBLE, {}, series.unit));

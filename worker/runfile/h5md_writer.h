@@ -3,20 +3,7 @@
 // snapshots (a dem::Observer) and the flow samples (a dem::SampleSink fed by dem::FlowSampler). Every
 // time-dependent dataset is chunked and grows as data arrives, so a long run holds little in memory
 // and a run that fails leaves the data written so far.
-//
-//   /                        attribute pipeflow_format_version
-//   h5md/                    version [1,1], author/name, creator/{name,version}, modules/units
-//   particles/grains/        box (dimension 3, boundary none/none/periodic, edges [D', D', L]),
-//                            position, velocity, angular_velocity, image: {step, time, value[T,N,3]},
-//                            mass, diameter
-//   particles/beads/         box, position [N_b,3], diameter (when the run has a texture)
-//   particles/startup_beads/ the same for the startup texture
-//   observables/             kinetic_energy_translational, kinetic_energy_rotational, elastic_energy,
-//                            gravity_work, mean_axial_velocity, mass_flux, mass_flux_z0, seam_flux:
-//                            {step, time, value[T]}; packing_fraction, axial_velocity, slab_mass_flux:
-//                            {step, time, value[T,slabs]}
-//   parameters/              scene_given, scene (text format), effects, startup_effects,
-//                            derived/<name> and derived/<contact type>/<name> (scalars, attribute unit)
+// The layout, and the name of every group and dataset, are in h5md_format.h.
 #include <filesystem>
 #include <memory>
 #include <string>

@@ -38,8 +38,8 @@ RunFile::RunFile(const std::filesystem::path& path) {
   if (format_version_ != kRunFileFormatVersion)
     throw RunFileError(path.string() + " has pipeflow format version " + std::to_string(format_version_) +
                        "; this reader knows version " + std::to_string(kRunFileFormatVersion));
-  if (H5Lexists(file, "h5md", H5P_DEFAULT) <= 0) throw RunFileError(path.string() + " has no h5md group");
-  const std::vector<int> h5md = read_int_attribute(file, "h5md", "version", 2);
+  if (H5Lexists(file, kH5md, H5P_DEFAULT) <= 0) throw RunFileError(path.string() + " has no h5md group");
+  const std::vector<int> h5md = read_int_attribute(file, kH5md, kVersionAttribute, 2);
   if (h5md[0] != kH5mdVersion[0] || h5md[1] != kH5mdVersion[1])
     throw RunFileError(path.string() + " is H5MD " + std::to_string(h5md[0]) + "." + std::to_string(h5md[1]) +
                        "; this reader knows H5MD " + std::to_string(kH5mdVersion[0]) + "." +
