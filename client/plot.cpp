@@ -11,6 +11,7 @@
 #include "errors.h"
 #include "figures.h"
 #include "result_download.h"
+#include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "study_fit_option.h"
 
@@ -25,13 +26,14 @@ struct PlotOptions {
 
 using Paths = std::vector<std::filesystem::path>;
 
-Field field(const runfile::RunFile& run, const std::string& name, const std::string& title, const std::string& unit) {
-  const auto values = run.read("observables/" + name + "/value");
+Field field(const runfile::RunFile& run, const char* name, const std::string& title, const std::string& unit) {
+  const runfile::TimeSeries series = runfile::observable(name);
+  const auto values = run.read(series.value());
   Field f;
-  f.times = run.read("observables/" + name + "/time").values;
+  f.times = run.read(series.time()).values;
   f.values = values.values;
   f.slabs = values.shape.size() == 2 ? values.shape[1] : 0;
-  f.length = run.read("particles/grains/box/edges").values.at(2);
+  f.length = run.read(runfile::box_edges(runfile::kGrains)).values.at(2);
   f.title = title;
   f.unit = unit;
   return f;
@@ -42,13 +44,15 @@ void append(Paths& written, const Paths& files) { written.insert(written.end(), 
 Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& stem) {
   const runfile::RunFile run(file);
   Paths written;
-  append(written, plot_field(field(run, "packing_fraction", "packing fraction #gf(t, z)", "#gf"),
+  append(written, plot_field(field(run, runfile::kPackingFraction, "packing fraction #gf(t, z)", "#gf"),
                              stem.string() + "-packing_fraction"));
-  append(written, plot_field(field(run, "slab_mass_flux", "mass flux #fiṁ#fn(t, z)", "kg/s"), stem.string() + "-mass_flux"));
+  append(written, plot_field(field(run, runfile::kSlabMassFlux, "mass flux #fiṁ#fn(t, z)", "kg/s"),
+                             stem.string() + "-mass_flux"));
   Series energy;
-  energy.times = run.read("observables/kinetic_energy_translational/time").values;
-  energy.values = run.read("observables/kinetic_energy_translational/value").values;
-  const auto rotational = run.read("observables/kinetic_energy_rotational/value").values;
+  const runfile::TimeSeries translational = runfile::observable(runfile::kKineticEnergyTranslational);
+  energy.times = run.read(translational.time()).values;
+  energy.values = run.read(translational.value()).values;
+  const auto rotational = run.read(runfile::observable(runfile::kKineticEnergyRotational).value()).values;
   for (std::size_t i = 0; i < energy.values.size() && i < rotational.size(); ++i) energy.values[i] += rotational[i];
   energy.title = "kinetic energy (translational + rotational)";
   energy.axis = "E#dkin#u [J]";

@@ -18,6 +18,7 @@
 #include "figures.h"
 #include "output.h"
 #include "result_download.h"
+#include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "tradeoff_study.h"
@@ -114,7 +115,7 @@ class CollisionResults {
   const std::vector<double>& restitutions(const std::string& job) {
     if (const auto known = restitutions_.find(job); known != restitutions_.end()) return known->second;
     const FetchedResult file(connection_, job);
-    const auto velocity = runfile::RunFile(file.path()).read("particles/grains/velocity/value");
+    const auto velocity = runfile::RunFile(file.path()).read(runfile::snapshot(runfile::kVelocity).value());
     if (velocity.shape.size() != 3 || velocity.shape[0] == 0 || velocity.shape[2] != 3)
       throw ClientError(ExitCode::other, "the collision " + job + " has no velocities of T x N x 3");
     const std::size_t frame = velocity.shape[1] * 3;

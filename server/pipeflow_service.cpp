@@ -13,6 +13,7 @@
 #include "job_messages.h"
 #include "result_file.h"
 #include "rpc_status.h"
+#include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "scene/scene_preparation.h"
@@ -68,9 +69,10 @@ v1::SweepCounts counts(const std::vector<Job>& jobs) {
 // The samples of mdot(t, z = 0) from the settle time on in a run file (as its summary's statistics).
 void append_flux_z0_samples(const std::filesystem::path& file, std::vector<double>& samples) {
   const runfile::RunFile run(file);
-  const auto times = run.read("observables/mass_flux_z0/time").values;
-  const auto values = run.read("observables/mass_flux_z0/value").values;
-  const double settle_time = run.read("parameters/derived/settle_time").values.at(0);
+  const runfile::TimeSeries flux = runfile::observable(runfile::kMassFluxZ0);
+  const auto times = run.read(flux.time()).values;
+  const auto values = run.read(flux.value()).values;
+  const double settle_time = run.read(runfile::derived_value("settle_time")).values.at(0);
   for (std::size_t i = 0; i < values.size() && i < times.size(); ++i)
     if (times[i] >= settle_time) samples.push_back(values[i]);
 }

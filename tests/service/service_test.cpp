@@ -7,6 +7,7 @@
 #include "google/rpc/status.pb.h"
 #include "common/fnv1a.h"
 #include "job_store.h"
+#include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "service_harness.h"
@@ -190,15 +191,16 @@ TEST(Service, SweepOverTwoWorkersGivesItsStudyAndFilesAsLocalRuns) {
                             .c_str()),
             0);
   const runfile::RunFile served_file(served), local_file(local);
-  for (const char* dataset :
-       {"particles/grains/position/value", "particles/grains/velocity/value", "observables/packing_fraction/value",
-        "observables/slab_mass_flux/value", "observables/kinetic_energy_translational/value",
-        "observables/mass_flux/value"}) {
+  using namespace runfile;
+  for (const std::string& dataset :
+       {snapshot(kPosition).value(), snapshot(kVelocity).value(), observable(kPackingFraction).value(),
+        observable(kSlabMassFlux).value(), observable(kKineticEnergyTranslational).value(),
+        observable(kMassFlux).value()}) {
     const auto a = served_file.read(dataset), b = local_file.read(dataset);
     EXPECT_EQ(a.shape, b.shape) << dataset;
     EXPECT_EQ(a.values, b.values) << dataset;
   }
-  for (const char* dataset : {"parameters/scene_given", "parameters/scene", "parameters/effects"})
+  for (const std::string& dataset : {parameter(kSceneGiven), parameter(kScene), parameter(kEffects)})
     EXPECT_EQ(served_file.read_strings(dataset), local_file.read_strings(dataset)) << dataset;
 }
 
@@ -347,9 +349,10 @@ TEST(Service, WatchStreamsEveryFieldRowOfTheRunFile) {
   const std::filesystem::path file = dir / "run.h5";
   std::ofstream(file, std::ios::binary) << download(*stub, job);
   const runfile::RunFile run(file);
-  const auto phi = run.read("observables/packing_fraction/value");
-  const auto mdot = run.read("observables/slab_mass_flux/value");
-  const auto times = run.read("observables/packing_fraction/time");
+  const runfile::TimeSeries packing_fraction = runfile::observable(runfile::kPackingFraction);
+  const auto phi = run.read(packing_fraction.value());
+  const auto mdot = run.read(runfile::observable(runfile::kSlabMassFlux).value());
+  const auto times = run.read(packing_fraction.time());
   ASSERT_EQ(rows.size(), phi.shape.at(0)) << "one row per sample, none twice";
   const std::size_t slabs = phi.shape.at(1);
   for (std::size_t i = 0; i < rows.size(); ++i) {

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "pipeflow/v1/service.pb.h"
+#include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -100,7 +101,7 @@ TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
     field(json, name);
   // The output file agrees with the summary.
   const runfile::RunFile file(dir / "tiny.h5");
-  EXPECT_EQ(file.read("particles/grains/position/value").shape.at(1), 30u);
+  EXPECT_EQ(file.read(runfile::snapshot(runfile::kPosition).value()).shape.at(1), 30u);
   // Without a terminal the progress bar writes one line per tenth of the run.
   EXPECT_NE(run.err.find("100% [########################] t = 0.002"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find(" 50% ["), std::string::npos) << run.err;
@@ -203,8 +204,8 @@ measure { sample_interval: 0.00001 }
   EXPECT_FALSE(std::filesystem::exists(dir / "collision.h5"));
   // It is a complete file, holding the samples so far and the state that failed.
   const runfile::RunFile partial(dir / "collision.h5.partial");
-  EXPECT_GT(partial.read("observables/kinetic_energy_translational/value").values.size(), 0u);
-  const std::vector<double> steps = partial.read("particles/grains/position/step").values;
+  EXPECT_GT(partial.read(runfile::observable(runfile::kKineticEnergyTranslational).value()).values.size(), 0u);
+  const std::vector<double> steps = partial.read(runfile::snapshot(runfile::kPosition).step()).values;
   ASSERT_EQ(steps.size(), 1u);  // snapshot_interval 0: only the last state, here the one that failed
   EXPECT_GT(steps.back(), 0);
 }
@@ -228,10 +229,10 @@ TEST(Cli, SavedStateContinuesTheRun) {
   EXPECT_EQ(parse_summary(second.out).particles(), 30u);
 
   // The second run starts exactly where the first ended.
-  const runfile::RunFile::Array end = runfile::RunFile(dir / "first.h5").read("particles/grains/position/value");
-  const runfile::RunFile::Array start = runfile::RunFile(dir / "second.h5").read("particles/grains/position/value");
-  const runfile::RunFile::Array end_v = runfile::RunFile(dir / "first.h5").read("particles/grains/velocity/value");
-  const runfile::RunFile::Array start_v = runfile::RunFile(dir / "second.h5").read("particles/grains/velocity/value");
+  const runfile::RunFile::Array end = runfile::RunFile(dir / "first.h5").read(runfile::snapshot(runfile::kPosition).value());
+  const runfile::RunFile::Array start = runfile::RunFile(dir / "second.h5").read(runfile::snapshot(runfile::kPosition).value());
+  const runfile::RunFile::Array end_v = runfile::RunFile(dir / "first.h5").read(runfile::snapshot(runfile::kVelocity).value());
+  const runfile::RunFile::Array start_v = runfile::RunFile(dir / "second.h5").read(runfile::snapshot(runfile::kVelocity).value());
   const std::size_t row = 30 * 3, last = end.values.size() - row;
   for (std::size_t k = 0; k < row; ++k) {
     EXPECT_EQ(start.values[k], end.values[last + k]) << k;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "local_run.h"
+#include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -39,7 +40,7 @@ TEST(Examples, CollisionLosesThreeQuartersOfItsEnergy) {
   run_local(scene::prepare_scene(scene::read_scene_file(std::filesystem::path(PIPEFLOW_EXAMPLES_DIR) / "collision.scene")),
             options);
   const std::vector<double> energy =
-      runfile::RunFile(options.output).read("observables/kinetic_energy_translational/value").values;
+      runfile::RunFile(options.output).read(runfile::observable(runfile::kKineticEnergyTranslational).value()).values;
   EXPECT_NEAR(energy.back() / energy.front(), 0.25, 0.25 * 0.01);
 }
 
