@@ -1,6 +1,6 @@
 # pipeflow, the command-line client, and pipeflow_client, its parts that the tests link. The client
-# links the contract, the scene-file and run-file readers and PLplot, no DEM code; `tradeoff` runs the
-# library pipeflow_tradeoff (tradeoff/).
+# links the contract, the scene-file and run-file readers, the run summary's text and PLplot, no DEM code;
+# `tradeoff` runs the library pipeflow_tradeoff (tradeoff/).
 add_library(pipeflow_client
   connection.cpp
   exit_codes.cpp
@@ -27,7 +27,7 @@ add_executable(pipeflow
   watch_display.cpp
   plot.cpp
   tradeoff.cpp)
-target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_tradeoff pipeflow_scene_file)
+target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_tradeoff pipeflow_scene_file pipeflow_summary)
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_subdirectory(tradeoff)
