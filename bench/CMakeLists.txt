@@ -22,4 +22,4 @@ target_link_libraries(pipeflow_bench_job_store PRIVATE pipeflow_job_store benchm
 
 # The service's throughput with no-op jobs: Claim and Upload over gRPC against an in-process server.
 add_executable(pipeflow_bench_service bench_service.cpp)
-target_link_libraries(pipeflow_bench_service PRIVATE pipeflow_service benchmark::benchmark)
+target_link_libraries(pipeflow_bench_service PRIVATE pipeflow_service pipeflow_common benchmark::benchmark)

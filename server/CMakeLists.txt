@@ -8,7 +8,7 @@ target_link_libraries(pipeflow_job_store PUBLIC SQLite::SQLite3)
 # Sweeps: reading a sweep file, expanding it into validated scenes, and the canonical scene hash.
 add_library(pipeflow_sweep sweep.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto PRIVATE pipeflow_common)
+target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto pipeflow_common)
 
 # The gRPC services over the job store, and the server program. The run-file reader is for studies
 # (the lognormal fit reads the stored result files); the server writes none.

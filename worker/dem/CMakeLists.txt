@@ -11,5 +11,5 @@ add_library(pipeflow_dem
   kernel_table.cpp
   run.cpp
   measurements.cpp)
-target_include_directories(pipeflow_dem PUBLIC ${PROJECT_SOURCE_DIR}/worker)
+pipeflow_room_includes(pipeflow_dem)
 target_link_libraries(pipeflow_dem PUBLIC Eigen3::Eigen)

@@ -2,7 +2,7 @@
 
 # Reading a run file back: HDF5 only, no DEM code (the client's plots and the server's studies use it).
 add_library(pipeflow_run_file run_file.cpp)
-target_include_directories(pipeflow_run_file PUBLIC ${PROJECT_SOURCE_DIR}/worker)
+pipeflow_room_includes(pipeflow_run_file)
 target_link_libraries(pipeflow_run_file PRIVATE HDF5::HDF5)
 
 # Writing it from observers on the core's time loop.

@@ -4,7 +4,7 @@
 add_library(pipeflow_scene_file
   scene_error.cpp
   scene_file.cpp)
-target_include_directories(pipeflow_scene_file PUBLIC ${PROJECT_SOURCE_DIR}/worker)
+pipeflow_room_includes(pipeflow_scene_file)
 target_link_libraries(pipeflow_scene_file PUBLIC pipeflow_proto PRIVATE pipeflow_common)
 
 # The scene's defaults, validation and translation into dem::SceneSpec (the server checks submissions
