@@ -1,5 +1,5 @@
 // Particle-steps per second of the DEM core, single thread, through its own API (no worker, no I/O):
-// the benchmark scene of PHYSICS.md and issue 2, Df = 3.5, Vf = 0.15 (N = 2297), L = 1 m, d = 1.2 mm,
+// the benchmark scene of docs/physics.md and issue 2, Df = 3.5, Vf = 0.15 (N = 2297), L = 1 m, d = 1.2 mm,
 // without texture and with a helix of wavelength 25 mm, on the paper's model and on the stock
 // LIGGGHTS model that bench/compare_liggghts.sh compares against.
 //

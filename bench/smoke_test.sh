@@ -39,7 +39,7 @@ if [ -n "$lmp" ]; then
     -var data "$name.data" -var vars "$name.vars" -var steps "$steps" >"$name.lammps.log" 2>&1)
   grep -q "^Loop time of .* for $steps steps" "$work/$name.lammps.log" ||
     { echo "LAMMPS did not run $steps steps" >&2; cat "$work/$name.lammps.log" >&2; exit 1; }
-  # Its constants: e = 0.5 at 1 m/s particle-particle and against a flat wall (PHYSICS.md §12.1).
+  # Its constants: e = 0.5 at 1 m/s particle-particle and against a flat wall (docs/physics.md §12.1).
   (cd "$work" && "$lmp" -nocite -in "$root/bench/lammps/restitution.in" -log none -echo none \
     -var vars "$name.vars" >"$name.restitution.log" 2>&1)
   awk '/^restitution at 1 m\/s/ { n++; if ($6 + 0 < 0.498 || $6 + 0 > 0.501 || $9 + 0 < 0.498 ||

@@ -17,7 +17,7 @@
 // CONSTANT_RESTITUTION) with `tangential history` (friction_cap SPRING). A startup phase is dropped: a
 // state runs on the scene's main texture.
 // --lammps: for LAMMPS `pair_style granular` (bench/lammps/pipe.in) instead, which runs the paper's
-// model (normal_damping VISCOELASTIC, friction_cap TOTAL; PHYSICS.md §13): the same files, with the
+// model (normal_damping VISCOELASTIC, friction_cap TOTAL; docs/physics.md §13): the same files, with the
 // LAMMPS constants added to the variables (damp_pp, damp_pw, damp_pb: the viscoelastic eta_n0 =
 // gamma_n / (m_eff sqrt(R_eff xi)); kt_mindlin: 8 G*; wall_youngs: the Young's modulus to give
 // `fix wall/gran granular hertz/material` so that its contact modulus is E*, see below).

@@ -51,7 +51,7 @@ struct Grains {
   double gravity = 9.81;     // g, m/s^2
 };
 
-// sin(arctan(2 pi D / lambda)) = 2 pi D / sqrt(lambda^2 + (2 pi D)^2) (PHYSICS.md §10.3).
+// sin(arctan(2 pi D / lambda)) = 2 pi D / sqrt(lambda^2 + (2 pi D)^2) (docs/physics.md §10.3).
 double helix_x(double pipe_diameter, double wavelength);
 
 // The laws themselves, which the fits below fit and the figures draw.
@@ -71,7 +71,7 @@ Fit fit_beverloo(std::span<const Observation> points, const Grains& grains);
 Fit fit_helix_law(std::span<const Observation> points, const std::string& parameter = "B");
 // Eqn 11, Q = A rho_p sqrt(g) (D - k d)^(5/2) [1 - B x(D, lambda)]: points x = {D, lambda}. A, k, B.
 Fit fit_helix_beverloo(std::span<const Observation> points, const Grains& grains);
-// t0 = a0 Vf^-2 (PHYSICS.md §10.4): points x = {Vf}, y = t0 [s]. Parameter a0.
+// t0 = a0 Vf^-2 (docs/physics.md §10.4): points x = {Vf}, y = t0 [s]. Parameter a0.
 Fit fit_jam_onset(std::span<const Observation> points);
 
 // The lognormal fitted to samples of the flux through z = 0 by maximum likelihood (the mean and
@@ -86,7 +86,7 @@ struct Lognormal {
 };
 Lognormal fit_lognormal(std::span<const double> samples);
 
-// Jamming over the seeds of one point (PHYSICS.md §10.4): n_jam(t), the cumulative fraction jammed;
+// Jamming over the seeds of one point (docs/physics.md §10.4): n_jam(t), the cumulative fraction jammed;
 // t0, the first time it exceeds `threshold` (0.1 %); t50, when half have jammed; tau = t50 - t0.
 struct Jamming {
   std::size_t runs = 0, jammed = 0;

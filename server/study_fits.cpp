@@ -314,7 +314,7 @@ v1::FitResult fit_helix_beverloo_law(std::span<const StudyPoint> points, const f
   return result;
 }
 
-// PHYSICS.md §10.4: t0 = a0 Vf^-2 with a0 = 0.012 s, and tau = 1.6 s.
+// docs/physics.md §10.4: t0 = a0 Vf^-2 with a0 = 0.012 s, and tau = 1.6 s.
 constexpr double kPaperA0 = 0.012;
 
 // A value of one row as a FitResult parameter, "NAME [ROW]", with its error and the paper's value.
@@ -401,7 +401,7 @@ std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
   return {result};
 }
 
-// Fig. 13 (PHYSICS.md §10.5): <v_z> and Q for the helix and random beads; rings and line block or
+// Fig. 13 (docs/physics.md §10.5): <v_z> and Q for the helix and random beads; rings and line block or
 // form plugs, without numbers.
 std::vector<v1::FitResult> compare_textures(std::span<const StudyPoint> points) {
   v1::FitResult result;

@@ -1,4 +1,4 @@
-# Tests of the DEM core (links pipeflow_dem only): analytic cases of PHYSICS.md §12 and hard cases.
+# Tests of the DEM core (links pipeflow_dem only): analytic cases of docs/physics.md §12 and hard cases.
 pipeflow_test(test_dem_parameters SOURCES test_parameters.cpp LIBS pipeflow_dem)
 pipeflow_test(test_dem_contact_laws SOURCES test_contact_laws.cpp LIBS pipeflow_dem)
 pipeflow_test(test_dem_collisions SOURCES test_collisions.cpp LIBS pipeflow_dem)

@@ -1,5 +1,5 @@
 #pragma once
-// Small scenes shared by the DEM tests: the paper's material (PHYSICS.md Table 1) with explicit bodies.
+// Small scenes shared by the DEM tests: the paper's material (Table 1, docs/physics.md §1) with explicit bodies.
 #include <Eigen/Core>
 #include <vector>
 

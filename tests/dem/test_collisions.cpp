@@ -1,4 +1,4 @@
-// Head-on collisions against PHYSICS.md §12.1 (viscoelastic) and §12.2 (elastic limit).
+// Head-on collisions against docs/physics.md §12.1 (viscoelastic) and §12.2 (elastic limit).
 #include <gtest/gtest.h>
 
 #include "scenes.h"
@@ -10,7 +10,7 @@ using testing::CollisionResult;
 
 struct ImpactCase {
   double speed;        // m/s
-  double restitution;  // exact ODE, PHYSICS.md §12.1
+  double restitution;  // exact ODE, docs/physics.md §12.1
   double time_pp;      // us
   double time_pw;      // us
   double compression;  // um, particle-particle

@@ -1,4 +1,4 @@
-// Tangential model: sliding to rolling (PHYSICS.md §12.3), the Coulomb bound on grazing impacts,
+// Tangential model: sliding to rolling (docs/physics.md §12.3), the Coulomb bound on grazing impacts,
 // Newton's third law and invariance under reordering.
 #include <gtest/gtest.h>
 
@@ -54,7 +54,7 @@ TEST(SlidingToRolling, SpringCapReachesTheSameRollingSpeed) {
   EXPECT_NEAR(sim.velocities()[0].z(), 5.0 / 7.0, 0.001 * 5.0 / 7.0);
 }
 
-// An oblique impact on the wall: normal speed 1 m/s, tangential 5 m/s (PHYSICS.md §5).
+// An oblique impact on the wall: normal speed 1 m/s, tangential 5 m/s (docs/physics.md §5).
 double tangential_over_normal_impulse(FrictionCap cap) {
   SceneSpec s = testing::open_space({}, 1e-7);
   s.material.friction_cap = cap;
@@ -79,7 +79,7 @@ TEST(GrazingImpact, CapOnTotalKeepsTheTangentialImpulseWithinCoulomb) {
 
 TEST(GrazingImpact, CapOnSpringExceedsCoulombByTheUncappedDamping) {
   // Stock LIGGGHTS rule: 4 % above mu, from the uncapped damping at the start of the impact
-  // (PHYSICS.md §5; measured 0.5205).
+  // (docs/physics.md §5; measured 0.5205).
   EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::spring), 0.52, 0.004);
 }
 

@@ -1,4 +1,4 @@
-// Parameter self-checks against PHYSICS.md §4.4, §7 and §12.4.
+// Parameter self-checks against docs/physics.md §4.4, §7 and §12.4.
 #include <gtest/gtest.h>
 
 #include "dem/contact_params.h"
@@ -57,7 +57,7 @@ TEST(Parameters, ParticleParticleAndWallConstantsMatchThePaperToFourDigits) {
 TEST(Parameters, BeadContactsGetTheSameRestitutionCurve) {
   const Material m;
   const double mass = sphere_mass();
-  // PHYSICS.md §7: Df = 2.5 (ds = 0.3 mm) and Df = 3.5 (ds = 0.42 mm).
+  // docs/physics.md §7: Df = 2.5 (ds = 0.3 mm) and Df = 3.5 (ds = 0.42 mm).
   const ContactParams pb25 = make_contact_params(m, kR, mass, 0.15e-3, 0);
   const ContactParams pb35 = make_contact_params(m, kR, mass, 0.21e-3, 0);
   EXPECT_NEAR(pb25.rho_el, 7.7493e5, 10);

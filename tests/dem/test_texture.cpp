@@ -1,4 +1,4 @@
-// Texture geometry against PHYSICS.md §8: bead counts, positions and the equal-volume diameter.
+// Texture geometry against docs/physics.md §8: bead counts, positions and the equal-volume diameter.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -126,7 +126,7 @@ TEST(SceneDefaults, FillTheSelectedTextures) {
 }
 
 TEST(SceneTranslation, CountFollowsTheFillFraction) {
-  // N = 1250 Vf Df^2 for L = 1 m and d = 1.2 mm (PHYSICS.md §1), to the nearest integer.
+  // N = 1250 Vf Df^2 for L = 1 m and d = 1.2 mm (docs/physics.md §1), to the nearest integer.
   EXPECT_EQ(particles_for_fill_fraction(0.15, 4 * 1.2e-3, 1.0, 1.2e-3), 3000u);
   EXPECT_EQ(particles_for_fill_fraction(0.15, 3.5 * 1.2e-3, 1.0, 1.2e-3), 2297u);   // 2296.875
   EXPECT_EQ(particles_for_fill_fraction(0.175, 2.5 * 1.2e-3, 1.0, 1.2e-3), 1367u);  // 1367.19
@@ -203,7 +203,7 @@ TEST(SceneTranslation, ExplicitBodiesAndTheHelixOfThePaper) {
   EXPECT_EQ(p.spec.bodies[0].position, Eigen::Vector3d(0.001, 0, 0.2));
   EXPECT_EQ(p.spec.bodies[0].velocity, Eigen::Vector3d(0, 0, -1));
   EXPECT_EQ(p.spec.bodies[0].angular_velocity, Eigen::Vector3d(0, 3, 0));
-  // PHYSICS.md §8: Df 3.5, lambda 25 mm: 1760 beads and D' = 4.20517 mm.
+  // docs/physics.md §8: Df 3.5, lambda 25 mm: 1760 beads and D' = 4.20517 mm.
   EXPECT_EQ(p.derived.wall.beads.size(), 1760u);
   EXPECT_NEAR(p.derived.wall.diameter, 4.20517e-3, 0.00001e-3);
 }

@@ -60,7 +60,7 @@ void expect_calibrated(const Coverage& c, const Eigen::VectorXd& truth, double b
 double beverloo_value(double D, double A, double k) { return beverloo_flux(D, A, k, kGrains); }
 
 TEST(Fits, HelixXIsThatOfThePaper) {
-  // PHYSICS.md §10.3, Df 3.5: x = 0.0264, 0.2552, 0.7260, 0.9731 at lambda = 1000, 100, 25, 6.25 mm.
+  // docs/physics.md §10.3, Df 3.5: x = 0.0264, 0.2552, 0.7260, 0.9731 at lambda = 1000, 100, 25, 6.25 mm.
   EXPECT_NEAR(helix_x(kD35, 1.0), 0.0264, 5e-5);
   EXPECT_NEAR(helix_x(kD35, 0.1), 0.2552, 5e-5);
   EXPECT_NEAR(helix_x(kD35, 0.025), 0.7260, 5e-5);
@@ -70,7 +70,7 @@ TEST(Fits, HelixXIsThatOfThePaper) {
 TEST(Fits, BeverlooRecoversAAndKWithCalibratedErrors) {
   std::vector<Observation> exact;
   for (double df = 3.5; df <= 7.01; df += 0.5) exact.push_back({{df * kGrains.diameter}, beverloo_value(df * kGrains.diameter, 1.09, 0.59)});
-  // The paper's own table (PHYSICS.md §10.2) comes out exactly without noise.
+  // The paper's own table (docs/physics.md §10.2) comes out exactly without noise.
   const Fit exact_fit = fit_beverloo([&] {
     auto p = exact;
     for (auto& o : p) o.sigma = 1e-3 * o.y;
@@ -117,7 +117,7 @@ TEST(Fits, HelixBeverlooRecoversAKAndBTogether) {
     const double D = df * kGrains.diameter;
     exact.push_back({{D, 0.025}, helix_beverloo_flux(D, 0.025, 4.2, 1.13, 1.05, kGrains)});
   }
-  // PHYSICS.md §10.3: eqn 11 at lambda = 25 mm gives 3.57e-3 kg/s at Df 3.5 and 7.41e-3 at Df 7.
+  // docs/physics.md §10.3: eqn 11 at lambda = 25 mm gives 3.57e-3 kg/s at Df 3.5 and 7.41e-3 at Df 7.
   EXPECT_NEAR(exact[2].y, 3.57e-3, 0.01e-3);
   EXPECT_NEAR(exact[7].y, 7.41e-3, 0.01e-3);
   const Eigen::Vector3d truth(4.2, 1.13, 1.05);
@@ -127,7 +127,7 @@ TEST(Fits, HelixBeverlooRecoversAKAndBTogether) {
 TEST(Fits, JamOnsetLawRecoversA0) {
   std::vector<Observation> exact;
   for (double vf : {0.10, 0.125, 0.15, 0.175, 0.20, 0.25}) exact.push_back({{vf}, jam_onset(vf, 0.012)});
-  EXPECT_NEAR(exact[3].y, 0.392, 0.001);  // PHYSICS.md §10.4: t0 = 0.392 s at Vf = 0.175
+  EXPECT_NEAR(exact[3].y, 0.392, 0.001);  // docs/physics.md §10.4: t0 = 0.392 s at Vf = 0.175
   const Eigen::VectorXd truth = Eigen::VectorXd::Constant(1, 0.012);
   // a0's error is about 2 % (5 % per point, 6 points), the mean of 400 fits's 0.1 %: 0.4 % allows 4.
   expect_calibrated(coverage(fit_jam_onset, exact, truth, 0.05), truth, 0.004);

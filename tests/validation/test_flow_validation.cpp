@@ -47,12 +47,12 @@ FlowResult run_flow(const SceneSpec& scene, double settle_time) {
 }
 
 TEST(PaperFlow, SmoothFluxAndHelixLawAtDf35) {
-  // PHYSICS.md §11.1: Q0(3.5) in [6.5, 7.4]e-3 kg/s (the Beverloo fit and the helix series' Q0).
+  // docs/physics.md §11.1: Q0(3.5) in [6.5, 7.4]e-3 kg/s (the Beverloo fit and the helix series' Q0).
   const FlowResult smooth = run_flow(with_startup_helix(paper_scene(3.5, 0.15, 1.5)), 0.7);
   EXPECT_GE(smooth.mass_flux, 6.5e-3);
   EXPECT_LE(smooth.mass_flux, 7.4e-3);
   EXPECT_FALSE(smooth.jammed);
-  // Eqn 9 at lambda = 25 mm: Q/Q0 = 1 - 0.75 x = 0.456 (+-0.05, PHYSICS.md §11.2), against the Q0 of the
+  // Eqn 9 at lambda = 25 mm: Q/Q0 = 1 - 0.75 x = 0.456 (+-0.05, docs/physics.md §11.2), against the Q0 of the
   // same N and seed (§11.3: compare ratios).
   SceneSpec helix = paper_scene(3.5, 0.15, 1.0);
   helix.texture.kind = TextureKind::helix;

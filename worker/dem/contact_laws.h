@@ -1,5 +1,5 @@
 #pragma once
-// Contact laws as small stateless pieces, composed once per run by template parameters (PHYSICS.md
+// Contact laws as small stateless pieces, composed once per run by template parameters (docs/physics.md
 // §3-§5). A slot whose effect the scene does not call for compiles to nothing. Each law carries the
 // effect names the run summary lists for it (none for a law that leaves its effect out).
 #include <Eigen/Geometry>

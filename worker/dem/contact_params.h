@@ -1,6 +1,6 @@
 #pragma once
 // Turns material observables (Young's modulus, restitution, ...) into the constants each contact type
-// needs (PHYSICS.md §3-§5, §7). This is the one place where that conversion happens.
+// needs (docs/physics.md §3-§5, §7). This is the one place where that conversion happens.
 #include <string>
 
 namespace pipeflow::dem {

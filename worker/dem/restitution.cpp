@@ -8,7 +8,7 @@ namespace pipeflow::dem {
 
 namespace {
 // Müller & Pöschel, PRE 84, 021302 (2011): the [3/6] approximant, the one that reproduces the
-// paper's A_n and A_t to all printed digits (PHYSICS.md §4.4).
+// paper's A_n and A_t to all printed digits (docs/physics.md §4.4).
 constexpr std::array<double, 4> kNumerator{1.0, 1.07232, 0.574198, 0.141552};
 constexpr std::array<double, 7> kDenominator{1.0, 1.07232, 1.72765, 1.37842, 1.19449, 0.467273, 0.235585};
 

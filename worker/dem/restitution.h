@@ -1,6 +1,6 @@
 #pragma once
 // Restitution of viscoelastic Hertz contacts (Müller & Pöschel 2011, [3/6] Padé approximant) and its
-// inversion to the dissipative constant A_n (PHYSICS.md §4).
+// inversion to the dissipative constant A_n (docs/physics.md §4).
 
 namespace pipeflow::dem {
 

@@ -63,7 +63,7 @@ WallGeometry make_wall(const TextureSpec& t, double diameter, double length, std
   }
 
   wall.bead_diameter = t.bead_diameter_ratio * diameter;
-  // Half of each bead lies inside: keep the inner volume pi D^2 L / 4 (PHYSICS.md §8).
+  // Half of each bead lies inside: keep the inner volume pi D^2 L / 4 (docs/physics.md §8).
   const double ds = wall.bead_diameter;
   wall.diameter = std::sqrt(diameter * diameter + sites.size() * ds * ds * ds / (3.0 * length));
   const double radius = 0.5 * wall.diameter;

@@ -1,5 +1,5 @@
 #pragma once
-// Wall textures: fixed beads with their centres on the pipe wall (PHYSICS.md §8).
+// Wall textures: fixed beads with their centres on the pipe wall (docs/physics.md §8).
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>

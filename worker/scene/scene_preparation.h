@@ -30,7 +30,7 @@ double nominal_pipe_diameter(const v1::Scene& resolved);
 // (pi D^2 L / 4) / (pi d^3 / 6): how many particle volumes the pipe holds.
 double pipe_volume_in_particles(double pipe_diameter, double pipe_length, double particle_diameter);
 
-// N = round(Vf * pipe volume / particle volume): the particles of a fill fraction (PHYSICS.md §1).
+// N = round(Vf * pipe volume / particle volume): the particles of a fill fraction (docs/physics.md §1).
 std::size_t particles_for_fill_fraction(double fill_fraction, double pipe_diameter, double pipe_length,
                                         double particle_diameter);
 
