@@ -94,13 +94,17 @@ v1::Failure failure_from_text(const std::string& text) {
 
 SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::string_view code_version,
                         std::int64_t sweep_point, const std::vector<v1::AxisValue>& point_values) {
-  v1::PointValues values;
-  for (const v1::AxisValue& value : point_values) *values.add_values() = value;
   return {.text = scene::print_scene(given),
           .resolved_text = scene::print_scene(resolved),
           .hash = canonical_scene_hash(resolved, code_version),
           .sweep_point = sweep_point,
-          .point_values = values.SerializeAsString()};
+          .point_values = serialized_point_values(point_values)};
+}
+
+std::string serialized_point_values(const std::vector<v1::AxisValue>& values) {
+  v1::PointValues message;
+  for (const v1::AxisValue& value : values) *message.add_values() = value;
+  return message.SerializeAsString();
 }
 
 std::vector<v1::AxisValue> point_values_of(const Job& job) {

@@ -31,6 +31,9 @@ v1::Failure failure_from_text(const std::string& text);
 // of the resolved scene with the code version, and its sweep point with the point's axis values.
 SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::string_view code_version,
                         std::int64_t sweep_point = 0, const std::vector<v1::AxisValue>& point_values = {});
+// Axis values as the store keeps them: a serialized PointValues (a message without maps, so equal values
+// give equal bytes, which the study uses to group rows).
+std::string serialized_point_values(const std::vector<v1::AxisValue>& values);
 // The axis values stored with a job by scene_to_run.
 std::vector<v1::AxisValue> point_values_of(const Job& job);
 

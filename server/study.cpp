@@ -52,9 +52,7 @@ std::vector<Runs> rows_of(std::span<const Job> jobs) {
   std::map<std::string, std::size_t> row_of_point;
   for (const Job& job : jobs) {
     std::vector<v1::AxisValue> values = row_values(job);
-    v1::PointValues point;  // its bytes name the row
-    for (const v1::AxisValue& value : values) *point.add_values() = value;
-    const auto [entry, is_new] = row_of_point.try_emplace(point.SerializeAsString(), rows.size());
+    const auto [entry, is_new] = row_of_point.try_emplace(serialized_point_values(values), rows.size());
     if (is_new) {
       Runs& runs = rows.emplace_back();
       for (v1::AxisValue& value : values) *runs.row.add_point_values() = std::move(value);

@@ -249,15 +249,16 @@ void write_parameters(hid_t file, const RunDescription& description) {
   write_dataset(file, parameter(kStartupEffects), description.startup_effects);
   create_group(file, kDerived);
   std::set<std::string> contact_types;
-  for (const scene::DerivedValue& v : description.derived) {
-    if (!v.group.empty() && contact_types.insert(v.group).second) create_group(file, derived_group(v.group));
-    const std::string name = derived_value(v.name, v.group);
-    if (const double* x = std::get_if<double>(&v.value)) {
-      write_dataset(file, name, *x, v.unit);
-    } else if (const std::int64_t* n = std::get_if<std::int64_t>(&v.value)) {
-      write_dataset(file, name, H5T_NATIVE_INT64, scalar_space(), n);
+  for (const v1::DerivedValue& v : description.derived) {
+    if (!v.group().empty() && contact_types.insert(v.group()).second) create_group(file, derived_group(v.group()));
+    const std::string name = derived_value(v.name(), v.group());
+    if (v.has_number()) {
+      write_dataset(file, name, v.number(), v.unit());
+    } else if (v.has_count()) {
+      const std::int64_t n = v.count();
+      write_dataset(file, name, H5T_NATIVE_INT64, scalar_space(), &n);
     } else {
-      write_dataset(file, name, std::get<std::string>(v.value));
+      write_dataset(file, name, v.text());
     }
   }
 }

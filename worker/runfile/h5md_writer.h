@@ -21,7 +21,7 @@ struct RunDescription {
   std::string creator_version;  // of pipeflow-worker
   std::string scene_given;      // text format, as read (after overrides)
   std::string scene_resolved;   // text format, with every default applied
-  std::vector<scene::DerivedValue> derived;
+  std::vector<v1::DerivedValue> derived;
   std::vector<std::string> effects;          // after the startup (or throughout)
   std::vector<std::string> startup_effects;  // during the startup; empty without one
 };

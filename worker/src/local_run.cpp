@@ -33,17 +33,6 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   return d;
 }
 
-v1::DerivedValue to_message(const scene::DerivedValue& d) {
-  v1::DerivedValue m;
-  m.set_group(d.group);
-  m.set_name(d.name);
-  if (const double* x = std::get_if<double>(&d.value)) m.set_number(*x);
-  else if (const std::int64_t* n = std::get_if<std::int64_t>(&d.value)) m.set_count(*n);
-  else m.set_text(std::get<std::string>(d.value));
-  m.set_unit(d.unit);
-  return m;
-}
-
 // Hands each sample with the statistics to a RunMonitor.
 class MonitorSink : public dem::SampleSink {
  public:
@@ -121,7 +110,7 @@ v1::RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOption
   s.set_timestep(derived.timestep);
   s.set_timestep_rule(derived.timestep_rule);
   s.set_neighbor_rebuilds(sim.neighbor_rebuilds());
-  for (const scene::DerivedValue& d : description.derived) *s.add_derived() = to_message(d);
+  s.mutable_derived()->Add(description.derived.begin(), description.derived.end());
   if (options.save_state) save_state(*options.save_state, scene.resolved, sim, options.origin);
   return s;
 }
