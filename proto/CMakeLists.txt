@@ -3,6 +3,7 @@
 add_library(pipeflow_proto
   pipeflow/v1/scene.proto
   pipeflow/v1/service.proto
+  pipeflow/v1/run_state.proto
   google/rpc/status.proto
   google/rpc/error_details.proto)
 target_link_libraries(pipeflow_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)

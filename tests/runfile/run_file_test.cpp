@@ -25,9 +25,9 @@ v1::RunSummary run_tiny(const ScratchDir& dir, const std::vector<std::string>& o
   for (const std::string& o : overrides) scene::apply_override(scene, o);
   worker::LocalRunOptions options;
   options.output = dir / "run.h5";
-  options.save_state = dir / "state.scene";
+  options.save_scene = dir / "state.scene";
   options.origin = "tiny";
-  return worker::run_local(scene::prepare_scene(scene), options);
+  return *worker::run_local(scene::prepare_scene(scene), options);
 }
 
 std::vector<hsize_t> shape_of(hid_t file, const char* path) {

@@ -1,5 +1,5 @@
 // The real pipeflow-worker binary: exit codes (0 done, 2 usage or a bad scene, 3 unstable), messages
-// that name the field, the JSON summary, and the --save-state round trip.
+// that name the field, the JSON summary, --save-scene, and a run stopped by a signal and resumed.
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
@@ -13,11 +13,13 @@
 #include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
+#include "support/h5_datasets.h"
 #include "support/test_support.h"
 
 namespace pipeflow::worker {
 namespace {
 
+using testing::expect_same_datasets;
 using testing::ScratchDir;
 
 struct Outcome {
@@ -220,12 +222,46 @@ measure { sample_interval: 0.00001 }
   EXPECT_GT(steps.back(), 0);
 }
 
-TEST(Cli, SavedStateContinuesTheRun) {
+TEST(Cli, ASignalStopsTheRunWithItsStateAndResumeFinishesItBitwise) {
+  ScratchDir dir;
+  const std::string scene = std::string(PIPEFLOW_EXAMPLES_DIR) + "/df2.5-jamming-short.scene";
+  const std::string sets = " --set run.duration=0.45 --set measure.snapshot_interval=0.05 --set measure.settle_time=0.35";
+  const Outcome whole = run_worker(dir, "run '" + scene + "' --out whole.h5 --json" + sets);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+
+  // SIGTERM half a second in (the run takes seconds): exit 4, the state saved beside the output.
+  const std::string command = "cd '" + (dir / "").string() + "' && { '" PIPEFLOW_WORKER "' run '" + scene +
+                              "' --out cut.h5" + sets + " 2>stderr.txt & pid=$!; sleep 0.5; kill -TERM $pid; wait $pid; }";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 4) << "the run was not stopped by the signal";
+  EXPECT_FALSE(std::filesystem::exists(dir / "cut.h5"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "cut.state.h5"));
+
+  const Outcome resumed = run_worker(dir, "run --resume cut.state.h5 --json");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  expect_same_datasets(dir / "whole.h5", dir / "cut.h5");
+  v1::RunSummary a = parse_summary(whole.out), b = parse_summary(resumed.out);
+  for (v1::RunSummary* s : {&a, &b}) {
+    s->clear_wall_time();
+    s->clear_particle_steps_per_second();
+  }
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+
+  // A scene and a state at once, or neither, is a usage error.
+  EXPECT_EQ(run_worker(dir, "run '" + scene + "' --resume cut.state.h5").exit_code, 2);
+  EXPECT_EQ(run_worker(dir, "run").exit_code, 2);
+  const Outcome not_a_state = run_worker(dir, "run --resume whole.h5");
+  EXPECT_EQ(not_a_state.exit_code, 2);
+  EXPECT_NE(not_a_state.err.find("not a checkpoint"), std::string::npos) << not_a_state.err;
+}
+
+TEST(Cli, SavedSceneStartsANewRunWhereTheFirstEnded) {
   ScratchDir dir;
   dir.write("tiny.scene", testing::kTinyFlowScene);
-  const Outcome first = run_worker(dir, "run tiny.scene --out first.h5 --save-state state.scene");
+  const Outcome first = run_worker(dir, "run tiny.scene --out first.h5 --save-scene state.scene");
   ASSERT_EQ(first.exit_code, 0) << first.err;
-  EXPECT_NE(first.out.find("\n  output                      first.h5\n  saved state                 state.scene\n"),
+  EXPECT_NE(first.out.find("\n  output                      first.h5\n  saved scene                 state.scene\n"),
             std::string::npos)
       << first.out;
 

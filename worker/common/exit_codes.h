@@ -11,7 +11,8 @@ enum class ExitCode : int {
                   // sweep, token or certificate file; for the client also INVALID_ARGUMENT, OUT_OF_RANGE
 
   // pipeflow-worker
-  unstable = 3,  // the run became numerically unstable
+  unstable = 3,     // the run became numerically unstable
+  interrupted = 4,  // run: stopped by a signal or --stop-at, its state saved for --resume
 
   // pipeflow: what the server answered, or how a command ended
   not_found = 3,            // NOT_FOUND: no such job or sweep

@@ -25,6 +25,11 @@ bool FlowSampler::observe(const Simulation& sim) {
   return go_on;
 }
 
+void FlowSampler::restore(State state) {
+  last_images_ = std::move(state.last_images);
+  last_time_ = state.last_time;
+}
+
 FlowSample measure_flow(const Simulation& sim, int slabs, const std::vector<int>& last_images,
                         double last_time) {
   const SceneSpec& scene = sim.scene();
@@ -89,6 +94,11 @@ bool EnergyGuard::on_sample(const FlowSample& s) {
   return true;
 }
 
+void EnergyGuard::restore(const State& state) {
+  min_balance_ = state.min_balance;
+  energy_scale_ = state.energy_scale;
+}
+
 FlowStatistics::FlowStatistics(double settle_time, JamCriterion jam, bool detect_jams)
     : settle_time_(settle_time), jam_(jam), detect_jams_(detect_jams) {}
 
@@ -112,6 +122,16 @@ bool FlowStatistics::on_sample(const FlowSample& s) {
     quiet_since_.reset();
   }
   return true;
+}
+
+void FlowStatistics::restore(const State& state) {
+  count_ = state.count;
+  sum_v_ = state.sum_v;
+  sum_q_ = state.sum_q;
+  mean_q0_ = state.mean_q0;
+  m2_q0_ = state.m2_q0;
+  quiet_since_ = state.quiet_since;
+  jam_time_ = state.jam_time;
 }
 
 double FlowStatistics::mean_axial_velocity() const { return count_ ? sum_v_ / count_ : 0; }

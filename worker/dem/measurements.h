@@ -41,6 +41,14 @@ class FlowSampler : public Observer {
   std::int64_t interval() const override { return interval_; }
   bool observe(const Simulation& sim) override;
 
+  // What the next sample depends on, for an exact restart.
+  struct State {
+    std::vector<int> last_images;  // empty before the first sample
+    double last_time = 0;
+  };
+  State state() const { return {last_images_, last_time_}; }
+  void restore(State state);
+
  private:
   std::int64_t interval_;
   int slabs_;
@@ -59,6 +67,13 @@ class EnergyGuard : public SampleSink {
  public:
   explicit EnergyGuard(double tolerance = 0.05) : tolerance_(tolerance) {}
   bool on_sample(const FlowSample& sample) override;  // throws InstabilityError
+
+  struct State {
+    std::optional<double> min_balance;
+    double energy_scale = 0;
+  };
+  State state() const { return {min_balance_, energy_scale_}; }
+  void restore(const State& state);
 
  private:
   double tolerance_;
@@ -81,6 +96,15 @@ class FlowStatistics : public SampleSink {
   std::optional<double> jam_time() const { return jam_time_; }
   // Since when |<v_z>| has stayed below the jam speed (the jam criterion counts from there); empty if not.
   std::optional<double> below_jam_speed_since() const { return quiet_since_; }
+
+  // The accumulators, for an exact restart.
+  struct State {
+    std::int64_t count = 0;
+    double sum_v = 0, sum_q = 0, mean_q0 = 0, m2_q0 = 0;
+    std::optional<double> quiet_since, jam_time;
+  };
+  State state() const { return {count_, sum_v_, sum_q_, mean_q0_, m2_q0_, quiet_since_, jam_time_}; }
+  void restore(const State& state);
 
  private:
   double settle_time_;

@@ -20,6 +20,15 @@ void NeighborList::configure(double extent, double length, double contact_distan
   reference_.clear();  // forces a build
 }
 
+void NeighborList::restore(State state) {
+  offsets_ = std::move(state.offsets);
+  entries_ = std::move(state.entries);
+  reference_ = std::move(state.reference);
+  drift_ = state.drift;
+  drift_step_ = state.drift_step;
+  builds_ = state.builds;
+}
+
 std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) const {
   // A body pressed past the wall still belongs to the outermost cell.
   auto xy_index = [&](double c) {

@@ -70,6 +70,19 @@ class NeighborList {
   const std::vector<Entry>& entries() const { return entries_; }
   std::int64_t builds() const { return builds_; }
 
+  // What a build and the drift checks leave behind, for an exact restart (dem/saved_state.h). The
+  // cells are scratch of the next build.
+  struct State {
+    std::vector<int> offsets;
+    std::vector<Entry> entries;
+    std::vector<Eigen::Vector3d> reference;
+    Eigen::Vector3d drift = Eigen::Vector3d::Zero(), drift_step = Eigen::Vector3d::Zero();
+    std::int64_t builds = 0;
+  };
+  State state() const { return {offsets_, entries_, reference_, drift_, drift_step_, builds_}; }
+  // After configure(), which it does not replace.
+  void restore(State state);
+
  private:
   std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
 

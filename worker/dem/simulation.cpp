@@ -1,8 +1,10 @@
 // Setting up a run, switching its wall, and what it reports about its state.
 #include "dem/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "dem/errors.h"
 #include "dem/kernel.h"
 #include "dem/placement.h"
 #include "dem/simulation_state.h"
@@ -14,21 +16,9 @@ using Eigen::Vector3d;
 Simulation::Simulation(const SceneSpec& scene, Derived derived, std::optional<Effects> effects_override)
     : scene_(scene), derived_(std::move(derived)), effects_override_(effects_override),
       state_(std::make_unique<SimulationState>()) {
+  set_constants();
   SimulationState& s = *state_;
   const Derived& d = derived_;
-  s.geometry.radius = d.particle_radius;
-  s.geometry.length = scene.pipe_length;
-  s.geometry.skin = scene.neighbor_skin * scene.particle_diameter;
-  s.mass = d.particle_mass;
-  s.inertia = d.particle_inertia;
-  s.inv_mass = 1.0 / d.particle_mass;
-  s.inv_inertia = 1.0 / d.particle_inertia;
-  s.dt = d.timestep;
-  s.gravity = scene.gravity * scene.gravity_direction.normalized();
-  s.overlap_limit = scene.max_overlap * d.particle_radius;
-  s.pp = d.particle_particle;
-  s.pw = d.particle_wall;
-
   const std::vector<BodyState> bodies =
       scene.bodies.empty() ? place_randomly(scene.count, d.particle_radius, d.startup_wall, scene.pipe_length,
                                             scene.radial_speed, scene.seed)
@@ -50,12 +40,95 @@ Simulation::Simulation(const SceneSpec& scene, Derived derived, std::optional<Ef
   set_wall(d.startup_wall);
 }
 
+Simulation::Simulation(const SceneSpec& scene, Derived derived, SavedState saved)
+    : scene_(scene), derived_(std::move(derived)), state_(std::make_unique<SimulationState>()) {
+  if (!fits_scene(saved))
+    throw ConfigError("the saved state (" + std::to_string(saved.x.size()) + " bodies at step " +
+                      std::to_string(saved.step) + ") does not fit the scene (" + std::to_string(derived_.particles) +
+                      " bodies, " + std::to_string(derived_.total_steps) + " steps)");
+  set_constants();
+  SimulationState& s = *state_;
+  install_wall(saved.final_wall ? derived_.wall : derived_.startup_wall);
+  s.x = std::move(saved.x);
+  s.v = std::move(saved.v);
+  s.w = std::move(saved.w);
+  s.f = std::move(saved.f);
+  s.t = std::move(saved.t);
+  s.image = std::move(saved.image);
+  s.half_step = saved.half_step;
+  s.neighbors.restore(std::move(saved.neighbors));
+  s.wall_contacts = std::move(saved.wall_contacts);
+  s.bead_lists = std::move(saved.bead_lists);
+  s.step = saved.step;
+  s.gravity_displacement = saved.gravity_displacement;
+  s.max_xi = saved.max_xi;
+  s.max_xi_body = saved.max_xi_body;
+}
+
 Simulation::~Simulation() = default;
 
-void Simulation::set_wall(const WallGeometry& wall) {
+bool Simulation::fits_scene(const SavedState& saved) const {
+  const std::size_t n = saved.x.size();
+  const auto fits = [n](std::size_t size) { return size == n; };
+  if (n != derived_.particles || !fits(saved.v.size()) || !fits(saved.w.size()) || !fits(saved.f.size()) ||
+      !fits(saved.t.size()) || !fits(saved.image.size()) || !fits(saved.wall_contacts.size()) ||
+      !fits(saved.bead_lists.size()) || !fits(saved.neighbors.reference.size()) ||
+      saved.neighbors.offsets.size() != n + 1 || saved.step < 0 || saved.step > derived_.total_steps)
+    return false;
+  // Indices that the loops follow without checks.
+  const std::vector<int>& offsets = saved.neighbors.offsets;
+  if (offsets.front() != 0 || offsets.back() != static_cast<int>(saved.neighbors.entries.size()) ||
+      !std::is_sorted(offsets.begin(), offsets.end()))
+    return false;
+  for (const NeighborList::Entry& e : saved.neighbors.entries)
+    if (e.j < 0 || e.j >= static_cast<int>(n)) return false;
+  const std::size_t beads = (saved.final_wall ? derived_.wall : derived_.startup_wall).beads.size();
+  for (const BeadList& list : saved.bead_lists)
+    for (const NeighborList::Entry& e : list.entries)
+      if (e.j < 0 || static_cast<std::size_t>(e.j) >= beads) return false;
+  return true;
+}
+
+SavedState Simulation::save_state() const {
+  const SimulationState& s = *state_;
+  SavedState saved;
+  saved.step = s.step;
+  saved.final_wall = derived_.startup_steps == 0 || s.step >= derived_.startup_steps;
+  saved.half_step = s.half_step;
+  saved.x = s.x;
+  saved.v = s.v;
+  saved.w = s.w;
+  saved.f = s.f;
+  saved.t = s.t;
+  saved.image = s.image;
+  saved.neighbors = s.neighbors.state();
+  saved.wall_contacts = s.wall_contacts;
+  saved.bead_lists = s.bead_lists;
+  saved.gravity_displacement = s.gravity_displacement;
+  saved.max_xi = s.max_xi;
+  saved.max_xi_body = s.max_xi_body;
+  return saved;
+}
+
+void Simulation::set_constants() {
   SimulationState& s = *state_;
-  // The pending half kick belongs to the forces of the old wall.
-  if (s.kernel) s.kernel->synchronise(s);
+  const Derived& d = derived_;
+  s.geometry.radius = d.particle_radius;
+  s.geometry.length = scene_.pipe_length;
+  s.geometry.skin = scene_.neighbor_skin * scene_.particle_diameter;
+  s.mass = d.particle_mass;
+  s.inertia = d.particle_inertia;
+  s.inv_mass = 1.0 / d.particle_mass;
+  s.inv_inertia = 1.0 / d.particle_inertia;
+  s.dt = d.timestep;
+  s.gravity = scene_.gravity * scene_.gravity_direction.normalized();
+  s.overlap_limit = scene_.max_overlap * d.particle_radius;
+  s.pp = d.particle_particle;
+  s.pw = d.particle_wall;
+}
+
+void Simulation::install_wall(const WallGeometry& wall) {
+  SimulationState& s = *state_;
   s.synchronised_valid = false;
   s.wall = wall;
   Geometry& g = s.geometry;
@@ -63,10 +136,17 @@ void Simulation::set_wall(const WallGeometry& wall) {
   g.bead_radius = 0.5 * wall.bead_diameter;
   s.beads = BeadGrid(wall.beads, g.length, g.radius + g.bead_radius + g.skin);
   s.pb = bead_params(scene_, derived_, wall);
-  for (BeadList& list : s.bead_lists) list = BeadList{};  // bead k of another texture is another bead
   s.effects = effects_override_.value_or(Effects::for_scene(scene_, wall));
   s.kernel = make_kernel(s.effects);
   s.neighbors.configure(g.wall_radius, g.length, 2.0 * g.radius, g.skin);
+}
+
+void Simulation::set_wall(const WallGeometry& wall) {
+  SimulationState& s = *state_;
+  // The pending half kick belongs to the forces of the old wall.
+  if (s.kernel) s.kernel->synchronise(s);
+  install_wall(wall);
+  for (BeadList& list : s.bead_lists) list = BeadList{};  // bead k of another texture is another bead
   s.neighbors.build(s.x, s.image);
   s.kernel->compute_forces(s, 0.0);
 }

@@ -2,6 +2,7 @@
 // One DEM run of spheres in a periodic vertical pipe: state, derived constants and the time loop.
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "dem/contact_params.h"
 #include "dem/observer.h"
+#include "dem/saved_state.h"
 #include "dem/scene_spec.h"
 #include "dem/texture.h"
 
@@ -69,6 +71,9 @@ class Simulation {
   // The same with derive(scene) given: a caller that derived the scene to check it (the worker's scene
   // preparation) passes the result on, so that a run derives once.
   Simulation(const SceneSpec& scene, Derived derived, std::optional<Effects> effects_override = {});
+  // Continues a run from save_state() of a Simulation of the same scene (ConfigError when the state
+  // does not fit the scene): what follows is bitwise what would have followed in that Simulation.
+  Simulation(const SceneSpec& scene, Derived derived, SavedState saved);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
@@ -97,6 +102,8 @@ class Simulation {
   double max_overlap() const;                   // largest xi / R in the last force evaluation
   std::int64_t neighbor_rebuilds() const;
 
+  SavedState save_state() const;
+
   // Advances by `steps` velocity-Verlet steps. Throws InstabilityError on NaN/Inf or an overlap beyond
   // scene.max_overlap.
   void advance(std::int64_t steps);
@@ -104,18 +111,37 @@ class Simulation {
   void set_wall(const WallGeometry& wall);
 
  private:
+  void set_constants();
+  bool fits_scene(const SavedState& saved) const;
+  // The wall's beads, contact constants, kernel and neighbour grid, without building anything.
+  void install_wall(const WallGeometry& wall);
+
   SceneSpec scene_;
   Derived derived_;
   std::optional<Effects> effects_override_;
   std::unique_ptr<SimulationState> state_;
 };
 
+// Where a run may stop before its end to be continued later (checkpoints, preemption).
+struct RunControl {
+  // The Simulation was built from a saved state: the observers saw its step before it was saved, so
+  // they are started but do not observe it again.
+  bool resumed = false;
+  // Steps between pause points; 0: no pause points but the observers' steps.
+  std::int64_t pause_every = 0;
+  // At every pause point and after every observation step, once the observers are done with it.
+  // Returning false pauses the run there: it returns with the state as it is, without a last
+  // observation and without the observers' finish(), ready for save_state().
+  std::function<bool(const Simulation&)> at_pause_point;
+};
+
 struct RunOutcome {
   bool stopped_by_observer = false;  // e.g. jammed
+  bool paused = false;               // RunControl::at_pause_point asked to stop
 };
 
 // Runs the simulation to the scene's duration: the startup phase, the switch of wall, and the
 // observers at their intervals (and once at the start and at the end).
-RunOutcome run(Simulation& sim, const std::vector<Observer*>& observers);
+RunOutcome run(Simulation& sim, const std::vector<Observer*>& observers, const RunControl& control = {});
 
 }  // namespace pipeflow::dem

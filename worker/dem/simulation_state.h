@@ -9,6 +9,7 @@
 #include "dem/bead_grid.h"
 #include "dem/contact_params.h"
 #include "dem/neighbor_list.h"
+#include "dem/saved_state.h"
 #include "dem/simulation.h"
 #include "dem/texture.h"
 
@@ -20,19 +21,6 @@ class Kernel;
 // forces (doubles too) cannot force the compiler to reload them.
 struct Geometry {
   double length = 0, radius = 0, wall_radius = 0, bead_radius = 0, skin = 0;
-};
-
-struct WallContact {
-  bool touching = false;
-  Eigen::Vector3d shear = Eigen::Vector3d::Zero();
-};
-// The beads a body may touch while it stays within a skin of `reference`: beads are fixed, so each
-// body's list is rebuilt on its own when that body has moved.
-struct BeadList {
-  bool valid = false;
-  bool touching = false;  // some entry touched at the last force evaluation
-  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
-  std::vector<NeighborList::Entry> entries;  // j is the bead's index
 };
 
 struct SimulationState {

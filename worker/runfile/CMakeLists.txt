@@ -6,5 +6,5 @@ pipeflow_room_includes(pipeflow_run_file)
 target_link_libraries(pipeflow_run_file PRIVATE HDF5::HDF5)
 
 # Writing it from observers on the core's time loop.
-add_library(pipeflow_h5md h5md_writer.cpp)
+add_library(pipeflow_h5md h5md_writer.cpp checkpoint.cpp)
 target_link_libraries(pipeflow_h5md PUBLIC pipeflow_scene pipeflow_run_file PRIVATE HDF5::HDF5)

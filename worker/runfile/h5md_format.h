@@ -15,6 +15,8 @@
 //                            {step, time, value[T,slabs]}
 //   parameters/              scene_given, scene (text format), effects, startup_effects,
 //                            derived/<name> and derived/<contact type>/<name> (scalars, attribute unit)
+//   checkpoint/              only in a checkpoint (checkpoint.h): attributes version, code, step,
+//                            time; state, the bytes of a pipeflow.v1.RunState (proto/.../run_state.proto)
 //
 // Paths are relative to the root group.
 #include <string>
@@ -104,5 +106,14 @@ inline std::string derived_group(std::string_view contact_type) { return path_in
 inline std::string derived_value(std::string_view name, std::string_view contact_type = {}) {
   return path_in(contact_type.empty() ? std::string(kDerived) : derived_group(contact_type), name);
 }
+
+// A checkpoint's state, in a copy of the run file so far. Raise the version whenever a reader of the
+// old state would misread the new one.
+inline constexpr const char* kCheckpoint = "checkpoint";
+inline constexpr int kCheckpointFormatVersion = 1;
+inline constexpr const char* kCheckpointState = "checkpoint/state";
+inline constexpr const char* kCheckpointCode = "code";
+inline constexpr const char* kCheckpointStep = "step";
+inline constexpr const char* kCheckpointTime = "time";
 
 }  // namespace pipeflow::runfile

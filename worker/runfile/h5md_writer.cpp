@@ -119,6 +119,15 @@ class GrowingDataset {
         "create dataset " + name};
   }
 
+  // An existing dataset, to append to (a run continued from a checkpoint).
+  GrowingDataset(hid_t parent, const std::string& name, hid_t type) : name_(name), type_(type) {
+    dataset_ = {H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "open dataset " + name};
+    const h5::Dataspace space(H5Dget_space(dataset_.get()), "get the dataspace of " + name);
+    dims_.resize(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
+    if (dims_.empty() || H5Sget_simple_extent_dims(space.get(), dims_.data(), nullptr) < 0)
+      throw h5::Error("HDF5: " + name + " is not a growing dataset");
+  }
+
   void append(const void* row) {
     std::vector<hsize_t> start(dims_.size(), 0), count = dims_;
     start[0] = dims_[0];
@@ -166,6 +175,17 @@ class ElementGroup {
     GrowingDataset& value = values_.emplace_back(group.get(), kValue, type, row_shape);
     if (!unit.empty()) write_attribute(value.id(), kUnitAttribute, unit);
     return value;
+  }
+
+  // The element as an earlier run left it in the file.
+  GrowingDataset& open(const std::string& name, hid_t type) {
+    const h5::Group& group = groups_.emplace_back(
+        H5Gopen2(parent_, name.c_str(), H5P_DEFAULT), "open group " + name);
+    if (!step_) {
+      step_.emplace(group.get(), kStep, H5T_NATIVE_INT64);
+      time_.emplace(group.get(), kTime, H5T_NATIVE_DOUBLE);
+    }
+    return values_.emplace_back(group.get(), kValue, type);
   }
 
   void append_time(std::int64_t step, double time) {
@@ -273,6 +293,7 @@ struct H5mdWriter::File {
   std::size_t slabs;
   std::chrono::steady_clock::time_point last_flush = std::chrono::steady_clock::now();
 
+  // A new file.
   File(const std::filesystem::path& path, const dem::Simulation& sim, const RunDescription& description)
       : file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string()),
         particles(create_group(file.get(), kParticles)),
@@ -304,6 +325,25 @@ struct H5mdWriter::File {
 
     write_parameters(file.get(), description);
   }
+
+  // The file of a run so far, to go on with.
+  File(const std::filesystem::path& path, const dem::Simulation& sim)
+      : file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "open " + path.string()),
+        particles(H5Gopen2(file.get(), kParticles, H5P_DEFAULT), std::string("open group ") + kParticles),
+        grains(H5Gopen2(file.get(), kGrains, H5P_DEFAULT), std::string("open group ") + kGrains),
+        observables(H5Gopen2(file.get(), kObservables, H5P_DEFAULT), std::string("open group ") + kObservables),
+        snapshots(grains.get()),
+        samples(observables.get()),
+        slabs(static_cast<std::size_t>(sim.derived().slabs)) {
+    position = &snapshots.open(kPosition, H5T_NATIVE_DOUBLE);
+    velocity = &snapshots.open(kVelocity, H5T_NATIVE_DOUBLE);
+    angular_velocity = &snapshots.open(kAngularVelocity, H5T_NATIVE_DOUBLE);
+    image = &snapshots.open(kImage, H5T_NATIVE_INT);
+    for (const ScalarSeries& series : kScalarSeries)
+      scalar_values.push_back(&samples.open(series.name, H5T_NATIVE_DOUBLE));
+    for (const FieldSeries& series : kFieldSeries)
+      field_values.push_back(&samples.open(series.name, H5T_NATIVE_DOUBLE));
+  }
 };
 
 H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim,
@@ -312,6 +352,14 @@ H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim,
   // The exceptions name the failed call; HDF5's own error stack on stderr would only bury that message.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   file_ = std::make_unique<File>(partial_path_, sim, description);
+}
+
+H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, std::int64_t snapshot_steps,
+                       const State& resumed)
+    : path_(std::move(path)), partial_path_(partial_path_for(path_)), snapshot_steps_(snapshot_steps),
+      last_snapshot_step_(resumed.last_snapshot_step) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_ = std::make_unique<File>(partial_path_, sim);
 }
 
 H5mdWriter::~H5mdWriter() = default;
@@ -355,14 +403,16 @@ bool H5mdWriter::on_sample(const dem::FlowSample& sample) {
 }
 
 void H5mdWriter::flush_now_and_then() {
-  const auto now = std::chrono::steady_clock::now();
-  if (now - file_->last_flush < kFlushEvery) return;
+  if (std::chrono::steady_clock::now() - file_->last_flush >= kFlushEvery) flush();
+}
+
+void H5mdWriter::flush() {
   check(H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL), "flush " + partial_path_.string());
-  file_->last_flush = now;
+  file_->last_flush = std::chrono::steady_clock::now();
 }
 
 void H5mdWriter::commit() {
-  check(H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL), "flush " + partial_path_.string());
+  flush();
   file_.reset();
   std::filesystem::rename(partial_path_, path_);
 }

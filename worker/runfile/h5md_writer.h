@@ -32,6 +32,14 @@ class H5mdWriter : public dem::Observer, public dem::SampleSink {
   // Snapshots are taken every snapshot_steps steps (0: the final state only).
   H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, const RunDescription& description,
              std::int64_t snapshot_steps);
+  // What the writer's next calls depend on, for an exact restart.
+  struct State {
+    std::int64_t last_snapshot_step = -1;
+  };
+  State state() const { return {last_snapshot_step_}; }
+  // Goes on with the file of a run so far, already at partial_path() (a checkpoint's copy of it).
+  H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, std::int64_t snapshot_steps,
+             const State& resumed);
   // Closes the file; without commit() it stays under partial_path() with what was written.
   ~H5mdWriter() override;
   H5mdWriter(const H5mdWriter&) = delete;
@@ -42,6 +50,8 @@ class H5mdWriter : public dem::Observer, public dem::SampleSink {
   void finish(const dem::Simulation& sim) override;
   bool on_sample(const dem::FlowSample& sample) override;
 
+  // Writes everything so far to the file, so that a copy of it is a valid file (a checkpoint).
+  void flush();
   // Closes the file and renames it to its final path.
   void commit();
   const std::filesystem::path& partial_path() const { return partial_path_; }

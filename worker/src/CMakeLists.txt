@@ -4,7 +4,7 @@
 add_library(pipeflow_local_run
   local_run.cpp
   progress_bar.cpp
-  state_file.cpp)
+  state_scene.cpp)
 target_include_directories(pipeflow_local_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md)
 
@@ -12,7 +12,8 @@ add_executable(pipeflow-worker
   main.cpp
   run_command.cpp
   serve_command.cpp
+  stop_signals.cpp
   service_connection.cpp
   job_attempt.cpp)
-target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run pipeflow_summary pipeflow_common CLI11::CLI11)
+target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run pipeflow_h5md pipeflow_summary pipeflow_common CLI11::CLI11)
 set_target_properties(pipeflow-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

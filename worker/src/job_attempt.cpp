@@ -35,7 +35,7 @@ void JobAttempt::log(const std::string& line) {
   log_ << assignment_.job_id() << ": " << line << std::endl;
 }
 
-bool JobAttempt::on_sample(const dem::FlowSample& sample, const dem::FlowStatistics& statistics) {
+bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, const dem::FlowStatistics& statistics) {
   const auto now = std::chrono::steady_clock::now();
   std::lock_guard lock(mutex_);
   progress_.set_step(sample.step);
@@ -54,7 +54,7 @@ bool JobAttempt::on_sample(const dem::FlowSample& sample, const dem::FlowStatist
   else progress_.clear_below_jam_speed_since();
 
   v1::FieldRow& row = rows_.emplace_back();
-  row.set_sample(rows_.size() - 1);
+  row.set_sample(index);
   row.set_time(sample.time);
   row.mutable_packing_fraction()->Add(sample.packing_fraction.begin(), sample.packing_fraction.end());
   row.mutable_slab_mass_flux()->Add(sample.slab_mass_flux.begin(), sample.slab_mass_flux.end());
@@ -228,7 +228,7 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
     LocalRunOptions options;
     options.output = output;
     options.monitor = this;
-    *end.mutable_summary() = run_local(*prepared, options);
+    *end.mutable_summary() = *run_local(*prepared, options);
     file = output;
   } catch (const scene::SceneError& e) {
     end = failure(v1::BAD_SCENE, e.what());

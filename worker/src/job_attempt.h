@@ -22,7 +22,7 @@ class JobAttempt : public RunMonitor {
   // Runs the job and uploads its outcome; never throws (what goes wrong is the job's failure or logged).
   void execute();
 
-  bool on_sample(const dem::FlowSample& sample, const dem::FlowStatistics& statistics) override;
+  bool on_sample(std::uint64_t index, const dem::FlowSample& sample, const dem::FlowStatistics& statistics) override;
 
  private:
   enum class Stop { none, cancelled, abandoned };

@@ -9,7 +9,8 @@
 #include "runfile/h5md_writer.h"
 #include "progress_bar.h"
 #include "scene/scene_file.h"
-#include "state_file.h"
+#include "runfile/checkpoint.h"
+#include "state_scene.h"
 
 namespace pipeflow::worker {
 
@@ -23,7 +24,7 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   const char* user = std::getenv("USER");
   runfile::RunDescription d;
   d.author = user != nullptr ? user : "unknown";
-  d.creator_version = PIPEFLOW_VERSION;
+  d.creator_version = code_identity();
   d.scene_given = scene::print_scene(scene.given);
   d.scene_resolved = scene::print_scene(scene.resolved);
   d.derived = scene::derived_values(scene.derived);
@@ -33,69 +34,129 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   return d;
 }
 
-// Hands each sample with the statistics to a RunMonitor.
+// Counts the samples and hands each with the statistics to a RunMonitor, if any.
 class MonitorSink : public dem::SampleSink {
  public:
-  MonitorSink(RunMonitor& monitor, const dem::FlowStatistics& statistics)
-      : monitor_(monitor), statistics_(statistics) {}
-  bool on_sample(const dem::FlowSample& sample) override { return monitor_.on_sample(sample, statistics_); }
+  MonitorSink(RunMonitor* monitor, const dem::FlowStatistics& statistics, std::uint64_t samples)
+      : monitor_(monitor), statistics_(statistics), samples_(samples) {}
+  bool on_sample(const dem::FlowSample& sample) override {
+    const std::uint64_t index = samples_++;
+    return monitor_ == nullptr || monitor_->on_sample(index, sample, statistics_);
+  }
+  std::uint64_t samples() const { return samples_; }
 
  private:
-  RunMonitor& monitor_;
+  RunMonitor* monitor_;
   const dem::FlowStatistics& statistics_;
+  std::uint64_t samples_;
 };
+
+// The checkpoint's scene and code must be the run's: another scene's state, or one that other code
+// wrote, would not continue the same trajectory.
+void check_checkpoint(const std::filesystem::path& checkpoint, const scene::PreparedScene& scene) {
+  const runfile::CheckpointInfo info = runfile::read_checkpoint_info(checkpoint);
+  if (info.code != code_identity())
+    throw runfile::CheckpointError(checkpoint.string() + " was written by pipeflow code " + info.code +
+                                   ", this is code " + code_identity() +
+                                   ": it would not continue the same trajectory");
+  if (info.scene_resolved != scene::print_scene(scene.resolved))
+    throw runfile::CheckpointError(checkpoint.string() + " is a checkpoint of another scene");
+}
 }  // namespace
+
+std::string code_identity() { return PIPEFLOW_VERSION; }
 
 std::filesystem::path partial_output_path(const std::filesystem::path& output) {
   return runfile::H5mdWriter::partial_path_for(output);
 }
 
-v1::RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options) {
+std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const LocalRunOptions& options) {
+  std::optional<runfile::RunCheckpoint> resumed;
+  if (options.resume) {
+    check_checkpoint(*options.resume, scene);
+    resumed = runfile::resume_from(*options.resume, partial_output_path(options.output));
+  }
   // The core places the particles here and refuses a fill it cannot place: a bad scene.
   std::optional<dem::Simulation> constructed;
   try {
-    constructed.emplace(scene.spec, scene.derived);
+    if (resumed) constructed.emplace(scene.spec, scene.derived, std::move(resumed->simulation));
+    else constructed.emplace(scene.spec, scene.derived);
   } catch (const dem::ConfigError& e) {
+    if (resumed) throw runfile::CheckpointError(options.resume->string() + ": " + e.what());
     throw scene::SceneError("particles", e.what());
   }
   dem::Simulation& sim = *constructed;
   const dem::Derived& derived = sim.derived();
   const runfile::RunDescription description = describe(scene);
 
-  runfile::H5mdWriter writer(options.output, sim, description,
-                    steps_between(scene.spec.snapshot_interval, derived.timestep));
+  const std::int64_t snapshot_steps = steps_between(scene.spec.snapshot_interval, derived.timestep);
+  std::optional<runfile::H5mdWriter> opened;
+  if (resumed) opened.emplace(options.output, sim, snapshot_steps, resumed->writer);
+  else opened.emplace(options.output, sim, description, snapshot_steps);
+  runfile::H5mdWriter& writer = *opened;
   // Without gravity nothing drives a flow, so a still packing is not a jam.
   dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/scene.spec.gravity != 0);
   dem::EnergyGuard energy_guard;
+  MonitorSink monitor(options.monitor, statistics, resumed ? resumed->samples : 0);
   // The writer first, so that the file holds the sample on which the energy guard stops a run.
-  std::vector<dem::SampleSink*> sinks{&writer, &energy_guard, &statistics};
-  std::optional<MonitorSink> monitor;
-  if (options.monitor != nullptr) sinks.push_back(&monitor.emplace(*options.monitor, statistics));
-  dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs, sinks);
+  dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs,
+                           {&writer, &energy_guard, &statistics, &monitor});
+  if (resumed) {
+    statistics.restore(resumed->statistics);
+    energy_guard.restore(resumed->energy_guard);
+    sampler.restore(std::move(resumed->sampler));
+  }
   std::vector<dem::Observer*> observers{&sampler, &writer};
   std::optional<ProgressBar> progress;
   if (options.log != nullptr) observers.push_back(&progress.emplace(*options.log, options.interactive, sim));
 
+  const double earlier_wall_time = resumed ? resumed->wall_time : 0;
   const auto started = std::chrono::steady_clock::now();
+  auto wall_time = [&] {
+    return earlier_wall_time + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  dem::RunControl control;
+  control.resumed = resumed.has_value();
+  if (options.pauses != nullptr) {
+    control.pause_every = kPauseEvery;
+    control.at_pause_point = [&](const dem::Simulation& at) {
+      const RunPauses::Action action = options.pauses->at_pause_point(at);
+      if (action == RunPauses::Action::go_on) return true;
+      writer.flush();
+      const runfile::RunCheckpoint state{at.save_state(), sampler.state(),  energy_guard.state(), statistics.state(),
+                                         writer.state(),  monitor.samples(), wall_time()};
+      const std::uintmax_t bytes =
+          runfile::write_checkpoint(options.checkpoint, writer.partial_path(), state, code_identity(), at.time());
+      options.pauses->checkpoint_written(at, bytes);
+      return action == RunPauses::Action::checkpoint;
+    };
+  }
   dem::RunOutcome outcome;
   try {
-    outcome = dem::run(sim, observers);
+    outcome = dem::run(sim, observers, control);
   } catch (const dem::InstabilityError&) {
     writer.finish(sim);  // the state that failed, for inspection
     if (options.log != nullptr)
       *options.log << "\nthe data written so far is in " << writer.partial_path().string() << '\n';
     throw;
   }
-  const double wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (outcome.paused) {
+    const std::filesystem::path partial = writer.partial_path();
+    opened.reset();
+    std::filesystem::remove(partial);  // the checkpoint holds all of it
+    return std::nullopt;
+  }
+  const double total_wall_time = wall_time();
   writer.commit();
 
   v1::RunSummary s;
   s.set_particles(sim.size());
   s.set_steps(sim.step());
   s.set_simulated_time(sim.time());
-  s.set_wall_time(wall_time);
-  s.set_particle_steps_per_second(
-      wall_time > 0 ? static_cast<double>(s.particles()) * static_cast<double>(s.steps()) / wall_time : 0);
+  s.set_wall_time(total_wall_time);
+  s.set_particle_steps_per_second(total_wall_time > 0 ? static_cast<double>(s.particles()) *
+                                                            static_cast<double>(s.steps()) / total_wall_time
+                                                      : 0);
   s.set_samples(statistics.samples());
   s.set_settle_time(derived.settle_time);
   s.set_mean_axial_velocity(statistics.mean_axial_velocity());
@@ -111,7 +172,7 @@ v1::RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOption
   s.set_timestep_rule(derived.timestep_rule);
   s.set_neighbor_rebuilds(sim.neighbor_rebuilds());
   s.mutable_derived()->Add(description.derived.begin(), description.derived.end());
-  if (options.save_state) save_state(*options.save_state, scene.resolved, sim, options.origin);
+  if (options.save_scene) save_state_scene(*options.save_scene, scene.resolved, sim, options.origin);
   return s;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // One run of a prepared scene on this machine: the core's time loop with the flow sampler, the
-// statistics, the energy guard, the HDF5 writer and a progress bar as observers.
+// statistics, the energy guard, the HDF5 writer and a progress bar as observers; from the start or
+// from a checkpoint, with checkpoints on the way when asked.
 #include <filesystem>
 #include <optional>
 #include <ostream>
@@ -15,26 +16,52 @@ namespace pipeflow::worker {
 class RunMonitor {
  public:
   virtual ~RunMonitor() = default;
-  // Each sample, after the statistics have taken it. Returns false to stop the run (cancelled).
-  virtual bool on_sample(const dem::FlowSample& sample, const dem::FlowStatistics& statistics) = 0;
+  // Each sample, numbered from 0 over the whole run (a resumed run goes on with the next number), after
+  // the statistics have taken it. Returns false to stop the run (cancelled).
+  virtual bool on_sample(std::uint64_t index, const dem::FlowSample& sample, const dem::FlowStatistics& statistics) = 0;
 };
+
+// Decides at the run's pause points (every kPauseEvery steps) whether to write a checkpoint, and
+// whether to stop there: a signal, a periodic checkpoint, --stop-at.
+class RunPauses {
+ public:
+  enum class Action {
+    go_on,
+    checkpoint,  // write a checkpoint and go on
+    pause,       // write a checkpoint and stop: the run ends paused, its output unfinished
+  };
+  virtual ~RunPauses() = default;
+  virtual Action at_pause_point(const dem::Simulation& sim) = 0;
+  // The checkpoint is whole at LocalRunOptions::checkpoint (bytes long), e.g. to be uploaded.
+  virtual void checkpoint_written(const dem::Simulation&, std::uintmax_t /*bytes*/) {}
+};
+// Steps between pause points: at most this many steps pass between a signal and the checkpoint.
+inline constexpr std::int64_t kPauseEvery = 100;
 
 struct LocalRunOptions {
   std::filesystem::path output;                     // the HDF5 file
-  std::optional<std::filesystem::path> save_state;  // the final state as a scene
-  std::string origin;                               // the scene's name, for the saved state
+  std::optional<std::filesystem::path> save_scene;  // the final state as a scene (state_scene.h)
+  std::optional<std::filesystem::path> resume;      // a checkpoint of this scene to go on from
+  std::filesystem::path checkpoint;                 // where checkpoints are written (with pauses)
+  RunPauses* pauses = nullptr;                      // or no pause points
+  std::string origin;                               // the scene's name, for the saved scene
   std::ostream* log = nullptr;                      // progress bar and notes (stderr), or none
   bool interactive = false;                         // log is a terminal: redraw the bar in place
   RunMonitor* monitor = nullptr;                    // or none
 };
 
-// Writes options.output (and options.save_state) and returns the summary. Throws SceneError when the
-// core cannot set the scene up (a fill fraction that cannot be placed), dem::InstabilityError when the
-// run becomes unstable (the output stays under its partial name, with the samples so far and a
-// snapshot of the state that failed).
-v1::RunSummary run_local(const scene::PreparedScene& scene, const LocalRunOptions& options);
+// Writes options.output (and options.save_scene) and returns the summary; returns nothing when the run
+// paused (RunPauses::Action::pause), its state then in options.checkpoint and no output written.
+// Throws SceneError when the core cannot set the scene up (a fill fraction that cannot be placed),
+// runfile::CheckpointError for a checkpoint of another scene or code, dem::InstabilityError when the run
+// becomes unstable (the output stays under its partial name, with the samples so far and a snapshot of
+// the state that failed).
+std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const LocalRunOptions& options);
 
 // Where run_local leaves the output of a run that became unstable.
 std::filesystem::path partial_output_path(const std::filesystem::path& output);
+
+// The identity of the code that computes trajectories, which checkpoints and results are keyed by.
+std::string code_identity();
 
 }  // namespace pipeflow::worker

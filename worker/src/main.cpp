@@ -1,6 +1,6 @@
 // pipeflow-worker: runs DEM simulations of granular flow in vertical pipes. Each subcommand lives in
 // its own file; main maps errors to the exit codes the three programs share (common/exit_codes.h):
-// 0 done, 2 bad input (usage, a bad scene), 3 numerically unstable, 1 other.
+// 0 done, 2 bad input (usage, a bad scene), 3 numerically unstable, 4 interrupted (run), 1 other.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -8,6 +8,7 @@
 #include "common/exit_codes.h"
 #include "dem/errors.h"
 #include "run_command.h"
+#include "runfile/checkpoint.h"
 #include "serve_command.h"
 #include "scene/scene_error.h"
 
@@ -23,11 +24,16 @@ int main(int argc, char** argv) {
   pipeflow::worker::add_serve_command(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a subcommand's own exit status (run: interrupted)
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? exit_status(ExitCode::ok)
                             : exit_status(ExitCode::bad_input);  // --help is a success, usage errors are not
   } catch (const pipeflow::scene::SceneError& e) {
     std::cerr << e.what() << '\n';
+    return exit_status(ExitCode::bad_input);
+  } catch (const pipeflow::runfile::CheckpointError& e) {
+    std::cerr << "bad state: " << e.what() << '\n';
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::ConfigError& e) {
     std::cerr << "bad scene: " << e.what() << '\n';

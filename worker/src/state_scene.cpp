@@ -1,4 +1,4 @@
-#include "state_file.h"
+#include "state_scene.h"
 
 #include <cstdio>
 #include <fstream>
@@ -34,7 +34,7 @@ v1::Scene state_scene(const v1::Scene& resolved, const dem::Simulation& sim) {
 }
 }  // namespace
 
-void save_state(const std::filesystem::path& path, const v1::Scene& resolved, const dem::Simulation& sim,
+void save_state_scene(const std::filesystem::path& path, const v1::Scene& resolved, const dem::Simulation& sim,
                 const std::string& origin) {
   const std::string text = scene::print_scene(state_scene(resolved, sim));
 
