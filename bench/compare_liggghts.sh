@@ -6,7 +6,7 @@
 #
 # For each case (bench/scenes/pipe_df3.5.scene: Df = 3.5, Vf = 0.15, N = 2297, L = 1 m, smooth wall;
 # bench/scenes/pipe_df3.5_helix.scene: the same with a helix of wavelength 25 mm, 1760 beads):
-#   1. pipeflow runs the scene to a steady state and saves it (--save-state), cached under
+#   1. pipeflow runs the scene to a steady state and saves it (--save-scene), cached under
 #      $BUILD_DIR/bench-state/ and reused while the scene file is unchanged (--fresh recomputes);
 #   2. pipeflow_state_to_liggghts turns that state into a LIGGGHTS data file and a pipeflow scene of
 #      exactly N steps from the same bodies;
@@ -171,7 +171,7 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
   if [ "$fresh" -eq 1 ] || [ ! -s "$state" ]; then
     echo "  [$name] running $scene to its steady state (cached as $state) ..." >&2
     local t0=$SECONDS
-    if ! "$worker" run "$scene" --save-state "$state.tmp" --out "$cache/$name.h5" --json \
+    if ! "$worker" run "$scene" --save-scene "$state.tmp" --out "$cache/$name.h5" --json \
         >"$cache/$name.summary.json" \
         2>"$cache/$name.log"; then
       echo "compare_liggghts.sh: the steady-state run failed; see $cache/$name.log" >&2

@@ -1,5 +1,5 @@
 // Prepares one timed benchmark run from a pipeflow state, the same for pipeflow and for LIGGGHTS 3.8.
-// The state is a Scene with explicit bodies (what `pipeflow-worker run --save-state` writes). From it
+// The state is a Scene with explicit bodies (what `pipeflow-worker run --save-scene` writes). From it
 // this writes
 //   --data FILE   a LIGGGHTS `read_data` file: grains of type 1 with their velocities and angular
 //                 velocities, the texture beads as particles of type 2 (frozen by bench/liggghts/pipe.in);
