@@ -43,6 +43,12 @@ void print_for_people(std::ostream& out, const v1::Job& job) {
   row("failed attempts",
       std::to_string(job.attempts()) + " of at most " + std::to_string(job.max_attempts()));
   row("worker", job.worker_id());
+  if (job.releases() > 0)
+    row("handed back", std::to_string(job.releases()) + (job.releases() == 1 ? " time" : " times") +
+                           " by a stopping worker");
+  if (job.has_checkpoint_step())
+    row("checkpoint", formatted("step %llu (t = %.4g s), the next attempt resumes from it",
+                                static_cast<unsigned long long>(job.checkpoint_step()), job.checkpoint_time()));
   row("submitted", time(job.submitted_at()));
   row("started", time(job.started_at()));
   row("finished", time(job.finished_at()));

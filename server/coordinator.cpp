@@ -5,14 +5,18 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <set>
 
 namespace pipeflow::server {
 
 Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions& options) {
   std::error_code error;
   const std::filesystem::path results = options.data_dir / "results";
-  std::filesystem::create_directories(results, error);
-  if (error) return Status(StatusCode::failed_precondition, "cannot create " + results.string() + ": " + error.message());
+  const std::filesystem::path checkpoints = options.data_dir / "checkpoints";
+  for (const std::filesystem::path& dir : {results, checkpoints}) {
+    std::filesystem::create_directories(dir, error);
+    if (error) return Status(StatusCode::failed_precondition, "cannot create " + dir.string() + ": " + error.message());
+  }
   // One server per data directory: the lock is the kernel's, so it goes with the process however it ends.
   const std::filesystem::path lock_path = options.data_dir / "server.lock";
   const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -28,6 +32,13 @@ Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions&
   if (!store.ok()) {
     ::close(lock);
     return store.status();
+  }
+  // Checkpoints that no job names: cut off, replaced or of a job that finished before a crash.
+  const auto kept = store->checkpoint_paths();
+  if (kept.ok()) {
+    const std::set<std::string> named(kept->begin(), kept->end());
+    for (const auto& entry : std::filesystem::directory_iterator(checkpoints, error))
+      if (!named.contains("checkpoints/" + entry.path().filename().string())) std::filesystem::remove(entry.path(), error);
   }
   return std::unique_ptr<Coordinator>(new Coordinator(std::move(store).value(), options, lock));
 }
@@ -79,6 +90,11 @@ void Coordinator::maintain() {
     for (const JobId job : *requeued)
       std::cerr << "pipeflow-server: " << to_string(job) << " requeued: its worker stopped heartbeating\n";
     if (!requeued->empty()) queued_.notify_all();
+    // A finished job needs its checkpoint no more.
+    if (const auto done = store_.take_finished_checkpoints(); done.ok()) {
+      std::error_code ignored;
+      for (const std::string& path : *done) std::filesystem::remove(options_.data_dir / path, ignored);
+    }
   }
 }
 

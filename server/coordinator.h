@@ -1,7 +1,8 @@
 #pragma once
 // The server's state behind both services: the job store (one connection, used by one caller at a
-// time), the directory of result files, the live view of running jobs, and the wake-up of workers
-// waiting for a job. A maintenance thread requeues the jobs of workers that stopped heartbeating.
+// time), the directories of result files and checkpoints, the live view of running jobs, and the wake-up
+// of workers waiting for a job. A maintenance thread requeues the jobs of workers that stopped
+// heartbeating and removes the checkpoints of finished jobs.
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -18,7 +19,7 @@
 namespace pipeflow::server {
 
 struct CoordinatorOptions {
-  std::filesystem::path data_dir;  // holds pipeflow.db and results/
+  std::filesystem::path data_dir;  // holds pipeflow.db, results/ and checkpoints/
   JobStore::Options store;
   std::chrono::seconds lease{20};  // of an attempt; workers heartbeat every quarter of it
   std::string code_version;
@@ -27,7 +28,8 @@ struct CoordinatorOptions {
 class Coordinator {
  public:
   // Creates the data directory if needed, locks it (FAILED_PRECONDITION when another server holds it),
-  // removes uploads a crash cut off, opens the database and starts the maintenance thread.
+  // removes uploads a crash cut off and checkpoints no job names, opens the database and starts the
+  // maintenance thread.
   static Result<std::unique_ptr<Coordinator>> open(const CoordinatorOptions& options);
   ~Coordinator();
   Coordinator(const Coordinator&) = delete;

@@ -19,6 +19,8 @@ google::protobuf::Timestamp to_message(Timestamp time) {
   return TimeUtil::MillisecondsToTimestamp(time.time_since_epoch().count());
 }
 
+}  // namespace
+
 v1::JobState to_message(JobState state) {
   switch (state) {
     case JobState::queued: return v1::QUEUED;
@@ -29,8 +31,6 @@ v1::JobState to_message(JobState state) {
   }
   return v1::JOB_STATE_UNSPECIFIED;
 }
-
-}  // namespace
 
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options) {
   v1::Job message;
@@ -60,6 +60,11 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
   if (const auto progress = live.progress(job.id)) *message.mutable_progress() = *progress;
   if (const auto summary = summary_of(job)) *message.mutable_summary() = *summary;
   if (job.failure_reason) *message.mutable_failure() = failure_from_text(*job.failure_reason);
+  if (job.checkpoint_step) {
+    message.set_checkpoint_step(static_cast<std::uint64_t>(*job.checkpoint_step));
+    message.set_checkpoint_time(job.checkpoint_time);
+  }
+  message.set_releases(static_cast<std::uint32_t>(job.releases));
   if (job.result_path) {
     std::error_code error;
     const auto size = std::filesystem::file_size(options.data_dir / *job.result_path, error);

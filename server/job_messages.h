@@ -19,6 +19,7 @@ struct JobMessageOptions {
 };
 
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options);
+v1::JobState to_message(JobState state);
 
 // Summaries and failures are stored as the JSON of their messages.
 std::string to_json(const google::protobuf::Message& message);

@@ -35,7 +35,11 @@ CREATE TABLE jobs (
   result_of INTEGER REFERENCES jobs(id),
   latest_attempt INTEGER REFERENCES attempts(id),
   created_at INTEGER NOT NULL,
-  updated_at INTEGER NOT NULL
+  updated_at INTEGER NOT NULL,
+  checkpoint_path TEXT,
+  checkpoint_step INTEGER,
+  checkpoint_time REAL,
+  releases INTEGER NOT NULL DEFAULT 0
 );
 CREATE TABLE attempts (
   id INTEGER PRIMARY KEY,
@@ -46,12 +50,13 @@ CREATE TABLE attempts (
   started_at INTEGER NOT NULL,
   lease_expires_at INTEGER NOT NULL,
   ended_at INTEGER,
-  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled')),  -- NULL while it runs
+  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled', 'released')),  -- NULL while it runs
   failure_reason TEXT
 );
 CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
 CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
+CREATE INDEX jobs_with_checkpoint ON jobs(id) WHERE checkpoint_path IS NOT NULL;
 CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
 PRAGMA user_version = 2;
 )sql";
@@ -136,7 +141,8 @@ constexpr std::string_view kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
        CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
-       j.sweep_point, j.point_values, a.started_at, j.resolved_text
+       j.sweep_point, j.point_values, a.started_at, j.resolved_text, j.checkpoint_path, j.checkpoint_step,
+       j.checkpoint_time, j.releases
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -165,6 +171,10 @@ Result<Job> read_job(const Statement& row) {
   job.sweep_point = row.column<std::int64_t>(14);
   job.point_values = row.column<sqlite::Blob>(15).bytes;
   if (const auto started = row.column<std::optional<std::int64_t>>(16)) job.started_at = timestamp(*started);
+  job.checkpoint_path = row.column<std::optional<std::string>>(18);
+  job.checkpoint_step = row.column<std::optional<std::int64_t>>(19);
+  job.checkpoint_time = row.column<std::optional<double>>(20).value_or(0);
+  job.releases = row.column<int>(21);
   return job;
 }
 
@@ -547,6 +557,74 @@ Result<Sweep> JobStore::retry(SweepId sweep, Timestamp now) {
   if (retried == 0) return failed_precondition(sweep_name(sweep) + " has no failed or cancelled job to retry");
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
   return after;
+}
+
+Result<Job> JobStore::release(JobId job, std::string_view token, std::string_view reason, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
+  if (attempt.outcome == "released" || attempt.outcome == "cancelled") return get(job);  // repeated, or too late
+  if (attempt.outcome) return refuse_ended(job, *attempt.outcome);
+  PIPEFLOW_RETURN_IF_ERROR(end_attempt(db_, attempt.id, "released", reason, now));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto requeue, db_.prepare(R"sql(
+      UPDATE jobs SET state = 'queued', releases = releases + 1, updated_at = :now WHERE id = :job)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(requeue.bind(":now", millis(now)).bind(":job", job.value).run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto released, get(job));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return released;
+}
+
+Result<std::optional<std::string>> JobStore::record_checkpoint(JobId job, std::string_view token, std::string_view path,
+                                                               std::int64_t step, double time, Timestamp now) {
+  if (path.empty()) return invalid_argument("the checkpoint path is empty");
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const Attempt attempt, find_attempt(db_, job, token));
+  if (attempt.outcome) return refuse_ended(job, *attempt.outcome);
+  PIPEFLOW_ASSIGN_OR_RETURN(const Job before, get(job));
+  if (before.checkpoint_step && *before.checkpoint_step >= step) {
+    return failed_precondition(job_name(job) + " holds a checkpoint of step " + std::to_string(*before.checkpoint_step) +
+                               ", not older than this one of step " + std::to_string(step));
+  }
+  PIPEFLOW_ASSIGN_OR_RETURN(auto update, db_.prepare(R"sql(
+      UPDATE jobs SET checkpoint_path = :path, checkpoint_step = :step, checkpoint_time = :time, updated_at = :now
+      WHERE id = :job)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(update.bind(":path", path)
+                               .bind(":step", step)
+                               .bind(":time", time)
+                               .bind(":now", millis(now))
+                               .bind(":job", job.value)
+                               .run());
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return before.checkpoint_path;
+}
+
+Result<std::vector<std::string>> JobStore::take_finished_checkpoints() {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto finished, db_.prepare(R"sql(
+      SELECT checkpoint_path FROM jobs
+      WHERE checkpoint_path IS NOT NULL AND state IN ('succeeded', 'failed', 'cancelled'))sql"));
+  std::vector<std::string> paths;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, finished.step());
+    if (!has_row) break;
+    paths.push_back(finished.column<std::string>(0));
+  }
+  if (paths.empty()) return paths;
+  finished.reset();
+  PIPEFLOW_RETURN_IF_ERROR(db_.execute(R"sql(
+      UPDATE jobs SET checkpoint_path = NULL, checkpoint_step = NULL, checkpoint_time = NULL
+      WHERE checkpoint_path IS NOT NULL AND state IN ('succeeded', 'failed', 'cancelled'))sql"));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return paths;
+}
+
+Result<std::vector<std::string>> JobStore::checkpoint_paths() {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT checkpoint_path FROM jobs WHERE checkpoint_path IS NOT NULL"));
+  std::vector<std::string> paths;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
+    if (!has_row) return paths;
+    paths.push_back(query.column<std::string>(0));
+  }
 }
 
 Result<Job> JobStore::get(JobId job) {

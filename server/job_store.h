@@ -3,8 +3,10 @@
 //
 // States: queued -> running -> succeeded | failed | cancelled. A claim starts an attempt with a fresh
 // random token and a lease; the worker renews the lease by heartbeat and ends the attempt with
-// complete() or fail(), each checked against the token. A lease that lapses (a lost worker) puts the
-// job back in the queue without counting against its retry limit. Results are committed exactly once.
+// complete() or fail(), each checked against the token, or hands the job back with release(). A lease
+// that lapses (a lost worker) or a release puts the job back in the queue without counting against its
+// retry limit; the next attempt resumes from the job's newest checkpoint. Results are committed exactly
+// once.
 //
 // Thread safety: a JobStore is one connection and is not thread-safe. The server owns one and calls
 // it from one thread at a time (SQLite takes one writer at a time in any case); every write is one
@@ -79,6 +81,11 @@ struct Job {
   std::optional<std::string> worker_id;       // of the latest attempt
   std::optional<Timestamp> lease_expires_at;  // state running: when the worker is presumed lost
   std::optional<Timestamp> started_at;        // of the latest attempt
+  // The newest checkpoint of its attempts (a path under the data directory), until the job finishes.
+  std::optional<std::string> checkpoint_path;
+  std::optional<std::int64_t> checkpoint_step;
+  double checkpoint_time = 0;  // s of simulated time
+  int releases = 0;            // attempts handed back by their workers (release())
   Timestamp created_at;
   Timestamp updated_at;
 };
@@ -178,6 +185,21 @@ class JobStore {
   // Commits the result, once: repeating the call with the same token returns the stored job unchanged.
   Result<Job> complete(JobId job, std::string_view token, std::string_view result_path, std::string_view summary_json,
                        Timestamp now);
+
+  // Hands a running attempt's job back to the queue at once (its worker is stopping): the attempt ends as
+  // released, which neither counts against the retry limit nor waits for the lease; the job's checkpoint
+  // stays for the next attempt. Repeating the call, or a job cancelled meanwhile, changes nothing.
+  // ABORTED for a stale token.
+  Result<Job> release(JobId job, std::string_view token, std::string_view reason, Timestamp now);
+  // Makes `path` the job's checkpoint, of `step` at simulated `time`, and returns the path it replaces
+  // (the caller removes that file). ABORTED for an attempt that has ended, FAILED_PRECONDITION when the
+  // job already holds a checkpoint of this step or a later one.
+  Result<std::optional<std::string>> record_checkpoint(JobId job, std::string_view token, std::string_view path,
+                                                       std::int64_t step, double time, Timestamp now);
+  // The checkpoints of finished jobs, which are cleared from their rows: the caller removes the files.
+  Result<std::vector<std::string>> take_finished_checkpoints();
+  // Every checkpoint a job holds (the server's start removes the files that no job names).
+  Result<std::vector<std::string>> checkpoint_paths();
 
   // A queued or running job becomes cancelled; its worker learns it at its next heartbeat.
   Result<Job> cancel(JobId job, Timestamp now);

@@ -4,7 +4,8 @@ namespace pipeflow::server {
 
 void LiveView::start_attempt(JobId job) {
   std::lock_guard lock(mutex_);
-  jobs_[job] = Entry{};
+  jobs_[job].progress = v1::Progress();
+  std::erase(finished_, job);  // a retried job's rows are needed again
 }
 
 void LiveView::set_progress(JobId job, const v1::Progress& progress) {

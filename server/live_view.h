@@ -15,7 +15,10 @@ namespace pipeflow::server {
 
 class LiveView {
  public:
-  // A new attempt starts from nothing (its rows are numbered from 0 again).
+  // A new attempt begins. The rows stay: a job's trajectory is the same in every attempt, so an attempt
+  // from the start resends rows already held (ignored) and one resumed from a checkpoint goes on after
+  // them. When the view lacks rows before a resumed attempt's first (the server restarted since), that
+  // attempt's rows are not held.
   void start_attempt(JobId job);
   void set_progress(JobId job, const v1::Progress& progress);
   // Stores the row if it is the next one (sample = rows stored); a resent row is ignored. Returns the

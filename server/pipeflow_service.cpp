@@ -227,18 +227,16 @@ grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::
                                "job " + request->job_id() + " is " + std::string(to_string(job->state)) +
                                    " and has no result file");
   }
-  std::ifstream file(coordinator_.options().data_dir / *job->result_path, std::ios::binary);
-  if (!file) return internal_error("the result file of " + request->job_id() + " is missing: " + *job->result_path);
-  std::string buffer(kMaxResultChunkBytes, '\0');
   v1::ResultChunk chunk;
-  std::uint64_t offset = 0;
-  while (file.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || file.gcount() > 0) {
-    chunk.set_offset(offset);
-    chunk.set_data(buffer.data(), static_cast<std::size_t>(file.gcount()));
-    offset += static_cast<std::uint64_t>(file.gcount());
-    if (context->IsCancelled() || !writer->Write(chunk)) return grpc::Status::CANCELLED;
-  }
-  return grpc::Status::OK;
+  const Status sent = send_file(coordinator_.options().data_dir / *job->result_path,
+                                [&](std::uint64_t offset, std::string_view piece) {
+                                  chunk.set_offset(offset);
+                                  chunk.set_data(piece.data(), piece.size());
+                                  return !context->IsCancelled() && writer->Write(chunk);
+                                });
+  if (!sent.ok() && sent.code() != StatusCode::cancelled)
+    return internal_error("the result file of " + request->job_id() + ": " + sent.message());
+  return to_grpc(sent, request->job_id());
 }
 
 grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::GetStudyRequest* request,

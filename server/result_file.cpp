@@ -5,6 +5,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <string>
 
 #include "common/fnv1a.h"
 
@@ -78,6 +80,21 @@ Status IncomingFile::commit(std::uint64_t size, std::uint64_t digest) {
 void IncomingFile::remove_committed() {
   if (committed_) ::unlink(final_path_.c_str());
   committed_ = false;
+}
+
+Status send_file(const std::filesystem::path& path,
+                 const std::function<bool(std::uint64_t offset, std::string_view piece)>& send) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return Status(StatusCode::internal, "the stored file " + path.string() + " is missing");
+  std::string buffer(kMaxResultChunkBytes, '\0');
+  std::uint64_t offset = 0;
+  while (file.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || file.gcount() > 0) {
+    const std::string_view piece(buffer.data(), static_cast<std::size_t>(file.gcount()));
+    if (!send(offset, piece)) return Status(StatusCode::cancelled, "the caller went away");
+    offset += piece.size();
+  }
+  if (file.bad()) return Status(StatusCode::internal, "cannot read " + path.string());
+  return Status();
 }
 
 }  // namespace pipeflow::server

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string_view>
 
 #include "status.h"
@@ -39,5 +40,10 @@ class IncomingFile {
   std::uint64_t digest_;
   bool committed_ = false;
 };
+
+// Reads a stored file in pieces of at most kMaxResultChunkBytes and hands each, with its offset, to
+// `send`, which returns false to stop (the caller went away: CANCELLED). INTERNAL when it cannot be read.
+Status send_file(const std::filesystem::path& path,
+                 const std::function<bool(std::uint64_t offset, std::string_view piece)>& send);
 
 }  // namespace pipeflow::server

@@ -102,6 +102,8 @@ grpc::Status to_grpc(const Status& status, const std::string& subject) {
       violation->set_description(status.message());
       return with_detail(grpc::StatusCode::ABORTED, status.message(), detail);
     }
+    case StatusCode::cancelled:
+      return grpc::Status::CANCELLED;
     case StatusCode::internal:
       break;
   }

@@ -15,6 +15,7 @@ enum class StatusCode {
   failed_precondition,  // an illegal transition, or a database this build cannot use
   aborted,              // a stale attempt token: the job has moved on without this worker
   internal,             // SQLite failed; the message carries its error and the SQL
+  cancelled,            // the caller went away mid-call
 };
 
 class [[nodiscard]] Status {

@@ -56,10 +56,22 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
     v1::Assignment& assignment = *response->mutable_assignment();
     assignment.set_job_id(job);
     assignment.set_attempt_token(claim.token);
+    if (claim.job.checkpoint_path) {
+      std::error_code missing;
+      const auto size = std::filesystem::file_size(coordinator_.options().data_dir / *claim.job.checkpoint_path, missing);
+      if (!missing) {
+        assignment.set_checkpoint_size(size);
+        assignment.set_checkpoint_step(static_cast<std::uint64_t>(claim.job.checkpoint_step.value_or(0)));
+      }
+    }
     const double lease = static_cast<double>(options.lease.count());
     assignment.set_lease_duration(lease);
     assignment.set_heartbeat_interval(lease / 4);
-    std::cerr << "pipeflow-server: " << job << " to " << request->worker_id() << '\n';
+    std::cerr << "pipeflow-server: " << job << " to " << request->worker_id()
+              << (assignment.checkpoint_size() > 0
+                      ? " from its checkpoint at step " + std::to_string(assignment.checkpoint_step())
+                      : std::string())
+              << '\n';
     return grpc::Status::OK;
   }
 }
@@ -154,6 +166,101 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         return invalid_argument("part", "a header may come only first");
     }
     if (context->IsCancelled()) return grpc::Status::CANCELLED;
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
+                                             grpc::ServerReader<v1::CheckpointUpload>* reader,
+                                             v1::CheckpointReceipt* response) {
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
+  v1::CheckpointUpload message;
+  if (!reader->Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
+  const v1::UploadHeader header = message.header();
+  const auto id = job_id_field(header.job_id(), "header.job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  const JobId job = std::get<JobId>(id);
+  const std::string& token = header.attempt_token();
+  // Only a running attempt's checkpoint is worth receiving.
+  auto committed = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.attempt_committed(job, token); });
+  if (!committed.ok()) return to_grpc(committed.status(), header.job_id());
+  if (*committed) return failed_precondition("STATE", header.job_id(), "the job has its result: no checkpoint is needed");
+
+  static std::atomic<std::uint64_t> uploads{0};
+  const std::string name = "checkpoints/" + header.job_id() + "-" + short_token(token) + "-" +
+                           std::to_string(uploads++) + ".h5";
+  IncomingFile file(coordinator_.options().data_dir / name);
+  while (reader->Read(&message)) {
+    if (context->IsCancelled()) return grpc::Status::CANCELLED;
+    if (message.has_chunk()) {
+      if (message.chunk().data().size() > kMaxResultChunkBytes)
+        return resource_exhausted("chunk.data", "chunks are at most 1 MiB");
+      if (auto status = file.append(message.chunk().offset(), message.chunk().data()); !status.ok())
+        return to_grpc(status, header.job_id());
+      continue;
+    }
+    if (!message.has_end()) return invalid_argument("part", "a header may come only first");
+    const v1::CheckpointEnd& end = message.end();
+    if (end.size() == 0) return invalid_argument("end.size", "is 0: a checkpoint is a file");
+    if (auto status = file.commit(end.size(), end.digest()); !status.ok()) return to_grpc(status, header.job_id());
+    const auto recorded = coordinator_.with_store([&](JobStore& store, Timestamp now) {
+      return store.record_checkpoint(job, token, name, static_cast<std::int64_t>(end.step()), end.simulated_time(), now);
+    });
+    if (!recorded.ok()) {
+      file.remove_committed();
+      return to_grpc(recorded.status(), header.job_id());
+    }
+    std::error_code ignored;
+    if (*recorded) std::filesystem::remove(coordinator_.options().data_dir / **recorded, ignored);
+    response->set_step(end.step());
+    return grpc::Status::OK;
+  }
+  return invalid_argument("end", "is missing: the checkpoint was not stored");
+}
+
+grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1::GetCheckpointRequest* request,
+                                          grpc::ServerWriter<v1::ResultChunk>* writer) {
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
+  const auto id = job_id_field(request->job_id(), "job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  const JobId job = std::get<JobId>(id);
+  auto found = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<Job> {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool committed, store.attempt_committed(job, request->attempt_token()));
+    if (committed) return Status(StatusCode::failed_precondition, "the attempt has its result");
+    return store.get(job);
+  });
+  if (!found.ok()) return to_grpc(found.status(), request->job_id());
+  if (!found->checkpoint_path) return not_found("checkpoint", request->job_id(), "job " + request->job_id() + " has no checkpoint");
+  v1::ResultChunk chunk;
+  const Status sent = send_file(coordinator_.options().data_dir / *found->checkpoint_path,
+                                [&](std::uint64_t offset, std::string_view piece) {
+                                  chunk.set_offset(offset);
+                                  chunk.set_data(piece.data(), piece.size());
+                                  return !context->IsCancelled() && writer->Write(chunk);
+                                });
+  if (!sent.ok() && sent.code() != StatusCode::cancelled)
+    return not_found("checkpoint", request->job_id(), sent.message());
+  return to_grpc(sent, request->job_id());
+}
+
+grpc::Status WorkerService::Release(grpc::ServerContext* context, const v1::ReleaseRequest* request,
+                                    v1::ReleaseResponse* response) {
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
+  const auto id = job_id_field(request->job_id(), "job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  const JobId job = std::get<JobId>(id);
+  const std::string reason = request->reason().substr(0, 1000);
+  auto released = coordinator_.with_store([&](JobStore& store, Timestamp now) {
+    return store.release(job, request->attempt_token(), reason.empty() ? "released by its worker" : reason, now);
+  });
+  if (!released.ok()) return to_grpc(released.status(), request->job_id());
+  response->set_state(to_message(released->state));
+  if (released->state == JobState::queued) {
+    coordinator_.job_queued();
+    std::cerr << "pipeflow-server: " << request->job_id() << " handed back ("
+              << (released->checkpoint_step ? "checkpoint at step " + std::to_string(*released->checkpoint_step)
+                                            : std::string("no checkpoint"))
+              << "): queued\n";
   }
   return grpc::Status::OK;
 }

@@ -1,6 +1,7 @@
 #pragma once
-// The workers' service (pipeflow.v1.Worker): claiming jobs, heartbeats, and the upload of what a run
-// measures and of its result file, committed exactly once.
+// The workers' service (pipeflow.v1.Worker): claiming jobs, heartbeats, the upload of what a run
+// measures and of its result file, committed exactly once, and of its checkpoints, which the job's next
+// attempt fetches; a stopping worker hands its job back.
 #include "access.h"
 #include "coordinator.h"
 #include "pipeflow/v1/service.grpc.pb.h"
@@ -17,6 +18,12 @@ class WorkerService final : public v1::Worker::Service {
                          v1::HeartbeatResponse* response) override;
   grpc::Status Upload(grpc::ServerContext* context, grpc::ServerReader<v1::UploadRequest>* reader,
                       v1::UploadResponse* response) override;
+  grpc::Status UploadCheckpoint(grpc::ServerContext* context, grpc::ServerReader<v1::CheckpointUpload>* reader,
+                                v1::CheckpointReceipt* response) override;
+  grpc::Status GetCheckpoint(grpc::ServerContext* context, const v1::GetCheckpointRequest* request,
+                             grpc::ServerWriter<v1::ResultChunk>* writer) override;
+  grpc::Status Release(grpc::ServerContext* context, const v1::ReleaseRequest* request,
+                       v1::ReleaseResponse* response) override;
 
  private:
   Coordinator& coordinator_;

@@ -1,11 +1,12 @@
 # The service end to end: a real pipeflow-server and real pipeflow-worker processes on loopback.
 pipeflow_test(service_test
   SOURCES service_test.cpp
-  LIBS pipeflow_job_store pipeflow_h5md pipeflow_scene_file pipeflow_common pipeflow_proto
+  LIBS pipeflow_job_store pipeflow_h5md pipeflow_scene_file pipeflow_common pipeflow_proto HDF5::HDF5
   LABELS service)
 target_compile_definitions(service_test PRIVATE
   PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
-  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>")
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
+  PIPEFLOW_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(service_test pipeflow-server pipeflow-worker)
 
 # The pipeflow command as a user runs it, against real pipeflow-server and pipeflow-worker processes.

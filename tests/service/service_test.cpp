@@ -11,6 +11,7 @@
 #include "runfile/run_file.h"
 #include "scene/scene_file.h"
 #include "service_harness.h"
+#include "support/h5_datasets.h"
 #include "support/test_support.h"
 
 namespace pipeflow::testing {
@@ -242,6 +243,132 @@ TEST(Service, KilledWorkersJobIsRequeuedAndStoredOnce) {
   EXPECT_NE(server.log().find(job + " requeued"), std::string::npos);
   server.stop();
   expect_database_intact(server.data_dir());
+}
+
+// The paper's model through a helical startup into the smooth pipe, a few seconds of work: long enough to
+// stop its worker mid-run.
+v1::Scene helix_startup_scene() {
+  v1::Scene scene = scene::read_scene_file(std::filesystem::path(PIPEFLOW_EXAMPLES_DIR) / "df2.5-jamming-short.scene");
+  for (const char* o : {"run.duration=0.45", "measure.snapshot_interval=0.05", "measure.settle_time=0.35"})
+    scene::apply_override(scene, o);
+  return scene;
+}
+
+// The same scene run by pipeflow-worker run on this machine, uninterrupted.
+std::filesystem::path run_locally(const ScratchDir& dir, const v1::Scene& scene) {
+  std::ofstream(dir / "local.scene") << scene::print_scene(scene);
+  const CommandResult local =
+      run_command({PIPEFLOW_WORKER, "run", (dir / "local.scene").string(), "--out", (dir / "local.h5").string()},
+                  dir / "local");
+  EXPECT_EQ(local.exit_code, 0) << local.err;
+  return dir / "local.h5";
+}
+
+std::filesystem::path save_result(v1::Pipeflow::Stub& stub, const std::string& job, const std::filesystem::path& path) {
+  std::ofstream(path, std::ios::binary) << download(stub, job);
+  return path;
+}
+
+bool checkpoints_removed(const std::filesystem::path& data_dir) {
+  return std::filesystem::is_empty(data_dir / "checkpoints");
+}
+
+TEST(Service, StoppedWorkerHandsItsJobBackAndTheNextAttemptResumesBitwise) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--lease", "3"});  // progress every 0.75 s
+  auto stub = server.client();
+  auto stopped = start_worker(server.address(), dir / "stopped.log");
+  const std::string job = submit(*stub, helix_startup_scene());
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.progress().step() > 0; }));
+
+  // SIGTERM: checkpoint at the next pause point, upload it, hand the job back, exit 0.
+  const auto signalled = std::chrono::steady_clock::now();
+  const int status = stopped->kill(SIGTERM);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  ASSERT_TRUE(WIFEXITED(status)) << read_text(dir / "stopped.log");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << read_text(dir / "stopped.log");
+  EXPECT_LT(seconds, 10.0) << "well within Slurm's KillWait of 30 s";
+  const v1::Job handed_back = get_job(*stub, job);
+  ASSERT_EQ(handed_back.state(), v1::QUEUED) << "requeued at once, not when its lease ends";
+  EXPECT_EQ(handed_back.releases(), 1u);
+  EXPECT_EQ(handed_back.attempts(), 0u) << "a release is not a failed attempt";
+  ASSERT_TRUE(handed_back.has_checkpoint_step());
+  EXPECT_GT(handed_back.checkpoint_step(), 0u);
+
+  auto next = start_worker(server.address(), dir / "next.log");
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return is_finished(j.state()); }, std::chrono::seconds(120)));
+  const v1::Job finished = get_job(*stub, job);
+  ASSERT_EQ(finished.state(), v1::SUCCEEDED) << finished.failure().message();
+  EXPECT_NE(read_text(dir / "next.log").find("resuming from the checkpoint at step " +
+                                             std::to_string(handed_back.checkpoint_step())),
+            std::string::npos)
+      << read_text(dir / "next.log");
+  expect_same_datasets(run_locally(dir, helix_startup_scene()), save_result(*stub, job, dir / "service.h5"));
+  EXPECT_TRUE(wait_until([&] { return checkpoints_removed(server.data_dir()); }, std::chrono::seconds(5)))
+      << "a finished job's checkpoint is removed";
+}
+
+TEST(Service, KilledWorkersJobResumesFromItsPeriodicCheckpoint) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--lease", "3"});
+  auto stub = server.client();
+  auto doomed = start_worker(server.address(), dir / "doomed.log", {"--checkpoint-interval", "1"});
+  const std::string job = submit(*stub, helix_startup_scene());
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.has_checkpoint_step(); }))
+      << read_text(dir / "doomed.log");
+  doomed->kill(SIGKILL);
+
+  auto rescuer = start_worker(server.address(), dir / "rescuer.log");
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return is_finished(j.state()); }, std::chrono::seconds(120)));
+  ASSERT_EQ(get_job(*stub, job).state(), v1::SUCCEEDED);
+  EXPECT_NE(read_text(dir / "rescuer.log").find("resuming from the checkpoint"), std::string::npos)
+      << read_text(dir / "rescuer.log");
+  expect_same_datasets(run_locally(dir, helix_startup_scene()), save_result(*stub, job, dir / "service.h5"));
+}
+
+TEST(Service, WorkerExitsWhenIdleOrAfterItsJobsAndFindsTheServerInItsEnvironment) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto stub = server.client();
+  const auto started = std::chrono::steady_clock::now();
+  const CommandResult idle = run_command({PIPEFLOW_WORKER, "serve", "--exit-when-idle", "1"}, dir / "idle",
+                                         {"PIPEFLOW_SERVER=" + server.address()}, std::chrono::seconds(30));
+  EXPECT_EQ(idle.exit_code, 0) << idle.err;
+  EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(10)) << "its claim waits no longer";
+  EXPECT_NE(idle.err.find("serving " + server.address()), std::string::npos) << idle.err;
+
+  const std::string first = submit(*stub, tiny_scene(0.002)), second = submit(*stub, tiny_scene(0.003));
+  const CommandResult one = run_command({PIPEFLOW_WORKER, "serve", "--server", server.address(), "--max-jobs", "1"},
+                                        dir / "one", {}, std::chrono::seconds(60));
+  EXPECT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(get_job(*stub, first).state(), v1::SUCCEEDED);
+  EXPECT_EQ(get_job(*stub, second).state(), v1::QUEUED) << "one job, then it exits";
+
+  const CommandResult none = run_command({PIPEFLOW_WORKER, "serve"}, dir / "none", {"PIPEFLOW_SERVER="});
+  EXPECT_EQ(none.exit_code, 2) << none.err;
+  EXPECT_NE(none.err.find("PIPEFLOW_SERVER"), std::string::npos) << none.err;
+}
+
+TEST(Service, ReleaseAndCheckpointsOfAStaleAttemptAreRefused) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto stub = server.client();
+  auto worker = server.worker_client();
+  const std::string job = submit(*stub, tiny_scene());
+  v1::ReleaseRequest release;
+  release.set_job_id(job);
+  release.set_attempt_token("not-a-token");
+  v1::ReleaseResponse released;
+  EXPECT_EQ(worker->Release(context().get(), release, &released).error_code(), grpc::StatusCode::ABORTED);
+  v1::GetCheckpointRequest fetch;
+  fetch.set_job_id(job);
+  fetch.set_attempt_token("not-a-token");
+  auto call = context();
+  auto reader = worker->GetCheckpoint(call.get(), fetch);
+  v1::ResultChunk chunk;
+  EXPECT_FALSE(reader->Read(&chunk));
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::ABORTED);
+  EXPECT_EQ(get_job(*stub, job).state(), v1::QUEUED);
 }
 
 TEST(Service, KilledServerRestartsWithNoJobLostOrDuplicated) {

@@ -4,9 +4,11 @@
 #include <sstream>
 #include <thread>
 
-#include "dem/errors.h"
 #include "common/fnv1a.h"
+#include "dem/errors.h"
+#include "runfile/checkpoint.h"
 #include "scene/scene_preparation.h"
+#include "stop_signals.h"
 
 namespace pipeflow::worker {
 namespace {
@@ -15,6 +17,9 @@ constexpr auto kCallTimeout = std::chrono::seconds(20);
 constexpr auto kLongestUploadRetry = std::chrono::minutes(10);
 constexpr std::size_t kChunkBytes = 1 << 20;
 constexpr std::size_t kRowsPerCall = 500;
+// A stopping worker's last calls, each: well within a batch system's grace (Slurm's KillWait is 30 s).
+constexpr auto kStoppingCallTimeout = std::chrono::seconds(8);
+constexpr auto kPeriodicCheckpointTimeout = std::chrono::minutes(5);
 
 v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
   v1::UploadEnd end;
@@ -26,8 +31,9 @@ v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
 }  // namespace
 
 JobAttempt::JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
-                       std::ostream& log)
-    : connection_(connection), assignment_(std::move(assignment)), work_dir_(std::move(work_dir)), log_(log) {}
+                       std::chrono::seconds checkpoint_interval, std::ostream& log)
+    : connection_(connection), assignment_(std::move(assignment)), work_dir_(std::move(work_dir)), log_(log),
+      checkpoint_interval_(checkpoint_interval) {}
 
 void JobAttempt::log(const std::string& line) {
   static std::mutex log_mutex;  // attempts on several threads share the log
@@ -53,6 +59,7 @@ bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, c
   if (const auto since = statistics.below_jam_speed_since()) progress_.set_below_jam_speed_since(*since);
   else progress_.clear_below_jam_speed_since();
 
+  if (rows_.empty()) first_row_ = index;
   v1::FieldRow& row = rows_.emplace_back();
   row.set_sample(index);
   row.set_time(sample.time);
@@ -88,7 +95,8 @@ void JobAttempt::send_rows() {
   messages[0].mutable_header()->set_attempt_token(assignment_.attempt_token());
   {
     std::lock_guard lock(mutex_);
-    for (std::uint64_t i = rows_acknowledged_; i < rows_.size() && messages.size() <= kRowsPerCall; ++i)
+    for (std::uint64_t i = std::max(rows_acknowledged_, first_row_) - first_row_;
+         i < rows_.size() && messages.size() <= kRowsPerCall; ++i)
       *messages.emplace_back().mutable_field_row() = rows_[i];
   }
   if (messages.size() == 1) return;
@@ -109,11 +117,107 @@ void JobAttempt::report_until_done() {
   std::unique_lock lock(mutex_);
   while (!wake_reporter_.wait_for(lock, interval, [this] { return done_; })) {
     const bool rows_due = !run_over_;
+    std::optional<v1::CheckpointEnd> checkpoint = std::exchange(checkpoint_to_upload_, std::nullopt);
     lock.unlock();
     heartbeat();
     if (stop_ == Stop::none && rows_due) send_rows();
+    if (stop_ == Stop::none && checkpoint) upload_checkpoint(*checkpoint, kPeriodicCheckpointTimeout);
     lock.lock();
   }
+}
+
+RunPauses::Action JobAttempt::at_pause_point(const dem::Simulation&) {
+  const auto now = std::chrono::steady_clock::now();
+  if (stop_requested()) last_action_ = Action::pause;
+  else if (checkpoint_interval_.count() > 0 && now >= next_checkpoint_) last_action_ = Action::checkpoint;
+  else return Action::go_on;
+  next_checkpoint_ = now + checkpoint_interval_;
+  return last_action_;
+}
+
+void JobAttempt::checkpoint_written(const dem::Simulation& sim, std::uintmax_t bytes) {
+  v1::CheckpointEnd end;
+  end.set_size(bytes);
+  end.set_step(static_cast<std::uint64_t>(sim.step()));
+  end.set_simulated_time(sim.time());
+  if (last_action_ == Action::pause) {  // the run thread uploads it itself, at once
+    final_checkpoint_ = end;
+    return;
+  }
+  std::lock_guard lock(mutex_);
+  checkpoint_to_upload_ = end;  // a newer one replaces one not yet sent
+}
+
+bool JobAttempt::upload_checkpoint(const v1::CheckpointEnd& end, std::chrono::milliseconds timeout) {
+  v1::CheckpointReceipt receipt;
+  auto context = connection_.context(timeout);
+  auto stream = connection_.worker().UploadCheckpoint(context.get(), &receipt);
+  v1::CheckpointUpload message;
+  message.mutable_header()->set_job_id(assignment_.job_id());
+  message.mutable_header()->set_attempt_token(assignment_.attempt_token());
+  bool open = stream->Write(message);
+  // Opened once: a newer checkpoint renamed over the file meanwhile leaves this one whole.
+  std::ifstream in(checkpoint_file_, std::ios::binary);
+  std::string buffer(kChunkBytes, '\0');
+  std::uint64_t offset = 0, digest = kFnv1aOffsetBasis;
+  while (open && (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)) {
+    const std::string_view piece(buffer.data(), static_cast<std::size_t>(in.gcount()));
+    message.mutable_chunk()->set_offset(offset);
+    message.mutable_chunk()->set_data(piece.data(), piece.size());
+    open = stream->Write(message);
+    offset += piece.size();
+    digest = fnv1a64(piece, digest);
+  }
+  v1::CheckpointEnd sent = end;
+  sent.set_size(offset);
+  sent.set_digest(digest);
+  *message.mutable_end() = sent;
+  if (open) stream->Write(message);
+  stream->WritesDone();
+  const grpc::Status status = stream->Finish();
+  if (!status.ok()) {
+    log("checkpoint at step " + std::to_string(end.step()) + " not stored (" + status.error_message() + ")");
+    return false;
+  }
+  log("checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(offset) + " bytes)");
+  return true;
+}
+
+bool JobAttempt::fetch_checkpoint(const std::filesystem::path& file) {
+  v1::GetCheckpointRequest request;
+  request.set_job_id(assignment_.job_id());
+  request.set_attempt_token(assignment_.attempt_token());
+  auto context = connection_.context(std::chrono::minutes(5));
+  auto stream = connection_.worker().GetCheckpoint(context.get(), request);
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  std::uint64_t received = 0;
+  v1::ResultChunk chunk;
+  while (stream->Read(&chunk)) {
+    if (chunk.offset() != received) break;
+    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+    received += chunk.data().size();
+  }
+  const grpc::Status status = stream->Finish();
+  out.close();
+  if (!status.ok() || !out || received != assignment_.checkpoint_size()) {
+    log("cannot fetch the checkpoint (" + (status.ok() ? "it came incomplete" : status.error_message()) +
+        "): starting from the beginning");
+    return false;
+  }
+  log("resuming from the checkpoint at step " + std::to_string(assignment_.checkpoint_step()));
+  return true;
+}
+
+void JobAttempt::release(const std::string& reason) {
+  v1::ReleaseRequest request;
+  request.set_job_id(assignment_.job_id());
+  request.set_attempt_token(assignment_.attempt_token());
+  request.set_reason(reason);
+  v1::ReleaseResponse response;
+  const grpc::Status status =
+      connection_.worker().Release(connection_.context(kStoppingCallTimeout).get(), request, &response);
+  if (status.ok()) log("handed back to the queue");
+  else log("cannot hand the job back (" + status.error_message() + "): it is requeued when its lease ends");
 }
 
 void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem::path* file) {
@@ -131,7 +235,7 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
       message.Clear();
       *message.mutable_progress() = progress_;
       open = open && stream->Write(message);
-      for (std::uint64_t i = rows_acknowledged_; open && i < rows_.size(); ++i) {
+      for (std::uint64_t i = std::max(rows_acknowledged_, first_row_) - first_row_; open && i < rows_.size(); ++i) {
         *message.mutable_field_row() = rows_[i];
         open = stream->Write(message);
       }
@@ -179,33 +283,38 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
   }
 }
 
-void JobAttempt::execute() {
+bool JobAttempt::execute() {
   // The attempt's own names: another attempt at the same job may run in this process meanwhile.
-  const std::filesystem::path output =
-      work_dir_ / (assignment_.job_id() + "-" + assignment_.attempt_token().substr(0, 16) + ".h5");
+  const std::string stem = assignment_.job_id() + "-" + assignment_.attempt_token().substr(0, 16);
+  const Files files{work_dir_ / (stem + ".h5"), work_dir_ / (stem + ".resume.h5"),
+                    work_dir_ / (stem + ".checkpoint.h5")};
+  bool finished = true;
   try {
-    run_and_upload(output);
+    finished = run_and_upload(files);
   } catch (const std::exception& e) {
     log(std::string("the attempt failed on this machine: ") + e.what());
   }
   std::error_code ignored;
-  std::filesystem::remove(output, ignored);
-  std::filesystem::remove(partial_output_path(output), ignored);
+  for (const std::filesystem::path& file : {files.output, partial_output_path(files.output), files.resume,
+                                            files.checkpoint, std::filesystem::path(files.checkpoint.string() + ".partial")})
+    std::filesystem::remove(file, ignored);
+  return finished;
 }
 
-void JobAttempt::run_and_upload(const std::filesystem::path& output) {
+bool JobAttempt::run_and_upload(const Files& files) {
   std::optional<scene::PreparedScene> prepared;
   try {
     prepared.emplace(scene::prepare_resolved(assignment_.scene(), assignment_.resolved_scene()));
   } catch (const scene::SceneError& e) {
     upload_outcome(failure(v1::BAD_SCENE, e.what()), nullptr);
-    return;
+    return true;
   }
   std::filesystem::create_directories(work_dir_);
   total_steps_ = prepared->derived.total_steps;
   particles_ = static_cast<std::int64_t>(prepared->derived.particles);
   last_sample_wall_ = std::chrono::steady_clock::now();
-  log("running: " + std::to_string(total_steps_) + " steps");
+  next_checkpoint_ = last_sample_wall_ + checkpoint_interval_;
+  checkpoint_file_ = files.checkpoint;
 
   // The reporter heartbeats until the upload is over, so that the lease holds while the file goes.
   std::thread reporter([this] { report_until_done(); });
@@ -222,20 +331,42 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
     }
   } join_reporter{*this, reporter};
 
+  const bool resuming = assignment_.checkpoint_size() > 0 && fetch_checkpoint(files.resume);
+  log(std::string(resuming ? "running on: " : "running: ") + std::to_string(total_steps_) + " steps");
+  LocalRunOptions options;
+  options.output = files.output;
+  options.monitor = this;
+  options.pauses = this;
+  options.checkpoint = files.checkpoint;
+  if (resuming) options.resume = files.resume;
+
   v1::UploadEnd end;
   std::optional<std::filesystem::path> file;
   try {
-    LocalRunOptions options;
-    options.output = output;
-    options.monitor = this;
-    *end.mutable_summary() = *run_local(*prepared, options);
-    file = output;
+    std::optional<v1::RunSummary> summary;
+    try {
+      summary = run_local(*prepared, options);
+    } catch (const runfile::CheckpointError& e) {
+      if (!options.resume) throw;
+      log(std::string("cannot resume (") + e.what() + "): starting from the beginning");
+      options.resume.reset();
+      summary = run_local(*prepared, options);
+    }
+    if (!summary) {
+      // Stopped by a signal: the state goes to the server, the job back to the queue.
+      if (!final_checkpoint_ || !upload_checkpoint(*final_checkpoint_, kStoppingCallTimeout))
+        log("the checkpoint did not reach the server: the next attempt starts from the last one it holds");
+      release("the worker was stopped by a signal");
+      return false;
+    }
+    *end.mutable_summary() = *summary;
+    file = files.output;
   } catch (const scene::SceneError& e) {
     end = failure(v1::BAD_SCENE, e.what());
   } catch (const dem::InstabilityError& e) {
     end = failure(v1::UNSTABLE, e.what());
     std::error_code error;
-    if (std::filesystem::exists(partial_output_path(output), error)) file = partial_output_path(output);
+    if (std::filesystem::exists(partial_output_path(files.output), error)) file = partial_output_path(files.output);
   } catch (const std::exception& e) {
     end = failure(v1::WORKER_ERROR, e.what());
   }
@@ -248,6 +379,7 @@ void JobAttempt::run_and_upload(const std::filesystem::path& output) {
   } else {
     log(stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
   }
+  return true;
 }
 
 }  // namespace pipeflow::worker

@@ -1,11 +1,14 @@
 #pragma once
-// One attempt at a job the server assigned: the run on this machine, with a reporter thread that
-// heartbeats (renewing the lease, learning of cancellation) and streams progress and the t x z field
-// rows, and at the end the upload of the summary or failure with the HDF5 file.
+// One attempt at a job the server assigned: the run on this machine (from the job's checkpoint when it
+// has one), with a reporter thread that heartbeats (renewing the lease, learning of cancellation),
+// streams progress and the t x z field rows and uploads periodic checkpoints, and at the end the upload
+// of the summary or failure with the HDF5 file. Stopped by a signal, the attempt checkpoints at the next
+// pause point, uploads the checkpoint and hands the job back (Release).
 #include <atomic>
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <ostream>
 #include <vector>
 
@@ -15,19 +18,32 @@
 
 namespace pipeflow::worker {
 
-class JobAttempt : public RunMonitor {
+class JobAttempt : public RunMonitor, public RunPauses {
  public:
+  // checkpoint_interval: wall time between periodic checkpoints (0: only when stopped by a signal).
   JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
-             std::ostream& log);
-  // Runs the job and uploads its outcome; never throws (what goes wrong is the job's failure or logged).
-  void execute();
+             std::chrono::seconds checkpoint_interval, std::ostream& log);
+  // Runs the job and uploads its outcome, or hands it back when a stop signal came (returns false);
+  // never throws (what goes wrong is the job's failure or logged).
+  bool execute();
 
   bool on_sample(std::uint64_t index, const dem::FlowSample& sample, const dem::FlowStatistics& statistics) override;
+  Action at_pause_point(const dem::Simulation& sim) override;
+  void checkpoint_written(const dem::Simulation& sim, std::uintmax_t bytes) override;
 
  private:
   enum class Stop { none, cancelled, abandoned };
+  struct Files {
+    std::filesystem::path output, resume, checkpoint;
+  };
 
-  void run_and_upload(const std::filesystem::path& output);
+  // false when the run was stopped by a signal and the job handed back.
+  bool run_and_upload(const Files& files);
+  // The job's checkpoint from the server into `file`, or nothing (none, or it did not come whole).
+  bool fetch_checkpoint(const std::filesystem::path& file);
+  // Streams a checkpoint file; true once the server holds it.
+  bool upload_checkpoint(const v1::CheckpointEnd& end, std::chrono::milliseconds timeout);
+  void release(const std::string& reason);
   void report_until_done();
   void heartbeat();
   void send_rows();
@@ -45,8 +61,15 @@ class JobAttempt : public RunMonitor {
   bool done_ = false;      // the attempt is over: the reporter stops
   bool run_over_ = false;  // the run is over: no more rows on their own, the outcome carries the rest
   v1::Progress progress_;
-  std::vector<v1::FieldRow> rows_;  // all rows: after a server restart it asks for them again
-  std::uint64_t rows_acknowledged_ = 0;
+  std::vector<v1::FieldRow> rows_;  // all rows of this attempt: after a server restart it asks for them again
+  std::uint64_t first_row_ = 0;     // the sample rows_[0] is (a resumed run's first)
+  std::uint64_t rows_acknowledged_ = 0;  // the server holds every sample below this
+  const std::chrono::seconds checkpoint_interval_;
+  std::chrono::steady_clock::time_point next_checkpoint_;
+  Action last_action_ = Action::go_on;
+  std::filesystem::path checkpoint_file_;
+  std::optional<v1::CheckpointEnd> checkpoint_to_upload_;  // a periodic checkpoint for the reporter
+  std::optional<v1::CheckpointEnd> final_checkpoint_;      // the one of a stop, which the run thread sends
   std::atomic<Stop> stop_{Stop::none};
   std::int64_t total_steps_ = 0;
   std::int64_t particles_ = 0;

@@ -3,13 +3,19 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "job_attempt.h"
+#include "local_run.h"
 #include "service_connection.h"
+#include "stop_signals.h"
 
 namespace pipeflow::worker {
 namespace {
@@ -19,6 +25,9 @@ constexpr auto kClaimTimeout = std::chrono::seconds(35);  // the server answers 
 struct ServeOptions {
   ConnectionOptions connection;
   int threads = 1;
+  std::optional<double> exit_when_idle;  // s
+  std::optional<std::int64_t> max_jobs;
+  double checkpoint_interval = 300;      // s
   pid_t parent = 0;  // exit with this process (a server's local worker)
 };
 
@@ -28,16 +37,74 @@ std::string worker_id() {
   return std::string(host) + ":" + std::to_string(getpid());
 }
 
-// One job at a time, claimed and run on this thread, until the server refuses this worker for good.
-void run_jobs(ServiceConnection& connection, const std::string& id, const std::filesystem::path& work_dir) {
+// What the job threads share: the budget of jobs, and the claims in flight, which a stop signal cancels
+// so that a worker waiting for work stops at once.
+class Serving {
+ public:
+  explicit Serving(const ServeOptions& options) : options_(options) {}
+
+  // Whether to claim another job, reserving it from the budget; a claim that brought none gives it back.
+  bool take_job() {
+    if (stopping()) return false;
+    if (!options_.max_jobs) return true;
+    if (jobs_taken_.fetch_add(1) < *options_.max_jobs) return true;
+    jobs_taken_.fetch_sub(1);
+    return false;
+  }
+  void give_back_job() {
+    if (options_.max_jobs) jobs_taken_.fetch_sub(1);
+  }
+  bool stopping() const { return stop_requested() || stopped_.load(); }
+  // A job was handed back: this worker claims no more.
+  void stop() { stopped_ = true; }
+
+  std::unique_ptr<grpc::ClientContext> claim_context(ServiceConnection& connection, std::chrono::milliseconds timeout) {
+    std::lock_guard lock(mutex_);
+    auto context = connection.context(timeout);
+    claims_.insert(context.get());
+    return context;
+  }
+  void claim_done(grpc::ClientContext* context) {
+    std::lock_guard lock(mutex_);
+    claims_.erase(context);
+  }
+  void cancel_claims() {
+    std::lock_guard lock(mutex_);
+    for (grpc::ClientContext* context : claims_) context->TryCancel();
+  }
+
+ private:
+  const ServeOptions& options_;
+  std::atomic<std::int64_t> jobs_taken_{0};
+  std::atomic<bool> stopped_{false};
+  std::mutex mutex_;
+  std::set<grpc::ClientContext*> claims_;
+};
+
+// Jobs claimed and run on this thread, one at a time, until a stop signal, the job budget, the idle limit
+// or the server refusing this worker for good.
+void run_jobs(ServiceConnection& connection, const std::string& id, const std::filesystem::path& work_dir,
+              const ServeOptions& options, Serving& serving) {
   v1::ClaimRequest request;
   request.set_worker_id(id);
-  request.set_code_version(PIPEFLOW_VERSION);
+  request.set_code_version(code_identity());
   request.set_threads(1);
   bool reported_unreachable = false;
-  for (auto pause = std::chrono::seconds(1);;) {
+  auto idle_since = std::chrono::steady_clock::now();
+  const auto idle_limit = std::chrono::duration<double>(options.exit_when_idle.value_or(0));
+  for (auto pause = std::chrono::seconds(1); serving.take_job();) {
     v1::ClaimResponse response;
-    const grpc::Status status = connection.worker().Claim(connection.context(kClaimTimeout).get(), request, &response);
+    // An idle worker's claim waits no longer than its idle time has left (the server answers just before).
+    auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(kClaimTimeout);
+    if (options.exit_when_idle) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          idle_limit - (std::chrono::steady_clock::now() - idle_since) + std::chrono::seconds(1));
+      timeout = std::clamp(left, std::chrono::milliseconds(1500), timeout);
+    }
+    auto context = serving.claim_context(connection, timeout);
+    const grpc::Status status = connection.worker().Claim(context.get(), request, &response);
+    serving.claim_done(context.get());
+    if (serving.stopping()) return;  // a claim answered after the signal is left to its lease
     if (!status.ok()) {
       if (!is_transient(status))
         throw std::runtime_error("the server refuses this worker: " + status.error_message());
@@ -46,12 +113,25 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
       reported_unreachable = true;
       std::this_thread::sleep_for(pause);
       pause = std::min(pause * 2, std::chrono::seconds(10));
-      continue;
+    } else {
+      if (reported_unreachable) std::cerr << "reached " << connection.address() << " again" << std::endl;
+      reported_unreachable = false;
+      pause = std::chrono::seconds(1);
+      if (response.has_assignment()) {
+        const auto interval = std::chrono::seconds(std::llround(options.checkpoint_interval));
+        if (!JobAttempt(connection, response.assignment(), work_dir, interval, std::cerr).execute()) {
+          serving.stop();
+          return;
+        }
+        idle_since = std::chrono::steady_clock::now();
+        continue;
+      }
     }
-    if (reported_unreachable) std::cerr << "reached " << connection.address() << " again" << std::endl;
-    reported_unreachable = false;
-    pause = std::chrono::seconds(1);
-    if (response.has_assignment()) JobAttempt(connection, response.assignment(), work_dir, std::cerr).execute();
+    serving.give_back_job();
+    if (options.exit_when_idle && std::chrono::steady_clock::now() - idle_since >= idle_limit) {
+      std::cerr << "pipeflow-worker " << id << ": idle for " << *options.exit_when_idle << " s, exiting" << std::endl;
+      return;
+    }
   }
 }
 
@@ -60,38 +140,65 @@ void serve(const ServeOptions& options) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != options.parent) return;  // the parent is already gone
   }
+  if (options.connection.address.empty())
+    throw CLI::RequiredError("--server ADDRESS (or the environment variable PIPEFLOW_SERVER)");
+  install_stop_signals();
   ServiceConnection connection(options.connection);
   const std::string id = worker_id();
   const std::filesystem::path work_dir =
       std::filesystem::temp_directory_path() / ("pipeflow-worker-" + std::to_string(getpid()));
   std::cerr << "pipeflow-worker " << id << ": serving " << options.connection.address << " with " << options.threads
-            << (options.threads == 1 ? " thread" : " threads") << std::endl;
+            << (options.threads == 1 ? " thread" : " threads") << " (code " << code_identity() << ")" << std::endl;
+  Serving serving(options);
   std::vector<std::thread> threads;
   std::exception_ptr refused;
   std::mutex refused_mutex;
   for (int i = 0; i < options.threads; ++i) {
     threads.emplace_back([&] {
       try {
-        run_jobs(connection, id, work_dir);
+        run_jobs(connection, id, work_dir, options, serving);
       } catch (...) {
         std::lock_guard lock(refused_mutex);
         refused = std::current_exception();
       }
     });
   }
+  // A stop signal cancels the claims that wait for work; running jobs stop at their next pause point.
+  std::atomic<bool> all_done{false};
+  std::thread stopper([&] {
+    while (!all_done && !stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (stop_requested()) serving.cancel_claims();
+  });
   for (std::thread& thread : threads) thread.join();
+  all_done = true;
+  stopper.join();
   std::filesystem::remove_all(work_dir);
   if (refused) std::rethrow_exception(refused);
+  if (stop_requested()) std::cerr << "pipeflow-worker " << id << ": stopped by a signal" << std::endl;
 }
 
 }  // namespace
 
 void add_serve_command(CLI::App& app) {
   auto options = std::make_shared<ServeOptions>();
-  CLI::App* serve_command = app.add_subcommand("serve", "Pull jobs from a pipeflow-server and run them");
-  serve_command->add_option("--server", options->connection.address, "The server's address, host:port")->required();
+  CLI::App* serve_command = app.add_subcommand(
+      "serve", "Pull jobs from a pipeflow-server and run them. SIGTERM or SIGINT: stop claiming, checkpoint the "
+               "running jobs at their next pause point, hand them back to the queue and exit 0 (a second signal: "
+               "exit at once)");
+  serve_command->add_option("--server", options->connection.address, "The server's address, host:port")
+      ->envname("PIPEFLOW_SERVER");
   serve_command->add_option("--threads", options->threads, "Jobs to run at once, each on one thread")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  serve_command->add_option("--exit-when-idle", options->exit_when_idle,
+                            "Exit 0 after this many seconds with nothing to claim (a batch job's worker)")
+      ->check(CLI::NonNegativeNumber);
+  serve_command->add_option("--max-jobs", options->max_jobs, "Exit 0 after running this many jobs")
+      ->check(CLI::PositiveNumber);
+  serve_command->add_option("--checkpoint-interval", options->checkpoint_interval,
+                            "Seconds of wall time between checkpoints of a running job, uploaded to the server so "
+                            "that a lost worker costs at most this much work (0: only when stopped by a signal)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   serve_command->add_option("--tls-ca", options->connection.tls_ca_file, "PEM roots to verify a TLS server")
       ->check(CLI::ExistingFile);
