@@ -237,6 +237,51 @@ TEST_P(JobStoreTest, RepeatedFailIsANoOp) {
   EXPECT_EQ(again.failed_attempts, 1);
 }
 
+TEST_P(JobStoreTest, AReleasedJobIsQueuedAtOnceWithoutCountingAndKeepsItsCheckpoint) {
+  const JobId id = submit(1);
+  const Claim first = claim();
+  EXPECT_FALSE(value_of(store().record_checkpoint(id, first.token, "checkpoints/a.h5", 500, 0.25, kStart + 1s)))
+      << "there was no checkpoint to replace";
+  const Job released = value_of(store().release(id, first.token, "SIGTERM", kStart + 2s));
+  EXPECT_EQ(released.state, JobState::queued);
+  EXPECT_EQ(released.releases, 1);
+  EXPECT_EQ(released.failed_attempts, 0);
+  EXPECT_EQ(released.checkpoint_path, "checkpoints/a.h5");
+  EXPECT_EQ(released.checkpoint_step, 500);
+  EXPECT_DOUBLE_EQ(released.checkpoint_time, 0.25);
+  // Repeated: nothing more changes; the attempt is over for heartbeats and results.
+  EXPECT_EQ(value_of(store().release(id, first.token, "SIGTERM", kStart + 3s)).releases, 1);
+  expect_code(store().heartbeat(id, first.token, kStart + 3s).status(), StatusCode::aborted);
+  expect_code(store().complete(id, first.token, "results/1.h5", "{}", kStart + 3s).status(), StatusCode::aborted);
+
+  // The next attempt gets the job with its checkpoint, and replaces it with newer ones only.
+  const Claim second = claim(kStart + 4s);
+  EXPECT_EQ(second.job.id, id);
+  EXPECT_EQ(second.job.checkpoint_step, 500);
+  expect_code(store().record_checkpoint(id, first.token, "checkpoints/stale.h5", 900, 0.4, kStart + 5s).status(),
+              StatusCode::aborted);
+  expect_code(store().record_checkpoint(id, second.token, "checkpoints/old.h5", 500, 0.25, kStart + 5s).status(),
+              StatusCode::failed_precondition);
+  EXPECT_EQ(value_of(store().record_checkpoint(id, second.token, "checkpoints/b.h5", 800, 0.4, kStart + 5s)),
+            "checkpoints/a.h5");
+  EXPECT_EQ(value_of(store().checkpoint_paths()), std::vector<std::string>{"checkpoints/b.h5"});
+
+  // Running, it keeps its checkpoint; finished, the checkpoint is handed over once for removal.
+  EXPECT_TRUE(value_of(store().take_finished_checkpoints()).empty());
+  value_of(store().complete(id, second.token, "results/1.h5", "{}", kStart + 6s));
+  EXPECT_EQ(value_of(store().take_finished_checkpoints()), std::vector<std::string>{"checkpoints/b.h5"});
+  EXPECT_TRUE(value_of(store().take_finished_checkpoints()).empty());
+  EXPECT_FALSE(job(id).checkpoint_path);
+}
+
+TEST_P(JobStoreTest, AReleaseAfterACancelLeavesTheJobCancelled) {
+  const JobId id = submit(1);
+  const Claim claimed = claim();
+  value_of(store().cancel(id, kStart + 1s));
+  EXPECT_EQ(value_of(store().release(id, claimed.token, "SIGTERM", kStart + 2s)).state, JobState::cancelled);
+  expect_code(store().release(id, "no-such-token", "SIGTERM", kStart + 2s).status(), StatusCode::aborted);
+}
+
 TEST_P(JobStoreTest, CancelledQueuedJobIsNeverClaimed) {
   const JobId id = submit(1);
   const Job cancelled = value_of(store().cancel(id, kStart + 1s));
