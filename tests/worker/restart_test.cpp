@@ -35,9 +35,9 @@ class StopAt : public RunPauses {
     done_ = true;
     return action_;
   }
-  void checkpoint_written(const dem::Simulation& sim, std::uintmax_t bytes) override {
+  void checkpoint_written(const dem::Simulation& sim, const Written& written) override {
     step = sim.step();
-    this->bytes = bytes;
+    bytes = written.bytes;
   }
   std::int64_t step = -1;
   std::uintmax_t bytes = 0;

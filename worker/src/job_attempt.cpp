@@ -135,9 +135,13 @@ RunPauses::Action JobAttempt::at_pause_point(const dem::Simulation&) {
   return last_action_;
 }
 
-void JobAttempt::checkpoint_written(const dem::Simulation& sim, std::uintmax_t bytes) {
+void JobAttempt::checkpoint_written(const dem::Simulation& sim, const Written& written) {
+  char note[120];
+  std::snprintf(note, sizeof note, "checkpoint at step %lld written: %.3g MB in %.3g s",
+                static_cast<long long>(sim.step()), static_cast<double>(written.bytes) / 1e6, written.seconds);
+  log(note);
   v1::CheckpointEnd end;
-  end.set_size(bytes);
+  end.set_size(written.bytes);
   end.set_step(static_cast<std::uint64_t>(sim.step()));
   end.set_simulated_time(sim.time());
   if (last_action_ == Action::pause) {  // the run thread uploads it itself, at once

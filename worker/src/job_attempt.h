@@ -29,7 +29,7 @@ class JobAttempt : public RunMonitor, public RunPauses {
 
   bool on_sample(std::uint64_t index, const dem::FlowSample& sample, const dem::FlowStatistics& statistics) override;
   Action at_pause_point(const dem::Simulation& sim) override;
-  void checkpoint_written(const dem::Simulation& sim, std::uintmax_t bytes) override;
+  void checkpoint_written(const dem::Simulation& sim, const Written& written) override;
 
  private:
   enum class Stop { none, cancelled, abandoned };

@@ -122,12 +122,14 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
     control.at_pause_point = [&](const dem::Simulation& at) {
       const RunPauses::Action action = options.pauses->at_pause_point(at);
       if (action == RunPauses::Action::go_on) return true;
+      const auto writing = std::chrono::steady_clock::now();
       writer.flush();
       const runfile::RunCheckpoint state{at.save_state(), sampler.state(),  energy_guard.state(), statistics.state(),
                                          writer.state(),  monitor.samples(), wall_time()};
       const std::uintmax_t bytes =
           runfile::write_checkpoint(options.checkpoint, writer.partial_path(), state, code_identity(), at.time());
-      options.pauses->checkpoint_written(at, bytes);
+      options.pauses->checkpoint_written(
+          at, {bytes, std::chrono::duration<double>(std::chrono::steady_clock::now() - writing).count()});
       return action == RunPauses::Action::checkpoint;
     };
   }

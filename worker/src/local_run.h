@@ -32,8 +32,13 @@ class RunPauses {
   };
   virtual ~RunPauses() = default;
   virtual Action at_pause_point(const dem::Simulation& sim) = 0;
-  // The checkpoint is whole at LocalRunOptions::checkpoint (bytes long), e.g. to be uploaded.
-  virtual void checkpoint_written(const dem::Simulation&, std::uintmax_t /*bytes*/) {}
+  // What writing a checkpoint took.
+  struct Written {
+    std::uintmax_t bytes = 0;
+    double seconds = 0;  // wall time, the run's flush included
+  };
+  // The checkpoint is whole at LocalRunOptions::checkpoint, e.g. to be uploaded.
+  virtual void checkpoint_written(const dem::Simulation&, const Written&) {}
 };
 // Steps between pause points: at most this many steps pass between a signal and the checkpoint.
 inline constexpr std::int64_t kPauseEvery = 100;

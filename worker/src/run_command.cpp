@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
@@ -33,6 +34,10 @@ class LocalPauses : public RunPauses {
   explicit LocalPauses(std::optional<double> stop_at) : stop_at_(stop_at) {}
   Action at_pause_point(const dem::Simulation& sim) override {
     return stop_requested() || (stop_at_ && sim.time() >= *stop_at_) ? Action::pause : Action::go_on;
+  }
+  void checkpoint_written(const dem::Simulation& sim, const Written& written) override {
+    std::fprintf(stderr, "\nstopped at t = %.6g s (step %lld); the state, %.3g MB, written in %.3g s\n", sim.time(),
+                 static_cast<long long>(sim.step()), static_cast<double>(written.bytes) / 1e6, written.seconds);
   }
 
  private:
@@ -78,7 +83,7 @@ int run_scene(const RunOptions& options) {
   install_stop_signals();
   const std::optional<v1::RunSummary> summary = run_local(*prepared, run);
   if (!summary) {
-    std::cerr << "\nstopped; the state is in " << run.checkpoint.string() << "\ngo on with: pipeflow-worker run --resume "
+    std::cerr << "the state is in " << run.checkpoint.string() << "\ngo on with: pipeflow-worker run --resume "
               << run.checkpoint.string() << (options.output.empty() ? "" : " --out " + options.output) << '\n';
     return exit_status(ExitCode::interrupted);
   }
