@@ -227,13 +227,7 @@ grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::
                                "job " + request->job_id() + " is " + std::string(to_string(job->state)) +
                                    " and has no result file");
   }
-  v1::ResultChunk chunk;
-  const Status sent = send_file(coordinator_.options().data_dir / *job->result_path,
-                                [&](std::uint64_t offset, std::string_view piece) {
-                                  chunk.set_offset(offset);
-                                  chunk.set_data(piece.data(), piece.size());
-                                  return !context->IsCancelled() && writer->Write(chunk);
-                                });
+  const Status sent = send_file(coordinator_.options().data_dir / *job->result_path, *writer, *context);
   if (!sent.ok() && sent.code() != StatusCode::cancelled)
     return internal_error("the result file of " + request->job_id() + ": " + sent.message());
   return to_grpc(sent, request->job_id());

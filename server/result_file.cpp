@@ -82,16 +82,18 @@ void IncomingFile::remove_committed() {
   committed_ = false;
 }
 
-Status send_file(const std::filesystem::path& path,
-                 const std::function<bool(std::uint64_t offset, std::string_view piece)>& send) {
+Status send_file(const std::filesystem::path& path, grpc::ServerWriter<v1::ResultChunk>& writer,
+                 const grpc::ServerContext& context) {
   std::ifstream file(path, std::ios::binary);
   if (!file) return Status(StatusCode::internal, "the stored file " + path.string() + " is missing");
   std::string buffer(kMaxResultChunkBytes, '\0');
+  v1::ResultChunk chunk;
   std::uint64_t offset = 0;
   while (file.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || file.gcount() > 0) {
-    const std::string_view piece(buffer.data(), static_cast<std::size_t>(file.gcount()));
-    if (!send(offset, piece)) return Status(StatusCode::cancelled, "the caller went away");
-    offset += piece.size();
+    chunk.set_offset(offset);
+    chunk.set_data(buffer.data(), static_cast<std::size_t>(file.gcount()));
+    if (context.IsCancelled() || !writer.Write(chunk)) return Status(StatusCode::cancelled, "the caller went away");
+    offset += static_cast<std::uint64_t>(file.gcount());
   }
   if (file.bad()) return Status(StatusCode::internal, "cannot read " + path.string());
   return Status();

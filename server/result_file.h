@@ -1,13 +1,17 @@
 #pragma once
 // A result file arriving in pieces: written under a temporary name, checked against the size and digest
 // the worker sends, flushed to disk and only then renamed to its final name, so that a crash never
-// leaves a partial file where a result is expected. Removed unless committed.
+// leaves a partial file where a result is expected. Removed unless committed. And a stored file sent
+// back in pieces.
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/support/sync_stream.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <string_view>
 
+#include "pipeflow/v1/service.pb.h"
 #include "status.h"
 
 namespace pipeflow::server {
@@ -41,9 +45,9 @@ class IncomingFile {
   bool committed_ = false;
 };
 
-// Reads a stored file in pieces of at most kMaxResultChunkBytes and hands each, with its offset, to
-// `send`, which returns false to stop (the caller went away: CANCELLED). INTERNAL when it cannot be read.
-Status send_file(const std::filesystem::path& path,
-                 const std::function<bool(std::uint64_t offset, std::string_view piece)>& send);
+// Streams a stored file as ResultChunks of at most kMaxResultChunkBytes, in order. CANCELLED when the
+// caller went away, INTERNAL when the file cannot be read.
+Status send_file(const std::filesystem::path& path, grpc::ServerWriter<v1::ResultChunk>& writer,
+                 const grpc::ServerContext& context);
 
 }  // namespace pipeflow::server

@@ -17,6 +17,28 @@ constexpr auto kLongestClaimWait = std::chrono::seconds(30);
 
 std::string short_token(const std::string& token) { return token.substr(0, 16); }
 
+// The attempt an upload is for, named by the header its first message must be.
+struct UploadAttempt {
+  JobId job;
+  std::string job_id, token;
+  bool committed = false;  // it has committed its result already
+};
+
+template <class Message>
+std::variant<UploadAttempt, grpc::Status> open_upload(grpc::ServerReader<Message>& reader, Coordinator& coordinator) {
+  Message message;
+  if (!reader.Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
+  const v1::UploadHeader& header = message.header();
+  const auto id = job_id_field(header.job_id(), "header.job_id");
+  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  UploadAttempt attempt{std::get<JobId>(id), header.job_id(), header.attempt_token()};
+  auto committed = coordinator.with_store(
+      [&](JobStore& store, Timestamp) { return store.attempt_committed(attempt.job, attempt.token); });
+  if (!committed.ok()) return to_grpc(committed.status(), attempt.job_id);
+  attempt.committed = *committed;
+  return attempt;
+}
+
 }  // namespace
 
 grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimRequest* request,
@@ -95,22 +117,18 @@ grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::He
 grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerReader<v1::UploadRequest>* reader,
                                    v1::UploadResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  v1::UploadRequest message;
-  if (!reader->Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
-  const v1::UploadHeader header = message.header();
-  const auto id = job_id_field(header.job_id(), "header.job_id");
-  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
-  const JobId job = std::get<JobId>(id);
-  const std::string& token = header.attempt_token();
-
+  auto opened = open_upload(*reader, coordinator_);
+  if (const auto* error = std::get_if<grpc::Status>(&opened)) return *error;
+  const UploadAttempt& attempt = std::get<UploadAttempt>(opened);
+  const JobId job = attempt.job;
+  const std::string& token = attempt.token;
   // A replay of a committed attempt is answered as committed and stores nothing.
-  auto committed = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.attempt_committed(job, token); });
-  if (!committed.ok()) return to_grpc(committed.status(), header.job_id());
-  const bool replay = *committed;
+  const bool replay = attempt.committed;
+  v1::UploadRequest message;
 
   // Distinct names for every call, so that two calls for one attempt never write or remove each other's file.
   static std::atomic<std::uint64_t> uploads{0};
-  const std::string name = header.job_id() + "-" + short_token(token) + "-" + std::to_string(uploads++) + ".h5";
+  const std::string name = attempt.job_id + "-" + short_token(token) + "-" + std::to_string(uploads++) + ".h5";
   std::optional<IncomingFile> file;
   while (reader->Read(&message)) {
     switch (message.part_case()) {
@@ -126,7 +144,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
           return resource_exhausted("result_chunk.data", "chunks are at most 1 MiB");
         if (!file) file.emplace(coordinator_.results_dir() / name);
         if (auto status = file->append(message.result_chunk().offset(), message.result_chunk().data()); !status.ok())
-          return to_grpc(status, header.job_id());
+          return to_grpc(status, attempt.job_id);
         break;
       }
       case v1::UploadRequest::kEnd: {
@@ -144,7 +162,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
           if (!file) return invalid_argument("end.result_size", "is " + std::to_string(end.result_size()) +
                                                                     " but no result_chunk came");
           if (auto status = file->commit(end.result_size(), end.result_digest()); !status.ok())
-            return to_grpc(status, header.job_id());
+            return to_grpc(status, attempt.job_id);
           result_path = "results/" + name;
         }
         const auto stored = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<Job> {
@@ -159,7 +177,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         if (is_finished(stored->state)) coordinator_.live().finish(job);
         if (stored->state == JobState::queued) coordinator_.job_queued();
         response->set_committed(stored->state == JobState::succeeded);
-        std::cerr << "pipeflow-server: " << header.job_id() << ' ' << to_string(stored->state) << '\n';
+        std::cerr << "pipeflow-server: " << attempt.job_id << ' ' << to_string(stored->state) << '\n';
         return grpc::Status::OK;
       }
       default:
@@ -174,20 +192,18 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
                                              grpc::ServerReader<v1::CheckpointUpload>* reader,
                                              v1::CheckpointReceipt* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  v1::CheckpointUpload message;
-  if (!reader->Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
-  const v1::UploadHeader header = message.header();
-  const auto id = job_id_field(header.job_id(), "header.job_id");
-  if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
-  const JobId job = std::get<JobId>(id);
-  const std::string& token = header.attempt_token();
+  auto opened = open_upload(*reader, coordinator_);
+  if (const auto* error = std::get_if<grpc::Status>(&opened)) return *error;
+  const UploadAttempt& attempt = std::get<UploadAttempt>(opened);
+  const JobId job = attempt.job;
+  const std::string& token = attempt.token;
   // Only a running attempt's checkpoint is worth receiving.
-  auto committed = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.attempt_committed(job, token); });
-  if (!committed.ok()) return to_grpc(committed.status(), header.job_id());
-  if (*committed) return failed_precondition("STATE", header.job_id(), "the job has its result: no checkpoint is needed");
+  if (attempt.committed)
+    return failed_precondition("STATE", attempt.job_id, "the job has its result: no checkpoint is needed");
+  v1::CheckpointUpload message;
 
   static std::atomic<std::uint64_t> uploads{0};
-  const std::string name = "checkpoints/" + header.job_id() + "-" + short_token(token) + "-" +
+  const std::string name = "checkpoints/" + attempt.job_id + "-" + short_token(token) + "-" +
                            std::to_string(uploads++) + ".h5";
   IncomingFile file(coordinator_.options().data_dir / name);
   while (reader->Read(&message)) {
@@ -196,19 +212,19 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
       if (message.chunk().data().size() > kMaxResultChunkBytes)
         return resource_exhausted("chunk.data", "chunks are at most 1 MiB");
       if (auto status = file.append(message.chunk().offset(), message.chunk().data()); !status.ok())
-        return to_grpc(status, header.job_id());
+        return to_grpc(status, attempt.job_id);
       continue;
     }
     if (!message.has_end()) return invalid_argument("part", "a header may come only first");
     const v1::CheckpointEnd& end = message.end();
     if (end.size() == 0) return invalid_argument("end.size", "is 0: a checkpoint is a file");
-    if (auto status = file.commit(end.size(), end.digest()); !status.ok()) return to_grpc(status, header.job_id());
+    if (auto status = file.commit(end.size(), end.digest()); !status.ok()) return to_grpc(status, attempt.job_id);
     const auto recorded = coordinator_.with_store([&](JobStore& store, Timestamp now) {
       return store.record_checkpoint(job, token, name, static_cast<std::int64_t>(end.step()), end.simulated_time(), now);
     });
     if (!recorded.ok()) {
       file.remove_committed();
-      return to_grpc(recorded.status(), header.job_id());
+      return to_grpc(recorded.status(), attempt.job_id);
     }
     std::error_code ignored;
     if (*recorded) std::filesystem::remove(coordinator_.options().data_dir / **recorded, ignored);
@@ -231,13 +247,7 @@ grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1
   });
   if (!found.ok()) return to_grpc(found.status(), request->job_id());
   if (!found->checkpoint_path) return not_found("checkpoint", request->job_id(), "job " + request->job_id() + " has no checkpoint");
-  v1::ResultChunk chunk;
-  const Status sent = send_file(coordinator_.options().data_dir / *found->checkpoint_path,
-                                [&](std::uint64_t offset, std::string_view piece) {
-                                  chunk.set_offset(offset);
-                                  chunk.set_data(piece.data(), piece.size());
-                                  return !context->IsCancelled() && writer->Write(chunk);
-                                });
+  const Status sent = send_file(coordinator_.options().data_dir / *found->checkpoint_path, *writer, *context);
   if (!sent.ok() && sent.code() != StatusCode::cancelled)
     return not_found("checkpoint", request->job_id(), sent.message());
   return to_grpc(sent, request->job_id());

@@ -21,6 +21,28 @@ constexpr std::size_t kRowsPerCall = 500;
 constexpr auto kStoppingCallTimeout = std::chrono::seconds(8);
 constexpr auto kPeriodicCheckpointTimeout = std::chrono::minutes(5);
 
+// Streams a file's bytes as consecutive chunks of `message` (its chunk field set by `chunk`), stopping
+// when the stream closes; returns whether it stayed open, and the bytes sent with their FNV-1a digest.
+struct SentFile {
+  bool open = true;
+  std::uint64_t size = 0, digest = kFnv1aOffsetBasis;
+};
+template <class Stream, class Message>
+SentFile send_file(std::istream& in, Stream& stream, Message& message, v1::ResultChunk* (Message::*chunk)()) {
+  SentFile sent;
+  std::string buffer(kChunkBytes, '\0');
+  while (sent.open && (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)) {
+    const std::string_view piece(buffer.data(), static_cast<std::size_t>(in.gcount()));
+    v1::ResultChunk& out = *(message.*chunk)();
+    out.set_offset(sent.size);
+    out.set_data(piece.data(), piece.size());
+    sent.open = stream.Write(message);
+    sent.size += piece.size();
+    sent.digest = fnv1a64(piece, sent.digest);
+  }
+  return sent;
+}
+
 v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
   v1::UploadEnd end;
   end.mutable_failure()->set_kind(kind);
@@ -159,31 +181,28 @@ bool JobAttempt::upload_checkpoint(const v1::CheckpointEnd& end, std::chrono::mi
   v1::CheckpointUpload message;
   message.mutable_header()->set_job_id(assignment_.job_id());
   message.mutable_header()->set_attempt_token(assignment_.attempt_token());
-  bool open = stream->Write(message);
   // Opened once: a newer checkpoint renamed over the file meanwhile leaves this one whole.
   std::ifstream in(checkpoint_file_, std::ios::binary);
-  std::string buffer(kChunkBytes, '\0');
-  std::uint64_t offset = 0, digest = kFnv1aOffsetBasis;
-  while (open && (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)) {
-    const std::string_view piece(buffer.data(), static_cast<std::size_t>(in.gcount()));
-    message.mutable_chunk()->set_offset(offset);
-    message.mutable_chunk()->set_data(piece.data(), piece.size());
-    open = stream->Write(message);
-    offset += piece.size();
-    digest = fnv1a64(piece, digest);
+  SentFile file;
+  if (stream->Write(message)) file = send_file(in, *stream, message, &v1::CheckpointUpload::mutable_chunk);
+  if (file.open && file.size != end.size()) {  // a short read must not store a truncated checkpoint
+    context->TryCancel();
+    stream->Finish();
+    log("cannot read all of " + checkpoint_file_.string() + "; the checkpoint is not uploaded");
+    return false;
   }
   v1::CheckpointEnd sent = end;
-  sent.set_size(offset);
-  sent.set_digest(digest);
+  sent.set_size(file.size);
+  sent.set_digest(file.digest);
   *message.mutable_end() = sent;
-  if (open) stream->Write(message);
+  if (file.open) stream->Write(message);
   stream->WritesDone();
   const grpc::Status status = stream->Finish();
   if (!status.ok()) {
     log("checkpoint at step " + std::to_string(end.step()) + " not stored (" + status.error_message() + ")");
     return false;
   }
-  log("checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(offset) + " bytes)");
+  log("checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(file.size) + " bytes)");
   return true;
 }
 
@@ -247,18 +266,10 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
     v1::UploadEnd sent_end = end;
     if (file != nullptr && open) {
       std::ifstream in(*file, std::ios::binary);
-      std::string buffer(kChunkBytes, '\0');
-      std::uint64_t offset = 0, digest = kFnv1aOffsetBasis;
-      while (open && (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)) {
-        const std::string_view piece(buffer.data(), static_cast<std::size_t>(in.gcount()));
-        message.mutable_result_chunk()->set_offset(offset);
-        message.mutable_result_chunk()->set_data(piece.data(), piece.size());
-        open = stream->Write(message);
-        offset += piece.size();
-        digest = fnv1a64(piece, digest);
-      }
+      const SentFile sent = send_file(in, *stream, message, &v1::UploadRequest::mutable_result_chunk);
+      open = sent.open;
       std::error_code error;
-      if (open && offset != std::filesystem::file_size(*file, error)) {
+      if (open && sent.size != std::filesystem::file_size(*file, error)) {
         // A short read must not commit a truncated file: the call is dropped, and the job goes to
         // another attempt when this one's lease lapses.
         context->TryCancel();
@@ -266,8 +277,8 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
         log("cannot read all of " + file->string() + "; the result is not uploaded");
         return;
       }
-      sent_end.set_result_size(offset);
-      sent_end.set_result_digest(digest);
+      sent_end.set_result_size(sent.size);
+      sent_end.set_result_digest(sent.digest);
     }
     message.Clear();
     *message.mutable_end() = sent_end;
