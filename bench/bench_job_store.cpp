@@ -34,13 +34,13 @@ void claim_and_complete(benchmark::State& state, sqlite::Synchronous synchronous
     std::vector<SceneToRun> scenes;
     for (benchmark::IterationCount n = 0; n < state.max_iterations; ++n) {
       scenes.push_back({.text = "run { duration: 0.001 }", .resolved_text = "run { duration: 0.001 }",
-                        .hash = static_cast<std::uint64_t>(n)});
+                        .code_version = "bench", .hash = static_cast<std::uint64_t>(n)});
     }
     const Timestamp now{std::chrono::milliseconds(1'800'000'000'000)};
     value_of(store.create_sweep("bench", scenes, false, now));
 
     for (auto _ : state) {
-      const auto claimed = value_of(store.claim("bench-worker", std::chrono::seconds(60), now));
+      const auto claimed = value_of(store.claim("bench-worker", "bench", std::chrono::seconds(60), now));
       if (!claimed) throw std::runtime_error("the queue ran dry");
       benchmark::DoNotOptimize(value_of(store.complete(claimed->job.id, claimed->token, "noop.h5", "{}", now)));
     }

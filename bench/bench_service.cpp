@@ -54,6 +54,7 @@ void claim_and_upload(benchmark::State& state, server::sqlite::Synchronous synch
     for (benchmark::IterationCount n = 0; n < state.max_iterations; ++n)
       scenes.push_back({.text = "seed: " + std::to_string(n + 1) + kScene,
                         .resolved_text = "seed: " + std::to_string(n + 1) + kScene,
+                        .code_version = "bench",
                         .hash = static_cast<std::uint64_t>(n)});
     value_of(coordinator->with_store([&](server::JobStore& store, server::Timestamp now) {
       return store.create_sweep("bench", scenes, false, now);

@@ -52,13 +52,13 @@ Timestamp Coordinator::now() {
   return std::chrono::time_point_cast<std::chrono::milliseconds>(std::chrono::system_clock::now());
 }
 
-Result<std::optional<Claim>> Coordinator::claim(const std::string& worker_id,
+Result<std::optional<Claim>> Coordinator::claim(const std::string& worker_id, const std::string& code_version,
                                                 std::chrono::system_clock::time_point until,
                                                 const std::function<bool()>& cancelled) {
   std::unique_lock lock(mutex_);
   for (;;) {
     if (stopping_ || cancelled()) return std::optional<Claim>();
-    auto claimed = store_.claim(worker_id, options_.lease, now());
+    auto claimed = store_.claim(worker_id, code_version, options_.lease, now());
     if (!claimed.ok() || claimed->has_value() || std::chrono::system_clock::now() >= until) {
       if (claimed.ok() && claimed->has_value()) live_.start_attempt((*claimed)->job.id);
       return claimed;

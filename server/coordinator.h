@@ -21,7 +21,7 @@ struct CoordinatorOptions {
   std::filesystem::path data_dir;  // holds pipeflow.db and results/
   JobStore::Options store;
   std::chrono::seconds lease{20};  // of an attempt; workers heartbeat every quarter of it
-  std::string code_version;
+  std::string code_version;        // the server's code identity, under which it queues new jobs
 };
 
 class Coordinator {
@@ -41,9 +41,10 @@ class Coordinator {
   }
   // Wakes the workers waiting in claim(): a job was queued.
   void job_queued() { queued_.notify_all(); }
-  // Leases the oldest queued job to worker_id, waiting for one until `until` or until `cancelled()` (the
-  // caller went away, or the server is shutting down); empty when none came.
-  Result<std::optional<Claim>> claim(const std::string& worker_id, std::chrono::system_clock::time_point until,
+  // Leases the oldest queued job of code_version to worker_id, waiting for one until `until` or until
+  // `cancelled()` (the caller went away, or the server is shutting down); empty when none came.
+  Result<std::optional<Claim>> claim(const std::string& worker_id, const std::string& code_version,
+                                     std::chrono::system_clock::time_point until,
                                      const std::function<bool()>& cancelled);
 
   LiveView& live() { return live_; }

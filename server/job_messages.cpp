@@ -49,7 +49,7 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
     }
   }
   message.set_scene_hash(job.scene_hash);
-  message.set_code_version(options.code_version);
+  message.set_code_version(job.code_version);
   if (job.result_of) message.set_result_of(to_string(*job.result_of));
   message.set_attempts(static_cast<std::uint32_t>(job.failed_attempts));
   message.set_max_attempts(static_cast<std::uint32_t>(options.max_attempts));
@@ -96,6 +96,7 @@ SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::
                         std::int64_t sweep_point, const std::vector<v1::AxisValue>& point_values) {
   return {.text = scene::print_scene(given),
           .resolved_text = scene::print_scene(resolved),
+          .code_version = std::string(code_version),
           .hash = canonical_scene_hash(resolved, code_version),
           .sweep_point = sweep_point,
           .point_values = serialized_point_values(point_values)};
@@ -113,8 +114,8 @@ std::vector<v1::AxisValue> point_values_of(const Job& job) {
   return {values.values().begin(), values.values().end()};
 }
 
-JobStore::Upgrade version1_upgrade(std::string code_version) {
-  return [code_version = std::move(code_version)](const JobStore::Version1Job& old) -> Result<SceneToRun> {
+JobStore::Upgrade version1_upgrade() {
+  return [](const JobStore::Version1Job& old) -> Result<SceneToRun> {
     std::vector<v1::AxisValue> values;
     std::istringstream lines(old.point_values_text);
     for (std::string line; std::getline(lines, line);) {
@@ -126,7 +127,7 @@ JobStore::Upgrade version1_upgrade(std::string code_version) {
     }
     try {
       const v1::Scene given = scene::parse_scene(old.scene_text, "the stored scene", false);
-      return scene_to_run(given, scene::prepare_scene(given).resolved, code_version, 0, values);
+      return scene_to_run(given, scene::prepare_scene(given).resolved, JobStore::kLegacyCodeVersion, 0, values);
     } catch (const scene::SceneError& e) {
       return Status(StatusCode::failed_precondition, std::string("the stored scene no longer loads: ") + e.what());
     }

@@ -15,7 +15,6 @@ struct JobMessageOptions {
   bool with_scenes = false;  // the scene as submitted and resolved (GetJob), not in lists
   std::filesystem::path data_dir;  // result paths are relative to it
   int max_attempts = 0;
-  std::string code_version;
 };
 
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options);
@@ -27,8 +26,9 @@ std::optional<v1::RunSummary> summary_of(const Job& job);
 // Empty message when the stored text is not JSON of it (a reason written by the store itself).
 v1::Failure failure_from_text(const std::string& text);
 
-// A scene as the store keeps it: as given and as resolved at submission (both printed), the canonical hash
-// of the resolved scene with the code version, and its sweep point with the point's axis values.
+// A scene as the store keeps it: as given and as resolved at submission (both printed), the code identity
+// it is submitted under with the canonical hash of the resolved scene and that identity, and its sweep
+// point with the point's axis values.
 SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::string_view code_version,
                         std::int64_t sweep_point = 0, const std::vector<v1::AxisValue>& point_values = {});
 // Axis values as the store keeps them: a serialized PointValues (a message without maps, so equal values
@@ -37,8 +37,9 @@ std::string serialized_point_values(const std::vector<v1::AxisValue>& values);
 // The axis values stored with a job by scene_to_run.
 std::vector<v1::AxisValue> point_values_of(const Job& job);
 
-// JobStore::Options::upgrade_version1: a version-1 job's scene resolved and hashed for code_version, its
-// "path=value" lines as axis values. A stored scene that no longer loads is refused with its reason.
-JobStore::Upgrade version1_upgrade(std::string code_version);
+// JobStore::Options::upgrade_version1: a version-1 job's scene resolved and hashed for the code it was
+// submitted under, JobStore::kLegacyCodeVersion (never the server's own: its result is of the old code),
+// its "path=value" lines as axis values. A stored scene that no longer loads is refused with its reason.
+JobStore::Upgrade version1_upgrade();
 
 }  // namespace pipeflow::server

@@ -12,7 +12,8 @@ using sqlite::Transaction;
 
 // JobStore::kSchemaVersion, set at the end. Times are milliseconds since the epoch. A job's latest_attempt
 // stays set after the attempt ends, so that a late heartbeat or upload with its token finds out what
-// became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits.
+// became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits,
+// code_version the code identity that the hash covers and that claims take the queue by.
 constexpr const char* kSchema = R"sql(
 CREATE TABLE sweeps (
   id INTEGER PRIMARY KEY,
@@ -27,6 +28,7 @@ CREATE TABLE jobs (
   state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
   scene_text TEXT NOT NULL,
   resolved_text TEXT NOT NULL,
+  code_version TEXT NOT NULL,
   scene_hash INTEGER NOT NULL,
   failed_attempts INTEGER NOT NULL DEFAULT 0,
   failure_reason TEXT,
@@ -49,11 +51,11 @@ CREATE TABLE attempts (
   outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled')),  -- NULL while it runs
   failure_reason TEXT
 );
-CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
+CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
 CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
 CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
-PRAGMA user_version = 2;
+PRAGMA user_version = 3;
 )sql";
 
 constexpr std::array<std::string_view, kJobStateCount> kStateNames = {"queued", "running", "succeeded", "failed",
@@ -132,11 +134,21 @@ Status upgrade_from_version1(sqlite::Database& db, const JobStore::Upgrade& upgr
       PRAGMA user_version = 2;)sql");
 }
 
+// Version 2 kept no code identity: its jobs are of JobStore::kLegacyCodeVersion (the default below), as
+// their hashes are. The queue's index leads with the identity, which claims select by.
+Status upgrade_from_version2(sqlite::Database& db) {
+  return db.execute(R"sql(
+      ALTER TABLE jobs ADD COLUMN code_version TEXT NOT NULL DEFAULT '0.1.0';
+      DROP INDEX jobs_queued;
+      CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
+      PRAGMA user_version = 3;)sql");
+}
+
 constexpr std::string_view kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
        CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
-       j.sweep_point, j.point_values, a.started_at, j.resolved_text
+       j.sweep_point, j.point_values, a.started_at, j.resolved_text, j.code_version
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -152,6 +164,7 @@ Result<Job> read_job(const Statement& row) {
   job.state = static_cast<JobState>(state - kStateNames.begin());
   job.scene_text = row.column<std::string>(3);
   job.resolved_text = row.column<std::string>(17);
+  job.code_version = row.column<std::string>(18);
   job.scene_hash = row.column<std::uint64_t>(4);
   job.failed_attempts = row.column<int>(5);
   job.failure_reason = row.column<std::optional<std::string>>(6);
@@ -183,10 +196,10 @@ class JobInserter {
         SELECT id, result_path, summary_json FROM jobs WHERE scene_hash = :hash AND state = 'succeeded'
         ORDER BY id LIMIT 1)sql"));
     PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
-        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, resolved_text, scene_hash,
-                          result_path, summary_json, result_of, created_at, updated_at)
-        VALUES (:sweep, :point, :values, :state, :text, :resolved, :hash, :result_path, :summary_json, :result_of,
-                :now, :now))sql"));
+        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, resolved_text, code_version,
+                          scene_hash, result_path, summary_json, result_of, created_at, updated_at)
+        VALUES (:sweep, :point, :values, :state, :text, :resolved, :code, :hash, :result_path, :summary_json,
+                :result_of, :now, :now))sql"));
     return JobInserter(db, std::move(find), std::move(insert));
   }
 
@@ -202,6 +215,7 @@ class JobInserter {
   Result<JobId> insert(const SceneToRun& scene, std::optional<SweepId> sweep, const std::optional<StoredResult>& stored,
                        Timestamp now) {
     if (scene.resolved_text.empty()) return invalid_argument("the resolved scene is empty");
+    if (scene.code_version.empty()) return invalid_argument("the code version is empty");
     insert_.reset();
     insert_.bind(":sweep", id_or_null(sweep))
         .bind(":point", scene.sweep_point)
@@ -209,6 +223,7 @@ class JobInserter {
         .bind(":state", kStateNames[static_cast<int>(stored ? JobState::succeeded : JobState::queued)])
         .bind(":text", scene.text)
         .bind(":resolved", scene.resolved_text)
+        .bind(":code", scene.code_version)
         .bind(":hash", scene.hash)
         .bind(":now", millis(now));
     if (stored) {
@@ -336,6 +351,9 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
     PIPEFLOW_RETURN_IF_ERROR(db.execute(kSchema));
   } else if (version == 1 && options.upgrade_version1) {
     PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
+  } else if (version == 2) {
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
   } else if (version != kSchemaVersion) {
     return failed_precondition(path.string() + " has schema version " + std::to_string(version) +
                                "; this build reads version " + std::to_string(kSchemaVersion) +
@@ -383,13 +401,15 @@ Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const
   return created;
 }
 
-Result<std::optional<Claim>> JobStore::claim(std::string_view worker_id, std::chrono::seconds lease_duration,
-                                             Timestamp now) {
+Result<std::optional<Claim>> JobStore::claim(std::string_view worker_id, std::string_view code_version,
+                                             std::chrono::seconds lease_duration, Timestamp now) {
   if (worker_id.empty()) return invalid_argument("worker_id is empty");
+  if (code_version.empty()) return invalid_argument("code_version is empty");
   if (lease_duration <= std::chrono::seconds::zero()) return invalid_argument("lease_duration must be positive");
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
-  PIPEFLOW_ASSIGN_OR_RETURN(auto oldest, db_.prepare("SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1"));
-  PIPEFLOW_ASSIGN_OR_RETURN(const bool any_queued, oldest.step());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto oldest, db_.prepare(
+      "SELECT id FROM jobs WHERE state = 'queued' AND code_version = :code ORDER BY id LIMIT 1"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool any_queued, oldest.bind(":code", code_version).step());
   if (!any_queued) return std::optional<Claim>();
   const JobId job{oldest.column<std::int64_t>(0)};
 

@@ -52,11 +52,13 @@ std::string to_string(SweepId sweep);
 std::optional<JobId> parse_job_id(std::string_view text);
 std::optional<SweepId> parse_sweep_id(std::string_view text);
 
-// A scene to run: as submitted and as resolved at submission (what a worker runs), and the canonical
-// hash of the resolved scene and the code version, which identifies runs that would give the same result.
+// A scene to run: as submitted and as resolved at submission (what a worker runs), the code identity it
+// is submitted under, and the canonical hash of the resolved scene and that identity, which identifies
+// runs that would give the same result.
 struct SceneToRun {
   std::string text{};
   std::string resolved_text{};
+  std::string code_version{};  // only a worker of this code identity runs the job
   std::uint64_t hash = 0;
   std::int64_t sweep_point = 0;  // its point in a sweep (create_sweep)
   std::string point_values{};    // that point's axis values, serialized by the caller (bytes)
@@ -70,6 +72,7 @@ struct Job {
   JobState state = JobState::queued;
   std::string scene_text;
   std::string resolved_text{};
+  std::string code_version{};  // SceneToRun::code_version
   std::uint64_t scene_hash = 0;
   int failed_attempts = 0;                    // attempts that failed; lost workers are not counted
   std::optional<std::string> failure_reason;  // state failed: why
@@ -123,14 +126,18 @@ struct JobFilter {
 
 class JobStore {
  public:
-  inline static constexpr int kSchemaVersion = 2;
+  inline static constexpr int kSchemaVersion = 3;
+  // The code version of every job that schema versions 1 and 2 stored (they kept none): all were
+  // submitted under pipeflow 0.1.0, the release before code identities, whose version their hash covers.
+  inline static constexpr std::string_view kLegacyCodeVersion = "0.1.0";
 
   // A job as schema version 1 stored it: the scene as submitted, the axis values as "path=value" lines.
   struct Version1Job {
     std::string scene_text;
     std::string point_values_text;
   };
-  // What version 2 keeps of it beyond version 1 (resolved_text, hash and point_values; text is unused).
+  // What version 2 keeps of it beyond version 1 (resolved_text, hash and point_values; text and
+  // code_version are unused: the job is of kLegacyCodeVersion).
   using Upgrade = std::function<Result<SceneToRun>(const Version1Job&)>;
 
   struct Options {
@@ -142,9 +149,9 @@ class JobStore {
     Upgrade upgrade_version1{};
   };
 
-  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1 in
-  // one transaction. A database of another schema version, or one that is not a pipeflow database, is
-  // refused (FAILED_PRECONDITION).
+  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1 or 2
+  // in one transaction (1 to 2 to 3). A database of another schema version, or one that is not a
+  // pipeflow database, is refused (FAILED_PRECONDITION).
   static Result<JobStore> open(const std::filesystem::path& path, const Options& options);
 
   // Queues a scene, alone or into an existing sweep. Unless force, a scene whose hash has already
@@ -155,10 +162,11 @@ class JobStore {
   // (result_of), so that the sweep still lists every point.
   Result<Sweep> create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force, Timestamp now);
 
-  // The oldest queued job (by submission), now running for worker_id under a lease of
-  // lease_duration; empty when nothing is queued. Jobs of lost workers return to the queue only
-  // through requeue_expired(), which the server calls periodically.
-  Result<std::optional<Claim>> claim(std::string_view worker_id, std::chrono::seconds lease_duration, Timestamp now);
+  // The oldest queued job (by submission) of code_version, the worker's code identity, now running for
+  // worker_id under a lease of lease_duration; empty when no job of that code is queued. Jobs of lost
+  // workers return to the queue only through requeue_expired(), which the server calls periodically.
+  Result<std::optional<Claim>> claim(std::string_view worker_id, std::string_view code_version,
+                                     std::chrono::seconds lease_duration, Timestamp now);
   // Renews the lease by the claim's duration from now, also when it has lapsed but the job was not
   // requeued yet (the worker is alive after all). ABORTED for a stale token; for a cancelled job no
   // error but cancelled set.

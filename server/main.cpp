@@ -95,7 +95,7 @@ int serve(const ServerOptions& options) {
   coordinator_options.store.max_attempts = options.max_attempts;
   coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
   coordinator_options.code_version = PIPEFLOW_VERSION;
-  coordinator_options.store.upgrade_version1 = version1_upgrade(coordinator_options.code_version);
+  coordinator_options.store.upgrade_version1 = version1_upgrade();
   auto coordinator = Coordinator::open(coordinator_options);
   if (!coordinator.ok()) {
     std::cerr << "pipeflow-server: " << coordinator.status().message() << '\n';

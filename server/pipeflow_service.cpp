@@ -71,8 +71,7 @@ v1::Job PipeflowService::message(const Job& job, bool with_scenes) const {
   return to_message(job, coordinator_.live(),
                     {.with_scenes = with_scenes,
                      .data_dir = options.data_dir,
-                     .max_attempts = options.store.max_attempts,
-                     .code_version = options.code_version});
+                     .max_attempts = options.store.max_attempts});
 }
 
 grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::SubmitRequest* request,

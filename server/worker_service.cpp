@@ -33,7 +33,8 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
   const auto until = std::min(context->deadline() - std::chrono::milliseconds(500),
                               std::chrono::system_clock::now() + kLongestClaimWait);
   for (;;) {
-    auto claimed = coordinator_.claim(request->worker_id(), until, [context] { return context->IsCancelled(); });
+    auto claimed = coordinator_.claim(request->worker_id(), request->code_version(), until,
+                                      [context] { return context->IsCancelled(); });
     if (!claimed.ok()) return to_grpc(claimed.status(), request->worker_id());
     if (!claimed->has_value() || context->IsCancelled()) return grpc::Status::OK;
     const ::pipeflow::server::Claim& claim = **claimed;

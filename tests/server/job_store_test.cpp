@@ -18,6 +18,7 @@ using testing::ScratchDir;
 
 constexpr Timestamp kStart{std::chrono::milliseconds(1'800'000'000'000)};
 constexpr std::chrono::seconds kLease = 30s;
+constexpr const char* kCode = "code-a";  // the code identity jobs are submitted under and workers run
 
 // The value of a result that must succeed; an error fails the test with its message.
 template <class T>
@@ -26,10 +27,11 @@ T value_of(Result<T> result) {
   return std::move(result).value();
 }
 
-// Scene n, with a resolved text and a hash of its own (1000 + n).
-SceneToRun scene(int n) {
+// Scene n under code `code`, with a resolved text and a hash of its own (1000 + n).
+SceneToRun scene(int n, const std::string& code = kCode) {
   return {.text = "seed: " + std::to_string(n) + "\n",
           .resolved_text = "seed: " + std::to_string(n) + " run { timestep: 1e-6 }\n",
+          .code_version = code,
           .hash = 1000 + static_cast<std::uint64_t>(n)};
 }
 
@@ -64,7 +66,7 @@ class JobStoreTest : public ::testing::TestWithParam<StoreConfig> {
   JobStore& store() { return *store_; }
   JobId submit(int n) { return value_of(store().submit(scene(n), std::nullopt, false, kStart)).job.id; }
   Claim claim(Timestamp now = kStart) {
-    auto claimed = value_of(store().claim("worker-a", kLease, now));
+    auto claimed = value_of(store().claim("worker-a", kCode, kLease, now));
     if (!claimed) throw std::runtime_error("nothing to claim");
     return *claimed;
   }
@@ -90,6 +92,7 @@ TEST_P(JobStoreTest, SubmitQueuesAJob) {
   EXPECT_EQ(stored.scene_text, "seed: 1\n");
   EXPECT_EQ(stored.resolved_text, "seed: 1 run { timestep: 1e-6 }\n");
   EXPECT_EQ(stored.scene_hash, 1001u);
+  EXPECT_EQ(stored.code_version, kCode);
   EXPECT_EQ(stored.failed_attempts, 0);
   EXPECT_FALSE(stored.sweep);
   EXPECT_FALSE(stored.worker_id);
@@ -113,7 +116,21 @@ TEST_P(JobStoreTest, ClaimTakesTheOldestQueuedJobWithAFreshTokenAndALease) {
   const Claim b = claim(kStart + 5s);
   EXPECT_EQ(b.job.id, second);
   EXPECT_NE(a.token, b.token);
-  EXPECT_FALSE(value_of(store().claim("worker-a", kLease, kStart + 5s)));
+  EXPECT_FALSE(value_of(store().claim("worker-a", kCode, kLease, kStart + 5s)));
+}
+
+TEST_P(JobStoreTest, ClaimTakesOnlyJobsOfTheWorkersCode) {
+  const JobId old_first = submit(1);
+  const JobId new_job = value_of(store().submit(scene(2, "code-b"), std::nullopt, false, kStart)).job.id;
+  const JobId old_second = submit(3);
+  EXPECT_FALSE(value_of(store().claim("worker-c", "code-c", kLease, kStart)));
+  const auto new_claim = value_of(store().claim("worker-b", "code-b", kLease, kStart));
+  ASSERT_TRUE(new_claim);
+  EXPECT_EQ(new_claim->job.id, new_job);
+  EXPECT_EQ(new_claim->job.code_version, "code-b");
+  EXPECT_FALSE(value_of(store().claim("worker-b", "code-b", kLease, kStart)));
+  EXPECT_EQ(claim().job.id, old_first);
+  EXPECT_EQ(claim().job.id, old_second);
 }
 
 TEST_P(JobStoreTest, CompleteCommitsTheResult) {
@@ -140,7 +157,7 @@ TEST_P(JobStoreTest, RepeatedCompletionIsANoOpReturningTheStoredResult) {
   EXPECT_EQ(replayed.updated_at, kStart + 1s);
   EXPECT_EQ(job(claimed.job.id).result_path, "first.h5");
   // Nor does a completed job come back to the queue.
-  EXPECT_FALSE(value_of(store().claim("worker-b", kLease, kStart + 1h)));
+  EXPECT_FALSE(value_of(store().claim("worker-b", kCode, kLease, kStart + 1h)));
   EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).empty());
 }
 
@@ -216,7 +233,7 @@ TEST_P(JobStoreTest, RetryableFailuresRequeueUntilTheRetryLimit) {
   EXPECT_EQ(failed.state, JobState::failed);
   EXPECT_EQ(failed.failed_attempts, 3);
   EXPECT_EQ(failed.failure_reason, "disk full");
-  EXPECT_FALSE(value_of(store().claim("worker-a", kLease, kStart)));
+  EXPECT_FALSE(value_of(store().claim("worker-a", kCode, kLease, kStart)));
 }
 
 TEST_P(JobStoreTest, AFailureOfTheJobsOwnFailsAtOnce) {
@@ -242,7 +259,7 @@ TEST_P(JobStoreTest, CancelledQueuedJobIsNeverClaimed) {
   const Job cancelled = value_of(store().cancel(id, kStart + 1s));
   EXPECT_EQ(cancelled.state, JobState::cancelled);
   EXPECT_EQ(cancelled.updated_at, kStart + 1s);
-  EXPECT_FALSE(value_of(store().claim("worker-a", kLease, kStart + 2s)));
+  EXPECT_FALSE(value_of(store().claim("worker-a", kCode, kLease, kStart + 2s)));
 }
 
 TEST_P(JobStoreTest, CancellingARunningJobReachesTheNextHeartbeat) {
@@ -350,9 +367,10 @@ TEST_P(JobStoreTest, SweepCreatesOneJobPerSceneAndReusesStoredResults) {
 TEST_P(JobStoreTest, SweepJobsKeepTheirPointAndValues) {
   // Point values are bytes (a serialized message), NUL included; a hash may use all 64 bits.
   const std::string values("\x0a\x00\xff", 3);
-  const std::vector<SceneToRun> scenes = {{.text = "seed: 1\n", .resolved_text = "r1", .hash = 1, .sweep_point = 0},
-                                          {.text = "seed: 2\n", .resolved_text = "r2", .hash = ~std::uint64_t{0},
-                                           .sweep_point = 1, .point_values = values}};
+  const std::vector<SceneToRun> scenes = {
+      {.text = "seed: 1\n", .resolved_text = "r1", .code_version = kCode, .hash = 1, .sweep_point = 0},
+      {.text = "seed: 2\n", .resolved_text = "r2", .code_version = kCode, .hash = ~std::uint64_t{0},
+       .sweep_point = 1, .point_values = values}};
   const Sweep sweep = value_of(store().create_sweep("spec", scenes, false, kStart));
   const auto jobs = value_of(store().list({.sweep = sweep.id}));
   ASSERT_EQ(jobs.size(), 2u);
@@ -445,9 +463,13 @@ TEST_P(JobStoreTest, ListFiltersBySweepAndState) {
 
 TEST_P(JobStoreTest, MalformedRequestsAreRefused) {
   submit(1);
-  expect_code(store().claim("", kLease, kStart).status(), StatusCode::invalid_argument);
-  expect_code(store().claim("worker-a", 0s, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().claim("", kCode, kLease, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().claim("worker-a", "", kLease, kStart).status(), StatusCode::invalid_argument);
+  expect_code(store().claim("worker-a", kCode, 0s, kStart).status(), StatusCode::invalid_argument);
   expect_code(store().submit({.text = "seed: 1"}, std::nullopt, false, kStart).status(), StatusCode::invalid_argument);
+  SceneToRun without_code = scene(3);
+  without_code.code_version.clear();
+  expect_code(store().submit(without_code, std::nullopt, false, kStart).status(), StatusCode::invalid_argument);
   expect_code(store().create_sweep("spec", {}, false, kStart).status(), StatusCode::invalid_argument);
   expect_code(store().create_sweep("spec", std::vector{scene(2), SceneToRun{.text = "x"}}, false, kStart).status(),
               StatusCode::invalid_argument);
@@ -482,9 +504,9 @@ TEST_F(JobStoreFileTest, ReopeningTheFileKeepsEverything) {
     succeeded = value_of(store.submit(scene(1), std::nullopt, false, kStart)).job.id;
     running = value_of(store.submit(scene(2), std::nullopt, false, kStart)).job.id;
     cancelled = value_of(store.submit(scene(3), std::nullopt, false, kStart)).job.id;
-    const Claim first = *value_of(store.claim("worker-a", kLease, kStart));
+    const Claim first = *value_of(store.claim("worker-a", kCode, kLease, kStart));
     value_of(store.complete(first.job.id, first.token, "r1.h5", R"({"q": 1})", kStart + 1s));
-    running_token = value_of(store.claim("worker-b", kLease, kStart + 2s))->token;
+    running_token = value_of(store.claim("worker-b", kCode, kLease, kStart + 2s))->token;
     value_of(store.cancel(cancelled, kStart + 3s));
     sweep = value_of(store.create_sweep("spec", std::vector{scene(4), scene(5)}, false, kStart + 4s)).id;
   }
@@ -508,12 +530,75 @@ TEST_F(JobStoreFileTest, ANewerSchemaVersionIsRefused) {
   open_store();
   {
     auto db = value_of(sqlite::Database::open(path_, {}));
-    ASSERT_TRUE(db.execute("PRAGMA user_version = 3").ok());
+    ASSERT_TRUE(db.execute("PRAGMA user_version = 4").ok());
   }
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
-  EXPECT_NE(refused.message().find("schema version 3"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("schema version 4"), std::string::npos) << refused.message();
   EXPECT_NE(refused.message().find("newer"), std::string::npos) << refused.message();
+}
+
+int schema_version(const std::filesystem::path& path) {
+  auto db = value_of(sqlite::Database::open(path, {}));
+  auto version = value_of(db.prepare("PRAGMA user_version"));
+  if (!value_of(version.step())) throw std::runtime_error("no user_version");
+  return version.column<int>(0);
+}
+
+// The tables as schema version 2 kept them, with three jobs: one succeeded, one running under an attempt,
+// one queued; all of code 0.1.0, which their hashes cover.
+constexpr const char* kVersion2Database = R"sql(
+CREATE TABLE sweeps (id INTEGER PRIMARY KEY, spec_text TEXT NOT NULL, created_at INTEGER NOT NULL);
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY, sweep_id INTEGER REFERENCES sweeps(id), sweep_point INTEGER NOT NULL DEFAULT 0,
+  point_values BLOB NOT NULL DEFAULT x'',
+  state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  scene_text TEXT NOT NULL, resolved_text TEXT NOT NULL, scene_hash INTEGER NOT NULL,
+  failed_attempts INTEGER NOT NULL DEFAULT 0, failure_reason TEXT, result_path TEXT, summary_json TEXT,
+  result_of INTEGER REFERENCES jobs(id), latest_attempt INTEGER REFERENCES attempts(id),
+  created_at INTEGER NOT NULL, updated_at INTEGER NOT NULL);
+CREATE TABLE attempts (
+  id INTEGER PRIMARY KEY, job_id INTEGER NOT NULL REFERENCES jobs(id), token TEXT NOT NULL UNIQUE,
+  worker_id TEXT NOT NULL, lease_ms INTEGER NOT NULL, started_at INTEGER NOT NULL,
+  lease_expires_at INTEGER NOT NULL, ended_at INTEGER,
+  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled')), failure_reason TEXT);
+CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
+CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
+INSERT INTO jobs (id, state, scene_text, resolved_text, scene_hash, result_path, summary_json, created_at,
+                  updated_at)
+  VALUES (1, 'succeeded', 'seed: 1', 'seed: 1 resolved', 1001, 'results/1.h5', '{}', 1800000000000,
+          1800000001000);
+INSERT INTO jobs (id, state, scene_text, resolved_text, scene_hash, created_at, updated_at)
+  VALUES (2, 'running', 'seed: 2', 'seed: 2 resolved', 1002, 1800000000000, 1800000000000);
+INSERT INTO jobs (id, state, scene_text, resolved_text, scene_hash, created_at, updated_at)
+  VALUES (3, 'queued', 'seed: 3', 'seed: 3 resolved', 1003, 1800000000000, 1800000000000);
+INSERT INTO attempts (id, job_id, token, worker_id, lease_ms, started_at, lease_expires_at)
+  VALUES (1, 2, 'token-2', 'worker-a', 30000, 1800000000000, 1800000030000);
+UPDATE jobs SET latest_attempt = 1 WHERE id = 2;
+PRAGMA user_version = 2;
+)sql";
+
+TEST_F(JobStoreFileTest, AVersion2DatabaseIsUpgradedInPlaceWithItsJobsOfTheLegacyCode) {
+  {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    const Status created = db.execute(kVersion2Database);
+    ASSERT_TRUE(created.ok()) << created.message();
+  }
+  {
+    JobStore store = open_store();
+    for (const Job& job : value_of(store.list({}))) EXPECT_EQ(job.code_version, JobStore::kLegacyCodeVersion);
+    // The queued job waits for a worker of its code; the running attempt goes on.
+    EXPECT_FALSE(value_of(store.claim("worker-b", kCode, kLease, kStart)));
+    const auto claimed = value_of(store.claim("worker-b", JobStore::kLegacyCodeVersion, kLease, kStart));
+    ASSERT_TRUE(claimed);
+    EXPECT_EQ(claimed->job.id, JobId{3});
+    EXPECT_FALSE(value_of(store.heartbeat(JobId{2}, "token-2", kStart + 1s)).cancelled);
+    // A new job is of the code it is submitted under, beside the old ones.
+    EXPECT_EQ(value_of(store.submit(scene(4), std::nullopt, false, kStart)).job.code_version, kCode);
+  }
+  EXPECT_EQ(schema_version(path_), 3);
 }
 
 // The tables as pipeflow 0.1.0 wrote them (schema version 1), with a sweep of two jobs: one succeeded,
@@ -578,14 +663,16 @@ TEST_F(JobStoreFileTest, AVersion1DatabaseIsUpgradedInPlace) {
     EXPECT_EQ(done.scene_hash, 8u);
     EXPECT_EQ(done.point_values, "values of seed=1\n");
     EXPECT_EQ(done.result_path, "results/1.h5");
+    EXPECT_EQ(done.code_version, JobStore::kLegacyCodeVersion);
     // The running attempt is still the job's: its token holds, and reuse finds the succeeded job by its
     // new hash.
     EXPECT_FALSE(value_of(store.heartbeat(JobId{2}, "token-2", kStart + 1s)).cancelled);
-    EXPECT_TRUE(value_of(store.submit({.text = "seed: 1", .resolved_text = "r", .hash = 8}, std::nullopt, false,
-                                      kStart + 2s))
+    EXPECT_TRUE(value_of(store.submit({.text = "seed: 1", .resolved_text = "r", .code_version = kCode, .hash = 8},
+                                      std::nullopt, false, kStart + 2s))
                     .reused);
   }
-  // Upgraded once: the next open reads version 2 without calling the upgrade.
+  // Upgraded once, through version 2 to 3: the next open reads version 3 without calling the upgrade.
+  EXPECT_EQ(schema_version(path_), 3);
   seen.clear();
   open_store();
   EXPECT_TRUE(seen.empty());
@@ -604,10 +691,7 @@ TEST_F(JobStoreFileTest, AnUpgradeThatFailsLeavesVersion1Untouched) {
   const Status refused = JobStore::open(path_, options).status();
   expect_code(refused, StatusCode::failed_precondition);
   EXPECT_NE(refused.message().find("job j1"), std::string::npos) << refused.message();
-  auto db = value_of(sqlite::Database::open(path_, {}));
-  auto version = value_of(db.prepare("PRAGMA user_version"));
-  ASSERT_TRUE(value_of(version.step()));
-  EXPECT_EQ(version.column<int>(0), 1);
+  EXPECT_EQ(schema_version(path_), 1);
 }
 
 TEST_F(JobStoreFileTest, ADatabaseOfSomethingElseIsRefused) {
