@@ -10,10 +10,29 @@ namespace {
 using sqlite::Statement;
 using sqlite::Transaction;
 
-// JobStore::kSchemaVersion, set at the end. Times are milliseconds since the epoch. A job's latest_attempt
-// stays set after the attempt ends, so that a late heartbeat or upload with its token finds out what
-// became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits.
-constexpr const char* kSchema = R"sql(
+// The attempts table under a name: the upgrade from version 2 builds it anew (its outcome gained 'released').
+std::string attempts_table(std::string_view name) {
+  return "CREATE TABLE " + std::string(name) + R"sql( (
+  id INTEGER PRIMARY KEY,
+  job_id INTEGER NOT NULL REFERENCES jobs(id),
+  token TEXT NOT NULL UNIQUE,
+  worker_id TEXT NOT NULL,
+  lease_ms INTEGER NOT NULL,
+  started_at INTEGER NOT NULL,
+  lease_expires_at INTEGER NOT NULL,
+  ended_at INTEGER,
+  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled', 'released')),  -- NULL while it runs
+  failure_reason TEXT
+);
+)sql";
+}
+
+// The schema is kTables, attempts_table("attempts") and kIndexes, which sets JobStore::kSchemaVersion.
+// Times are milliseconds since the epoch. A job's latest_attempt stays set after the attempt ends, so
+// that a late heartbeat or upload with its token finds out what became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits,
+// code_version the code identity that the hash covers and that claims take the queue by, checkpoint_* the
+// newest checkpoint its attempts uploaded (a path under the data directory) until the job finishes.
+constexpr const char* kTables = R"sql(
 CREATE TABLE sweeps (
   id INTEGER PRIMARY KEY,
   spec_text TEXT NOT NULL,
@@ -27,6 +46,7 @@ CREATE TABLE jobs (
   state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
   scene_text TEXT NOT NULL,
   resolved_text TEXT NOT NULL,
+  code_version TEXT NOT NULL,
   scene_hash INTEGER NOT NULL,
   failed_attempts INTEGER NOT NULL DEFAULT 0,
   failure_reason TEXT,
@@ -41,24 +61,14 @@ CREATE TABLE jobs (
   checkpoint_time REAL,
   releases INTEGER NOT NULL DEFAULT 0
 );
-CREATE TABLE attempts (
-  id INTEGER PRIMARY KEY,
-  job_id INTEGER NOT NULL REFERENCES jobs(id),
-  token TEXT NOT NULL UNIQUE,
-  worker_id TEXT NOT NULL,
-  lease_ms INTEGER NOT NULL,
-  started_at INTEGER NOT NULL,
-  lease_expires_at INTEGER NOT NULL,
-  ended_at INTEGER,
-  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled', 'released')),  -- NULL while it runs
-  failure_reason TEXT
-);
-CREATE INDEX jobs_queued ON jobs(id) WHERE state = 'queued';
+)sql";
+constexpr const char* kIndexes = R"sql(
+CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
 CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
 CREATE INDEX jobs_with_checkpoint ON jobs(id) WHERE checkpoint_path IS NOT NULL;
 CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
-PRAGMA user_version = 2;
+PRAGMA user_version = 3;
 )sql";
 
 constexpr std::array<std::string_view, kJobStateCount> kStateNames = {"queued", "running", "succeeded", "failed",
@@ -137,12 +147,42 @@ Status upgrade_from_version1(sqlite::Database& db, const JobStore::Upgrade& upgr
       PRAGMA user_version = 2;)sql");
 }
 
+// Version 2 kept no code identity: its jobs are of JobStore::kLegacyCodeVersion (the default below), as
+// their hashes are. The queue's index leads with the identity, which claims select by.
+// Version 3 also keeps each job's checkpoint and counts its releases, and an attempt may end released:
+// the attempts table is built anew for its CHECK (SQLite cannot alter one), with the foreign keys off
+// (JobStore::open) and checked before the commit.
+Status upgrade_from_version2(sqlite::Database& db) {
+  PIPEFLOW_RETURN_IF_ERROR(db.execute(R"sql(
+      ALTER TABLE jobs ADD COLUMN code_version TEXT NOT NULL DEFAULT '0.1.0';
+      DROP INDEX jobs_queued;
+      CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
+      ALTER TABLE jobs ADD COLUMN checkpoint_path TEXT;
+      ALTER TABLE jobs ADD COLUMN checkpoint_step INTEGER;
+      ALTER TABLE jobs ADD COLUMN checkpoint_time REAL;
+      ALTER TABLE jobs ADD COLUMN releases INTEGER NOT NULL DEFAULT 0;
+      CREATE INDEX jobs_with_checkpoint ON jobs(id) WHERE checkpoint_path IS NOT NULL;)sql"));
+  PIPEFLOW_RETURN_IF_ERROR(db.execute(attempts_table("attempts_v3") + R"sql(
+      INSERT INTO attempts_v3 (id, job_id, token, worker_id, lease_ms, started_at, lease_expires_at, ended_at,
+                               outcome, failure_reason)
+      SELECT id, job_id, token, worker_id, lease_ms, started_at, lease_expires_at, ended_at, outcome, failure_reason
+      FROM attempts;
+      DROP TABLE attempts;
+      ALTER TABLE attempts_v3 RENAME TO attempts;
+      CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
+      PRAGMA user_version = 3;)sql"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto violations, db.prepare("PRAGMA foreign_key_check"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool any, violations.step());
+  if (any) return Status(StatusCode::internal, "the upgrade to schema version 3 broke a foreign key");
+  return Status();
+}
+
 constexpr std::string_view kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
        CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
-       j.sweep_point, j.point_values, a.started_at, j.resolved_text, j.checkpoint_path, j.checkpoint_step,
-       j.checkpoint_time, j.releases
+       j.sweep_point, j.point_values, a.started_at, j.resolved_text, j.code_version, j.checkpoint_path,
+       j.checkpoint_step, j.checkpoint_time, j.releases
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -158,6 +198,7 @@ Result<Job> read_job(const Statement& row) {
   job.state = static_cast<JobState>(state - kStateNames.begin());
   job.scene_text = row.column<std::string>(3);
   job.resolved_text = row.column<std::string>(17);
+  job.code_version = row.column<std::string>(18);
   job.scene_hash = row.column<std::uint64_t>(4);
   job.failed_attempts = row.column<int>(5);
   job.failure_reason = row.column<std::optional<std::string>>(6);
@@ -171,10 +212,10 @@ Result<Job> read_job(const Statement& row) {
   job.sweep_point = row.column<std::int64_t>(14);
   job.point_values = row.column<sqlite::Blob>(15).bytes;
   if (const auto started = row.column<std::optional<std::int64_t>>(16)) job.started_at = timestamp(*started);
-  job.checkpoint_path = row.column<std::optional<std::string>>(18);
-  job.checkpoint_step = row.column<std::optional<std::int64_t>>(19);
-  job.checkpoint_time = row.column<std::optional<double>>(20).value_or(0);
-  job.releases = row.column<int>(21);
+  job.checkpoint_path = row.column<std::optional<std::string>>(19);
+  job.checkpoint_step = row.column<std::optional<std::int64_t>>(20);
+  job.checkpoint_time = row.column<std::optional<double>>(21).value_or(0);
+  job.releases = row.column<int>(22);
   return job;
 }
 
@@ -193,10 +234,10 @@ class JobInserter {
         SELECT id, result_path, summary_json FROM jobs WHERE scene_hash = :hash AND state = 'succeeded'
         ORDER BY id LIMIT 1)sql"));
     PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
-        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, resolved_text, scene_hash,
-                          result_path, summary_json, result_of, created_at, updated_at)
-        VALUES (:sweep, :point, :values, :state, :text, :resolved, :hash, :result_path, :summary_json, :result_of,
-                :now, :now))sql"));
+        INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, resolved_text, code_version,
+                          scene_hash, result_path, summary_json, result_of, created_at, updated_at)
+        VALUES (:sweep, :point, :values, :state, :text, :resolved, :code, :hash, :result_path, :summary_json,
+                :result_of, :now, :now))sql"));
     return JobInserter(db, std::move(find), std::move(insert));
   }
 
@@ -212,6 +253,7 @@ class JobInserter {
   Result<JobId> insert(const SceneToRun& scene, std::optional<SweepId> sweep, const std::optional<StoredResult>& stored,
                        Timestamp now) {
     if (scene.resolved_text.empty()) return invalid_argument("the resolved scene is empty");
+    if (scene.code_version.empty()) return invalid_argument("the code version is empty");
     insert_.reset();
     insert_.bind(":sweep", id_or_null(sweep))
         .bind(":point", scene.sweep_point)
@@ -219,6 +261,7 @@ class JobInserter {
         .bind(":state", kStateNames[static_cast<int>(stored ? JobState::succeeded : JobState::queued)])
         .bind(":text", scene.text)
         .bind(":resolved", scene.resolved_text)
+        .bind(":code", scene.code_version)
         .bind(":hash", scene.hash)
         .bind(":now", millis(now));
     if (stored) {
@@ -331,7 +374,9 @@ std::int64_t Sweep::job_count() const { return std::accumulate(job_counts.begin(
 Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options& options) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto db, sqlite::Database::open(path, {.synchronous = options.synchronous,
                                                                    .busy_timeout = options.busy_timeout}));
-  // In one transaction, so that two processes opening an empty file cannot both create the schema.
+  // In one transaction, so that two processes opening an empty file cannot both create the schema; with
+  // the foreign keys off meanwhile (they cannot change inside it), so that an upgrade may rebuild a table.
+  PIPEFLOW_RETURN_IF_ERROR(db.execute("PRAGMA foreign_keys = OFF"));
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db));
   PIPEFLOW_ASSIGN_OR_RETURN(auto version_query, db.prepare("PRAGMA user_version"));
   PIPEFLOW_RETURN_IF_ERROR(version_query.step());
@@ -343,15 +388,19 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
     if (tables.column<int>(0) != 0) {
       return failed_precondition(path.string() + " is not a pipeflow database: it has tables but no schema version");
     }
-    PIPEFLOW_RETURN_IF_ERROR(db.execute(kSchema));
+    PIPEFLOW_RETURN_IF_ERROR(db.execute(kTables + attempts_table("attempts") + kIndexes));
   } else if (version == 1 && options.upgrade_version1) {
     PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
+  } else if (version == 2) {
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
   } else if (version != kSchemaVersion) {
     return failed_precondition(path.string() + " has schema version " + std::to_string(version) +
                                "; this build reads version " + std::to_string(kSchemaVersion) +
                                (version > kSchemaVersion ? " (the database is from a newer pipeflow)" : ""));
   }
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  PIPEFLOW_RETURN_IF_ERROR(db.execute("PRAGMA foreign_keys = ON"));
   return JobStore(std::move(db), options);
 }
 
@@ -393,13 +442,15 @@ Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const
   return created;
 }
 
-Result<std::optional<Claim>> JobStore::claim(std::string_view worker_id, std::chrono::seconds lease_duration,
-                                             Timestamp now) {
+Result<std::optional<Claim>> JobStore::claim(std::string_view worker_id, std::string_view code_version,
+                                             std::chrono::seconds lease_duration, Timestamp now) {
   if (worker_id.empty()) return invalid_argument("worker_id is empty");
+  if (code_version.empty()) return invalid_argument("code_version is empty");
   if (lease_duration <= std::chrono::seconds::zero()) return invalid_argument("lease_duration must be positive");
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
-  PIPEFLOW_ASSIGN_OR_RETURN(auto oldest, db_.prepare("SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1"));
-  PIPEFLOW_ASSIGN_OR_RETURN(const bool any_queued, oldest.step());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto oldest, db_.prepare(
+      "SELECT id FROM jobs WHERE state = 'queued' AND code_version = :code ORDER BY id LIMIT 1"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool any_queued, oldest.bind(":code", code_version).step());
   if (!any_queued) return std::optional<Claim>();
   const JobId job{oldest.column<std::int64_t>(0)};
 
