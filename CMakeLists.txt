@@ -9,8 +9,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra)
-# The code version: in the run files, and part of the scene hash that server and workers must agree on.
-add_compile_definitions(PIPEFLOW_VERSION="${PROJECT_VERSION}")
+# The release version (PROJECT_VERSION) and the code identity reach the code through
+# pipeflow_code_identity (worker/identity/), not a compile definition that would recompile everything.
 
 option(PIPEFLOW_BUILD_TESTS "Build the tests" ON)
 option(PIPEFLOW_BUILD_BENCH "Build the benchmarks" ON)

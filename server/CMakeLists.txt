@@ -29,7 +29,7 @@ target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep 
                                        PRIVATE pipeflow_run_file pipeflow_common)
 
 add_executable(pipeflow-server main.cpp)
-target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_common CLI11::CLI11)
+target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_common pipeflow_code_identity CLI11::CLI11)
 set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The paper's laws fitted to a study's points (Eigen's Levenberg-Marquardt); numerics only.

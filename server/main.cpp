@@ -17,6 +17,7 @@
 #include "common/exit_codes.h"
 #include "common/text_file.h"
 #include "coordinator.h"
+#include "identity/code_identity.h"
 #include "job_messages.h"
 #include "local_workers.h"
 #include "pipeflow_service.h"
@@ -94,7 +95,7 @@ int serve(const ServerOptions& options) {
       options.synchronous == "normal" ? sqlite::Synchronous::normal : sqlite::Synchronous::full;
   coordinator_options.store.max_attempts = options.max_attempts;
   coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
-  coordinator_options.code_version = PIPEFLOW_VERSION;
+  coordinator_options.code_version = pipeflow::code_identity();
   coordinator_options.store.upgrade_version1 = version1_upgrade();
   auto coordinator = Coordinator::open(coordinator_options);
   if (!coordinator.ok()) {
@@ -128,7 +129,7 @@ int serve(const ServerOptions& options) {
     std::filesystem::rename(file.string() + ".tmp", file);
   }
   std::cerr << "pipeflow-server: serving " << options.data_dir << " on " << address << " (pipeflow "
-            << PIPEFLOW_VERSION << ")\n";
+            << pipeflow::release_version() << ", code " << pipeflow::code_identity() << ")\n";
 
   std::optional<LocalWorkers> workers;
   if (options.local_workers > 0) {

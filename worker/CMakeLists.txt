@@ -1,6 +1,6 @@
 # The worker side: the DEM core, the parts that server and client share with the worker (text helpers,
-# scenes, run files, the run summary), and the worker program. Each part is a room under worker/ whose
-# headers are included by their room's name ("scene/scene_file.h").
+# scenes, run files, the run summary, the code identity), and the worker program. Each part is a room
+# under worker/ whose headers are included by their room's name ("scene/scene_file.h").
 
 # pipeflow_room_includes(TARGET): TARGET exports an include root that holds its own room alone (a link
 # named after the room's folder, in the build tree), so that "room/header.h" resolves for the target and
@@ -20,4 +20,5 @@ add_subdirectory(common)
 add_subdirectory(scene)
 add_subdirectory(runfile)
 add_subdirectory(summary)
+add_subdirectory(identity)
 add_subdirectory(src)

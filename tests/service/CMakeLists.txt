@@ -1,7 +1,7 @@
 # The service end to end: a real pipeflow-server and real pipeflow-worker processes on loopback.
 pipeflow_test(service_test
   SOURCES service_test.cpp
-  LIBS pipeflow_job_store pipeflow_h5md pipeflow_scene_file pipeflow_common pipeflow_proto
+  LIBS pipeflow_job_store pipeflow_h5md pipeflow_scene_file pipeflow_common pipeflow_proto pipeflow_code_identity
   LABELS service)
 target_compile_definitions(service_test PRIVATE
   PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"

@@ -6,6 +6,7 @@
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "common/fnv1a.h"
+#include "identity/code_identity.h"
 #include "job_store.h"
 #include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
@@ -474,7 +475,7 @@ TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
   claim.set_code_version("0.0.0-other");
   v1::ClaimResponse claimed;
   EXPECT_EQ(worker_stub->Claim(context().get(), claim, &claimed).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  claim.set_code_version(PIPEFLOW_VERSION);
+  claim.set_code_version(std::string(code_identity()));
   ASSERT_TRUE(worker_stub->Claim(context().get(), claim, &claimed).ok());
   ASSERT_EQ(claimed.assignment().job_id(), queued);
   v1::HeartbeatRequest heartbeat;

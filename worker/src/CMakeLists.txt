@@ -6,7 +6,7 @@ add_library(pipeflow_local_run
   progress_bar.cpp
   state_file.cpp)
 target_include_directories(pipeflow_local_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md)
+target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md pipeflow_code_identity)
 
 add_executable(pipeflow-worker
   main.cpp
@@ -14,5 +14,6 @@ add_executable(pipeflow-worker
   serve_command.cpp
   service_connection.cpp
   job_attempt.cpp)
-target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run pipeflow_summary pipeflow_common CLI11::CLI11)
+target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run pipeflow_summary pipeflow_common pipeflow_code_identity
+                                              CLI11::CLI11)
 set_target_properties(pipeflow-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -6,6 +6,7 @@
 
 #include "dem/errors.h"
 #include "dem/measurements.h"
+#include "identity/code_identity.h"
 #include "runfile/h5md_writer.h"
 #include "progress_bar.h"
 #include "scene/scene_file.h"
@@ -23,7 +24,7 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   const char* user = std::getenv("USER");
   runfile::RunDescription d;
   d.author = user != nullptr ? user : "unknown";
-  d.creator_version = PIPEFLOW_VERSION;
+  d.creator_version = code_identity();
   d.scene_given = scene::print_scene(scene.given);
   d.scene_resolved = scene::print_scene(scene.resolved);
   d.derived = scene::derived_values(scene.derived);

@@ -8,6 +8,7 @@
 #include <memory>
 #include <thread>
 
+#include "identity/code_identity.h"
 #include "job_attempt.h"
 #include "service_connection.h"
 
@@ -32,7 +33,7 @@ std::string worker_id() {
 void run_jobs(ServiceConnection& connection, const std::string& id, const std::filesystem::path& work_dir) {
   v1::ClaimRequest request;
   request.set_worker_id(id);
-  request.set_code_version(PIPEFLOW_VERSION);
+  request.set_code_version(std::string(code_identity()));
   request.set_threads(1);
   bool reported_unreachable = false;
   for (auto pause = std::chrono::seconds(1);;) {
