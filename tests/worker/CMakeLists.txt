@@ -19,5 +19,5 @@ target_compile_definitions(worker_cli_test PRIVATE PIPEFLOW_WORKER="$<TARGET_FIL
 # Exact restart from checkpoints, compared dataset by dataset with the run that did not stop.
 pipeflow_test(worker_restart_test
   SOURCES restart_test.cpp
-  LIBS pipeflow_local_run pipeflow_h5md pipeflow_scene HDF5::HDF5)
+  LIBS pipeflow_local_run pipeflow_h5md pipeflow_scene pipeflow_code_identity HDF5::HDF5)
 target_compile_definitions(worker_restart_test PRIVATE PIPEFLOW_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

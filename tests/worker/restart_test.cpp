@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 
+#include "identity/code_identity.h"
 #include "local_run.h"
 #include "runfile/checkpoint.h"
 #include "scene/scene_file.h"

@@ -6,6 +6,7 @@
 
 #include "dem/errors.h"
 #include "dem/measurements.h"
+#include "identity/code_identity.h"
 #include "runfile/h5md_writer.h"
 #include "progress_bar.h"
 #include "scene/scene_file.h"
@@ -57,14 +58,13 @@ void check_checkpoint(const std::filesystem::path& checkpoint, const scene::Prep
   const runfile::CheckpointInfo info = runfile::read_checkpoint_info(checkpoint);
   if (info.code != code_identity())
     throw runfile::CheckpointError(checkpoint.string() + " was written by pipeflow code " + info.code +
-                                   ", this is code " + code_identity() +
+                                   ", this is code " + std::string(code_identity()) +
                                    ": it would not continue the same trajectory");
   if (info.scene_resolved != scene::print_scene(scene.resolved))
     throw runfile::CheckpointError(checkpoint.string() + " is a checkpoint of another scene");
 }
 }  // namespace
 
-std::string code_identity() { return PIPEFLOW_VERSION; }
 
 std::filesystem::path partial_output_path(const std::filesystem::path& output) {
   return runfile::H5mdWriter::partial_path_for(output);
@@ -127,7 +127,8 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
       const runfile::RunCheckpoint state{at.save_state(), sampler.state(),  energy_guard.state(), statistics.state(),
                                          writer.state(),  monitor.samples(), wall_time()};
       const std::uintmax_t bytes =
-          runfile::write_checkpoint(options.checkpoint, writer.partial_path(), state, code_identity(), at.time());
+          runfile::write_checkpoint(options.checkpoint, writer.partial_path(), state, std::string(code_identity()),
+                                    at.time());
       options.pauses->checkpoint_written(
           at, {bytes, std::chrono::duration<double>(std::chrono::steady_clock::now() - writing).count()});
       return action == RunPauses::Action::checkpoint;

@@ -66,7 +66,4 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
 // Where run_local leaves the output of a run that became unstable.
 std::filesystem::path partial_output_path(const std::filesystem::path& output);
 
-// The identity of the code that computes trajectories, which checkpoints and results are keyed by.
-std::string code_identity();
-
 }  // namespace pipeflow::worker

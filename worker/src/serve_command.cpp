@@ -12,6 +12,7 @@
 #include <set>
 #include <thread>
 
+#include "identity/code_identity.h"
 #include "job_attempt.h"
 #include "local_run.h"
 #include "service_connection.h"
@@ -87,7 +88,7 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
               const ServeOptions& options, Serving& serving) {
   v1::ClaimRequest request;
   request.set_worker_id(id);
-  request.set_code_version(code_identity());
+  request.set_code_version(std::string(code_identity()));
   request.set_threads(1);
   bool reported_unreachable = false;
   auto idle_since = std::chrono::steady_clock::now();
