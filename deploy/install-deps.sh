@@ -19,6 +19,9 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libplplot-dev plplot-driver-cairo
+  openssl                 # deploy/credentials.sh, the TLS tests
+  hdf5-tools              # h5diff: run files compared bit for bit in the tests
+  slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)
 )
 
 for arg in "$@"; do
