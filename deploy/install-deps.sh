@@ -20,7 +20,7 @@ packages=(
   libbenchmark-dev
   libplplot-dev plplot-driver-cairo
   openssl                 # deploy/credentials.sh, the TLS tests
-  hdf5-tools              # h5diff: run files compared bit for bit in the tests
+  hdf5-tools jq           # h5diff: run files compared bit for bit; jq: the client's JSON, in the bash tests
   slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)
 )
 
