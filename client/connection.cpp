@@ -1,6 +1,7 @@
 #include "connection.h"
 
 #include "common/text_file.h"
+#include "common/token_file.h"
 
 namespace pipeflow::client {
 
@@ -24,10 +25,11 @@ std::shared_ptr<grpc::ChannelCredentials> credentials(const ClientOptions& optio
 
 std::string authorization(const ClientOptions& options) {
   if (options.token_file.empty()) return {};
-  const std::string token = trimmed(read_local_file(options.token_file, "token file (--token-file)"));
-  if (token.empty())
-    throw ClientError(ExitCode::bad_input, "the token file " + options.token_file + " is empty");
-  return "Bearer " + token;
+  try {
+    return "Bearer " + read_token_file(options.token_file);
+  } catch (const InputFileError& e) {
+    throw ClientError(ExitCode::bad_input, e.what());
+  }
 }
 }  // namespace
 

@@ -15,7 +15,8 @@ namespace pipeflow::client {
 
 class Connection {
  public:
-  // Reads the CA and token files; throws ClientError (bad input) when one cannot be read or is empty.
+  // Reads the CA and token files; throws ClientError (bad input) when one cannot be read or is empty, or
+  // the token file is open to others than its owner.
   explicit Connection(const ClientOptions& options);
 
   // A unary call, e.g. call(&v1::Pipeflow::StubInterface::GetJob, request), with the token and the

@@ -1,8 +1,5 @@
 #include "access.h"
 
-#include <stdexcept>
-
-#include "common/text_file.h"
 #include "rpc_status.h"
 
 namespace pipeflow::server {
@@ -20,14 +17,6 @@ bool same_secret(std::string_view given, const std::string& expected) {
 
 AccessControl::AccessControl(std::string client_token, std::optional<std::string> worker_token)
     : client_token_(std::move(client_token)), worker_token_(std::move(worker_token)) {}
-
-std::string AccessControl::read_token(const std::filesystem::path& file) {
-  const std::optional<std::string> content = read_file(file);
-  if (!content) throw std::runtime_error("cannot read the token file " + file.string());
-  const std::string token(trim(*content));
-  if (token.empty()) throw std::runtime_error("the token file " + file.string() + " is empty");
-  return token;
-}
 
 grpc::Status AccessControl::check(const grpc::ServerContext& context, ServiceName service) const {
   if (!client_token_) return grpc::Status::OK;

@@ -4,7 +4,6 @@
 // submit or cancel). Without tokens (loopback only) every call is let in.
 #include <grpcpp/server_context.h>
 
-#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -16,8 +15,6 @@ class AccessControl {
  public:
   AccessControl() = default;  // open
   AccessControl(std::string client_token, std::optional<std::string> worker_token);
-  // The token in a shared-secret file, trimmed; throws std::runtime_error if unreadable or empty.
-  static std::string read_token(const std::filesystem::path& file);
 
   grpc::Status check(const grpc::ServerContext& context, ServiceName service) const;
 

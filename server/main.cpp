@@ -16,6 +16,7 @@
 #include "access.h"
 #include "common/exit_codes.h"
 #include "common/text_file.h"
+#include "common/token_file.h"
 #include "coordinator.h"
 #include "job_messages.h"
 #include "local_workers.h"
@@ -72,10 +73,10 @@ int serve(const ServerOptions& options) {
   std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
   try {
     if (!options.token_file.empty()) {
-      access = AccessControl(AccessControl::read_token(options.token_file),
+      access = AccessControl(pipeflow::read_token_file(options.token_file),
                              options.worker_token_file.empty()
                                  ? std::nullopt
-                                 : std::optional(AccessControl::read_token(options.worker_token_file)));
+                                 : std::optional(pipeflow::read_token_file(options.worker_token_file)));
     }
     if (secure) {
       grpc::SslServerCredentialsOptions ssl;

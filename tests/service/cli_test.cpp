@@ -330,8 +330,8 @@ TEST(ServiceCli, ServerRefusesANonLoopbackAddressWithoutTls) {
 
 TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerService) {
   ScratchDir dir;
-  const std::string client_token = dir.write("client.token", "client-secret\n").string();
-  const std::string worker_token = dir.write("worker.token", "worker-secret\n").string();
+  const std::string client_token = dir.write_secret("client.token", "client-secret\n").string();
+  const std::string worker_token = dir.write_secret("worker.token", "worker-secret\n").string();
   Server server(dir / "data", {"--token-file", client_token, "--worker-token-file", worker_token});
   auto worker = start_worker(server.address(), dir / "worker.log", {"--token-file", worker_token});
   Cli pipeflow(dir, server.address());
@@ -351,6 +351,37 @@ TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerSe
   EXPECT_EQ(watched.exit_code, 0) << watched.err << read_text(dir / "worker.log");
 }
 
+// A token file that its group or others may read or write is refused before anything connects: exit 2
+// with a message that names the file and the chmod that fixes it (the worker's side is in
+// tests/worker/cli_test.cpp).
+TEST(ServiceCli, ServerAndClientRefuseATokenFileOthersMayRead) {
+  ScratchDir dir;
+  const std::filesystem::path token = dir.write("client.token", "client-secret\n");
+  const auto expect_refused = [&](const CommandResult& result) {
+    EXPECT_EQ(result.exit_code, 2) << result.err;
+    EXPECT_TRUE(contains(result.err, "the token file " + token.string() + " is open to others")) << result.err;
+    EXPECT_TRUE(contains(result.err, "chmod 600 " + token.string())) << result.err;
+  };
+  for (const auto mode : {std::filesystem::perms::group_read, std::filesystem::perms::others_read,
+                          std::filesystem::perms::others_write}) {
+    std::filesystem::permissions(token, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write | mode);
+    expect_refused(run_command({PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--listen", "127.0.0.1:0",
+                                "--token-file", token.string()},
+                               dir / "server", {}, std::chrono::seconds(30)));
+    expect_refused(run_command({PIPEFLOW_CLIENT, "--server", "127.0.0.1:1", "--token-file", token.string(), "jobs"},
+                               dir / "client", {}, std::chrono::seconds(30)));
+  }
+  // The worker token too; the client token alone is fine.
+  const std::filesystem::path worker_token = dir.write("worker.token", "worker-secret\n");
+  std::filesystem::permissions(token, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  const CommandResult server =
+      run_command({PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--listen", "127.0.0.1:0", "--token-file",
+                   token.string(), "--worker-token-file", worker_token.string()},
+                  dir / "server", {}, std::chrono::seconds(30));
+  EXPECT_EQ(server.exit_code, 2) << server.err;
+  EXPECT_TRUE(contains(server.err, "chmod 600 " + worker_token.string())) << server.err;
+}
+
 TEST(ServiceCli, TlsServerIsReachedWithItsCertificateOnly) {
   const std::string openssl = find_on_path("openssl");
   if (openssl.empty()) GTEST_SKIP() << "openssl is not on PATH";
@@ -361,7 +392,7 @@ TEST(ServiceCli, TlsServerIsReachedWithItsCertificateOnly) {
                    "-days", "1", "-subj", "/CN=localhost", "-addext", "subjectAltName=DNS:localhost,IP:127.0.0.1"},
                   dir / "openssl");
   ASSERT_EQ(generated.exit_code, 0) << generated.err;
-  const std::string token = dir.write("client.token", "client-secret\n").string();
+  const std::string token = dir.write_secret("client.token", "client-secret\n").string();
   // Its local worker connects over TLS too, with the server's certificate as its CA.
   Server server(dir / "data",
                 {"--tls-cert", certificate, "--tls-key", key, "--token-file", token, "--local-workers", "1"});

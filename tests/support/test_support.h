@@ -31,6 +31,12 @@ class ScratchDir {
     std::ofstream(path_ / name) << content;
     return path_ / name;
   }
+  // A file that only its owner may read and write (mode 0600), as the programs ask of a token file.
+  std::filesystem::path write_secret(const std::string& name, const std::string& content) const {
+    const std::filesystem::path path = write(name, content);
+    std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    return path;
+  }
 
  private:
   std::filesystem::path path_;

@@ -193,6 +193,27 @@ TEST(Cli, ServeAndRunOptionErrorsExitWith2) {
   EXPECT_EQ(run_worker(dir, "run x.scene --no-such-option").exit_code, 2);
 }
 
+// serve refuses a token file its group or others may read before it connects (exit 2, the file and the
+// chmod that fixes it named); an unreadable one is bad input too.
+TEST(Cli, ServeRefusesATokenFileOthersMayRead) {
+  ScratchDir dir;
+  const std::filesystem::path token = dir.write("worker.token", "worker-secret\n");
+  std::filesystem::permissions(token, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
+                                          std::filesystem::perms::group_read);
+  const Outcome refused = run_worker(dir, "serve --server 127.0.0.1:1 --token-file worker.token");
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("the token file worker.token is open to others than its owner (mode 0640)"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("chmod 600 worker.token"), std::string::npos) << refused.err;
+
+  dir.write("empty.token", "\n");
+  std::filesystem::permissions(dir / "empty.token", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  const Outcome empty = run_worker(dir, "serve --server 127.0.0.1:1 --token-file empty.token");
+  EXPECT_EQ(empty.exit_code, 2) << empty.err;
+  EXPECT_NE(empty.err.find("the token file empty.token is empty"), std::string::npos) << empty.err;
+}
+
 TEST(Cli, AnExplodingCollisionExitsWith3NamingTimeBodyAndReason) {
   // Head-on at +-150 m/s: the overlap passes the limit within a few steps.
   ScratchDir dir;

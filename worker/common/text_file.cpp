@@ -3,7 +3,6 @@
 #include <cctype>
 #include <fstream>
 #include <sstream>
-#include <stdexcept>
 
 namespace pipeflow {
 
@@ -18,7 +17,7 @@ std::optional<std::string> read_file(const std::filesystem::path& path) {
 
 std::string read_required_file(const std::filesystem::path& path) {
   std::optional<std::string> content = read_file(path);
-  if (!content) throw std::runtime_error("cannot read " + path.string());
+  if (!content) throw InputFileError("cannot read " + path.string());
   return std::move(*content);
 }
 

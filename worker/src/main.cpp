@@ -1,11 +1,13 @@
 // pipeflow-worker: runs DEM simulations of granular flow in vertical pipes. Each subcommand lives in
 // its own file; main maps errors to the exit codes the three programs share (common/exit_codes.h):
-// 0 done, 2 bad input (usage, a bad scene), 3 numerically unstable, 1 other.
+// 0 done, 2 bad input (usage, a bad scene, a token or certificate file it cannot use), 3 numerically
+// unstable, 1 other.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
 
 #include "common/exit_codes.h"
+#include "common/text_file.h"
 #include "dem/errors.h"
 #include "run_command.h"
 #include "serve_command.h"
@@ -31,6 +33,9 @@ int main(int argc, char** argv) {
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::ConfigError& e) {
     std::cerr << "bad scene: " << e.what() << '\n';
+    return exit_status(ExitCode::bad_input);
+  } catch (const pipeflow::InputFileError& e) {
+    std::cerr << "error: " << e.what() << '\n';  // a token or certificate file it cannot use
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::InstabilityError& e) {
     std::cerr << e.what() << '\n';  // names the time, the body and the reason

@@ -1,13 +1,12 @@
 #include "service_connection.h"
 
-#include <stdexcept>
-
 #include "common/text_file.h"
+#include "common/token_file.h"
 
 namespace pipeflow::worker {
 
 ServiceConnection::ServiceConnection(const ConnectionOptions& options) : address_(options.address) {
-  if (!options.token_file.empty()) token_ = std::string(trim(read_required_file(options.token_file)));
+  if (!options.token_file.empty()) token_ = read_token_file(options.token_file);
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!options.tls_ca_file.empty()) {
     grpc::SslCredentialsOptions ssl;

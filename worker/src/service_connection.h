@@ -19,7 +19,7 @@ struct ConnectionOptions {
 
 class ServiceConnection {
  public:
-  // Throws std::runtime_error when a file cannot be read.
+  // Throws InputFileError (common/text_file.h) when a file cannot be read, or the token file is open to others.
   explicit ServiceConnection(const ConnectionOptions& options);
 
   v1::Worker::Stub& worker() { return *worker_; }
