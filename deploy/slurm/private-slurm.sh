@@ -19,6 +19,7 @@ set -euo pipefail
 usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "private-slurm.sh: $*" >&2; exit 1; }
 
+case "${1:-}" in -h|--help) usage; exit 0 ;; esac
 [ $# -eq 2 ] || { usage >&2; exit 2; }
 action="$1"
 dir="$2"
@@ -255,6 +256,5 @@ case "$action" in
     dir="$(cd "$dir" && pwd)"
     stop
     ;;
-  -h|--help) usage ;;
   *) usage >&2; exit 2 ;;
 esac
