@@ -24,7 +24,7 @@ case "${1:-}" in -h|--help) usage; exit 0 ;; esac
 action="$1"
 dir="$2"
 
-# The daemons in the order they start; stop goes backwards.
+# The daemons, in the order they start.
 daemons=(munged slurmctld slurmd)
 
 pid_file() { echo "$dir/run/$1.pid"; }
@@ -45,55 +45,52 @@ daemon_pid() {
   esac
 }
 
-# The state letter of a process (R, S, Z for a zombie that nobody reaped, ...).
+# The state letter of a process (R, S, Z for a zombie nobody reaped, ...); builtins only, no forks.
 process_state() {
   local stat
-  stat="$(cat "/proc/$1/stat" 2>/dev/null)" || return 0
+  read -r stat 2>/dev/null <"/proc/$1/stat" || return 0
   stat="${stat##*) }"  # after the command name, which may hold spaces
   echo "${stat%% *}"
 }
 
-# Whether process PID works in DIR or holds a file of it open.
+# Whether process PID works in DIR or holds a file of it open (one find, not a readlink per file).
 in_dir() {
-  local link
-  for link in "/proc/$1/cwd" "/proc/$1/fd/"*; do
-    case "$(readlink "$link" 2>/dev/null)" in "$dir"/*) return 0 ;; esac
-  done
-  return 1
+  [ -n "$(find "/proc/$1/cwd" "/proc/$1/fd" -maxdepth 1 -lname "$dir/*" -print -quit 2>/dev/null)" ]
 }
 
-# The job steps of this cluster that outlived their slurmd (a slurmd stopped while jobs were still being
-# killed leaves them behind): slurmstepd processes whose working directory or open files lie in DIR,
-# and every process below them.
+# The job steps of this cluster: slurmstepd processes whose working directory or open files lie in DIR,
+# and every process below them. Reads /proc with builtins (a fork per process would take seconds).
 leftover_steps() {
-  local pid roots=() all=() parent stat
-  for pid in /proc/[0-9]*; do
-    pid="${pid#/proc/}"
-    [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = slurmstepd ] || continue
-    if in_dir "$pid"; then roots+=("$pid"); fi
+  local proc pid comm stat parent all=() parents=()
+  declare -A parent_of=()
+  for proc in /proc/[0-9]*; do
+    pid="${proc#/proc/}"
+    read -r stat 2>/dev/null <"$proc/stat" || continue
+    stat="${stat##*) }"  # state, parent, ...
+    [ "${stat%% *}" != Z ] || continue
+    parent="${stat#* }"
+    parent_of[$pid]="${parent%% *}"
+    read -r comm 2>/dev/null <"$proc/comm" || continue
+    if [ "$comm" = slurmstepd ] && in_dir "$pid"; then all+=("$pid"); fi
   done
-  [ ${#roots[@]} -gt 0 ] || return 0
-  all=("${roots[@]}")
-  # Descendants: repeat until no process has a parent in the list.
-  local grew=1
-  while [ "$grew" -eq 1 ]; do
-    grew=0
-    for pid in /proc/[0-9]*; do
-      pid="${pid#/proc/}"
-      stat="$(cat "/proc/$pid/stat" 2>/dev/null)" || continue
-      stat="${stat##*) }"  # after the command name, which may hold spaces: state, parent, ...
-      parent="${stat#* }"
-      parent="${parent%% *}"
-      case " ${all[*]} " in *" $pid "*) continue ;; esac
-      case " ${all[*]} " in *" $parent "*) all+=("$pid"); grew=1 ;; esac
+  [ ${#all[@]} -gt 0 ] || return 0
+  # Descendants, breadth first.
+  parents=("${all[@]}")
+  while [ ${#parents[@]} -gt 0 ]; do
+    local children=()
+    for pid in "${!parent_of[@]}"; do
+      case " ${parents[*]} " in *" ${parent_of[$pid]} "*) children+=("$pid") ;; esac
     done
+    all+=("${children[@]}")
+    parents=("${children[@]}")
   done
   echo "${all[@]}"
 }
 
 stop() {
-  local i name pid jobs
-  # Jobs first, killed outright (a polite cancel waits KillWait), so that no task outlives the node.
+  local jobs
+  # Jobs first, killed outright, so that no task outlives the node: scancel's SIGKILL for running jobs,
+  # and for those already being cancelled (they wait out KillWait) SIGKILL to their steps directly.
   if daemon_pid slurmctld >/dev/null; then
     export SLURM_CONF="$dir/slurm.conf"
     jobs="$(squeue -h -o %A 2>/dev/null | tr '\n' ' ')"
@@ -102,17 +99,27 @@ stop() {
       scancel --full --signal=KILL $jobs 2>/dev/null || true
       # shellcheck disable=SC2086
       scancel $jobs 2>/dev/null || true
-      for _ in $(seq 100); do [ -z "$(squeue -h -t R,CG,S -o %A 2>/dev/null)" ] && break; sleep 0.1; done
+      kill_leftover_steps
+      # Until slurmd has told slurmctld that the jobs are done (else slurmd waits for it on the way out).
+      for _ in $(seq 25); do [ -z "$(squeue -h -t R,CG,S -o %A 2>/dev/null)" ] && break; sleep 0.2; done
     fi
   fi
-  # All at once: each takes about 2 s to exit after SIGTERM.
-  local pids=() names=()
-  for name in "${daemons[@]}"; do
+  # slurmd first, while slurmctld can still answer it; then slurmctld and munged together. Each takes
+  # about a second after SIGTERM.
+  stop_daemons slurmd
+  stop_daemons slurmctld munged
+  kill_leftover_steps
+}
+
+# Sends SIGTERM to the named daemons of DIR and waits for them, up to 10 s; SIGKILL to what is left.
+stop_daemons() {
+  local name pid i pids=() names=() running
+  for name in "$@"; do
     pid="$(daemon_pid "$name")" || continue
     kill -TERM "$pid" 2>/dev/null && pids+=("$pid") && names+=("$name")
   done
   for _ in $(seq 100); do
-    local running=0
+    running=0
     for pid in "${pids[@]}"; do [ -d "/proc/$pid" ] && [ "$(process_state "$pid")" != Z ] && running=1; done
     [ "$running" -eq 0 ] && break
     sleep 0.1
@@ -124,13 +131,17 @@ stop() {
     fi
     rm -f "$(pid_file "${names[i]}")"
   done
+}
+
+# SIGKILL to the job steps of DIR still there and everything below them.
+kill_leftover_steps() {
   local left
   left="$(leftover_steps)"
-  if [ -n "$left" ]; then
-    echo "private-slurm.sh: killing job steps left behind: $left" >&2
-    # shellcheck disable=SC2086 # one word per process
-    kill -KILL $left 2>/dev/null || true
-  fi
+  [ -n "$left" ] || return 0
+  # shellcheck disable=SC2086 # one word per process
+  kill -KILL $left 2>/dev/null || true
+  for _ in $(seq 50); do [ -z "$(leftover_steps)" ] && return 0; sleep 0.1; done
+  echo "private-slurm.sh: job steps still running after SIGKILL: $(leftover_steps)" >&2
 }
 
 # A TCP port on 127.0.0.1 that nothing listens on, away from the ones handed out for outgoing connections.
