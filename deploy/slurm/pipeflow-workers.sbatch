@@ -15,11 +15,11 @@
 # sbatch passes the environment on (--export=ALL), so the variables above reach the task.
 #
 # Before the time limit (--signal=TERM@120: two minutes, give or take Slurm's 60 s resolution) and on
-# preemption, scancel or `scontrol requeue`, Slurm sends SIGTERM to the worker: it stops claiming,
-# checkpoints its running jobs at the next step boundary, uploads the checkpoints and hands the jobs back
-# to the server's queue, where the next worker resumes them; then it exits 0. --requeue puts a
-# preempted array task back in Slurm's queue; it starts afresh later (a worker keeps no state of its
-# own) and claims whatever is queued then.
+# preemption, scancel or `scontrol requeue` (then with KillWait before SIGKILL), Slurm sends SIGTERM to
+# the worker: it stops claiming, checkpoints its running jobs at the next step boundary, uploads the
+# checkpoints and hands the jobs back to the server's queue, where the next worker resumes them; then
+# it exits 0. --requeue puts a preempted array task back in Slurm's queue; it starts afresh later (a
+# worker keeps no state of its own) and claims whatever is queued then.
 #
 #SBATCH --job-name=pipeflow-workers
 #SBATCH --ntasks=1
@@ -40,8 +40,9 @@ threads="${SLURM_CPUS_PER_TASK:-1}"
 
 echo "pipeflow-workers: array task ${SLURM_ARRAY_TASK_ID:-none} of job ${SLURM_ARRAY_JOB_ID:-$SLURM_JOB_ID}" \
   "(restart ${SLURM_RESTART_COUNT:-0}) on $(hostname): $threads threads against $PIPEFLOW_SERVER"
-# exec: no shell stays behind to catch the signals meant for the worker. Plain --signal reaches job
-# steps, that is the worker under srun, not this script (B: would signal this shell alone); and Slurm
-# sends SIGCONT just before SIGTERM, which a shell trapping CONT may let swallow the TERM.
+# exec: no shell stays behind to catch the signals meant for the worker (Slurm sends SIGCONT just
+# before SIGTERM, which a shell trapping CONT may let swallow the TERM). Plain --signal and
+# `scancel --signal=TERM` reach job steps, the worker under srun, and not this batch step; B:,
+# `scancel --batch` and `--full` signal the batch step, srun itself, which then kills the worker at once.
 exec srun --ntasks="${SLURM_NTASKS:-1}" --cpus-per-task="$threads" \
   "$worker" serve "${connection[@]}" --threads "$threads" "$@"
