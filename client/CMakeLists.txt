@@ -27,7 +27,8 @@ add_executable(pipeflow
   watch_display.cpp
   plot.cpp
   tradeoff.cpp)
-target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_tradeoff pipeflow_scene_file pipeflow_summary)
+target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_tradeoff pipeflow_scene_file pipeflow_summary
+                                       pipeflow_code_identity)
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_subdirectory(tradeoff)

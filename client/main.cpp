@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "errors.h"
 #include "exit_codes.h"
+#include "identity/code_identity.h"
 #include "scene/scene_error.h"
 #include "status_display.h"
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   ClientOptions options;
   CLI::App app{"pipeflow: submit scenes and sweeps to pipeflow-server, watch them and fetch their results"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", pipeflow::version_text("pipeflow"));
   app.fallthrough();  // the global options may also follow the subcommand
   app.footer(kExitCodesHelp);
   app.add_option("--server", options.server, "Server address, host:port")

@@ -179,6 +179,7 @@ int main(int argc, char** argv) {
 
   ServerOptions options;
   CLI::App app{"pipeflow-server: the pipeflow job queue and result store, served over gRPC"};
+  app.set_version_flag("--version", pipeflow::version_text("pipeflow-server"));
   app.add_option("--data", options.data_dir, "Data directory: the database pipeflow.db and results/")->required();
   app.add_option("--listen", options.listen, "Address to serve; port 0 picks a free one (see DATA/server.address)")
       ->capture_default_str();

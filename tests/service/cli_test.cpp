@@ -311,6 +311,20 @@ TEST(ServiceCli, RetryingOrCancellingAFinishedJobExitsWith4) {
   }
 }
 
+TEST(ServiceCli, EveryProgramsVersionNamesTheSameCodeIdentity) {
+  ScratchDir dir;
+  std::string identity;
+  for (const auto& [program, name] : {std::pair{PIPEFLOW_CLIENT, "pipeflow"}, std::pair{PIPEFLOW_SERVER, "pipeflow-server"},
+                                       std::pair{PIPEFLOW_WORKER, "pipeflow-worker"}}) {
+    const CommandResult version = run_command({program, "--version"}, dir / name);
+    EXPECT_EQ(version.exit_code, 0) << version.err;
+    ASSERT_TRUE(version.out.starts_with(std::string(name) + " 0.1.0 (code 0.1.0+")) << version.out;
+    const std::string code = version.out.substr(version.out.find("(code "));
+    if (identity.empty()) identity = code;
+    EXPECT_EQ(code, identity) << name << " was built from other sources";
+  }
+}
+
 TEST(ServiceCli, NoServerListeningExitsWith5) {
   ScratchDir dir;
   Cli pipeflow(dir, "127.0.0.1:1");

@@ -243,6 +243,15 @@ measure { sample_interval: 0.00001 }
   EXPECT_GT(steps.back(), 0);
 }
 
+TEST(Cli, VersionNamesTheReleaseAndTheCodeIdentity) {
+  ScratchDir dir;
+  const Outcome version = run_worker(dir, "--version");
+  EXPECT_EQ(version.exit_code, 0) << version.err;
+  EXPECT_TRUE(version.out.starts_with("pipeflow-worker 0.1.0 (code 0.1.0+")) << version.out;
+  EXPECT_EQ(version.out.size(), std::string("pipeflow-worker 0.1.0 (code 0.1.0+0123456789abcdef)\n").size())
+      << version.out;
+}
+
 TEST(Cli, ASignalStopsTheRunWithItsStateAndResumeFinishesItBitwise) {
   ScratchDir dir;
   const std::string scene = std::string(PIPEFLOW_EXAMPLES_DIR) + "/df2.5-jamming-short.scene";

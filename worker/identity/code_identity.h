@@ -2,6 +2,7 @@
 // Which code a program is: the release version, and the code identity that stored results are keyed
 // by (README "Code identity"). Both are generated at build time into one small source
 // (code_identity.cmake), so that a new identity recompiles that file alone.
+#include <string>
 #include <string_view>
 
 namespace pipeflow {
@@ -13,5 +14,10 @@ std::string_view release_version();
 // trajectory could. It is part of the scene hash that decides reuse, stored with every job and in
 // every run file, and a job runs only on a worker of the job's identity.
 std::string_view code_identity();
+
+// What --version prints for a program, e.g. "pipeflow-worker 0.1.0 (code 0.1.0+1a2b3c4d5e6f7a8b)".
+inline std::string version_text(std::string_view program) {
+  return std::string(program) + " " + std::string(release_version()) + " (code " + std::string(code_identity()) + ")";
+}
 
 }  // namespace pipeflow

@@ -9,6 +9,7 @@
 #include "common/exit_codes.h"
 #include "common/text_file.h"
 #include "dem/errors.h"
+#include "identity/code_identity.h"
 #include "run_command.h"
 #include "runfile/checkpoint.h"
 #include "serve_command.h"
@@ -22,6 +23,7 @@ using pipeflow::exit_status;
 int main(int argc, char** argv) {
   CLI::App app{"pipeflow-worker: DEM simulations of granular flow in vertical pipes"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", pipeflow::version_text("pipeflow-worker"));
   pipeflow::worker::add_run_command(app);
   pipeflow::worker::add_serve_command(app);
   try {
