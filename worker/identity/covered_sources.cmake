@@ -15,7 +15,7 @@ function(pipeflow_covered_sources out root)
       proto/pipeflow/v1/*.proto
       worker/src/local_run.h worker/src/local_run.cpp
       worker/src/progress_bar.h worker/src/progress_bar.cpp
-      worker/src/state_file.h worker/src/state_file.cpp
+      worker/src/state_scene.h worker/src/state_scene.cpp
       worker/src/CMakeLists.txt)
   foreach(room dem scene runfile summary common)
     list(APPEND patterns worker/${room}/*.h worker/${room}/*.cpp worker/${room}/CMakeLists.txt)
