@@ -17,7 +17,7 @@ set(covered
     worker/summary/run_summary.h
     worker/common/fnv1a.h
     worker/src/local_run.cpp
-    worker/src/state_file.h
+    worker/src/state_scene.h
     worker/src/CMakeLists.txt)
 set(uncovered
     README.md
