@@ -107,6 +107,11 @@ SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::
           .point_values = serialized_point_values(point_values)};
 }
 
+std::string queued_jobs_text(const CodeBacklog& code) {
+  return std::to_string(code.queued) + (code.queued == 1 ? " queued job waits" : " queued jobs wait") +
+         " for code " + code.code_version;
+}
+
 std::string serialized_point_values(const std::vector<v1::AxisValue>& values) {
   v1::PointValues message;
   for (const v1::AxisValue& value : values) *message.add_values() = value;

@@ -32,6 +32,9 @@ v1::Failure failure_from_text(const std::string& text);
 // point with the point's axis values.
 SceneToRun scene_to_run(const v1::Scene& given, const v1::Scene& resolved, std::string_view code_version,
                         std::int64_t sweep_point = 0, const std::vector<v1::AxisValue>& point_values = {});
+// "12 queued jobs wait for code 0.1.0+1a2b3c4d5e6f7a8b" (or "1 queued job waits ..."), as the server
+// tells workers and its log which code the queue waits for.
+std::string queued_jobs_text(const CodeBacklog& code);
 // Axis values as the store keeps them: a serialized PointValues (a message without maps, so equal values
 // give equal bytes, which the study uses to group rows).
 std::string serialized_point_values(const std::vector<v1::AxisValue>& values);

@@ -721,4 +721,16 @@ Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
   }
 }
 
+Result<std::vector<CodeBacklog>> JobStore::backlog_by_code() {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare(R"sql(
+      SELECT code_version, count(*) FILTER (WHERE state = 'queued'), count(*) FILTER (WHERE state = 'running')
+      FROM jobs WHERE state IN ('queued', 'running') GROUP BY code_version ORDER BY code_version)sql"));
+  std::vector<CodeBacklog> backlog;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
+    if (!has_row) return backlog;
+    backlog.push_back({query.column<std::string>(0), query.column<std::int64_t>(1), query.column<std::int64_t>(2)});
+  }
+}
+
 }  // namespace pipeflow::server

@@ -124,6 +124,13 @@ enum class Failure {
   permanent,  // the job's own fault (a bad scene, numerical instability): failed at once
 };
 
+// The unfinished jobs of one code identity: what workers of that code have left to do.
+struct CodeBacklog {
+  std::string code_version;
+  std::int64_t queued = 0;
+  std::int64_t running = 0;
+};
+
 struct JobFilter {
   std::optional<SweepId> sweep = std::nullopt;   // empty: jobs of any sweep or of none
   std::optional<JobState> state = std::nullopt;  // all states
@@ -222,6 +229,8 @@ class JobStore {
   Result<Sweep> get(SweepId sweep);
   // At most limit jobs, skipping offset, in submission (id) order.
   Result<std::vector<Job>> list(const JobFilter& filter);
+  // The queued and running jobs of each code identity that has any, ordered by code_version.
+  Result<std::vector<CodeBacklog>> backlog_by_code();
 
   int max_attempts() const { return options_.max_attempts; }
 

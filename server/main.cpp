@@ -49,6 +49,21 @@ bool is_loopback(const std::string& address) {
   return host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host.starts_with("127.");
 }
 
+// Jobs queued under another code than this server's run only on workers of that code: say so once.
+void report_jobs_of_other_code(Coordinator& coordinator) {
+  const std::string& own = coordinator.options().code_version;
+  const auto backlog = coordinator.with_store([](JobStore& store, Timestamp) { return store.backlog_by_code(); });
+  if (!backlog.ok()) {
+    std::cerr << "pipeflow-server: cannot count the queued jobs by code: " << backlog.status().message() << '\n';
+    return;
+  }
+  for (const CodeBacklog& code : *backlog) {
+    if (code.code_version == own || code.queued == 0) continue;
+    std::cerr << "pipeflow-server: " << queued_jobs_text(code) << ", not this server's " << own
+              << ": only a pipeflow-worker of that code runs them\n";
+  }
+}
+
 std::filesystem::path default_worker_program() {
   std::error_code error;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", error);
@@ -103,6 +118,7 @@ int serve(const ServerOptions& options) {
     std::cerr << "pipeflow-server: " << coordinator.status().message() << '\n';
     return exit_status(ExitCode::other);
   }
+  report_jobs_of_other_code(**coordinator);
 
   PipeflowService pipeflow_service(**coordinator, access);
   WorkerService worker_service(**coordinator, access);

@@ -2,6 +2,7 @@
 
 #include <google/protobuf/util/time_util.h>
 
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 
@@ -16,6 +17,34 @@ namespace {
 constexpr auto kLongestClaimWait = std::chrono::seconds(30);
 
 std::string short_token(const std::string& token) { return token.substr(0, 16); }
+
+// Why a worker of worker_code, for which no job is unfinished, gets nothing: what the queue waits for.
+std::string nothing_waits_for(const std::string& worker_code, const std::string& server_code,
+                              const std::vector<CodeBacklog>& backlog) {
+  std::string waiting;
+  for (const CodeBacklog& code : backlog) {
+    if (code.queued == 0) continue;
+    waiting += (waiting.empty() ? "" : ", ") + queued_jobs_text(code) +
+               (code.code_version == server_code ? " (this server's)" : "");
+  }
+  return "the worker runs code " + worker_code + " and no job waits for it: " +
+         (waiting.empty() ? "no job is queued" : waiting) + "; this server queues new jobs for code " + server_code +
+         " (pipeflow-worker --version tells a worker's code)";
+}
+
+// OK for a worker that may claim: one of the server's code, or of another code whose jobs are still
+// queued or running (an old worker drains the old jobs). Else FAILED_PRECONDITION, since such a worker
+// would wait for nothing.
+grpc::Status check_code(Coordinator& coordinator, const v1::ClaimRequest& request) {
+  const std::string& server_code = coordinator.options().code_version;
+  if (request.code_version() == server_code) return grpc::Status::OK;
+  auto backlog = coordinator.with_store([](JobStore& store, Timestamp) { return store.backlog_by_code(); });
+  if (!backlog.ok()) return to_grpc(backlog.status(), request.worker_id());
+  const auto of_worker = [&](const CodeBacklog& code) { return code.code_version == request.code_version(); };
+  if (std::any_of(backlog->begin(), backlog->end(), of_worker)) return grpc::Status::OK;
+  return failed_precondition("CODE_VERSION", request.worker_id(),
+                             nothing_waits_for(request.code_version(), server_code, *backlog));
+}
 
 // The attempt an upload is for, named by the header its first message must be.
 struct UploadAttempt {
@@ -45,12 +74,9 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
                                   v1::ClaimResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   if (request->worker_id().empty()) return invalid_argument("worker_id", "is empty");
+  if (request->code_version().empty()) return invalid_argument("code_version", "is empty");
+  if (grpc::Status refused = check_code(coordinator_, *request); !refused.ok()) return refused;
   const CoordinatorOptions& options = coordinator_.options();
-  if (request->code_version() != options.code_version) {
-    return failed_precondition("CODE_VERSION", request->worker_id(),
-                               "the worker runs pipeflow " + request->code_version() + ", the server " +
-                                   options.code_version + ": a job's result must come from the version it names");
-  }
   // Answer half a second before the caller's deadline, so that the answer arrives in time.
   const auto until = std::min(context->deadline() - std::chrono::milliseconds(500),
                               std::chrono::system_clock::now() + kLongestClaimWait);

@@ -133,6 +133,28 @@ TEST_P(JobStoreTest, ClaimTakesOnlyJobsOfTheWorkersCode) {
   EXPECT_EQ(claim().job.id, old_second);
 }
 
+TEST_P(JobStoreTest, BacklogCountsTheUnfinishedJobsOfEachCode) {
+  EXPECT_TRUE(value_of(store().backlog_by_code()).empty());
+  run_to_success(1);
+  submit(2);
+  submit(3);
+  const JobId cancelled = value_of(store().submit(scene(4, "code-c"), std::nullopt, false, kStart)).job.id;
+  value_of(store().cancel(cancelled, kStart));
+  value_of(store().submit(scene(5, "code-b"), std::nullopt, false, kStart));
+  value_of(store().claim("worker-b", "code-b", kLease, kStart));
+  value_of(store().submit(scene(6, "code-b"), std::nullopt, false, kStart));
+  claim();
+
+  const std::vector<CodeBacklog> backlog = value_of(store().backlog_by_code());
+  ASSERT_EQ(backlog.size(), 2u) << "finished jobs (code-c's) are no backlog";
+  EXPECT_EQ(backlog[0].code_version, "code-a");
+  EXPECT_EQ(backlog[0].queued, 1);
+  EXPECT_EQ(backlog[0].running, 1);
+  EXPECT_EQ(backlog[1].code_version, "code-b");
+  EXPECT_EQ(backlog[1].queued, 1);
+  EXPECT_EQ(backlog[1].running, 1);
+}
+
 TEST_P(JobStoreTest, CompleteCommitsTheResult) {
   submit(1);
   const Claim claimed = claim();
@@ -634,6 +656,11 @@ TEST_F(JobStoreFileTest, AVersion2DatabaseIsUpgradedInPlaceWithItsJobsOfTheLegac
   {
     JobStore store = open_store();
     for (const Job& job : value_of(store.list({}))) EXPECT_EQ(job.code_version, JobStore::kLegacyCodeVersion);
+    const std::vector<CodeBacklog> backlog = value_of(store.backlog_by_code());
+    ASSERT_EQ(backlog.size(), 1u);
+    EXPECT_EQ(backlog[0].code_version, JobStore::kLegacyCodeVersion);
+    EXPECT_EQ(backlog[0].queued, 1);
+    EXPECT_EQ(backlog[0].running, 1);
     // The queued job waits for a worker of its code; the running attempt goes on.
     EXPECT_FALSE(value_of(store.claim("worker-b", kCode, kLease, kStart)));
     const auto claimed = value_of(store.claim("worker-b", JobStore::kLegacyCodeVersion, kLease, kStart));

@@ -519,6 +519,16 @@ std::string violated_field(const grpc::Status& status) {
   return bad_request.field_violations(0).field();
 }
 
+// The type of the first PreconditionFailure violation in a status's details.
+std::string violated_precondition(const grpc::Status& status) {
+  google::rpc::Status details;
+  google::rpc::PreconditionFailure failure;
+  if (!details.ParseFromString(status.error_details()) || details.details_size() == 0 ||
+      !details.details(0).UnpackTo(&failure) || failure.violations_size() == 0)
+    return "";
+  return failure.violations(0).type();
+}
+
 TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
   ScratchDir dir;
   Server server(dir / "data", {"--max-attempts", "2"});
@@ -597,12 +607,22 @@ TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
   v1::RetryResponse retried;
   EXPECT_EQ(stub->Retry(context().get(), retry, &retried).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
 
+  // A worker of other code, for which nothing waits, is told what the queue waits for.
   v1::ClaimRequest claim;
   claim.set_worker_id("test");
   claim.set_code_version("0.0.0-other");
   v1::ClaimResponse claimed;
-  EXPECT_EQ(worker_stub->Claim(context().get(), claim, &claimed).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  claim.set_code_version(std::string(code_identity()));
+  status = worker_stub->Claim(context().get(), claim, &claimed);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(violated_precondition(status), "CODE_VERSION");
+  const std::string server_code(code_identity());
+  EXPECT_NE(status.error_message().find("the worker runs code 0.0.0-other and no job waits for it: 1 queued job "
+                                        "waits for code " + server_code + " (this server's)"),
+            std::string::npos)
+      << status.error_message();
+  claim.set_code_version("");
+  EXPECT_EQ(worker_stub->Claim(context().get(), claim, &claimed).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  claim.set_code_version(server_code);
   ASSERT_TRUE(worker_stub->Claim(context().get(), claim, &claimed).ok());
   ASSERT_EQ(claimed.assignment().job_id(), queued);
   v1::HeartbeatRequest heartbeat;
@@ -657,6 +677,59 @@ TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
 
   server.stop();
   expect_database_intact(server.data_dir());
+}
+
+// The queue an upgraded server finds: a job of the old code runs only on a worker of that code, which is
+// served while jobs of its code are queued or running and then told what the queue waits for.
+TEST(Service, AWorkerOfOldCodeDrainsTheJobsOfItsCodeAndIsThenToldWhatWaits) {
+  ScratchDir dir;
+  const std::filesystem::path data = dir / "data";
+  std::filesystem::create_directories(data);
+  {
+    auto store = server::JobStore::open(data / "pipeflow.db", {});
+    ASSERT_TRUE(store.ok()) << store.status().message();
+    const std::string scene = scene::print_scene(tiny_scene());
+    const server::SceneToRun old_job{.text = scene, .resolved_text = scene, .code_version = "0.0.9-old", .hash = 1};
+    ASSERT_TRUE(store->submit(old_job, std::nullopt, false, server::Timestamp{}).ok());
+  }
+  Server server(data);
+  const std::string server_code(code_identity());
+  EXPECT_NE(server.log().find("1 queued job waits for code 0.0.9-old, not this server's " + server_code),
+            std::string::npos)
+      << server.log();
+  auto stub = server.client();
+  auto worker_stub = server.worker_client();
+
+  v1::ClaimRequest old_worker;
+  old_worker.set_worker_id("old");
+  old_worker.set_code_version("0.0.9-old");
+  v1::ClaimResponse old_claim;
+  ASSERT_TRUE(worker_stub->Claim(context().get(), old_worker, &old_claim).ok());
+  ASSERT_TRUE(old_claim.has_assignment());
+  const std::string old_job = old_claim.assignment().job_id();
+  EXPECT_EQ(get_job(*stub, old_job).code_version(), "0.0.9-old");
+  const std::string new_job = submit(*stub, tiny_scene());
+  EXPECT_EQ(get_job(*stub, new_job).code_version(), server_code);
+
+  // Its job running, the old worker is still served, but not with the new job.
+  v1::ClaimResponse nothing;
+  ASSERT_TRUE(worker_stub->Claim(context(std::chrono::seconds(2)).get(), old_worker, &nothing).ok());
+  EXPECT_FALSE(nothing.has_assignment());
+  ASSERT_TRUE(cancel(*stub, old_job).ok());
+  const grpc::Status refused = worker_stub->Claim(context().get(), old_worker, &nothing);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(violated_precondition(refused), "CODE_VERSION");
+  EXPECT_NE(refused.error_message().find("the worker runs code 0.0.9-old and no job waits for it: 1 queued job "
+                                         "waits for code " + server_code + " (this server's)"),
+            std::string::npos)
+      << refused.error_message();
+
+  v1::ClaimRequest new_worker;
+  new_worker.set_worker_id("new");
+  new_worker.set_code_version(server_code);
+  v1::ClaimResponse new_claim;
+  ASSERT_TRUE(worker_stub->Claim(context().get(), new_worker, &new_claim).ok());
+  EXPECT_EQ(new_claim.assignment().job_id(), new_job);
 }
 
 TEST(Service, TenThousandJobSweepIsSubmittedAndListed) {
