@@ -9,6 +9,7 @@
 
 #include <numeric>
 
+#include "identity/code_identity.h"
 #include "runfile/h5_handle.h"
 #include "runfile/h5md_format.h"
 #include "local_run.h"
@@ -69,6 +70,9 @@ TEST(RunFile, HasTheH5mdLayout) {
   EXPECT_EQ(int_attribute(f, "/", "pipeflow_format_version"), std::vector<int>{1});
   EXPECT_EQ(int_attribute(f, "h5md", "version"), (std::vector<int>{1, 1}));
   EXPECT_EQ(string_attribute(f, "h5md/creator", "name"), "pipeflow-worker");
+  // The code the result is of, twice: where H5MD tools look, and under pipeflow's own name.
+  EXPECT_EQ(string_attribute(f, "h5md/creator", "version"), code_identity());
+  EXPECT_EQ(string_attribute(f, "/", "pipeflow_code_identity"), code_identity());
   EXPECT_FALSE(string_attribute(f, "h5md/author", "name").empty());
   EXPECT_EQ(int_attribute(f, "particles/grains/box", "dimension"), std::vector<int>{3});
   EXPECT_TRUE(has_link(f, "particles/grains/box/edges"));

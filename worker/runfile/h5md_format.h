@@ -2,8 +2,9 @@
 // The layout of a pipeflow run file, shared by its writer and every reader (worker, server, client):
 // the version marks and the name of every group and dataset, each spelled here once.
 //
-//   /                        attribute pipeflow_format_version
-//   h5md/                    version [1,1], author/name, creator/{name,version}, modules/units
+//   /                        attributes pipeflow_format_version, pipeflow_code_identity
+//   h5md/                    version [1,1], author/name, creator/{name,version (the code identity)},
+//                            modules/units
 //   particles/grains/        box (dimension 3, boundary none/none/periodic, edges [D', D', L]),
 //                            position, velocity, angular_velocity, image: {step, time, value[T,N,3]},
 //                            mass, diameter
@@ -30,6 +31,9 @@ inline constexpr int kH5mdVersion[2] = {1, 1};
 // whenever a reader of the old layout would misread the new one.
 inline constexpr int kRunFileFormatVersion = 1;
 inline constexpr const char* kFormatVersionAttribute = "pipeflow_format_version";
+// The code identity of the pipeflow-worker that wrote the file (README "Code identity"), an attribute of
+// the root group and h5md/creator/version: which code the stored result is of.
+inline constexpr const char* kCodeIdentityAttribute = "pipeflow_code_identity";
 
 // A path below a group.
 inline std::string path_in(std::string_view group, std::string_view name) {

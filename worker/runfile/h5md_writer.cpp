@@ -253,7 +253,7 @@ void write_h5md_metadata(hid_t file, const RunDescription& description) {
   write_attribute(author.get(), "name", description.author);
   const h5::Group creator = create_group(file, kH5mdCreator);
   write_attribute(creator.get(), "name", "pipeflow-worker");
-  write_attribute(creator.get(), kVersionAttribute, description.creator_version);
+  write_attribute(creator.get(), kVersionAttribute, description.code_identity);
   create_group(file, kH5mdModules);
   const h5::Group units = create_group(file, kH5mdUnits);
   const int units_version[2] = {1, 0};
@@ -303,6 +303,7 @@ struct H5mdWriter::File {
         samples(observables.get()),
         slabs(static_cast<std::size_t>(sim.derived().slabs)) {
     write_attribute(file.get(), kFormatVersionAttribute, kRunFileFormatVersion);
+    write_attribute(file.get(), kCodeIdentityAttribute, description.code_identity);
     write_h5md_metadata(file.get(), description);
 
     const dem::Derived& derived = sim.derived();

@@ -18,7 +18,7 @@ namespace pipeflow::runfile {
 
 struct RunDescription {
   std::string author;           // who ran it (h5md/author/name)
-  std::string creator_version;  // of pipeflow-worker
+  std::string code_identity;    // of pipeflow-worker (h5md/creator/version and the root's attribute)
   std::string scene_given;      // text format, as read (after overrides)
   std::string scene_resolved;   // text format, with every default applied
   std::vector<v1::DerivedValue> derived;

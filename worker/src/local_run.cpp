@@ -25,7 +25,7 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   const char* user = std::getenv("USER");
   runfile::RunDescription d;
   d.author = user != nullptr ? user : "unknown";
-  d.creator_version = code_identity();
+  d.code_identity = code_identity();
   d.scene_given = scene::print_scene(scene.given);
   d.scene_resolved = scene::print_scene(scene.resolved);
   d.derived = scene::derived_values(scene.derived);
