@@ -67,7 +67,8 @@ using pipeflow::kFnv1aOffsetBasis;
 // present but empty sub-messages dropped ("texture {}" is the smooth wall an absent texture is). The
 // same scene written differently (field order, defaults given or left out, text or JSON) hashes alike;
 // another code version hashes differently. 64 bits: a collision among a million scenes has odds of
-// about 3e-8. Stable for one protobuf version, whose upgrade goes with a new code version.
+// about 3e-8. Stable for one protobuf version, whose upgrade gives a new code identity (which covers
+// the protobuf version, README "Results that know their code").
 std::uint64_t canonical_scene_hash(const v1::Scene& resolved, std::string_view code_version);
 
 }  // namespace pipeflow::server

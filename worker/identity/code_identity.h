@@ -1,7 +1,7 @@
 #pragma once
 // Which code a program is: the release version, and the code identity that stored results are keyed
-// by (README "Code identity"). Both are generated at build time into one small source
-// (code_identity.cmake), so that a new identity recompiles that file alone.
+// by (README "Results that know their code"). Both are generated at build time into one small
+// source (code_identity.cmake), so that a new identity recompiles that file alone.
 #include <string>
 #include <string_view>
 

@@ -31,8 +31,8 @@ inline constexpr int kH5mdVersion[2] = {1, 1};
 // whenever a reader of the old layout would misread the new one.
 inline constexpr int kRunFileFormatVersion = 1;
 inline constexpr const char* kFormatVersionAttribute = "pipeflow_format_version";
-// The code identity of the pipeflow-worker that wrote the file (README "Code identity"), an attribute of
-// the root group and h5md/creator/version: which code the stored result is of.
+// The code identity of the pipeflow-worker that wrote the file (README "Results that know their
+// code"), an attribute of the root group and h5md/creator/version: which code the stored result is of.
 inline constexpr const char* kCodeIdentityAttribute = "pipeflow_code_identity";
 
 // A path below a group.
