@@ -1,9 +1,9 @@
-# cmake -DIDENTITY_SCRIPT=.../code_identity.cmake -DSCRATCH=DIR -P code_identity_test.cmake
+# cmake -DIDENTITY_SCRIPT=.../code_identity.cmake -DREPOSITORY=DIR -DSCRATCH=DIR -P code_identity_test.cmake
 #
 # The identity changes with one byte of any covered source, with a covered file added or renamed and
 # with the build settings, and comes back when the change is undone; a change to a file it does not
 # cover (docs, tests, the client, the server, the worker's service side) leaves it as it was. The
-# scratch tree holds files at the repository's own paths.
+# scratch tree holds files at the repository's own paths, and the repository classifies them alike.
 cmake_minimum_required(VERSION 3.25)
 
 set(covered
@@ -17,7 +17,7 @@ set(covered
     worker/summary/run_summary.h
     worker/common/fnv1a.h
     worker/src/local_run.cpp
-    worker/src/state_file.h
+    worker/src/state_scene.h
     worker/src/CMakeLists.txt)
 set(uncovered
     README.md
@@ -30,7 +30,28 @@ set(uncovered
     client/main.cpp
     server/job_store.cpp
     tests/dem/test_collisions.cpp
-    bench/bench_dem.cpp)
+    bench/bench_core.cpp)
+
+# The paths are the repository's, covered or not as they are there: a file renamed in the repository
+# must be renamed here, or this test would check a layout that no longer exists.
+cmake_path(GET IDENTITY_SCRIPT PARENT_PATH identity_room)
+include(${identity_room}/covered_sources.cmake)
+pipeflow_covered_sources(covered_in_repository ${REPOSITORY})
+foreach(file IN LISTS covered uncovered)
+  if(NOT EXISTS ${REPOSITORY}/${file})
+    message(FATAL_ERROR "${file} is not in the repository: rename it in this test too")
+  endif()
+endforeach()
+foreach(file IN LISTS covered)
+  if(NOT file IN_LIST covered_in_repository)
+    message(FATAL_ERROR "${file} is not covered in the repository")
+  endif()
+endforeach()
+foreach(file IN LISTS uncovered)
+  if(file IN_LIST covered_in_repository)
+    message(FATAL_ERROR "${file} is covered in the repository")
+  endif()
+endforeach()
 
 set(tree ${SCRATCH}/tree)
 set(settings ${SCRATCH}/build_settings.txt)
