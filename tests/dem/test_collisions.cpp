@@ -1,6 +1,10 @@
 // Head-on collisions against docs/physics.md §12.1 (viscoelastic) and §12.2 (elastic limit).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "dem/restitution.h"
+#include "dem/texture.h"
 #include "scenes.h"
 
 namespace pipeflow::dem {
@@ -64,35 +68,84 @@ TEST(HeadOnAtThePapersStep, RestitutionFallsWithImpactSpeed) {
   }
 }
 
-// With constant-restitution damping (gamma proportional to xi^(1/4)) and no clip, the head-on equation in
-// units of the impact speed and (M_eff v^2 / rho_el)^(2/5) is x'' + sqrt(5) |beta_L| x^(1/4) x' + x^(3/2)
-// = 0 at every speed, and its restitution is e (RK4 to 1e-8 for e = 0.1, 0.5, 0.9). Velocity Verlet
-// adds a first-order error, the damping seeing the half-step velocity: below 0.075 dt / T_col (eqn 5,
-// that contact type, that speed) over 0.01-10 m/s and dt = 25-100 ns, so 0.1 dt / T_col bounds it. At
-// 25 ns that is 2e-5 to 8e-5, far below the 2e-3 (e = 0.9) and 5e-2 (e = 0.5) that the clip adds.
-class UnclippedConstantRestitution : public ::testing::TestWithParam<double> {};
+// Every combination of damping and clip gives the documented restitution: constant-restitution damping
+// e = restitution at every speed, viscoelastic damping e = restitution at restitution_speed (2 m/s here,
+// so that beta's v^(1/5) is tested) and the equation of motion's e(v) elsewhere. In units of the impact
+// speed and of (M_eff v^2 / rho_el)^(2/5) the head-on equation of each is that of hertz_restitution, and
+// its calibration is accurate to 2e-5 (1e-4 for the Padé approximant, docs/physics.md §4). Velocity Verlet
+// adds a first-order error, the damping seeing the half-step velocity: below 0.075 dt / T_col (eqn 5, that
+// contact type, that speed) over 0.01-10 m/s and dt = 25-100 ns, so 0.1 dt / T_col bounds it.
+struct DampingCase {
+  NormalDamping damping;
+  bool clip;
+  double restitution;
+};
 
-TEST_P(UnclippedConstantRestitution, GivesTheNominalRestitutionAtEverySpeed) {
-  constexpr double kStep = 2.5e-8;
-  const double e = GetParam();
+class CalibratedRestitution : public ::testing::TestWithParam<DampingCase> {};
+
+TEST_P(CalibratedRestitution, HoldsAtEverySpeedForPairsAndTheWall) {
+  constexpr double kStep = 2.5e-8, kRestitutionSpeed = 2.0;
+  const DampingCase c = GetParam();
   SceneSpec s = testing::open_space({}, kStep);
-  s.material.restitution = e;
-  s.material.normal_damping = NormalDamping::constant_restitution;
+  s.material.restitution = c.restitution;
+  s.material.restitution_speed = kRestitutionSpeed;
+  s.material.normal_damping = c.damping;
+  s.material.normal_force_clip = c.clip;
   s.material.friction = 0;
-  s.material.normal_force_clip = false;
   const Derived d = derive([&] { SceneSpec p = s; p.count = 2; return p; }());
-  for (double v : {0.01, 1.0, 10.0}) {
-    EXPECT_NEAR(testing::head_on_pair(s, v).restitution, e, 0.1 * kStep / collision_time(d.particle_particle, v))
+  const double calibration = c.damping == NormalDamping::viscoelastic && c.clip ? 1e-4 : 2e-5;
+  auto expected = [&](double v) {
+    if (c.damping == NormalDamping::constant_restitution || v == kRestitutionSpeed) return c.restitution;
+    return hertz_restitution(c.damping, d.restitution_beta * std::pow(v, 0.2), c.clip);
+  };
+  for (double v : {0.01, 0.1, 1.0, kRestitutionSpeed, 10.0}) {
+    EXPECT_NEAR(testing::head_on_pair(s, v).restitution, expected(v),
+                calibration + 0.1 * kStep / collision_time(d.particle_particle, v))
         << "v = " << v;
-    EXPECT_NEAR(testing::wall_impact(s, v).restitution, e, 0.1 * kStep / collision_time(d.particle_wall, v))
+    EXPECT_NEAR(testing::wall_impact(s, v).restitution, expected(v),
+                calibration + 0.1 * kStep / collision_time(d.particle_wall, v))
         << "v = " << v;
   }
-  // With the clip (the default) the bodies part while still compressed and keep more of the energy.
-  s.material.normal_force_clip = true;
-  EXPECT_GT(testing::head_on_pair(s, 1.0).restitution, e + 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Restitutions, UnclippedConstantRestitution, ::testing::Values(0.5, 0.9));
+INSTANTIATE_TEST_SUITE_P(
+    DampingAndClip, CalibratedRestitution,
+    ::testing::Values(DampingCase{NormalDamping::constant_restitution, true, 0.5},
+                      DampingCase{NormalDamping::constant_restitution, true, 0.9},
+                      DampingCase{NormalDamping::constant_restitution, false, 0.5},
+                      DampingCase{NormalDamping::constant_restitution, false, 0.9},
+                      DampingCase{NormalDamping::viscoelastic, true, 0.5},
+                      DampingCase{NormalDamping::viscoelastic, true, 0.9},
+                      DampingCase{NormalDamping::viscoelastic, false, 0.5},
+                      DampingCase{NormalDamping::viscoelastic, false, 0.9}));
+
+// A grain hitting a bead of D_f = 2.5 (d_s = 0.3 mm, docs/physics.md §7) head-on at 1 m/s. The one bead
+// sits at z = 0, on the seam of a periodic wall: the grain meets its image at z = L from below, so the
+// bead candidates must wrap around the seam. The bead keeps the particles' beta (SAME_RESTITUTION), so
+// the restitution is that of §12.1, and the contact time scales with T_col, eqn 5: 45.02 us for pairs
+// times 79.9 / 50.43 (§7, §4.5) = 71.33 us.
+TEST(BeadImpact, MatchesTheBeadRowAcrossTheSeam) {
+  constexpr double kSpeed = 1.0, kBeadRadius = 0.15e-3;
+  SceneSpec s = testing::open_space({}, kFineStep);
+  s.pipe_diameter = 3e-3;
+  s.texture.kind = TextureKind::rings;
+  s.texture.wavelength = s.pipe_length;
+  s.texture.beads_per_wavelength = 1;
+  const WallGeometry wall = make_wall(s.texture, s.pipe_diameter, s.pipe_length, s.seed);
+  ASSERT_EQ(wall.beads.size(), 1u);
+  ASSERT_NEAR(wall.bead_diameter, 2 * kBeadRadius, 1e-15);
+  ASSERT_TRUE(wall.periodic);
+  // From the bead's image 20 degrees below the seam and inwards, clear of the cylinder.
+  const double angle = 20 * M_PI / 180;
+  const Eigen::Vector3d normal(-std::cos(angle), 0, -std::sin(angle));  // from the bead to the grain
+  const Eigen::Vector3d image = wall.beads[0] + Eigen::Vector3d(0, 0, s.pipe_length);
+  s.bodies = {testing::body(image + (testing::kRadius + kBeadRadius) * normal, -kSpeed * normal)};
+  Simulation sim(s);
+  const CollisionResult r = testing::collide(sim, normal, kSpeed);
+  EXPECT_NEAR(r.restitution, 0.49996, 1e-3);
+  const double contact_time = 45.02e-6 * 79.9 / 50.43;
+  EXPECT_NEAR(r.contact_time, contact_time, 0.005 * contact_time + 2 * kFineStep);
+}
 
 SceneSpec elastic(double timestep) {
   SceneSpec s = testing::open_space({}, timestep);

@@ -1,8 +1,12 @@
 // Parameter self-checks against docs/physics.md §4.4, §7 and §12.4.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+
 #include "dem/contact_params.h"
 #include "dem/errors.h"
+#include "dem/limits.h"
 #include "dem/restitution.h"
 #include "dem/scene_spec.h"
 #include "dem/simulation.h"
@@ -19,7 +23,36 @@ TEST(Parameters, PadeReproducesTheTargetAndTheTableOfVStar) {
   const std::pair<double, double> table[] = {{0.9, 0.304693}, {0.8, 0.448483}, {0.7, 0.575252}, {0.6, 0.701010},
                                              {0.5, 0.8355466}, {0.4, 0.989838}, {0.3, 1.182112}};
   for (auto [e, v_star] : table) EXPECT_NEAR(pade_v_star(e), v_star, 2e-6) << "e = " << e;
-  EXPECT_NEAR(restitution_beta(0.5, 1.0), 0.6981381, 1e-6);
+  EXPECT_NEAR(restitution_beta(0.5, 1.0, true), 0.6981381, 1e-6);
+}
+
+TEST(Calibration, EquationOfMotionReproducesTheTableOfHeadOnCollisions) {
+  // docs/physics.md §12.1, "e, equation of motion", with the clip: v* = beta^(1/2) v^(1/10).
+  const std::pair<double, double> table[] = {{0.01, 0.73848}, {0.1, 0.62927}, {1.0, 0.49996}, {10.0, 0.36464}};
+  for (auto [v, e] : table)
+    EXPECT_NEAR(hertz_restitution(NormalDamping::viscoelastic, 0.6981381 * std::pow(v, 0.2), true), e, 2e-5)
+        << "v = " << v;
+}
+
+TEST(Calibration, LiggghtsDampingGivesItsRestitutionOnlyWithoutTheClip) {
+  // LIGGGHTS' `model hertz`: b = sqrt(5) |beta_L|, beta_L = ln e / sqrt(ln^2 e + pi^2) (docs/physics.md §11.7).
+  auto liggghts_b = [](double e) { return std::sqrt(5.0) * -std::log(e) / std::hypot(std::log(e), M_PI); };
+  for (double e : {0.1, 0.5, 0.9})
+    EXPECT_NEAR(hertz_restitution(NormalDamping::constant_restitution, liggghts_b(e), false), e, 2e-5) << "e = " << e;
+  // `limitForce on`: the bodies part early and keep more energy.
+  EXPECT_NEAR(hertz_restitution(NormalDamping::constant_restitution, liggghts_b(0.5), true), 0.5503, 1e-4);
+  EXPECT_NEAR(hertz_restitution(NormalDamping::constant_restitution, liggghts_b(0.9), true), 0.9020, 1e-4);
+}
+
+TEST(Calibration, DampingInvertsTheRestitutionForEveryDampingAndClip) {
+  for (NormalDamping damping : {NormalDamping::viscoelastic, NormalDamping::constant_restitution})
+    for (bool clip : {true, false})
+      for (double e : {limits::kMinCalibratedRestitution, 0.3, 0.5, 0.9, 0.99}) {
+        const double b = hertz_damping(damping, e, clip);
+        EXPECT_NEAR(hertz_restitution(damping, b, clip), e, 1e-8) << "e = " << e << ", clip " << clip;
+      }
+  EXPECT_THROW(hertz_damping(NormalDamping::constant_restitution, 0.5 * limits::kMinCalibratedRestitution, true),
+               std::invalid_argument);
 }
 
 TEST(Parameters, PadeIsMonotonicSoTheInversionIsUnique) {
@@ -65,6 +98,39 @@ TEST(Parameters, BeadContactsGetTheSameRestitutionCurve) {
   EXPECT_NEAR(pb25.a_t, 1229.77, 0.02);
   EXPECT_NEAR(pb35.a_n, 1.10032e-5, 1e-9);
   EXPECT_NEAR(collision_time(pb25, 1.0), 79.9e-6, 0.1e-6);
+}
+
+// A short pipe of D_f = 2.5 with a helix: the particle-bead constants derive() gives the kernels.
+Derived textured(BeadDamping bead_damping, NormalDamping normal_damping) {
+  SceneSpec s;
+  s.count = 10;
+  s.pipe_diameter = 3e-3;
+  s.pipe_length = 0.023;
+  s.duration = 0.01;
+  s.texture.kind = TextureKind::helix;
+  s.texture.wavelength = 0.023;
+  s.material.bead_damping = bead_damping;
+  s.material.normal_damping = normal_damping;
+  return derive(s);
+}
+
+TEST(Parameters, BeadContactsHaveTheBeadsRadius) {
+  // docs/physics.md §7, D_f = 2.5: R_eff = R r_s / (R + r_s) = 0.12 mm with r_s = 0.15 mm.
+  const Derived d = textured(BeadDamping::same_restitution, NormalDamping::viscoelastic);
+  EXPECT_NEAR(d.particle_bead.r_eff, 0.12e-3, 1e-12);
+  EXPECT_NEAR(d.particle_bead.rho_el, 7.7493e5, 10);
+  EXPECT_NEAR(d.particle_bead.a_n, 1.15894e-5, 1e-9);
+}
+
+TEST(Parameters, ParticleValuesGiveBeadContactsTheParticleParticleDamping) {
+  const Derived viscoelastic = textured(BeadDamping::particle_values, NormalDamping::viscoelastic);
+  EXPECT_NEAR(viscoelastic.particle_bead.a_n, 7.31240e-6, 1e-10);  // the pair's A_n of §4.4, not the wall's
+  EXPECT_NEAR(viscoelastic.particle_bead.a_t, 775.93, 0.01);
+  EXPECT_NEAR(viscoelastic.particle_bead.damp_n, 1.5 * 7.31240e-6 * 7.7493e5, 1e-4 * viscoelastic.particle_bead.damp_n);
+  const Derived constant = textured(BeadDamping::particle_values, NormalDamping::constant_restitution);
+  EXPECT_EQ(constant.particle_bead.damp_n, constant.particle_particle.damp_n);
+  EXPECT_EQ(constant.particle_bead.damp_t, constant.particle_particle.damp_t);
+  EXPECT_NE(constant.particle_bead.damp_n, constant.particle_wall.damp_n);
 }
 
 TEST(Parameters, ElasticMaterialHasNoDissipation) {

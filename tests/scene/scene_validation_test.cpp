@@ -36,6 +36,9 @@ TEST(SceneDefaults, AreTable1OfThePaper) {
   EXPECT_EQ(s.material().normal_damping(), v1::VISCOELASTIC);
   EXPECT_EQ(s.material().friction_cap(), v1::TOTAL);
   EXPECT_EQ(s.material().bead_damping(), v1::SAME_RESTITUTION);
+  EXPECT_TRUE(s.material().has_normal_force_clip());
+  EXPECT_TRUE(s.material().normal_force_clip());
+  EXPECT_TRUE(p.spec.material.normal_force_clip);
   EXPECT_DOUBLE_EQ(s.pipe().diameter_ratio(), 4);
   EXPECT_DOUBLE_EQ(s.pipe().length(), 1.0);
   EXPECT_DOUBLE_EQ(s.run().gravity(), 9.81);
@@ -137,7 +140,8 @@ TEST(SceneTranslation, MapsEveryField) {
     seed: 11
     particles { diameter: 0.001 density: 2000 count: 50 radial_speed: 0.1 }
     material { young_modulus: 2e8 poisson_ratio: 0.3 friction: 0.4 restitution: 0.7 restitution_speed: 2
-               normal_damping: CONSTANT_RESTITUTION friction_cap: SPRING bead_damping: PARTICLE_VALUES }
+               normal_damping: CONSTANT_RESTITUTION friction_cap: SPRING bead_damping: PARTICLE_VALUES
+               normal_force_clip: false }
     pipe { diameter: 0.0035 length: 0.05 }
     texture { helix { wavelength: 0.025 beads_per_wavelength: 40 bead_diameter_ratio: 0.08 start_angle: 1 } }
     run { duration: 0.5 gravity: 5 neighbor_skin: 0.2 max_overlap: 0.5 }
@@ -157,6 +161,7 @@ TEST(SceneTranslation, MapsEveryField) {
   EXPECT_EQ(spec.material.normal_damping, dem::NormalDamping::constant_restitution);
   EXPECT_EQ(spec.material.friction_cap, dem::FrictionCap::spring);
   EXPECT_EQ(spec.material.bead_damping, dem::BeadDamping::particle_values);
+  EXPECT_FALSE(spec.material.normal_force_clip);
   EXPECT_EQ(spec.count, 50u);
   EXPECT_DOUBLE_EQ(spec.radial_speed, 0.1);
   EXPECT_DOUBLE_EQ(spec.pipe_diameter, 0.0035);
@@ -329,6 +334,11 @@ const BadInput kBadInputs[] = {
     {"zero_restitution", set({"material.restitution=0"}), "material.restitution", "must lie in (0, 1]"},
     {"restitution_above_one", set({"material.restitution=1.2"}), "material.restitution",
      "must lie in (0, 1]"},
+    {"restitution_below_the_calibration", set({"material.restitution=0.005", "material.normal_force_clip=false"}),
+     "material.restitution", "must be at least 0.01 with CONSTANT_RESTITUTION damping or normal_force_clip false"},
+    {"constant_restitution_below_the_calibration",
+     set({"material.restitution=0.005", "material.normal_damping=CONSTANT_RESTITUTION"}), "material.restitution",
+     "must be at least 0.01"},
     {"zero_restitution_speed", set({"material.restitution_speed=0"}), "material.restitution_speed",
      "must be > 0"},
     {"unknown_enum_value", set({"material.friction_cap=7"}), "material.friction_cap",

@@ -1,7 +1,6 @@
 #include "dem/contact_params.h"
 
 #include <cmath>
-#include <numbers>
 
 #include "dem/restitution.h"
 
@@ -34,17 +33,18 @@ ContactParams make_contact_params(const Material& m, double r1, double m1, doubl
   if (m.restitution >= 1.0) return p;  // elastic: no dissipation
 
   if (m.normal_damping == NormalDamping::viscoelastic) {
-    const double beta = restitution_beta(m.restitution, m.restitution_speed);
+    const double beta = restitution_beta(m.restitution, m.restitution_speed, m.normal_force_clip);
     set_viscoelastic_dissipation(p, dissipative_constant(beta, p.rho_el, p.m_eff), m);
   } else {
-    // LIGGGHTS `model hertz`: gamma = -2 sqrt(5/6) beta_L sqrt(S m*), S_n = 2 E* sqrt(R* xi) and
-    // S_t = 8 G* sqrt(R* xi), so gamma = coeff * xi^(1/4).
-    const double log_e = std::log(m.restitution);
-    const double beta_l = log_e / std::sqrt(log_e * log_e + std::numbers::pi * std::numbers::pi);
-    const double prefactor = -2.0 * std::sqrt(5.0 / 6.0) * beta_l;
+    // LIGGGHTS `model hertz`: gamma = c sqrt(S m*) with S_n = 2 E* sqrt(R* xi) = 1.5 rho_el sqrt(xi) and
+    // S_t = 8 G* sqrt(R* xi), so gamma = coeff * xi^(1/4). LIGGGHTS takes c = -2 sqrt(5/6) beta_L,
+    // beta_L = ln e / sqrt(ln^2 e + pi^2), which gives e without the clip (to 1e-5) but 0.550 for 0.5
+    // with it; c here comes from the equation of motion of the chosen clip, b = c sqrt(1.5).
+    const double c = hertz_damping(NormalDamping::constant_restitution, m.restitution, m.normal_force_clip) /
+                     std::sqrt(1.5);
     const double root_r = std::sqrt(p.r_eff);
-    p.damp_n = prefactor * std::sqrt(2.0 * effective_modulus(m) * root_r * p.m_eff);
-    p.damp_t = prefactor * std::sqrt(mindlin_modulus(m) * root_r * p.m_eff);
+    p.damp_n = c * std::sqrt(2.0 * effective_modulus(m) * root_r * p.m_eff);
+    p.damp_t = c * std::sqrt(mindlin_modulus(m) * root_r * p.m_eff);
   }
   return p;
 }

@@ -72,15 +72,21 @@ Derived derive(const SceneSpec& s) {
   require(s.sample_interval > 0, "the sample interval must be > 0");
   require(s.snapshot_interval >= 0, "the snapshot interval must be >= 0");
   require(s.bodies.empty() ? s.count > 0 : true, "a scene needs at least one particle");
-  const bool viscoelastic = m.restitution < 1 && m.normal_damping == NormalDamping::viscoelastic;
-  if (viscoelastic) require(pade_in_range(m.restitution), "restitution below the range of the Padé approximant");
+  const bool damped = m.restitution < 1;
+  const bool viscoelastic = damped && m.normal_damping == NormalDamping::viscoelastic;
+  if (viscoelastic && m.normal_force_clip)
+    require(pade_in_range(m.restitution), "restitution below the range of the Padé approximant");
+  else if (damped)
+    require(calibration_in_range(m.restitution),
+            format_message("restitution below %g, the range of the damping calibration",
+                           limits::kMinCalibratedRestitution));
 
   Derived d;
   d.particles = s.bodies.empty() ? s.count : s.bodies.size();
   d.particle_radius = 0.5 * s.particle_diameter;
   d.particle_mass = 4.0 / 3.0 * std::numbers::pi * std::pow(d.particle_radius, 3) * m.density;
   d.particle_inertia = 0.4 * d.particle_mass * d.particle_radius * d.particle_radius;
-  if (viscoelastic) d.restitution_beta = restitution_beta(m.restitution, m.restitution_speed);
+  if (viscoelastic) d.restitution_beta = restitution_beta(m.restitution, m.restitution_speed, m.normal_force_clip);
   const double r = d.particle_radius, mass = d.particle_mass;
   d.particle_particle = make_contact_params(m, r, mass, r, mass);
   d.particle_wall = make_contact_params(m, r, mass, 0, 0);

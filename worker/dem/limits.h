@@ -34,6 +34,10 @@ inline constexpr double kMaxPoissonRatio = 0.5;
 // The restitution lies in (0, kMaxRestitution]: above 1 a collision creates energy, and no finite
 // damping constant stops a collision dead (e = 0).
 inline constexpr double kMaxRestitution = 1;
+// Damping calibrated from the equation of motion (every combination of damping and clip but the
+// viscoelastic one with the clip, which has the Padé approximant) reaches restitutions down to this:
+// below it the contact lasts ever longer and, without the clip, stops dead at a finite damping.
+inline constexpr double kMinCalibratedRestitution = 0.01;
 
 // A texture has at least kMinBeadsPerWavelength beads per wavelength.
 inline constexpr int kMinBeadsPerWavelength = 1;

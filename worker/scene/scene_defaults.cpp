@@ -27,6 +27,7 @@ void fill(v1::Material& m) {
   if (m.normal_damping() == v1::NORMAL_DAMPING_UNSPECIFIED) m.set_normal_damping(v1::VISCOELASTIC);
   if (m.friction_cap() == v1::FRICTION_CAP_UNSPECIFIED) m.set_friction_cap(v1::TOTAL);
   if (m.bead_damping() == v1::BEAD_DAMPING_UNSPECIFIED) m.set_bead_damping(v1::SAME_RESTITUTION);
+  if (!m.has_normal_force_clip()) m.set_normal_force_clip(core.normal_force_clip);
 }
 }  // namespace
 

@@ -49,6 +49,7 @@ dem::Material material(const v1::Material& m, double density) {
   spec.friction_cap = m.friction_cap() == v1::SPRING ? dem::FrictionCap::spring : dem::FrictionCap::total;
   spec.bead_damping = m.bead_damping() == v1::PARTICLE_VALUES ? dem::BeadDamping::particle_values
                                                               : dem::BeadDamping::same_restitution;
+  spec.normal_force_clip = m.normal_force_clip();
   return spec;
 }
 

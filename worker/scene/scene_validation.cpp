@@ -302,6 +302,13 @@ void check_material(const v1::Material& m, Checker& checker) {
   checker.check(m.restitution() > 0 && m.restitution() <= limits::kMaxRestitution, "material.restitution",
                 m.restitution(), "", "must lie in (0, " + number(limits::kMaxRestitution) + "]");
   checker.positive("material.restitution_speed", m.restitution_speed(), "m/s");
+  // Only the viscoelastic damping with the clip has the Padé approximant; the others are calibrated on
+  // the equation of motion, which covers a narrower range.
+  const bool calibrated = m.normal_damping() == v1::CONSTANT_RESTITUTION || !m.normal_force_clip();
+  if (calibrated && m.restitution() > 0)
+    checker.check(m.restitution() >= limits::kMinCalibratedRestitution, "material.restitution", m.restitution(), "",
+                  "must be at least " + number(limits::kMinCalibratedRestitution) +
+                      " with CONSTANT_RESTITUTION damping or normal_force_clip false");
 }
 
 void check_pipe(const v1::Scene& given, const v1::Scene& s, Checker& checker) {
