@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 
 #include "dem/restitution.h"
 #include "dem/texture.h"
@@ -80,6 +81,11 @@ struct DampingCase {
   bool clip;
   double restitution;
 };
+
+void PrintTo(const DampingCase& c, std::ostream* out) {
+  *out << (c.damping == NormalDamping::viscoelastic ? "viscoelastic" : "constant restitution")
+       << (c.clip ? " with the clip" : " without the clip") << ", e = " << c.restitution;
+}
 
 class CalibratedRestitution : public ::testing::TestWithParam<DampingCase> {};
 

@@ -1,5 +1,6 @@
 // The contact laws on their own, outside any kernel: each normal law's force is the derivative of its
-// energy, and the force clip decides whether the damping may pull.
+// energy, the force clip decides whether the damping may pull, and the tangential spring sticks and
+// slides as docs/physics.md §5 says.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -88,6 +89,45 @@ TEST(ForceClip, OnlyTheUnclippedForcePullsAndItsFrictionIsCappedByItsMagnitude) 
   const ContactForce unclipped = c.force<NoClip>();
   EXPECT_DOUBLE_EQ(unclipped.total.dot(c.n), pull);
   EXPECT_NEAR(unclipped.tangential.norm(), c.material.friction * -pull, 1e-12 * -pull);
+}
+
+// A particle-particle contact of the paper's material at an overlap of 1 um, sheared along y, with the
+// constants of docs/physics.md §4.4 and §5: k_t = 8 G* sqrt(R_eff xi), gamma_t = A_t sqrt(R_eff xi).
+struct ShearedContact {
+  ContactParams params = make_contact_params(Material{}, kR, sphere_mass(), kR, sphere_mass());
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();
+  double xi = 1e-6;
+  Eigen::Vector3d vt{0, 1e-3, 0};
+  double root = std::sqrt(3.0e-4 * xi);  // sqrt(R_eff xi)
+  double kt = 9.164223e7 * root;
+  double gamma_t = 775.93 * root;
+  double cap = 0.5 * 1.225276e6 * std::pow(xi, 1.5);  // mu f_n, no normal velocity
+
+  ContactForce force(Eigen::Vector3d& shear) const {
+    return contact_force<ViscoelasticDamping, CapOnTotal>(params, n, xi, vt, Eigen::Vector3d::Zero(), shear, 0);
+  }
+};
+
+TEST(TangentialSpring, SticksWithTheMindlinStiffnessAndTheTangentialDamping) {
+  const ShearedContact c;
+  Eigen::Vector3d shear(0, 1e-8, 0);
+  const Eigen::Vector3d expected = -c.kt * shear - c.gamma_t * c.vt;
+  ASSERT_LT(expected.norm(), 0.1 * c.cap);  // sticking
+  const ContactForce f = c.force(shear);
+  EXPECT_NEAR(f.tangential.y(), expected.y(), 1e-5 * expected.norm());  // A_t to five digits
+  EXPECT_EQ(shear, Eigen::Vector3d(0, 1e-8, 0));  // the history is kept while sticking (dt = 0)
+}
+
+TEST(TangentialSpring, SlidesOnTheCapWithTheSpringThatGivesItTogetherWithTheDamping) {
+  const ShearedContact c;
+  Eigen::Vector3d shear(0, 1e-6, 0);
+  ASSERT_GT(c.kt * shear.norm(), 2 * c.cap);  // sliding
+  const ContactForce f = c.force(shear);
+  EXPECT_NEAR(f.tangential.norm(), c.cap, 1e-6 * c.cap);
+  EXPECT_LT(f.tangential.y(), 0);
+  // The reset history with the damping gives the capped force (eqn 4), so the next step sticks at the cap.
+  const Eigen::Vector3d resumed = -c.kt * shear - c.gamma_t * c.vt;
+  EXPECT_NEAR((resumed - f.tangential).norm(), 0, 1e-6 * c.cap);
 }
 
 }  // namespace

@@ -55,8 +55,8 @@ TEST(SlidingToRolling, SpringCapReachesTheSameRollingSpeed) {
 }
 
 // An oblique impact on the wall: normal speed 1 m/s, tangential 5 m/s (docs/physics.md §5).
-double tangential_over_normal_impulse(FrictionCap cap) {
-  SceneSpec s = testing::open_space({}, 1e-7);
+double tangential_over_normal_impulse(FrictionCap cap, double timestep = 1e-7) {
+  SceneSpec s = testing::open_space({}, timestep);
   s.material.friction_cap = cap;
   const double x = 0.5 * s.pipe_diameter - kRadius;
   s.bodies = {body({x, 0, 0.01}, {1.0, 0, 5.0})};
@@ -79,8 +79,23 @@ TEST(GrazingImpact, CapOnTotalKeepsTheTangentialImpulseWithinCoulomb) {
 
 TEST(GrazingImpact, CapOnSpringExceedsCoulombByTheUncappedDamping) {
   // Stock LIGGGHTS rule: 4 % above mu, from the uncapped damping at the start of the impact
-  // (docs/physics.md §5; measured 0.5205).
+  // (docs/physics.md §5; measured 0.5205 at this step).
   EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::spring), 0.52, 0.004);
+}
+
+TEST(GrazingImpact, CapOnSpringExceedsCoulombLessAtTheDefaultStep) {
+  // The uncapped damping acts in the first steps of the impact only, so a coarser step sees less of
+  // it: 0.5208 as dt -> 0 (4.2 % above mu; 0.5209 at 3 ns) but 0.5135 (2.7 %) at the default step of a
+  // scene with pairs, T_col/84 = 6.004e-7 s (README, docs/physics.md §5).
+  const double default_step = derive([] {
+                                SceneSpec s = testing::open_space({});
+                                s.timestep.reset();
+                                s.count = 2;
+                                return s;
+                              }()).timestep;
+  EXPECT_NEAR(default_step, 6.004e-7, 1e-10);
+  EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::spring, default_step), 0.5135, 0.0005);
+  EXPECT_NEAR(tangential_over_normal_impulse(FrictionCap::total, default_step), 0.5, 1e-4);
 }
 
 // A frictional cluster far from the wall, without gravity.

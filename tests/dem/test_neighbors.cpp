@@ -99,10 +99,29 @@ TEST(NeighborList, CommonDriftNeedsNoRebuildAndMissesNoContact) {
     ASSERT_FALSE(list.check(x, images).rebuild) << "step " << step;
   }
   const auto listed = listed_pairs(list);
-  for (auto pair : brute_force_pairs(x, 2 * kRadius)) EXPECT_TRUE(listed.count(pair)) << pair.first << "-" << pair.second;
+  const auto touching = brute_force_pairs(x, 2 * kRadius);
+  EXPECT_GT(touching.size(), 20u);  // the check below has contacts to find
+  for (auto pair : touching) EXPECT_TRUE(listed.count(pair)) << pair.first << "-" << pair.second;
 
   x[7] += Eigen::Vector3d(0.6 * kSkin, 0, 0);
   EXPECT_TRUE(list.check(x, images).rebuild);
+}
+
+TEST(NeighborList, RebuildsOnceABodyHasMovedHalfTheSkinFromTheDrift) {
+  // Two bodies approaching each other by half the skin each close the whole skin: the list must be
+  // rebuilt by then, and not before, or the skin is wasted.
+  const std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 2));
+  const std::vector<int> images(x.size(), 0);
+  auto rebuild_after_moving_one = [&](double distance) {
+    NeighborList list;
+    list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+    list.build(x, images);
+    std::vector<Eigen::Vector3d> moved = x;
+    moved[7] += Eigen::Vector3d(0, distance, 0);  // the drift follows by 1/120 of it
+    return list.check(moved, images).rebuild;
+  };
+  EXPECT_FALSE(rebuild_after_moving_one(0.49 * kSkin));
+  EXPECT_TRUE(rebuild_after_moving_one(0.52 * kSkin));
 }
 
 TEST(NeighborList, ReportsANonFiniteBody) {
@@ -209,17 +228,26 @@ TEST(NeighborList, TheSkinChangesTheWorkNotTheTrajectory) {
   thin.neighbor_skin = 0.02;
   thick.neighbor_skin = 1.0;
   Simulation a(thin), b(thick);
-  a.advance(4000);
-  b.advance(4000);
-  EXPECT_GT(a.neighbor_rebuilds(), 5 * b.neighbor_rebuilds());
-  double largest_force = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) largest_force = std::max(largest_force, a.forces()[i].norm());
-  EXPECT_GT(largest_force, 0);  // the bodies touch each other, the wall or the beads
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_LT((a.positions()[i] - b.positions()[i]).norm(), 1e-12) << "body " << i;
-    EXPECT_LT((a.forces()[i] - b.forces()[i]).norm(), 1e-9 * largest_force) << "body " << i;
-    EXPECT_LT((a.torques()[i] - b.torques()[i]).norm(), 1e-9 * largest_force * kRadius) << "body " << i;
+  // Compared every 100 steps, so that the contacts of the whole run are checked, not only the last.
+  int touching = 0;  // bodies in contact, summed over the comparisons
+  for (int chunk = 0; chunk < 40; ++chunk) {
+    a.advance(100);
+    b.advance(100);
+    double largest_force = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      largest_force = std::max(largest_force, a.forces()[i].norm());
+      touching += a.forces()[i].norm() > 0;
+    }
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_LT((a.positions()[i] - b.positions()[i]).norm(), 1e-12) << "body " << i << ", chunk " << chunk;
+      ASSERT_LE((a.forces()[i] - b.forces()[i]).norm(), 1e-9 * largest_force) << "body " << i << ", chunk " << chunk;
+      ASSERT_LE((a.torques()[i] - b.torques()[i]).norm(), 1e-9 * largest_force * kRadius)
+          << "body " << i << ", chunk " << chunk;
+    }
   }
+  EXPECT_GE(touching, 100);  // the comparisons see contacts (272 bodies in contact over the 40)
+  EXPECT_GE(b.neighbor_rebuilds(), 1);
+  EXPECT_GT(a.neighbor_rebuilds(), 5 * b.neighbor_rebuilds());
 }
 
 }  // namespace

@@ -153,7 +153,7 @@ TEST(Parameters, DefaultTimestepIsThePapersAndTheLimitIsStated) {
   s.timestep = 1.01 * d.max_timestep;
   EXPECT_THROW(derive(s), ConfigError);
   s.timestep = d.max_timestep;
-  EXPECT_NO_THROW(derive(s));
+  EXPECT_EQ(derive(s).timestep, d.max_timestep);
 }
 
 }  // namespace

@@ -347,7 +347,8 @@ const std::string kDefaultsWritten = R"(
   seed: 3
   particles { fill_fraction: 1.5e-1 diameter: 0.0012 density: 2650 radial_speed: 0.01 }
   material { young_modulus: 1e8 poisson_ratio: 0.24 friction: 0.5 restitution: 0.5
-             normal_damping: VISCOELASTIC friction_cap: TOTAL bead_damping: SAME_RESTITUTION }
+             normal_damping: VISCOELASTIC friction_cap: TOTAL bead_damping: SAME_RESTITUTION
+             normal_force_clip: true }
   pipe { diameter_ratio: 4.0 length: 0.010 }
   texture { }
   run { duration: 2e-3 gravity: 9.81 neighbor_skin: 0.3 max_overlap: 0.75 }
@@ -382,6 +383,9 @@ TEST(SceneHash, DifferentScenesOrVersionsDiffer) {
   EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "seed=4"), "0.1.0"));
   EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "pipe.diameter_ratio=4.5"), "0.1.0"));
   EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "material.friction_cap=SPRING"), "0.1.0"));
+  EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "material.restitution=0.6"), "0.1.0"));
+  EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "material.restitution_speed=2"), "0.1.0"));
+  EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "material.normal_force_clip=false"), "0.1.0"));
   EXPECT_NE(hash,
             canonical_scene_hash(resolved_with(kScene, "measure.jam.continue_after_jam=true"), "0.1.0"));
   EXPECT_NE(hash, canonical_scene_hash(resolved_with(kScene, "texture.helix.wavelength=0.005"), "0.1.0"));
