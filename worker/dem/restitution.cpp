@@ -54,23 +54,23 @@ double damping_power(NormalDamping damping, double x) {
 }
 
 // The step in units of the elastic time (M_eff/rho_el)^(2/5) v^(-1/5); a contact lasts about 3.2 of them.
-// Halving it moves e by less than 1e-5 (the error comes from the start and end of the contact, where the
-// x^(1/4) damping is not smooth).
+// A step ten times finer moves e by at most 1.1e-5 (the error comes from the start and end of the
+// contact, where the x^(1/4) damping is not smooth).
 constexpr double kCalibrationStep = 1e-3;
-// A contact that has not ended by then has e below kMinCalibratedRestitution (about 20 units at e = 0.01).
+// A contact not over by then has e below kMinCalibratedRestitution: at e = 0.01 the slowest
+// combination (viscoelastic without the clip) ends at 11 units.
 constexpr double kCalibrationTimeLimit = 100;
 }  // namespace
 
 double hertz_restitution(NormalDamping damping, double b, bool clip) {
-  // The force on the overlap, clipped at zero or not; x'' = -force.
-  auto force = [&](double x, double v) {
+  auto unclipped = [&](double x, double v) {
     const double xp = std::max(x, 0.0);
-    const double f = xp * std::sqrt(xp) + b * damping_power(damping, xp) * v;
-    return clip ? std::max(f, 0.0) : f;
+    return xp * std::sqrt(xp) + b * damping_power(damping, xp) * v;
   };
+  auto force = [&](double x, double v) { return clip ? std::max(unclipped(x, v), 0.0) : unclipped(x, v); };
   constexpr double h = kCalibrationStep;
   double x = 0, v = 1;
-  for (double t = 0; t < kCalibrationTimeLimit; t += h) {
+  for (double t = 0; t < kCalibrationTimeLimit; t += h) {  // RK4 on x'' = -force
     const double a1 = -force(x, v);
     const double a2 = -force(x + 0.5 * h * v, v + 0.5 * h * a1);
     const double a3 = -force(x + 0.5 * h * (v + 0.5 * h * a1), v + 0.5 * h * a2);
@@ -81,7 +81,6 @@ double hertz_restitution(NormalDamping damping, double b, bool clip) {
     // there is interpolated within the step.
     if (next_x <= 0) return -(v + x / (x - next_x) * (next_v - v));
     if (clip && next_v < 0) {
-      auto unclipped = [&](double xi, double vi) { return xi * std::sqrt(xi) + b * damping_power(damping, xi) * vi; };
       const double f0 = unclipped(x, v), f1 = unclipped(next_x, next_v);
       if (f1 <= 0) return -(v + f0 / (f0 - f1) * (next_v - v));
     }

@@ -17,10 +17,11 @@ bool pade_in_range(double restitution);
 double pade_v_star(double restitution);
 
 // The restitution of the head-on collision x'' = -x^(3/2) - b x^p x', x(0) = 0, x'(0) = 1: a Hertz
-// contact with damping proportional to xi^p in units of the impact speed v and of (M_eff v^2/rho_el)^(2/5).
-// Viscoelastic damping has p = 1/2 and b = v*^2; constant-restitution damping p = 1/4 and
-// b = gamma_n / (M_eff rho_el sqrt(xi))^(1/2), the same at every speed. With the clip the force never pulls: the bodies part when it
-// reaches zero. RK4, accurate to 2e-5 in e (docs/physics.md §4.3).
+// contact with damping proportional to xi^p, in units of the impact speed v and of
+// (M_eff v^2 / rho_el)^(2/5). Viscoelastic damping has p = 1/2 and b = v*^2; constant-restitution
+// damping p = 1/4 and b = gamma_n / (M_eff rho_el sqrt(xi))^(1/2), the same at every speed. With the
+// clip the force never pulls: the bodies part when it reaches zero. RK4, accurate to 2e-5 in e
+// (docs/physics.md §4.3).
 double hertz_restitution(NormalDamping damping, double b, bool clip);
 
 // Whether e is a restitution that hertz_damping can reach: e in [kMinCalibratedRestitution, 1).
