@@ -43,6 +43,7 @@ dem::SceneSpec bench_scene(bool helix, Model model) {
   if (model == Model::liggghts) {
     s.material.normal_damping = dem::NormalDamping::constant_restitution;
     s.material.friction_cap = dem::FrictionCap::spring;
+    s.material.normal_force_clip = false;  // LIGGGHTS' default `limitForce off`, as bench/liggghts/pipe.in
   }
   if (helix) {
     s.texture.kind = dem::TextureKind::helix;

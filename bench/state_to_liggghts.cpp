@@ -14,10 +14,10 @@
 // its beads and the timestep are the core's. --random takes pipeflow's own random initial state of the
 // scene (particles.fill_fraction or count) instead of its bodies, to try both codes without a steady
 // state. Only what LIGGGHTS runs the same way is accepted: the stock `model hertz` (normal_damping
-// CONSTANT_RESTITUTION) with `tangential history` (friction_cap SPRING). A startup phase is dropped: a
-// state runs on the scene's main texture.
+// CONSTANT_RESTITUTION, normal_force_clip false) with `tangential history` (friction_cap SPRING). A
+// startup phase is dropped: a state runs on the scene's main texture.
 // --lammps: for LAMMPS `pair_style granular` (bench/lammps/pipe.in) instead, which runs the paper's
-// model (normal_damping VISCOELASTIC, friction_cap TOTAL; docs/physics.md §13): the same files, with the
+// model (normal_damping VISCOELASTIC, friction_cap TOTAL, normal_force_clip true; docs/physics.md §13): the same files, with the
 // LAMMPS constants added to the variables (damp_pp, damp_pw, damp_pb: the viscoelastic eta_n0 =
 // gamma_n / (m_eff sqrt(R_eff xi)); kt_mindlin: 8 G*; wall_youngs: the Young's modulus to give
 // `fix wall/gran granular hertz/material` so that its contact modulus is E*, see below).
@@ -74,11 +74,15 @@ int convert(const Options& opt) {
       throw scene::SceneError("material.normal_damping", "must be VISCOELASTIC (LAMMPS `damping viscoelastic`)");
     if (mat.friction_cap() != v1::TOTAL)
       throw scene::SceneError("material.friction_cap", "must be TOTAL (LAMMPS `tangential mindlin`)");
+    if (!mat.normal_force_clip())
+      throw scene::SceneError("material.normal_force_clip", "must be true (LAMMPS `limit_damping`)");
   } else {
     if (mat.normal_damping() != v1::CONSTANT_RESTITUTION)
       throw scene::SceneError("material.normal_damping", "must be CONSTANT_RESTITUTION (LIGGGHTS `model hertz`)");
     if (mat.friction_cap() != v1::SPRING)
       throw scene::SceneError("material.friction_cap", "must be SPRING (LIGGGHTS `tangential history`)");
+    if (mat.normal_force_clip())
+      throw scene::SceneError("material.normal_force_clip", "must be false (LIGGGHTS `limitForce off`)");
   }
   if (mat.bead_damping() != v1::SAME_RESTITUTION)
     throw scene::SceneError("material.bead_damping", "must be SAME_RESTITUTION (LIGGGHTS has no other)");
