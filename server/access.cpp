@@ -1,9 +1,38 @@
 #include "access.h"
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <memory>
+
 #include "rpc_status.h"
 
 namespace pipeflow::server {
 namespace {
+
+using AddressList = std::unique_ptr<addrinfo, decltype(&freeaddrinfo)>;
+
+// The addresses of HOST:PORT or [IPV6]:PORT to listen on; empty when the name does not resolve.
+AddressList resolve(const std::string& listen) {
+  const auto colon = listen.rfind(':');
+  std::string host = listen.substr(0, colon), port = colon == std::string::npos ? "" : listen.substr(colon + 1);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found) != 0) found = nullptr;
+  return AddressList(found, &freeaddrinfo);
+}
+
+bool is_loopback(const sockaddr* address) {
+  if (address->sa_family == AF_INET)
+    return (ntohl(reinterpret_cast<const sockaddr_in*>(address)->sin_addr.s_addr) >> 24) == 127;
+  return address->sa_family == AF_INET6 && IN6_IS_ADDR_LOOPBACK(&reinterpret_cast<const sockaddr_in6*>(address)->sin6_addr);
+}
 
 // Compares without stopping at the first difference, so that timing does not reveal the token.
 bool same_secret(std::string_view given, const std::string& expected) {
@@ -14,6 +43,29 @@ bool same_secret(std::string_view given, const std::string& expected) {
 }
 
 }  // namespace
+
+bool is_loopback(const std::string& listen) {
+  if (listen.starts_with("unix:")) return true;
+  const AddressList addresses = resolve(listen);
+  if (!addresses) return false;
+  for (const addrinfo* a = addresses.get(); a != nullptr; a = a->ai_next)
+    if (!is_loopback(a->ai_addr)) return false;
+  return true;
+}
+
+std::error_code bind_error(const std::string& listen) {
+  if (listen.starts_with("unix:")) return {};
+  const AddressList addresses = resolve(listen);
+  if (!addresses) return std::make_error_code(std::errc::address_not_available);
+  for (const addrinfo* a = addresses.get(); a != nullptr; a = a->ai_next) {
+    const int probe = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (probe < 0) continue;
+    const int error = ::bind(probe, a->ai_addr, a->ai_addrlen) == 0 ? 0 : errno;
+    ::close(probe);
+    if (error != 0) return {error, std::system_category()};
+  }
+  return {};
+}
 
 AccessControl::AccessControl(std::string client_token, std::optional<std::string> worker_token)
     : client_token_(std::move(client_token)), worker_token_(std::move(worker_token)) {}

@@ -6,10 +6,20 @@
 
 #include <optional>
 #include <string>
+#include <system_error>
 
 namespace pipeflow::server {
 
 enum class ServiceName { pipeflow, worker };
+
+// Whether every address `listen` (HOST:PORT, [IPV6]:PORT or unix:PATH) resolves to is this machine's
+// loopback (127.0.0.0/8, ::1): only those are served without TLS and a token. A name that does not
+// resolve is not loopback.
+bool is_loopback(const std::string& listen);
+// Why `listen` cannot be bound: the system's error for the first of its addresses that fails to bind
+// (std::errc::address_in_use for a busy port, address_not_available for a name that does not resolve),
+// or none when each binds.
+std::error_code bind_error(const std::string& listen);
 
 class AccessControl {
  public:

@@ -8,6 +8,31 @@
 #include <set>
 
 namespace pipeflow::server {
+namespace {
+
+Timestamp wall_time(std::chrono::system_clock::time_point time) {
+  return std::chrono::time_point_cast<std::chrono::milliseconds>(time);
+}
+
+// Removes the files of `dir` (a directory of the data directory) whose paths, as the store keeps them
+// ("results/NAME"), are not among `named`; removes nothing when the store could not say.
+void remove_unnamed_files(const std::filesystem::path& dir, const Result<std::vector<std::string>>& named) {
+  if (!named.ok()) {
+    std::cerr << "pipeflow-server: " << dir.string() << " is not cleaned: " << named.status().message() << '\n';
+    return;
+  }
+  const std::set<std::string> kept(named->begin(), named->end());
+  std::error_code error;
+  int removed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+    if (kept.contains(dir.filename().string() + "/" + entry.path().filename().string())) continue;
+    removed += std::filesystem::remove(entry.path(), error) ? 1 : 0;
+  }
+  if (removed > 0)
+    std::cerr << "pipeflow-server: removed " << removed << " file(s) of " << dir.string() << " that no job names\n";
+}
+
+}  // namespace
 
 Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions& options) {
   std::error_code error;
@@ -17,6 +42,11 @@ Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions&
     std::filesystem::create_directories(dir, error);
     if (error) return Status(StatusCode::failed_precondition, "cannot create " + dir.string() + ": " + error.message());
   }
+  // The data directory is its owner's alone, also one made before with a wider mode.
+  for (const std::filesystem::path& dir : {options.data_dir, results, checkpoints}) {
+    std::filesystem::permissions(dir, std::filesystem::perms::owner_all, error);
+    if (error) return Status(StatusCode::failed_precondition, "cannot make " + dir.string() + " 0700: " + error.message());
+  }
   // One server per data directory: the lock is the kernel's, so it goes with the process however it ends.
   const std::filesystem::path lock_path = options.data_dir / "server.lock";
   const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -25,26 +55,29 @@ Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions&
     return Status(StatusCode::failed_precondition,
                   options.data_dir.string() + " is in use by another pipeflow-server (" + lock_path.string() + ")");
   }
-  // Uploads cut off by a crash: never committed, so nothing refers to them.
-  for (const auto& entry : std::filesystem::directory_iterator(results, error))
-    if (entry.path().extension() == ".partial") std::filesystem::remove(entry.path(), error);
   auto store = JobStore::open(options.data_dir / "pipeflow.db", options.store);
   if (!store.ok()) {
     ::close(lock);
     return store.status();
   }
-  // Checkpoints that no job names: cut off, replaced or of a job that finished before a crash.
-  const auto kept = store->checkpoint_paths();
-  if (kept.ok()) {
-    const std::set<std::string> named(kept->begin(), kept->end());
-    for (const auto& entry : std::filesystem::directory_iterator(checkpoints, error))
-      if (!named.contains("checkpoints/" + entry.path().filename().string())) std::filesystem::remove(entry.path(), error);
+  // Files that no job names: uploads cut off by a crash (.partial), results renamed into place by an
+  // upload that a crash stopped before its row was committed, checkpoints cut off, replaced or of a job
+  // that finished before a crash. Nothing uploads yet, so none of them is about to be named.
+  remove_unnamed_files(results, store->result_paths());
+  remove_unnamed_files(checkpoints, store->checkpoint_paths());
+  if (const Status renewed = store->renew_running_leases(wall_time(options.wall_clock())); !renewed.ok()) {
+    ::close(lock);
+    return renewed;
   }
   return std::unique_ptr<Coordinator>(new Coordinator(std::move(store).value(), options, lock));
 }
 
 Coordinator::Coordinator(JobStore store, const CoordinatorOptions& options, int lock)
-    : options_(options), lock_(lock), store_(std::move(store)) {
+    : options_(options),
+      started_wall_(options.wall_clock()),
+      started_steady_(options.steady_clock()),
+      lock_(lock),
+      store_(std::move(store)) {
   maintenance_ = std::thread([this] { maintain(); });
 }
 
@@ -59,37 +92,53 @@ Coordinator::~Coordinator() {
   ::close(lock_);
 }
 
-Timestamp Coordinator::now() {
-  return std::chrono::time_point_cast<std::chrono::milliseconds>(std::chrono::system_clock::now());
+Timestamp Coordinator::now() const {
+  return wall_time(started_wall_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                       options_.steady_clock() - started_steady_));
 }
 
 Result<std::optional<Claim>> Coordinator::claim(const std::string& worker_id, const std::string& code_version,
-                                                std::chrono::system_clock::time_point until,
+                                                std::chrono::steady_clock::time_point until,
                                                 const std::function<bool()>& cancelled) {
   std::unique_lock lock(mutex_);
   for (;;) {
     if (stopping_ || cancelled()) return std::optional<Claim>();
     auto claimed = store_.claim(worker_id, code_version, options_.lease, now());
-    if (!claimed.ok() || claimed->has_value() || std::chrono::system_clock::now() >= until) {
+    if (!claimed.ok() || claimed->has_value() || std::chrono::steady_clock::now() >= until) {
       if (claimed.ok() && claimed->has_value()) live_.start_attempt((*claimed)->job.id);
       return claimed;
     }
     // A requeued job (lost lease) comes without a notification: look again every second.
-    queued_.wait_until(lock, std::min(until, std::chrono::system_clock::now() + std::chrono::seconds(1)));
+    queued_.wait_until(lock, std::min(until, std::chrono::steady_clock::now() + std::chrono::seconds(1)));
   }
+}
+
+Result<LostWorkers> Coordinator::requeue_lost() {
+  std::lock_guard lock(mutex_);
+  return requeue_lost_locked();
+}
+
+Result<LostWorkers> Coordinator::requeue_lost_locked() {
+  auto lost = store_.requeue_expired(now());
+  if (!lost.ok()) {
+    std::cerr << "pipeflow-server: requeueing lost jobs failed: " << lost.status().message() << '\n';
+    return lost;
+  }
+  for (const JobId job : lost->requeued)
+    std::cerr << "pipeflow-server: " << to_string(job) << " requeued: its worker stopped heartbeating\n";
+  for (const JobId job : lost->failed) {
+    std::cerr << "pipeflow-server: " << to_string(job) << " failed: its workers stopped heartbeating "
+              << store_.max_lost_workers() << " times\n";
+    live_.finish(job);
+  }
+  if (!lost->requeued.empty()) queued_.notify_all();
+  return lost;
 }
 
 void Coordinator::maintain() {
   std::unique_lock lock(mutex_);
   while (!stop_.wait_for(lock, std::chrono::seconds(1), [this] { return stopping_; })) {
-    const auto requeued = store_.requeue_expired(now());
-    if (!requeued.ok()) {
-      std::cerr << "pipeflow-server: requeueing lost jobs failed: " << requeued.status().message() << '\n';
-      continue;
-    }
-    for (const JobId job : *requeued)
-      std::cerr << "pipeflow-server: " << to_string(job) << " requeued: its worker stopped heartbeating\n";
-    if (!requeued->empty()) queued_.notify_all();
+    (void)requeue_lost_locked();
     // A finished job needs its checkpoint no more.
     if (const auto done = store_.take_finished_checkpoints(); done.ok()) {
       std::error_code ignored;

@@ -65,6 +65,8 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
     message.set_checkpoint_time(job.checkpoint_time);
   }
   message.set_releases(static_cast<std::uint32_t>(job.releases));
+  message.set_lost_workers(static_cast<std::uint32_t>(job.lost_workers));
+  message.set_max_lost_workers(static_cast<std::uint32_t>(options.max_lost_workers));
   if (job.result_path) {
     std::error_code error;
     const auto size = std::filesystem::file_size(options.data_dir / *job.result_path, error);
@@ -85,6 +87,15 @@ std::optional<v1::RunSummary> summary_of(const Job& job) {
   v1::RunSummary summary;
   if (!job.summary_json || !JsonStringToMessage(*job.summary_json, &summary).ok()) return std::nullopt;
   return summary;
+}
+
+std::string lost_workers_failure(int max_lost_workers) {
+  v1::Failure failure;
+  failure.set_kind(v1::LOST_WORKERS);
+  failure.set_message("its workers stopped heartbeating " + std::to_string(max_lost_workers) +
+                      " times (pipeflow-server --max-lost-workers): a scene that kills whatever runs it "
+                      "(memory, a crash), or workers that keep dying; pipeflow retry runs it again");
+  return to_json(failure);
 }
 
 v1::Failure failure_from_text(const std::string& text) {

@@ -15,6 +15,7 @@ struct JobMessageOptions {
   bool with_scenes = false;  // the scene as submitted and resolved (GetJob), not in lists
   std::filesystem::path data_dir;  // result paths are relative to it
   int max_attempts = 0;
+  int max_lost_workers = 0;
 };
 
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options);
@@ -24,6 +25,9 @@ v1::JobState to_message(JobState state);
 std::string to_json(const google::protobuf::Message& message);
 // The job's stored summary; empty when it has none.
 std::optional<v1::RunSummary> summary_of(const Job& job);
+// The failure a job whose workers were lost max_lost_workers times is stored with
+// (JobStore::Options::lost_workers_failure).
+std::string lost_workers_failure(int max_lost_workers);
 // Empty message when the stored text is not JSON of it (a reason written by the store itself).
 v1::Failure failure_from_text(const std::string& text);
 

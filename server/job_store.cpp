@@ -27,12 +27,23 @@ std::string attempts_table(std::string_view name) {
 )sql";
 }
 
+// The submissions that carried a request id, so that a client's retry finds what its first try made.
+constexpr std::string_view kSubmitRequestsTable = R"sql(
+CREATE TABLE submit_requests (
+  request_id TEXT PRIMARY KEY,
+  job_id INTEGER REFERENCES jobs(id),
+  sweep_id INTEGER REFERENCES sweeps(id),
+  reused INTEGER NOT NULL,
+  created_at INTEGER NOT NULL
+);
+)sql";
+
 // The schema is kTables, attempts_table("attempts") and kIndexes, which sets JobStore::kSchemaVersion.
 // Times are milliseconds since the epoch. A job's latest_attempt stays set after the attempt ends, so
 // that a late heartbeat or upload with its token finds out what became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits,
 // code_version the code identity that the hash covers and that claims take the queue by, checkpoint_* the
 // newest checkpoint its attempts uploaded (a path under the data directory) until the job finishes.
-constexpr const char* kTables = R"sql(
+const std::string kTables = R"sql(
 CREATE TABLE sweeps (
   id INTEGER PRIMARY KEY,
   spec_text TEXT NOT NULL,
@@ -59,16 +70,17 @@ CREATE TABLE jobs (
   checkpoint_path TEXT,
   checkpoint_step INTEGER,
   checkpoint_time REAL,
-  releases INTEGER NOT NULL DEFAULT 0
+  releases INTEGER NOT NULL DEFAULT 0,
+  lost_workers INTEGER NOT NULL DEFAULT 0
 );
-)sql";
+)sql" + std::string(kSubmitRequestsTable);
 constexpr const char* kIndexes = R"sql(
 CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
 CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
 CREATE INDEX jobs_with_checkpoint ON jobs(id) WHERE checkpoint_path IS NOT NULL;
 CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
-PRAGMA user_version = 3;
+PRAGMA user_version = 4;
 )sql";
 
 constexpr std::array<std::string_view, kJobStateCount> kStateNames = {"queued", "running", "succeeded", "failed",
@@ -177,12 +189,19 @@ Status upgrade_from_version2(sqlite::Database& db) {
   return Status();
 }
 
+// Version 4 counts the workers each job lost, and remembers the request ids of submissions.
+Status upgrade_from_version3(sqlite::Database& db) {
+  return db.execute(R"sql(
+      ALTER TABLE jobs ADD COLUMN lost_workers INTEGER NOT NULL DEFAULT 0;)sql" + std::string(kSubmitRequestsTable) +
+                    "PRAGMA user_version = 4;");
+}
+
 constexpr std::string_view kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
        CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
        j.sweep_point, j.point_values, a.started_at, j.resolved_text, j.code_version, j.checkpoint_path,
-       j.checkpoint_step, j.checkpoint_time, j.releases
+       j.checkpoint_step, j.checkpoint_time, j.releases, j.lost_workers
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -216,6 +235,7 @@ Result<Job> read_job(const Statement& row) {
   job.checkpoint_step = row.column<std::optional<std::int64_t>>(20);
   job.checkpoint_time = row.column<std::optional<double>>(21).value_or(0);
   job.releases = row.column<int>(22);
+  job.lost_workers = row.column<int>(23);
   return job;
 }
 
@@ -341,12 +361,59 @@ Result<int> cancel_selected(sqlite::Database& db, std::optional<JobId> job, std:
 Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::optional<SweepId> sweep,
                            Timestamp now) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto retry, db.prepare(R"sql(
-      UPDATE jobs SET state = 'queued', failed_attempts = 0, failure_reason = NULL, result_path = NULL,
-                      updated_at = :now
+      UPDATE jobs SET state = 'queued', failed_attempts = 0, lost_workers = 0, failure_reason = NULL,
+                      result_path = NULL, updated_at = :now
       WHERE (id = :job OR sweep_id = :sweep) AND state IN ('failed', 'cancelled'))sql"));
   PIPEFLOW_RETURN_IF_ERROR(
       retry.bind(":now", millis(now)).bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep)).run());
   return db.changes();
+}
+
+// The text of every row of a query of one column.
+Result<std::vector<std::string>> column_values(sqlite::Database& db, std::string_view sql) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db.prepare(sql));
+  std::vector<std::string> values;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
+    if (!has_row) return values;
+    values.push_back(query.column<std::string>(0));
+  }
+}
+
+// How long a submission's request id is remembered: a client's retries come within minutes.
+constexpr std::chrono::hours kRequestMemory{24};
+
+// What the submission of request_id made, if it came within kRequestMemory of now (older ones are
+// forgotten here).
+struct EarlierRequest {
+  std::optional<JobId> job;
+  std::optional<SweepId> sweep;
+  bool reused = false;
+};
+Result<std::optional<EarlierRequest>> find_request(sqlite::Database& db, std::string_view request_id, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto forget, db.prepare("DELETE FROM submit_requests WHERE created_at < :oldest"));
+  PIPEFLOW_RETURN_IF_ERROR(forget.bind(":oldest", millis(now - kRequestMemory)).run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db.prepare(
+      "SELECT job_id, sweep_id, reused FROM submit_requests WHERE request_id = :id"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool found, query.bind(":id", request_id).step());
+  if (!found) return std::optional<EarlierRequest>();
+  EarlierRequest earlier;
+  if (const auto job = query.column<std::optional<std::int64_t>>(0)) earlier.job = JobId{*job};
+  if (const auto sweep = query.column<std::optional<std::int64_t>>(1)) earlier.sweep = SweepId{*sweep};
+  earlier.reused = query.column<int>(2) != 0;
+  return std::optional(earlier);
+}
+
+Status record_request(sqlite::Database& db, std::string_view request_id, const EarlierRequest& made, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
+      INSERT INTO submit_requests (request_id, job_id, sweep_id, reused, created_at)
+      VALUES (:id, :job, :sweep, :reused, :now))sql"));
+  return insert.bind(":id", request_id)
+      .bind(":job", id_or_null(made.job))
+      .bind(":sweep", id_or_null(made.sweep))
+      .bind(":reused", made.reused ? 1 : 0)
+      .bind(":now", millis(now))
+      .run();
 }
 
 }  // namespace
@@ -392,8 +459,12 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
   } else if (version == 1 && options.upgrade_version1) {
     PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
     PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
   } else if (version == 2) {
     PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
+  } else if (version == 3) {
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
   } else if (version != kSchemaVersion) {
     return failed_precondition(path.string() + " has schema version " + std::to_string(version) +
                                "; this build reads version " + std::to_string(kSchemaVersion) +
@@ -404,27 +475,46 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
   return JobStore(std::move(db), options);
 }
 
-Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now) {
+Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now,
+                                   std::string_view request_id) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  if (!request_id.empty()) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const auto earlier, find_request(db_, request_id, now));
+    if (earlier && earlier->job) {
+      PIPEFLOW_ASSIGN_OR_RETURN(auto job, get(*earlier->job));
+      return Submitted{std::move(job), earlier->reused};
+    }
+    if (earlier) return invalid_argument("request_id " + std::string(request_id) + " was that of a sweep");
+  }
   if (sweep) PIPEFLOW_RETURN_IF_ERROR(get(*sweep));
   PIPEFLOW_ASSIGN_OR_RETURN(auto inserter, JobInserter::prepare(db_));
+  std::optional<StoredResult> stored;
   if (!force) {
-    PIPEFLOW_ASSIGN_OR_RETURN(const auto stored, inserter.find_result(scene.hash));
-    if (stored) {
-      PIPEFLOW_ASSIGN_OR_RETURN(auto job, get(stored->job));
-      return Submitted{std::move(job), true};
-    }
+    PIPEFLOW_ASSIGN_OR_RETURN(stored, inserter.find_result(scene.hash));
   }
-  PIPEFLOW_ASSIGN_OR_RETURN(const JobId id, inserter.insert(scene, sweep, std::nullopt, now));
+  JobId id;
+  if (stored) {
+    id = stored->job;
+  } else {
+    PIPEFLOW_ASSIGN_OR_RETURN(id, inserter.insert(scene, sweep, std::nullopt, now));
+  }
+  if (!request_id.empty()) {
+    PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, {.job = id, .reused = stored.has_value()}, now));
+  }
   PIPEFLOW_ASSIGN_OR_RETURN(auto job, get(id));
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
-  return Submitted{std::move(job), false};
+  return Submitted{std::move(job), stored.has_value()};
 }
 
 Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force,
-                                     Timestamp now) {
+                                     Timestamp now, std::string_view request_id) {
   if (scenes.empty()) return invalid_argument("a sweep needs at least one scene");
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  if (!request_id.empty()) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const auto earlier, find_request(db_, request_id, now));
+    if (earlier && earlier->sweep) return get(*earlier->sweep);
+    if (earlier) return invalid_argument("request_id " + std::string(request_id) + " was that of a job");
+  }
   PIPEFLOW_ASSIGN_OR_RETURN(auto insert_sweep,
                             db_.prepare("INSERT INTO sweeps (spec_text, created_at) VALUES (:spec, :now)"));
   PIPEFLOW_RETURN_IF_ERROR(insert_sweep.bind(":spec", spec_text).bind(":now", millis(now)).run());
@@ -437,6 +527,7 @@ Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const
     }
     PIPEFLOW_RETURN_IF_ERROR(inserter.insert(scene, sweep, stored, now));
   }
+  if (!request_id.empty()) PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, {.sweep = sweep}, now));
   PIPEFLOW_ASSIGN_OR_RETURN(auto created, get(sweep));
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
   return created;
@@ -489,26 +580,38 @@ Result<HeartbeatReply> JobStore::heartbeat(JobId job, std::string_view token, Ti
   return HeartbeatReply{false, expires};
 }
 
-Result<std::vector<JobId>> JobStore::requeue_expired(Timestamp now) {
+Result<LostWorkers> JobStore::requeue_expired(Timestamp now) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  // The job fails instead once its workers are lost max_lost_workers times: a scene that kills whatever
+  // runs it would otherwise be requeued for ever.
   PIPEFLOW_ASSIGN_OR_RETURN(auto requeue, db_.prepare(R"sql(
-      UPDATE jobs SET state = 'queued', updated_at = :now
+      UPDATE jobs SET lost_workers = lost_workers + 1, updated_at = :now,
+                      state = CASE WHEN lost_workers + 1 >= :max_lost THEN 'failed' ELSE 'queued' END,
+                      failure_reason = CASE WHEN lost_workers + 1 >= :max_lost THEN :reason END
       WHERE state = 'running' AND latest_attempt IN
             (SELECT id FROM attempts WHERE outcome IS NULL AND lease_expires_at <= :now)
-      RETURNING id)sql"));
-  requeue.bind(":now", millis(now));
-  std::vector<JobId> requeued;
+      RETURNING id, state)sql"));
+  requeue.bind(":now", millis(now)).bind(":max_lost", options_.max_lost_workers).bind(":reason", options_.lost_workers_failure);
+  LostWorkers lost;
   for (;;) {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, requeue.step());
     if (!has_row) break;
-    requeued.push_back(JobId{requeue.column<std::int64_t>(0)});
+    (requeue.column<std::string>(1) == "queued" ? lost.requeued : lost.failed)
+        .push_back(JobId{requeue.column<std::int64_t>(0)});
   }
   PIPEFLOW_ASSIGN_OR_RETURN(auto lose, db_.prepare(R"sql(
       UPDATE attempts SET outcome = 'lost', ended_at = :now WHERE outcome IS NULL AND lease_expires_at <= :now)sql"));
   PIPEFLOW_RETURN_IF_ERROR(lose.bind(":now", millis(now)).run());
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
-  std::sort(requeued.begin(), requeued.end());
-  return requeued;
+  std::sort(lost.requeued.begin(), lost.requeued.end());
+  std::sort(lost.failed.begin(), lost.failed.end());
+  return lost;
+}
+
+Status JobStore::renew_running_leases(Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto renew, db_.prepare(
+      "UPDATE attempts SET lease_expires_at = :now + lease_ms WHERE outcome IS NULL"));
+  return renew.bind(":now", millis(now)).run();
 }
 
 Result<bool> JobStore::attempt_committed(JobId job, std::string_view token) {
@@ -669,13 +772,11 @@ Result<std::vector<std::string>> JobStore::take_finished_checkpoints() {
 }
 
 Result<std::vector<std::string>> JobStore::checkpoint_paths() {
-  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT checkpoint_path FROM jobs WHERE checkpoint_path IS NOT NULL"));
-  std::vector<std::string> paths;
-  for (;;) {
-    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
-    if (!has_row) return paths;
-    paths.push_back(query.column<std::string>(0));
-  }
+  return column_values(db_, "SELECT checkpoint_path FROM jobs WHERE checkpoint_path IS NOT NULL");
+}
+
+Result<std::vector<std::string>> JobStore::result_paths() {
+  return column_values(db_, "SELECT DISTINCT result_path FROM jobs WHERE result_path IS NOT NULL");
 }
 
 Result<Job> JobStore::get(JobId job) {

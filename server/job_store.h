@@ -5,7 +5,8 @@
 // random token and a lease; the worker renews the lease by heartbeat and ends the attempt with
 // complete() or fail(), each checked against the token, or hands the job back with release(). A lease
 // that lapses (a lost worker) or a release puts the job back in the queue without counting against its
-// retry limit; the next attempt resumes from the job's newest checkpoint. Results are committed exactly
+// retry limit (lost workers have a limit of their own); the next attempt resumes from the job's newest
+// checkpoint. Results are committed exactly
 // once.
 //
 // Thread safety: a JobStore is one connection and is not thread-safe. The server owns one and calls
@@ -76,7 +77,7 @@ struct Job {
   std::string resolved_text{};
   std::string code_version{};  // SceneToRun::code_version
   std::uint64_t scene_hash = 0;
-  int failed_attempts = 0;                    // attempts that failed; lost workers are not counted
+  int failed_attempts = 0;                    // attempts that failed; lost workers are counted apart
   std::optional<std::string> failure_reason;  // state failed: why
   std::optional<std::string> result_path;     // state succeeded: the committed result file ...
   std::optional<std::string> summary_json;    // ... and its summary
@@ -89,6 +90,7 @@ struct Job {
   std::optional<std::int64_t> checkpoint_step;
   double checkpoint_time = 0;  // s of simulated time
   int releases = 0;            // attempts handed back by their workers (release())
+  int lost_workers = 0;        // attempts whose lease lapsed (requeue_expired())
   Timestamp created_at;
   Timestamp updated_at;
 };
@@ -111,6 +113,12 @@ struct Submitted {
 struct Claim {
   Job job;            // running, with its lease
   std::string token;  // proves the attempt in heartbeat(), complete() and fail()
+};
+
+// What requeue_expired() did with the jobs of lost workers.
+struct LostWorkers {
+  std::vector<JobId> requeued;
+  std::vector<JobId> failed;  // lost Options::max_lost_workers times
 };
 
 struct HeartbeatReply {
@@ -140,7 +148,7 @@ struct JobFilter {
 
 class JobStore {
  public:
-  inline static constexpr int kSchemaVersion = 3;
+  inline static constexpr int kSchemaVersion = 4;
   // The code version of every job that schema versions 1 and 2 stored (they kept none): all were
   // submitted under pipeflow 0.1.0, the release before code identities, whose version their hash covers.
   inline static constexpr std::string_view kLegacyCodeVersion = "0.1.0";
@@ -158,23 +166,31 @@ class JobStore {
     sqlite::Synchronous synchronous = sqlite::Synchronous::full;
     std::chrono::milliseconds busy_timeout{5000};
     int max_attempts = 3;  // failed attempts after which a retryable failure fails the job
+    // Lost workers (lapsed leases) after which the job fails with lost_workers_failure as its reason
+    // instead of being requeued: a job that kills whatever runs it.
+    int max_lost_workers = 10;
+    std::string lost_workers_failure = "its workers stopped heartbeating";
     // Turns a version-1 job into version 2's columns, which need the scene code and the contract that
     // the store does not link. Without it a version-1 database is refused.
     Upgrade upgrade_version1{};
   };
 
-  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1 or 2
-  // in one transaction (1 to 2 to 3). A database of another schema version, or one that is not a
+  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1, 2 or
+  // 3 in one transaction (1 to 2 to 3 to 4). A database of another schema version, or one that is not a
   // pipeflow database, is refused (FAILED_PRECONDITION).
   static Result<JobStore> open(const std::filesystem::path& path, const Options& options);
 
   // Queues a scene, alone or into an existing sweep. Unless force, a scene whose hash has already
-  // succeeded is not queued again: that job is returned, with reused set.
-  Result<Submitted> submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now);
+  // succeeded is not queued again: that job is returned, with reused set. A request_id (the client's,
+  // the same for its retries) seen within the last 24 hours returns what its first submission returned.
+  Result<Submitted> submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now,
+                           std::string_view request_id = {});
   // Creates a sweep with one job per scene, in one transaction. Unless force, a scene whose hash
   // has already succeeded becomes a job that is succeeded from the start, with that job's result
   // (result_of), so that the sweep still lists every point.
-  Result<Sweep> create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force, Timestamp now);
+  // A request_id seen before returns that sweep, as for submit().
+  Result<Sweep> create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force, Timestamp now,
+                             std::string_view request_id = {});
 
   // The oldest queued job (by submission) of code_version, the worker's code identity, now running for
   // worker_id under a lease of lease_duration; empty when no job of that code is queued. Jobs of lost
@@ -185,8 +201,12 @@ class JobStore {
   // requeued yet (the worker is alive after all). ABORTED for a stale token; for a cancelled job no
   // error but cancelled set.
   Result<HeartbeatReply> heartbeat(JobId job, std::string_view token, Timestamp now);
-  // Queues again every running job whose lease ended at or before now; returns them.
-  Result<std::vector<JobId>> requeue_expired(Timestamp now);
+  // Queues again every running job whose lease ended at or before now, or fails it when that was its
+  // max_lost_workers-th lost worker; returns them.
+  Result<LostWorkers> requeue_expired(Timestamp now);
+  // Every running attempt's lease runs a full lease from now: a server that starts cannot tell how
+  // long its workers could not reach it.
+  Status renew_running_leases(Timestamp now);
   // Ends the attempt as failed: the job is queued again if the failure is retryable and the retry
   // limit not reached, else failed with reason (and result_path, a partial result, when not empty).
   // Repeating the call is a no-op. ABORTED for a stale token, FAILED_PRECONDITION for a cancelled job
@@ -215,6 +235,8 @@ class JobStore {
   Result<std::vector<std::string>> take_finished_checkpoints();
   // Every checkpoint a job holds (the server's start removes the files that no job names).
   Result<std::vector<std::string>> checkpoint_paths();
+  // Every result file a job names, once (a reused result is named by several).
+  Result<std::vector<std::string>> result_paths();
 
   // A queued or running job becomes cancelled; its worker learns it at its next heartbeat.
   Result<Job> cancel(JobId job, Timestamp now);
@@ -233,6 +255,7 @@ class JobStore {
   Result<std::vector<CodeBacklog>> backlog_by_code();
 
   int max_attempts() const { return options_.max_attempts; }
+  int max_lost_workers() const { return options_.max_lost_workers; }
 
   // PRAGMA integrity_check: ok, or INTERNAL with what it found.
   Status check_integrity() { return db_.check_integrity(); }

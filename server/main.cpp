@@ -6,6 +6,7 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -39,15 +40,10 @@ struct ServerOptions {
   std::string tls_cert, tls_key, token_file, worker_token_file;
   int lease_seconds = 20;
   int max_attempts = 3;
+  int max_lost_workers = 10;
+  int max_threads = 1024;
   std::string synchronous = "full";
 };
-
-bool is_loopback(const std::string& address) {
-  if (address.starts_with("unix:")) return true;
-  const auto colon = address.rfind(':');
-  const std::string host = address.substr(0, colon);
-  return host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host.starts_with("127.");
-}
 
 // Jobs queued under another code than this server's run only on workers of that code: say so once.
 void report_jobs_of_other_code(Coordinator& coordinator) {
@@ -110,6 +106,8 @@ int serve(const ServerOptions& options) {
   coordinator_options.store.synchronous =
       options.synchronous == "normal" ? sqlite::Synchronous::normal : sqlite::Synchronous::full;
   coordinator_options.store.max_attempts = options.max_attempts;
+  coordinator_options.store.max_lost_workers = options.max_lost_workers;
+  coordinator_options.store.lost_workers_failure = lost_workers_failure(options.max_lost_workers);
   coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
   coordinator_options.code_version = pipeflow::code_identity();
   coordinator_options.store.upgrade_version1 = version1_upgrade();
@@ -128,9 +126,22 @@ int serve(const ServerOptions& options) {
   builder.AddListeningPort(options.listen, credentials, &port);
   builder.RegisterService(&pipeflow_service);
   builder.RegisterService(&worker_service);
+  // One server per port: with gRPC's default SO_REUSEPORT a second server would share it, and clients
+  // would alternate between two data directories.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Each call being served holds a thread (a claim's long poll, a watch for as long as it streams):
+  // beyond the cap, calls are refused with RESOURCE_EXHAUSTED instead of each taking one more.
+  grpc::ResourceQuota quota("pipeflow-server");
+  quota.SetMaxThreads(options.max_threads);
+  builder.SetResourceQuota(quota);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || (port == 0 && !options.listen.starts_with("unix:"))) {
-    std::cerr << "pipeflow-server: cannot listen on " << options.listen << '\n';
+    const std::error_code reason = bind_error(options.listen);
+    if (reason == std::errc::address_in_use) {
+      std::cerr << "pipeflow-server: " << options.listen << " is in use (another pipeflow-server or program listens there)\n";
+      return exit_status(ExitCode::bad_input);
+    }
+    std::cerr << "pipeflow-server: cannot listen on " << options.listen << (reason ? ": " + reason.message() : "") << '\n';
     return exit_status(ExitCode::other);
   }
   for (const char* service : {"", "pipeflow.v1.Pipeflow", "pipeflow.v1.Worker"})
@@ -192,6 +203,8 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // inherited by every thread; main waits for them
+  // What the server writes (the database, results, checkpoints, logs) is for its owner only.
+  ::umask(077);
 
   ServerOptions options;
   CLI::App app{"pipeflow-server: the pipeflow job queue and result store, served over gRPC"};
@@ -217,6 +230,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-attempts", options.max_attempts, "Attempts a job may fail with a worker error")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--max-lost-workers", options.max_lost_workers,
+                 "Times a job's worker may stop heartbeating before the job fails instead of being requeued")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--max-threads", options.max_threads,
+                 "Threads serving calls at once; calls beyond them are refused with RESOURCE_EXHAUSTED")
+      ->check(CLI::Range(8, 65536))
       ->capture_default_str();
   app.add_option("--synchronous", options.synchronous,
                  "SQLite synchronous mode: full survives power loss, normal only process crashes")

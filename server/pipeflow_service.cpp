@@ -3,9 +3,11 @@
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/time_util.h>
 
+#include <algorithm>
 #include <array>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <thread>
 #include <variant>
 
@@ -64,6 +66,16 @@ v1::SweepCounts counts(const std::vector<Job>& jobs) {
   return counts;
 }
 
+// A submission's request id is the client's: at most 128 printable ASCII characters (a UUID has 36).
+std::optional<grpc::Status> check_request_id(const std::string& request_id) {
+  constexpr std::size_t kMaxRequestId = 128;
+  if (request_id.size() > kMaxRequestId)
+    return invalid_argument("request_id", "has " + std::to_string(request_id.size()) + " bytes; at most 128");
+  if (!std::all_of(request_id.begin(), request_id.end(), [](char c) { return c > ' ' && c < 127; }))
+    return invalid_argument("request_id", "holds a character that is not printable ASCII");
+  return std::nullopt;
+}
+
 }  // namespace
 
 v1::Job PipeflowService::message(const Job& job, bool with_scenes) const {
@@ -71,13 +83,15 @@ v1::Job PipeflowService::message(const Job& job, bool with_scenes) const {
   return to_message(job, coordinator_.live(),
                     {.with_scenes = with_scenes,
                      .data_dir = options.data_dir,
-                     .max_attempts = options.store.max_attempts});
+                     .max_attempts = options.store.max_attempts,
+                     .max_lost_workers = options.store.max_lost_workers});
 }
 
 grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::SubmitRequest* request,
                                      v1::SubmitResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   if (!request->has_scene()) return invalid_argument("scene", "is missing");
+  if (auto refused = check_request_id(request->request_id())) return *refused;
   scene::PreparedScene prepared;
   try {
     prepared = scene::prepare_scene(request->scene());
@@ -86,7 +100,7 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
   }
   const SceneToRun scene = scene_to_run(request->scene(), prepared.resolved, coordinator_.options().code_version);
   auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
-    return store.submit(scene, std::nullopt, request->force(), now);
+    return store.submit(scene, std::nullopt, request->force(), now, request->request_id());
   });
   if (!submitted.ok()) return to_grpc(submitted.status(), "scene");
   if (!submitted->reused) coordinator_.job_queued();
@@ -99,6 +113,7 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
                                           v1::SubmitSweepResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   if (!request->has_sweep()) return invalid_argument("sweep", "is missing");
+  if (auto refused = check_request_id(request->request_id())) return *refused;
   std::vector<SweepPoint> points;
   try {
     points = expand_sweep(request->sweep());
@@ -117,7 +132,7 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
   std::string spec_text;
   google::protobuf::TextFormat::PrintToString(request->sweep(), &spec_text);
   auto created = coordinator_.with_store([&](JobStore& store, Timestamp now) {
-    return store.create_sweep(spec_text, scenes, request->force(), now);
+    return store.create_sweep(spec_text, scenes, request->force(), now, request->request_id());
   });
   if (!created.ok()) return to_grpc(created.status(), "sweep");
   coordinator_.job_queued();

@@ -44,7 +44,7 @@ Status IncomingFile::append(std::uint64_t offset, std::string_view data) {
                                                     std::to_string(size_) + " (chunks come in order)");
   }
   if (fd_ < 0) {
-    fd_ = ::open(temporary_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    fd_ = ::open(temporary_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
     if (fd_ < 0) return io_error("cannot create", temporary_path_);
   }
   for (std::size_t written = 0; written < data.size();) {

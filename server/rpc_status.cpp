@@ -1,5 +1,11 @@
 #include "rpc_status.h"
 
+#include <atomic>
+#include <iomanip>
+#include <iostream>
+#include <random>
+#include <sstream>
+
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 
@@ -57,7 +63,16 @@ grpc::Status resource_exhausted(const std::string& subject, const std::string& m
   return with_detail(grpc::StatusCode::RESOURCE_EXHAUSTED, message, detail);
 }
 
-grpc::Status internal_error(const std::string& message) { return grpc::Status(grpc::StatusCode::INTERNAL, message); }
+grpc::Status internal_error(const std::string& message) {
+  // The message names SQL, paths and system errors: for the server's log, not for whoever called.
+  static std::atomic<std::uint32_t> count{0};
+  static const std::uint32_t origin = std::random_device()();
+  std::ostringstream id;
+  id << 'E' << std::hex << std::setw(8) << std::setfill('0') << (origin + count++);
+  std::cerr << "pipeflow-server: internal error " << id.str() << ": " << message << '\n';
+  return grpc::Status(grpc::StatusCode::INTERNAL,
+                      "internal error " + id.str() + " (the server's log says what went wrong)");
+}
 
 grpc::Status unauthenticated(const std::string& message) {
   return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, message);

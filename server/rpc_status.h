@@ -20,6 +20,8 @@ grpc::Status invalid_argument(const std::string& field, const std::string& descr
 grpc::Status not_found(const std::string& resource_type, const std::string& name, const std::string& message);
 grpc::Status failed_precondition(const std::string& type, const std::string& subject, const std::string& message);
 grpc::Status resource_exhausted(const std::string& subject, const std::string& message);
+// INTERNAL with an id ("internal error E1a2b3c4d"); the message, which may name SQL and paths, goes to the
+// server's log under that id only.
 grpc::Status internal_error(const std::string& message);
 // The access check's refusals: the message alone, which says what token is missing or wrong.
 grpc::Status unauthenticated(const std::string& message);

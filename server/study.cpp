@@ -122,9 +122,22 @@ v1::Study build_study(std::span<const Job> jobs, const v1::GetStudyRequest& requ
   for (std::size_t i = 0; i < rows.size(); ++i) {
     points.push_back(describe_point(study.rows(static_cast<int>(i)), stored_scene(rows[i].resolved_text, request.sweep_id())));
     points.back().jam_times = std::move(rows[i].jam_times);
-    if (request.fit() == v1::LOGNORMAL)
-      for (const std::string& path : rows[i].result_paths)
+    if (request.fit() != v1::LOGNORMAL) continue;
+    // A file that does not read leaves its run out of the row's samples, and the row says so.
+    std::vector<std::string> unreadable;
+    for (const std::string& path : rows[i].result_paths) {
+      try {
         append_flux_z0_samples(data_dir / path, points.back().flux_z0_samples);
+      } catch (const StoredDataError&) {
+        unreadable.push_back(path);
+      }
+    }
+    if (!unreadable.empty()) {
+      std::string problem = std::to_string(unreadable.size()) + " of its result files do not read (";
+      for (std::size_t k = 0; k < unreadable.size() && k < 3; ++k) problem += (k > 0 ? ", " : "") + unreadable[k];
+      study.mutable_rows(static_cast<int>(i))->set_problem(problem + (unreadable.size() > 3 ? ", ..." : "") +
+                                                           "): their runs are left out of the fit");
+    }
   }
   for (v1::FitResult& fit : fit_study(request.fit(), points)) *study.add_fits() = std::move(fit);
   return study;

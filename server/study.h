@@ -20,8 +20,9 @@ class StoredDataError : public std::runtime_error {
 // The jobs of one sweep in point order, grouped into rows in the order their points first come; a row's
 // runs are its jobs, its succeeded runs those that succeeded with a summary, and each estimate is their
 // mean with its standard error s / sqrt(n) (0 for one run). The lognormal fit reads the runs' result
-// files under `data_dir`. Throws fits::FitError when the rows do not allow request.fit(), and
-// StoredDataError when a fit needs a stored scene or result file that does not read.
+// files under `data_dir`: one that does not read is left out, and its row's `problem` says so. Throws
+// fits::FitError when the rows do not allow request.fit(), and StoredDataError when a fit needs a stored
+// scene that does not load.
 v1::Study build_study(std::span<const Job> jobs, const v1::GetStudyRequest& request,
                       const std::filesystem::path& data_dir);
 

@@ -78,8 +78,10 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
   if (grpc::Status refused = check_code(coordinator_, *request); !refused.ok()) return refused;
   const CoordinatorOptions& options = coordinator_.options();
   // Answer half a second before the caller's deadline, so that the answer arrives in time.
-  const auto until = std::min(context->deadline() - std::chrono::milliseconds(500),
-                              std::chrono::system_clock::now() + kLongestClaimWait);
+  const auto until = std::chrono::steady_clock::now() +
+                     std::min<std::chrono::system_clock::duration>(
+                         context->deadline() - std::chrono::system_clock::now() - std::chrono::milliseconds(500),
+                         kLongestClaimWait);
   for (;;) {
     auto claimed = coordinator_.claim(request->worker_id(), request->code_version(), until,
                                       [context] { return context->IsCancelled(); });

@@ -23,3 +23,11 @@ pipeflow_test(server_study_test
 pipeflow_test(server_job_messages_test
   SOURCES job_messages_test.cpp
   LIBS pipeflow_service)
+
+pipeflow_test(server_rpc_status_test
+  SOURCES rpc_status_test.cpp
+  LIBS pipeflow_service)
+
+pipeflow_test(server_coordinator_test
+  SOURCES coordinator_test.cpp
+  LIBS pipeflow_service)

@@ -180,13 +180,13 @@ TEST_P(JobStoreTest, RepeatedCompletionIsANoOpReturningTheStoredResult) {
   EXPECT_EQ(job(claimed.job.id).result_path, "first.h5");
   // Nor does a completed job come back to the queue.
   EXPECT_FALSE(value_of(store().claim("worker-b", kCode, kLease, kStart + 1h)));
-  EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).empty());
+  EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).requeued.empty());
 }
 
 TEST_P(JobStoreTest, StaleTokensAreRefused) {
   const JobId id = submit(1);
   const Claim lost = claim(kStart);
-  EXPECT_EQ(value_of(store().requeue_expired(kStart + kLease)), std::vector{id});
+  EXPECT_EQ(value_of(store().requeue_expired(kStart + kLease)).requeued, std::vector{id});
   const Claim current = claim(kStart + kLease + 1s);
   EXPECT_EQ(current.job.id, id);
 
@@ -220,9 +220,9 @@ TEST_P(JobStoreTest, HeartbeatRenewsTheLease) {
   EXPECT_EQ(reply.lease_expires_at, kStart + 20s + kLease);
   EXPECT_EQ(job(id).lease_expires_at, kStart + 20s + kLease);
 
-  EXPECT_TRUE(value_of(store().requeue_expired(kStart + kLease + 1s)).empty());
+  EXPECT_TRUE(value_of(store().requeue_expired(kStart + kLease + 1s)).requeued.empty());
   EXPECT_EQ(job(id).state, JobState::running);
-  EXPECT_EQ(value_of(store().requeue_expired(kStart + 20s + kLease)), std::vector{id});
+  EXPECT_EQ(value_of(store().requeue_expired(kStart + 20s + kLease)).requeued, std::vector{id});
   EXPECT_EQ(job(id).state, JobState::queued);
 }
 
@@ -232,7 +232,7 @@ TEST_P(JobStoreTest, ExpiredLeasesRequeueWithoutCountingAgainstTheRetryLimit) {
   for (int lost_workers = 0; lost_workers < 5; ++lost_workers) {  // more than max_attempts
     claim(now);
     now += kLease;
-    EXPECT_EQ(value_of(store().requeue_expired(now)), std::vector{id});
+    EXPECT_EQ(value_of(store().requeue_expired(now)).requeued, std::vector{id});
     EXPECT_EQ(job(id).state, JobState::queued);
     EXPECT_EQ(job(id).failed_attempts, 0);
     EXPECT_FALSE(job(id).lease_expires_at);
@@ -339,7 +339,7 @@ TEST_P(JobStoreTest, CancellingARunningJobReachesTheNextHeartbeat) {
   expect_code(store().complete(id, claimed.token, "r.h5", "{}", kStart + 3s).status(), StatusCode::failed_precondition);
   expect_code(store().fail(id, claimed.token, "stopped", Failure::retryable, kStart + 3s).status(),
               StatusCode::failed_precondition);
-  EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).empty());
+  EXPECT_TRUE(value_of(store().requeue_expired(kStart + 1h)).requeued.empty());
   EXPECT_EQ(job(id).state, JobState::cancelled);
   EXPECT_FALSE(job(id).result_path);
 }
@@ -486,6 +486,26 @@ TEST_P(JobStoreTest, SweepCancelAndRetry) {
   expect_code(store().retry(sweep, kStart + 4s).status(), StatusCode::failed_precondition);
 }
 
+// A client's retry (the same request id) gets what its first submission made, for a day.
+TEST_P(JobStoreTest, ARepeatedRequestIdReturnsWhatTheFirstSubmissionMade) {
+  const JobId job = value_of(store().submit(scene(1), std::nullopt, true, kStart, "job-request")).job.id;
+  const Submitted again = value_of(store().submit(scene(1), std::nullopt, true, kStart + 1s, "job-request"));
+  EXPECT_EQ(again.job.id, job);
+  EXPECT_FALSE(again.reused);
+  const std::vector<SceneToRun> scenes{scene(2), scene(3)};
+  const SweepId sweep = value_of(store().create_sweep("spec", scenes, false, kStart, "sweep-request")).id;
+  EXPECT_EQ(value_of(store().create_sweep("spec", scenes, false, kStart + 1s, "sweep-request")).id, sweep);
+  EXPECT_EQ(value_of(store().list({})).size(), 3u) << "no job queued twice";
+  // Another request id, or none, is another submission.
+  EXPECT_NE(value_of(store().create_sweep("spec", scenes, false, kStart + 2s, "other-request")).id, sweep);
+  EXPECT_NE(value_of(store().submit(scene(1), std::nullopt, true, kStart + 2s)).job.id, job);
+  // An id of a job is not one of a sweep.
+  expect_code(store().create_sweep("spec", scenes, false, kStart + 3s, "job-request").status(),
+              StatusCode::invalid_argument);
+  // A day later the id is forgotten.
+  EXPECT_NE(value_of(store().submit(scene(1), std::nullopt, true, kStart + 24h + 1s, "job-request")).job.id, job);
+}
+
 TEST_P(JobStoreTest, SubmitIntoASweep) {
   const SweepId sweep = value_of(store().create_sweep("spec", std::vector{scene(1)}, false, kStart)).id;
   const Job added = value_of(store().submit(scene(2), sweep, false, kStart)).job;
@@ -597,11 +617,11 @@ TEST_F(JobStoreFileTest, ANewerSchemaVersionIsRefused) {
   open_store();
   {
     auto db = value_of(sqlite::Database::open(path_, {}));
-    ASSERT_TRUE(db.execute("PRAGMA user_version = 4").ok());
+    ASSERT_TRUE(db.execute("PRAGMA user_version = 5").ok());
   }
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
-  EXPECT_NE(refused.message().find("schema version 4"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("schema version 5"), std::string::npos) << refused.message();
   EXPECT_NE(refused.message().find("newer"), std::string::npos) << refused.message();
 }
 
@@ -674,12 +694,16 @@ TEST_F(JobStoreFileTest, AVersion2DatabaseIsUpgradedInPlaceWithItsJobsOfTheLegac
     const Job released = value_of(store.release(JobId{2}, "token-2", "SIGTERM", kStart + 2s));
     EXPECT_EQ(released.state, JobState::queued);
     EXPECT_EQ(released.releases, 1);
+    // Version 4's lost-worker count and request ids.
+    EXPECT_EQ(released.lost_workers, 0);
+    const JobId first = value_of(store.submit(scene(5), std::nullopt, false, kStart, "request-1")).job.id;
+    EXPECT_EQ(value_of(store.submit(scene(5), std::nullopt, false, kStart + 1s, "request-1")).job.id, first);
     expect_code(store.check_integrity(), StatusCode::ok);
   }
   auto db = value_of(sqlite::Database::open(path_, {}));
   auto violations = value_of(db.prepare("PRAGMA foreign_key_check"));
   EXPECT_FALSE(value_of(violations.step())) << "no foreign key dangles after the rebuild";
-  EXPECT_EQ(schema_version(path_), 3);
+  EXPECT_EQ(schema_version(path_), JobStore::kSchemaVersion);
 }
 
 // The tables as pipeflow 0.1.0 wrote them (schema version 1), with a sweep of two jobs: one succeeded,
@@ -753,7 +777,7 @@ TEST_F(JobStoreFileTest, AVersion1DatabaseIsUpgradedInPlace) {
                     .reused);
   }
   // Upgraded once, through version 2 to 3: the next open reads version 3 without calling the upgrade.
-  EXPECT_EQ(schema_version(path_), 3);
+  EXPECT_EQ(schema_version(path_), JobStore::kSchemaVersion);
   seen.clear();
   open_store();
   EXPECT_TRUE(seen.empty());
