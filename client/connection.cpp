@@ -1,5 +1,9 @@
 #include "connection.h"
 
+#include <iomanip>
+#include <random>
+#include <sstream>
+
 #include "common/text_file.h"
 #include "common/token_file.h"
 
@@ -32,6 +36,14 @@ std::string authorization(const ClientOptions& options) {
   }
 }
 }  // namespace
+
+std::string new_request_id() {
+  std::random_device random;
+  std::ostringstream id;
+  id << std::hex << std::setfill('0');
+  for (int i = 0; i < 4; ++i) id << std::setw(8) << random();
+  return id.str();
+}
 
 Connection::Connection(const ClientOptions& options)
     : stub_(v1::Pipeflow::NewStub(grpc::CreateChannel(options.server, credentials(options)))),

@@ -6,12 +6,16 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "client_options.h"
 #include "errors.h"
 #include "pipeflow/v1/service.grpc.pb.h"
 
 namespace pipeflow::client {
+
+// A new request id for a submission: 128 random bits in hex.
+std::string new_request_id();
 
 class Connection {
  public:
@@ -31,6 +35,29 @@ class Connection {
     Response response;
     throw_if_error((stub_.get()->*method)(&context, request, &response));
     return response;
+  }
+
+  // A call whose request carries a request id, so that the server answers a repeat with what the first
+  // made (Submit, SubmitSweep): tried again, twice, after 1 and 2 s, when the server could not be
+  // reached or did not answer in time, since the first may have arrived.
+  template <class Request, class Response>
+  Response call_with_retries(grpc::Status (v1::Pipeflow::StubInterface::*method)(grpc::ClientContext*,
+                                                                                 const Request&, Response*),
+                             const Request& request) {
+    for (int attempt = 1;; ++attempt) {
+      grpc::ClientContext context;
+      authorize(context);
+      context.set_deadline(std::chrono::system_clock::now() + timeout_);
+      Response response;
+      const grpc::Status status = (stub_.get()->*method)(&context, request, &response);
+      const bool unanswered = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
+                              status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
+      if (!unanswered || attempt == 3) {
+        throw_if_error(status);
+        return response;
+      }
+      std::this_thread::sleep_for(std::chrono::seconds(attempt));
+    }
   }
 
   // For streaming calls, which set their own deadline: adds the token to the call's metadata.

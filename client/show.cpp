@@ -42,6 +42,9 @@ void print_for_people(std::ostream& out, const v1::Job& job) {
   row("result of", job.result_of());
   row("failed attempts",
       std::to_string(job.attempts()) + " of at most " + std::to_string(job.max_attempts()));
+  if (job.lost_workers() > 0)
+    row("lost workers", std::to_string(job.lost_workers()) + " of at most " + std::to_string(job.max_lost_workers()) +
+                            " (stopped heartbeating; requeued without counting as failed attempts)");
   row("worker", job.worker_id());
   if (job.releases() > 0)
     row("handed back", std::to_string(job.releases()) + (job.releases() == 1 ? " time" : " times") +

@@ -73,6 +73,9 @@ void run_study(const ClientOptions& client, const StudyOptions& options) {
   // With a fit, the machine-readable formats carry the fit alone; a table shows both.
   if (options.fit == v1::NO_FIT || options.format == OutputFormat::table)
     print_table(std::cout, study_table(study), options.format);
+  for (int i = 0; i < study.rows_size(); ++i)
+    if (!study.rows(i).problem().empty())
+      std::cerr << options.sweep << " row " << i + 1 << ": " << study.rows(i).problem() << '\n';
   if (options.fit == v1::NO_FIT) return;
   if (options.format == OutputFormat::table) std::cout << '\n';
   print_table(std::cout, fits_table(study), options.format);

@@ -24,9 +24,10 @@ void run_submit(const ClientOptions& client, const SubmitOptions& options) {
   scene = scene::read_scene_file(options.scene);
   for (const std::string& assignment : options.overrides) scene::apply_override(scene, assignment);
   request.set_force(options.force);
+  request.set_request_id(new_request_id());
 
   Connection connection(client);
-  const auto response = connection.call(&v1::Pipeflow::StubInterface::Submit, request);
+  const auto response = connection.call_with_retries(&v1::Pipeflow::StubInterface::Submit, request);
   const v1::Job& job = response.job();
   if (response.reused())
     std::cerr << job.id() << ": the stored result of an identical scene is reused (--force runs it again)\n";

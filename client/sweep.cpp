@@ -20,9 +20,10 @@ void run_sweep(const ClientOptions& client, const SweepOptions& options) {
   v1::SubmitSweepRequest request;
   scene::read_message_file(options.sweep, "sweep", *request.mutable_sweep());
   request.set_force(options.force);
+  request.set_request_id(new_request_id());
 
   Connection connection(client);
-  const auto response = connection.call(&v1::Pipeflow::StubInterface::SubmitSweep, request);
+  const auto response = connection.call_with_retries(&v1::Pipeflow::StubInterface::SubmitSweep, request);
   std::cerr << response.jobs() << " jobs, " << response.reused() << " reused\n";
   if (options.format == OutputFormat::table)
     std::cout << response.sweep_id() << '\n';
