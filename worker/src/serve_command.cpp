@@ -7,6 +7,8 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -31,6 +33,25 @@ struct ServeOptions {
   double checkpoint_interval = 300;      // s
   pid_t parent = 0;  // exit with this process (a server's local worker)
 };
+
+constexpr std::string_view kWorkDirPrefix = "pipeflow-worker-";
+
+// The work directories (run files, checkpoints, partial files) that workers killed before their exit
+// left in `temp_dir`: those named after a process that is not a running pipeflow-worker.
+void remove_dead_workers_directories(const std::filesystem::path& temp_dir) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(temp_dir, error)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(kWorkDirPrefix) || !entry.is_directory(error)) continue;
+    const std::string pid = name.substr(kWorkDirPrefix.size());
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    std::ifstream comm("/proc/" + pid + "/comm");
+    std::string program;
+    std::getline(comm, program);
+    if (program == "pipeflow-worker") continue;
+    std::filesystem::remove_all(entry.path(), error);
+  }
+}
 
 std::string worker_id() {
   char host[256] = {};
@@ -146,8 +167,9 @@ void serve(const ServeOptions& options) {
   install_stop_signals();
   ServiceConnection connection(options.connection);
   const std::string id = worker_id();
-  const std::filesystem::path work_dir =
-      std::filesystem::temp_directory_path() / ("pipeflow-worker-" + std::to_string(getpid()));
+  const std::filesystem::path temp_dir = std::filesystem::temp_directory_path();
+  remove_dead_workers_directories(temp_dir);
+  const std::filesystem::path work_dir = temp_dir / (std::string(kWorkDirPrefix) + std::to_string(getpid()));
   std::cerr << "pipeflow-worker " << id << ": serving " << options.connection.address << " with " << options.threads
             << (options.threads == 1 ? " thread" : " threads") << " (code " << code_identity() << ")" << std::endl;
   Serving serving(options);

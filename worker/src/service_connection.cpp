@@ -34,6 +34,9 @@ bool is_transient(const grpc::Status& status) {
     case grpc::StatusCode::UNKNOWN:
     case grpc::StatusCode::CANCELLED:
       return true;
+    // The server's cap on the calls it serves at once (it has no details, unlike a refused size).
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return status.error_details().empty();
     default:
       return false;
   }
