@@ -269,6 +269,15 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   const CommandResult watched_after_kill = pipeflow({"watch", trimmed(after_kill.out)});
   EXPECT_EQ(watched_after_kill.exit_code, 0) << watched_after_kill.err << server.log();
 
+  // A result file that no longer reads leaves its run out of the fit, and its row says so; the study
+  // still comes.
+  std::ofstream(stored_result(server.data_dir(), job), std::ios::trunc) << "not HDF5";
+  const CommandResult damaged = pipeflow({"study", sweep, "--fit", "lognormal", "-o", "csv"});
+  EXPECT_EQ(damaged.exit_code, 0) << damaged.err;
+  EXPECT_TRUE(contains(damaged.err, sweep + " row 1: 1 of its result files do not read (results/" + job + "-"))
+      << damaged.err;
+  EXPECT_FALSE(contains(damaged.err, "row 2")) << damaged.err;
+
   kill_server_and_expect_its_local_workers_to_exit(server);
 }
 
@@ -333,13 +342,16 @@ TEST(ServiceCli, NoServerListeningExitsWith5) {
   EXPECT_TRUE(contains(unreachable.err, "127.0.0.1:1")) << unreachable.err;
 }
 
+// Loopback is what the address resolves to (127.0.0.0/8, ::1), not how its name begins.
 TEST(ServiceCli, ServerRefusesANonLoopbackAddressWithoutTls) {
   ScratchDir dir;
-  const CommandResult server = run_command(
-      {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--listen", "0.0.0.0:0"}, dir / "server", {},
-      std::chrono::seconds(30));
-  EXPECT_EQ(server.exit_code, 2) << server.err;
-  EXPECT_TRUE(contains(server.err, "not a loopback address")) << server.err;
+  for (const std::string listen : {"0.0.0.0:0", "127.example.invalid:0"}) {
+    const CommandResult server = run_command(
+        {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--listen", listen}, dir / "server", {},
+        std::chrono::seconds(30));
+    EXPECT_EQ(server.exit_code, 2) << listen << ": " << server.err;
+    EXPECT_TRUE(contains(server.err, "not a loopback address")) << server.err;
+  }
 }
 
 TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerService) {
@@ -472,8 +484,10 @@ measure { sample_interval: 0.0005 }
   EXPECT_NEAR(value("Y / 100, dt = T_col(Y)/84", "timestep") / value(reference, "timestep"), std::pow(100.0, 0.4), 1e-3);
   for (const auto& [setting, row] : rows) EXPECT_GT(value(setting, "cost"), 0) << setting;
 
-  EXPECT_TRUE(contains(result.err, "Cheapest within 0.02") || contains(result.err, "No setting has every error within"))
-      << result.err;
+  // The reference itself is within 0.02 in every error, so one setting always is: the conclusion names it.
+  for (const std::string column : {"restitution_error", "energy_error", "Q_error", "sigma_error"})
+    EXPECT_LE(value(reference, column), 0.02) << column;
+  EXPECT_TRUE(contains(result.err, "Cheapest within 0.02: ")) << result.err;
   EXPECT_EQ(read_text(frontier.string() + ".png").substr(0, 8), "\x89PNG\r\n\x1a\n");
   EXPECT_TRUE(contains(read_text(frontier.string() + ".svg"), "<svg"));
 

@@ -1,6 +1,7 @@
 // The service end to end: a real pipeflow-server and real workers on loopback.
 #include <google/protobuf/text_format.h>
 
+#include <atomic>
 #include <set>
 
 #include "google/rpc/error_details.pb.h"
@@ -224,6 +225,26 @@ TEST(Service, IdenticalSceneIsNotRunTwiceUnlessForced) {
   EXPECT_NE(forced, first);
 }
 
+// The data directory is its owner's alone: the directory 0700, the database and results 0600.
+TEST(Service, TheDataDirectoryAndItsFilesAreTheOwnersOnly) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto worker = start_worker(server.address(), dir / "worker.log");
+  auto stub = server.client();
+  const std::string job = submit(*stub, tiny_scene());
+  ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& job) { return job.state() == v1::SUCCEEDED; }));
+  using std::filesystem::perms;
+  const auto mode = [](const std::filesystem::path& path) {
+    return std::filesystem::status(path).permissions() & perms::all;
+  };
+  EXPECT_EQ(mode(server.data_dir()), perms::owner_all);
+  for (const std::string name : {"results", "checkpoints"}) EXPECT_EQ(mode(server.data_dir() / name), perms::owner_all) << name;
+  EXPECT_EQ(mode(server.data_dir() / "pipeflow.db"), perms::owner_read | perms::owner_write);
+  const auto results = result_files(server.data_dir());
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(mode(results[0]), perms::owner_read | perms::owner_write);
+}
+
 TEST(Service, KilledWorkersJobIsRequeuedAndStoredOnce) {
   ScratchDir dir;
   Server server(dir / "data", {"--lease", "3"});
@@ -327,6 +348,29 @@ TEST(Service, KilledWorkersJobResumesFromItsPeriodicCheckpoint) {
   expect_same_datasets(run_locally(dir, helix_startup_scene()), save_result(*stub, job, dir / "service.h5"));
 }
 
+// The work directory of a worker killed before its exit (its run file, partial files) is removed by the
+// next worker that starts, and a worker that exits removes its own.
+TEST(Service, AStartingWorkerRemovesTheWorkDirectoriesOfDeadWorkers) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  const std::filesystem::path temp = dir / "tmp";
+  const pid_t gone = ::fork();
+  if (gone == 0) ::_exit(0);
+  ::waitpid(gone, nullptr, 0);
+  const std::filesystem::path dead = temp / ("pipeflow-worker-" + std::to_string(gone));
+  std::filesystem::create_directories(dead);
+  std::ofstream(dead / "j1-0123456789abcdef.h5.partial") << "cut off";
+  const std::filesystem::path other = temp / "pipeflow-worker-notes";  // not a worker's: kept
+  std::filesystem::create_directories(other);
+  const CommandResult idle = run_command({PIPEFLOW_WORKER, "serve", "--exit-when-idle", "1"}, dir / "idle",
+                                         {"PIPEFLOW_SERVER=" + server.address(), "TMPDIR=" + temp.string()},
+                                         std::chrono::seconds(30));
+  EXPECT_EQ(idle.exit_code, 0) << idle.err;
+  std::vector<std::string> left;
+  for (const auto& entry : std::filesystem::directory_iterator(temp)) left.push_back(entry.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"pipeflow-worker-notes"});
+}
+
 TEST(Service, WorkerExitsWhenIdleOrAfterItsJobsAndFindsTheServerInItsEnvironment) {
   ScratchDir dir;
   Server server(dir / "data");
@@ -419,6 +463,97 @@ TEST(Service, SecondServerOnTheSameDataIsRefused) {
   EXPECT_NE(second.err.find("in use by another pipeflow-server"), std::string::npos) << second.err;
   server.kill_and_restart();  // the lock goes with the killed process
   EXPECT_TRUE(result_files(server.data_dir()).empty()) << "a restart removes uploads a crash cut off";
+}
+
+// A busy port is refused: without SO_REUSEPORT off, a second server would share the port and clients
+// would alternate between two databases.
+TEST(Service, SecondServerOnTheSamePortExitsWith2) {
+  ScratchDir dir;
+  Server first(dir / "first");
+  const CommandResult second =
+      run_command({PIPEFLOW_SERVER, "--data", (dir / "second").string(), "--listen", first.address()}, dir / "second",
+                  {}, std::chrono::seconds(30));
+  EXPECT_EQ(second.exit_code, 2) << second.err;
+  EXPECT_NE(second.err.find(first.address() + " is in use"), std::string::npos) << second.err;
+}
+
+// Calls beyond --max-threads are refused with RESOURCE_EXHAUSTED instead of each taking a thread: Watch
+// streams of a job that no worker runs stay open until cancelled.
+TEST(Service, CallsBeyondTheThreadCapAreRefusedAndThreadsStayBounded) {
+  ScratchDir dir;
+  constexpr int kMaxThreads = 16, kWatches = 48;
+  Server server(dir / "data", {"--max-threads", std::to_string(kMaxThreads)});
+  auto stub = server.client();
+  const std::string job = submit(*stub, tiny_scene());
+  const auto threads = [&] {
+    const std::string status = read_text("/proc/" + std::to_string(server.pid()) + "/status");
+    const auto at = status.find("Threads:");
+    return at == std::string::npos ? -1 : std::stoi(status.substr(at + 8));
+  };
+  // Those it has idle: main, maintenance, gRPC's own (timers, executor, pollers).
+  const int idle = threads();
+  std::atomic<int> served = 0, refused = 0, other = 0;
+  std::vector<std::unique_ptr<grpc::ClientContext>> calls;
+  std::vector<std::thread> watchers;
+  for (int i = 0; i < kWatches; ++i) {
+    calls.push_back(std::make_unique<grpc::ClientContext>());
+    watchers.emplace_back([&, call = calls.back().get()] {
+      v1::WatchRequest request;
+      request.set_id(job);
+      auto stream = stub->Watch(call, request);
+      v1::WatchEvent event;
+      if (stream->Read(&event)) {
+        ++served;
+        while (stream->Read(&event)) {
+        }
+      }
+      const grpc::Status status = stream->Finish();
+      if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) ++refused;
+      else if (status.error_code() != grpc::StatusCode::CANCELLED) ++other;
+    });
+  }
+  EXPECT_TRUE(wait_until([&] { return served + refused + other == kWatches; }, std::chrono::seconds(60)))
+      << served << " served, " << refused << " refused";
+  const int busy = threads();
+  for (const auto& call : calls) call->TryCancel();
+  for (std::thread& watcher : watchers) watcher.join();
+  EXPECT_GT(refused, 0);
+  EXPECT_EQ(other, 0);
+  EXPECT_LE(served, kMaxThreads);
+  EXPECT_GT(idle, 0);
+  EXPECT_LE(busy, idle + kMaxThreads) << served << " served";
+}
+
+// A client that retries a submission after UNAVAILABLE sends the same request id: the server answers
+// with what the first one made instead of queueing it again.
+TEST(Service, ASubmissionRepeatedWithItsRequestIdIsQueuedOnce) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto stub = server.client();
+  v1::SubmitSweepRequest request;
+  v1::Sweep& sweep = *request.mutable_sweep();
+  *sweep.mutable_base() = tiny_scene();
+  v1::SweepAxis& seeds = *sweep.add_axes();
+  seeds.set_path("seed");
+  seeds.mutable_range()->set_first(1);
+  seeds.mutable_range()->set_count(2);
+  request.set_request_id("3f1c9a7e-retry");
+  std::vector<std::string> sweeps;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    v1::SubmitSweepResponse response;
+    const grpc::Status status = stub->SubmitSweep(context().get(), request, &response);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    sweeps.push_back(response.sweep_id());
+  }
+  EXPECT_EQ(sweeps[0], sweeps[1]);
+  v1::ListJobsRequest list;
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(stub->ListJobs(context().get(), list, &jobs).ok());
+  EXPECT_EQ(jobs.jobs_size(), 2) << "the sweep's two jobs, once";
+  // A request id is short and printable: it is stored.
+  request.set_request_id(std::string(129, 'x'));
+  v1::SubmitSweepResponse response;
+  EXPECT_EQ(stub->SubmitSweep(context().get(), request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
 TEST(Service, WorkerStartedBeforeTheServerConnectsWhenItComes) {
