@@ -7,7 +7,8 @@ add_library(pipeflow_proto
   google/rpc/status.proto
   google/rpc/error_details.proto)
 target_link_libraries(pipeflow_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
-target_include_directories(pipeflow_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+# limits.h beside the .proto files: the contract's size limits, for the server and the worker
+target_include_directories(pipeflow_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 protobuf_generate(TARGET pipeflow_proto IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 # Stubs for the services only (CMake 3.25's protobuf_generate with TARGET takes every .proto of the
