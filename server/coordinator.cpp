@@ -44,7 +44,7 @@ Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions&
 }
 
 Coordinator::Coordinator(JobStore store, const CoordinatorOptions& options, int lock)
-    : options_(options), lock_(lock), store_(std::move(store)) {
+    : options_(options), lock_(lock), store_(std::move(store)), live_(options.live_rows) {
   maintenance_ = std::thread([this] { maintain(); });
 }
 

@@ -15,6 +15,7 @@
 
 #include "job_store.h"
 #include "live_view.h"
+#include "pipeflow/v1/limits.h"
 
 namespace pipeflow::server {
 
@@ -23,6 +24,8 @@ struct CoordinatorOptions {
   JobStore::Options store;
   std::chrono::seconds lease{20};  // of an attempt; workers heartbeat every quarter of it
   std::string code_version;        // the server's code identity, under which it queues new jobs
+  LiveRowLimits live_rows;         // the memory the field rows of the live view may take
+  std::uint64_t max_result_bytes = v1::limits::kDefaultResultFileBytes;  // of a result or checkpoint file
 };
 
 class Coordinator {

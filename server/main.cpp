@@ -39,6 +39,9 @@ struct ServerOptions {
   std::string tls_cert, tls_key, token_file, worker_token_file;
   int lease_seconds = 20;
   int max_attempts = 3;
+  std::size_t live_rows_per_job_mib = LiveRowLimits().bytes_per_job >> 20;
+  std::size_t live_rows_total_mib = LiveRowLimits().bytes_total >> 20;
+  std::uint64_t max_result_size = pipeflow::v1::limits::kDefaultResultFileBytes;
   std::string synchronous = "full";
 };
 
@@ -111,6 +114,9 @@ int serve(const ServerOptions& options) {
       options.synchronous == "normal" ? sqlite::Synchronous::normal : sqlite::Synchronous::full;
   coordinator_options.store.max_attempts = options.max_attempts;
   coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
+  coordinator_options.live_rows = {.bytes_per_job = options.live_rows_per_job_mib << 20,
+                                   .bytes_total = options.live_rows_total_mib << 20};
+  coordinator_options.max_result_bytes = options.max_result_size;
   coordinator_options.code_version = pipeflow::code_identity();
   coordinator_options.store.upgrade_version1 = version1_upgrade();
   auto coordinator = Coordinator::open(coordinator_options);
@@ -217,6 +223,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-attempts", options.max_attempts, "Attempts a job may fail with a worker error")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--live-rows-per-job", options.live_rows_per_job_mib,
+                 "MiB of a job's latest field rows held in memory for Watch (older ones are read from its result file)")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  app.add_option("--live-rows-total", options.live_rows_total_mib, "MiB of field rows held in memory over all jobs")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  app.add_option("--max-result-size", options.max_result_size, "Bytes a result or checkpoint file may have")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 50))
       ->capture_default_str();
   app.add_option("--synchronous", options.synchronous,
                  "SQLite synchronous mode: full survives power loss, normal only process crashes")

@@ -23,3 +23,7 @@ pipeflow_test(server_study_test
 pipeflow_test(server_job_messages_test
   SOURCES job_messages_test.cpp
   LIBS pipeflow_service)
+
+pipeflow_test(server_live_view_test
+  SOURCES live_view_test.cpp
+  LIBS pipeflow_service)

@@ -57,14 +57,23 @@ bool RunFile::exists(const std::string& path) const {
   }
 }
 
-RunFile::Array RunFile::read(const std::string& path) const {
-  if (!exists(path)) throw RunFileError("no dataset " + path);
-  const h5::Dataset dataset(H5Dopen2(handles_->file.get(), path.c_str(), H5P_DEFAULT),
-                            "open dataset " + path);
-  const h5::Dataspace space(H5Dget_space(dataset.get()), "get the dataspace of " + path);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+namespace {
+h5::Dataset open_dataset(const RunFile& run, hid_t file, const std::string& path) {
+  if (!run.exists(path)) throw RunFileError("no dataset " + path);
+  return h5::Dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset " + path);
+}
+
+std::vector<hsize_t> dimensions(const h5::Dataspace& space) {
+  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(H5Sget_simple_extent_ndims(space.get()), 0)));
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+}  // namespace
+
+RunFile::Array RunFile::read(const std::string& path) const {
+  const h5::Dataset dataset = open_dataset(*this, handles_->file.get(), path);
+  const h5::Dataspace space(H5Dget_space(dataset.get()), "get the dataspace of " + path);
+  const std::vector<hsize_t> dims = dimensions(space);
   Array array{{dims.begin(), dims.end()},
               std::vector<double>(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())))};
   h5::check(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.values.data()),
@@ -72,10 +81,36 @@ RunFile::Array RunFile::read(const std::string& path) const {
   return array;
 }
 
+std::vector<std::uint64_t> RunFile::shape(const std::string& path) const {
+  const h5::Dataset dataset = open_dataset(*this, handles_->file.get(), path);
+  const std::vector<hsize_t> dims = dimensions(h5::Dataspace(H5Dget_space(dataset.get()), "get the dataspace of " + path));
+  return {dims.begin(), dims.end()};
+}
+
+RunFile::Array RunFile::read_rows(const std::string& path, std::uint64_t first, std::uint64_t count) const {
+  const h5::Dataset dataset = open_dataset(*this, handles_->file.get(), path);
+  const h5::Dataspace space(H5Dget_space(dataset.get()), "get the dataspace of " + path);
+  std::vector<hsize_t> dims = dimensions(space);
+  if (dims.empty()) throw RunFileError(path + " is a scalar, not rows");
+  std::vector<hsize_t> start(dims.size(), 0);
+  start[0] = std::min<hsize_t>(first, dims[0]);
+  dims[0] = std::min<hsize_t>(count, dims[0] - start[0]);
+  Array array{{dims.begin(), dims.end()}, {}};
+  std::uint64_t values = 1;
+  for (const hsize_t d : dims) values *= d;
+  array.values.resize(values);
+  if (values == 0) return array;
+  h5::check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, dims.data(), nullptr),
+            "select rows of " + path);
+  const h5::Dataspace memory(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                             "make a dataspace for rows of " + path);
+  h5::check(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, array.values.data()),
+            "read rows of " + path + " as numbers");
+  return array;
+}
+
 std::vector<std::string> RunFile::read_strings(const std::string& path) const {
-  if (!exists(path)) throw RunFileError("no dataset " + path);
-  const h5::Dataset dataset(H5Dopen2(handles_->file.get(), path.c_str(), H5P_DEFAULT),
-                            "open dataset " + path);
+  const h5::Dataset dataset = open_dataset(*this, handles_->file.get(), path);
   const h5::Datatype type(H5Dget_type(dataset.get()), "get the type of " + path);
   if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
     throw RunFileError(path + " is not a fixed-length string dataset");

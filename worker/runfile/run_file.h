@@ -31,6 +31,10 @@ class RunFile {
     std::vector<double> values;  // row-major
   };
   Array read(const std::string& dataset) const;
+  // Rows first, ..., first + count - 1 of a dataset along its first dimension (fewer where it ends), so
+  // that a large time series can be read in pieces.
+  Array read_rows(const std::string& dataset, std::uint64_t first, std::uint64_t count) const;
+  std::vector<std::uint64_t> shape(const std::string& dataset) const;
   // A string dataset (a scalar, or the entries of a 1-D array).
   std::vector<std::string> read_strings(const std::string& dataset) const;
   bool exists(const std::string& path) const;

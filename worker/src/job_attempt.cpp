@@ -6,6 +6,7 @@
 
 #include "common/fnv1a.h"
 #include "dem/errors.h"
+#include "pipeflow/v1/limits.h"
 #include "runfile/checkpoint.h"
 #include "scene/scene_preparation.h"
 #include "stop_signals.h"
@@ -17,6 +18,7 @@ constexpr auto kCallTimeout = std::chrono::seconds(20);
 constexpr auto kLongestUploadRetry = std::chrono::minutes(10);
 constexpr std::size_t kChunkBytes = 1 << 20;
 constexpr std::size_t kRowsPerCall = 500;
+constexpr std::size_t kMaxUnsentRowBytes = std::size_t{64} << 20;
 // A stopping worker's last calls, each: well within a batch system's grace (Slurm's KillWait is 30 s).
 constexpr auto kStoppingCallTimeout = std::chrono::seconds(8);
 constexpr auto kPeriodicCheckpointTimeout = std::chrono::minutes(5);
@@ -46,7 +48,7 @@ SentFile send_file(std::istream& in, Stream& stream, Message& message, v1::Resul
 v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
   v1::UploadEnd end;
   end.mutable_failure()->set_kind(kind);
-  end.mutable_failure()->set_message(message);
+  end.mutable_failure()->set_message(message.substr(0, v1::limits::kFailureMessageBytes));  // the server's limit
   return end;
 }
 
@@ -81,13 +83,35 @@ bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, c
   if (const auto since = statistics.below_jam_speed_since()) progress_.set_below_jam_speed_since(*since);
   else progress_.clear_below_jam_speed_since();
 
-  if (rows_.empty()) first_row_ = index;
+  if (index < rows_acknowledged_) return stop_ == Stop::none;  // the server has it (an earlier attempt's)
   v1::FieldRow& row = rows_.emplace_back();
   row.set_sample(index);
   row.set_time(sample.time);
   row.mutable_packing_fraction()->Add(sample.packing_fraction.begin(), sample.packing_fraction.end());
   row.mutable_slab_mass_flux()->Add(sample.slab_mass_flux.begin(), sample.slab_mass_flux.end());
+  row_bytes_ += row.ByteSizeLong();
+  while (row_bytes_ > kMaxUnsentRowBytes && rows_.size() > 1) {
+    if (!rows_dropped_) log("the server takes no rows: dropping the oldest unsent ones (the run file has them)");
+    rows_dropped_ = true;
+    row_bytes_ -= rows_.front().ByteSizeLong();
+    rows_.pop_front();
+  }
   return stop_ == Stop::none;
+}
+
+std::vector<v1::FieldRow> JobAttempt::unsent_rows(std::size_t most) {
+  std::vector<v1::FieldRow> rows;
+  for (auto row = rows_.begin(); row != rows_.end() && rows.size() < most; ++row)
+    if (row->sample() >= rows_acknowledged_) rows.push_back(*row);
+  return rows;
+}
+
+void JobAttempt::rows_taken(std::uint64_t next) {
+  rows_acknowledged_ = next;
+  while (!rows_.empty() && rows_.front().sample() < next) {
+    row_bytes_ -= rows_.front().ByteSizeLong();
+    rows_.pop_front();
+  }
 }
 
 void JobAttempt::heartbeat() {
@@ -117,9 +141,7 @@ void JobAttempt::send_rows() {
   messages[0].mutable_header()->set_attempt_token(assignment_.attempt_token());
   {
     std::lock_guard lock(mutex_);
-    for (std::uint64_t i = std::max(rows_acknowledged_, first_row_) - first_row_;
-         i < rows_.size() && messages.size() <= kRowsPerCall; ++i)
-      *messages.emplace_back().mutable_field_row() = rows_[i];
+    for (v1::FieldRow& row : unsent_rows(kRowsPerCall)) *messages.emplace_back().mutable_field_row() = std::move(row);
   }
   if (messages.size() == 1) return;
   v1::UploadResponse response;
@@ -130,7 +152,7 @@ void JobAttempt::send_rows() {
   stream->WritesDone();
   if (stream->Finish().ok()) {
     std::lock_guard lock(mutex_);
-    rows_acknowledged_ = response.rows_stored();  // less than sent when the server lost its live view
+    rows_taken(response.rows_stored());
   }
 }
 
@@ -258,8 +280,9 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
       message.Clear();
       *message.mutable_progress() = progress_;
       open = open && stream->Write(message);
-      for (std::uint64_t i = std::max(rows_acknowledged_, first_row_) - first_row_; open && i < rows_.size(); ++i) {
-        *message.mutable_field_row() = rows_[i];
+      for (auto row = rows_.begin(); open && row != rows_.end(); ++row) {
+        if (row->sample() < rows_acknowledged_) continue;
+        *message.mutable_field_row() = *row;
         open = stream->Write(message);
       }
     }
@@ -287,6 +310,12 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
     const grpc::Status status = stream->Finish();
     if (status.ok()) {
       log(end.has_summary() ? "result uploaded" : "failure reported: " + end.failure().message());
+      return;
+    }
+    if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED && file != nullptr) {
+      // A file over the server's limit: the job fails rather than running again and again.
+      log("the server refused the result file (" + status.error_message() + "): reporting a failure");
+      upload_outcome(failure(v1::WORKER_ERROR, "the server refused the result file: " + status.error_message()), nullptr);
       return;
     }
     if (!is_transient(status) || std::chrono::steady_clock::now() > give_up_at) {

@@ -6,6 +6,7 @@
 // pause point, uploads the checkpoint and hands the job back (Release).
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <optional>
@@ -47,6 +48,10 @@ class JobAttempt : public RunMonitor, public RunPauses {
   void report_until_done();
   void heartbeat();
   void send_rows();
+  // The rows from rows_acknowledged_ on, at most `most` of them.
+  std::vector<v1::FieldRow> unsent_rows(std::size_t most);
+  // The server has taken every sample below `next`: the rows below it go.
+  void rows_taken(std::uint64_t next);
   // Streams the outcome and the file, trying again while the server is unreachable.
   void upload_outcome(const v1::UploadEnd& end, const std::filesystem::path* file);
   void log(const std::string& line);
@@ -61,9 +66,12 @@ class JobAttempt : public RunMonitor, public RunPauses {
   bool done_ = false;      // the attempt is over: the reporter stops
   bool run_over_ = false;  // the run is over: no more rows on their own, the outcome carries the rest
   v1::Progress progress_;
-  std::vector<v1::FieldRow> rows_;  // all rows of this attempt: after a server restart it asks for them again
-  std::uint64_t first_row_ = 0;     // the sample rows_[0] is (a resumed run's first)
-  std::uint64_t rows_acknowledged_ = 0;  // the server holds every sample below this
+  // The rows not yet taken by the server, oldest first; the run file holds every row. At most
+  // kMaxUnsentRowBytes: while the server is unreachable the oldest go (it then skips them).
+  std::deque<v1::FieldRow> rows_;
+  std::size_t row_bytes_ = 0;
+  std::uint64_t rows_acknowledged_ = 0;  // the server has taken every sample below this
+  bool rows_dropped_ = false;            // logged once
   const std::chrono::seconds checkpoint_interval_;
   std::chrono::steady_clock::time_point next_checkpoint_;
   Action last_action_ = Action::go_on;
