@@ -2,16 +2,31 @@
 
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
+#include "pipeflow/v1/limits.h"
 
 namespace pipeflow::server {
 namespace {
 
+// A status travels in gRPC's metadata, which a client refuses beyond 8 KiB: the message (sent twice,
+// percent-encoded once) and the details base64-encoded must fit together, whatever the request held.
+constexpr std::size_t kMaxMessageBytes = 1 << 10;
+constexpr std::size_t kMaxDetailBytes = 2 << 10;
+constexpr int kMaxViolations = 20;
+
+std::string clipped(const std::string& text, std::size_t bytes) {
+  if (text.size() <= bytes) return text;
+  std::size_t end = bytes - 3;
+  while (end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) --end;  // not inside a UTF-8 character
+  return text.substr(0, end) + "...";
+}
+
 grpc::Status with_detail(grpc::StatusCode code, const std::string& message, const google::protobuf::Message& detail) {
+  const std::string text = clipped(message, kMaxMessageBytes);
   google::rpc::Status status;
   status.set_code(code);
-  status.set_message(message);
+  status.set_message(text);
   status.add_details()->PackFrom(detail);
-  return grpc::Status(code, message, status.SerializeAsString());
+  return grpc::Status(code, text, status.SerializeAsString());
 }
 
 }  // namespace
@@ -19,11 +34,21 @@ grpc::Status with_detail(grpc::StatusCode code, const std::string& message, cons
 grpc::Status invalid_argument(const std::vector<scene::SceneProblem>& problems, const std::string& prefix) {
   google::rpc::BadRequest detail;
   std::string message;
+  std::size_t told = 0;
   for (const scene::SceneProblem& problem : problems) {
-    auto* violation = detail.add_field_violations();
-    violation->set_field(prefix + problem.field);
-    violation->set_description(problem.message);
-    message += (message.empty() ? "" : "; ") + violation->field() + ": " + problem.message;
+    google::rpc::BadRequest::FieldViolation violation;
+    violation.set_field(clipped(prefix + problem.field, kMaxDetailBytes / 8));
+    violation.set_description(clipped(problem.message, kMaxDetailBytes / 4));
+    if (told == kMaxViolations || detail.ByteSizeLong() + violation.ByteSizeLong() > kMaxDetailBytes) break;
+    message += (message.empty() ? "" : "; ") + violation.field() + ": " + violation.description();
+    *detail.add_field_violations() = std::move(violation);
+    ++told;
+  }
+  if (told < problems.size()) {
+    // The rest as one count, so that the refusal still reaches the client.
+    const std::string rest = "and " + std::to_string(problems.size() - told) + " more problems";
+    detail.add_field_violations()->set_description(rest);
+    message = clipped(message, kMaxMessageBytes - rest.size() - 2) + "; " + rest;
   }
   return with_detail(grpc::StatusCode::INVALID_ARGUMENT, message, detail);
 }
@@ -36,7 +61,7 @@ grpc::Status not_found(const std::string& resource_type, const std::string& name
   google::rpc::ResourceInfo detail;
   detail.set_resource_type(resource_type);
   detail.set_resource_name(name);
-  detail.set_description(message);
+  detail.set_description(clipped(message, kMaxMessageBytes));
   return with_detail(grpc::StatusCode::NOT_FOUND, message, detail);
 }
 
@@ -45,7 +70,7 @@ grpc::Status failed_precondition(const std::string& type, const std::string& sub
   auto* violation = detail.add_violations();
   violation->set_type(type);
   violation->set_subject(subject);
-  violation->set_description(message);
+  violation->set_description(clipped(message, kMaxMessageBytes));
   return with_detail(grpc::StatusCode::FAILED_PRECONDITION, message, detail);
 }
 
@@ -53,11 +78,13 @@ grpc::Status resource_exhausted(const std::string& subject, const std::string& m
   google::rpc::QuotaFailure detail;
   auto* violation = detail.add_violations();
   violation->set_subject(subject);
-  violation->set_description(message);
+  violation->set_description(clipped(message, kMaxMessageBytes));
   return with_detail(grpc::StatusCode::RESOURCE_EXHAUSTED, message, detail);
 }
 
-grpc::Status internal_error(const std::string& message) { return grpc::Status(grpc::StatusCode::INTERNAL, message); }
+grpc::Status internal_error(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INTERNAL, clipped(message, kMaxMessageBytes));
+}
 
 grpc::Status unauthenticated(const std::string& message) {
   return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, message);
@@ -67,21 +94,31 @@ grpc::Status permission_denied(const std::string& message) {
   return grpc::Status(grpc::StatusCode::PERMISSION_DENIED, message);
 }
 
+grpc::Status size_limit(const std::string& field, std::size_t bytes, std::size_t limit) {
+  if (bytes <= limit) return grpc::Status::OK;
+  return invalid_argument(field, "is " + std::to_string(bytes) + " bytes; at most " + std::to_string(limit));
+}
+
+std::string quoted_value(const std::string& text) {
+  if (text.size() <= v1::limits::kIdBytes) return "'" + text + "'";
+  return "a text of " + std::to_string(text.size()) + " bytes";
+}
+
 std::variant<JobId, grpc::Status> job_id_field(const std::string& text, const std::string& field) {
   if (const auto job = parse_job_id(text)) return *job;
-  return invalid_argument(field, "is '" + text + "'; expected a job id (j42)");
+  return invalid_argument(field, "is " + quoted_value(text) + "; expected a job id (j42)");
 }
 
 std::variant<SweepId, grpc::Status> sweep_id_field(const std::string& text, const std::string& field) {
   if (const auto sweep = parse_sweep_id(text)) return *sweep;
-  return invalid_argument(field, "is '" + text + "'; expected a sweep id (s7)");
+  return invalid_argument(field, "is " + quoted_value(text) + "; expected a sweep id (s7)");
 }
 
 std::variant<std::variant<JobId, SweepId>, grpc::Status> job_or_sweep_id_field(const std::string& text,
                                                                                const std::string& field) {
   if (const auto job = parse_job_id(text)) return std::variant<JobId, SweepId>(*job);
   if (const auto sweep = parse_sweep_id(text)) return std::variant<JobId, SweepId>(*sweep);
-  return invalid_argument(field, "is '" + text + "'; expected a job id (j42) or a sweep id (s7)");
+  return invalid_argument(field, "is " + quoted_value(text) + "; expected a job id (j42) or a sweep id (s7)");
 }
 
 grpc::Status to_grpc(const Status& status, const std::string& subject) {
@@ -99,7 +136,7 @@ grpc::Status to_grpc(const Status& status, const std::string& subject) {
       auto* violation = detail.add_violations();
       violation->set_type("ATTEMPT");
       violation->set_subject(subject);
-      violation->set_description(status.message());
+      violation->set_description(clipped(status.message(), kMaxMessageBytes));
       return with_detail(grpc::StatusCode::ABORTED, status.message(), detail);
     }
     case StatusCode::cancelled:

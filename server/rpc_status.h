@@ -14,7 +14,9 @@
 namespace pipeflow::server {
 
 // INVALID_ARGUMENT with one BadRequest violation per problem; `prefix` is prepended to each field path
-// ("scene." for a Submit).
+// ("scene." for a Submit). Every status made here fits gRPC's metadata limit (service.proto's header):
+// past the first problems (at most 20, within 2 KiB) the rest are counted in one more violation, and
+// the message is cut at 1 KiB.
 grpc::Status invalid_argument(const std::vector<scene::SceneProblem>& problems, const std::string& prefix = "");
 grpc::Status invalid_argument(const std::string& field, const std::string& description);
 grpc::Status not_found(const std::string& resource_type, const std::string& name, const std::string& message);
@@ -25,7 +27,12 @@ grpc::Status internal_error(const std::string& message);
 grpc::Status unauthenticated(const std::string& message);
 grpc::Status permission_denied(const std::string& message);
 
-// The id in a request field, or INVALID_ARGUMENT naming the field.
+// OK, or INVALID_ARGUMENT naming the field when its `bytes` are over `limit` (pipeflow/v1/limits.h).
+grpc::Status size_limit(const std::string& field, std::size_t bytes, std::size_t limit);
+// A value from a request for an error message: quoted when short, else its length only.
+std::string quoted_value(const std::string& text);
+
+// The id in a request field, or INVALID_ARGUMENT naming the field (echoing it only when short).
 std::variant<JobId, grpc::Status> job_id_field(const std::string& text, const std::string& field);
 std::variant<SweepId, grpc::Status> sweep_id_field(const std::string& text, const std::string& field);
 // A job or a sweep, for the calls that take either.

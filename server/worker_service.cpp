@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "job_messages.h"
+#include "pipeflow/v1/limits.h"
 #include "result_file.h"
 #include "rpc_status.h"
 #include "scene/scene_file.h"
@@ -60,6 +61,9 @@ std::variant<UploadAttempt, grpc::Status> open_upload(grpc::ServerReader<Message
   const v1::UploadHeader& header = message.header();
   const auto id = job_id_field(header.job_id(), "header.job_id");
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  if (auto refused = size_limit("header.attempt_token", header.attempt_token().size(), v1::limits::kIdBytes);
+      !refused.ok())
+    return refused;
   UploadAttempt attempt{std::get<JobId>(id), header.job_id(), header.attempt_token()};
   auto committed = coordinator.with_store(
       [&](JobStore& store, Timestamp) { return store.attempt_committed(attempt.job, attempt.token); });
@@ -70,11 +74,22 @@ std::variant<UploadAttempt, grpc::Status> open_upload(grpc::ServerReader<Message
 
 }  // namespace
 
+grpc::Status WorkerService::file_limit(const std::string& field, const IncomingFile& file, std::size_t more) const {
+  const std::uint64_t limit = coordinator_.options().max_result_bytes;
+  if (file.size() + more <= limit) return grpc::Status::OK;
+  return resource_exhausted(field, "the file would be over " + std::to_string(limit) +
+                                       " bytes, the server's limit (pipeflow-server --max-result-size)");
+}
+
 grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimRequest* request,
                                   v1::ClaimResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   if (request->worker_id().empty()) return invalid_argument("worker_id", "is empty");
   if (request->code_version().empty()) return invalid_argument("code_version", "is empty");
+  for (const auto& [field, bytes, limit] :
+       {std::tuple("worker_id", request->worker_id().size(), v1::limits::kWorkerIdBytes),
+        std::tuple("code_version", request->code_version().size(), v1::limits::kCodeVersionBytes)})
+    if (auto refused = size_limit(field, bytes, limit); !refused.ok()) return refused;
   if (grpc::Status refused = check_code(coordinator_, *request); !refused.ok()) return refused;
   const CoordinatorOptions& options = coordinator_.options();
   // Answer half a second before the caller's deadline, so that the answer arrives in time.
@@ -130,6 +145,8 @@ grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::He
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   const auto id = job_id_field(request->job_id(), "job_id");
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  if (auto refused = size_limit("attempt_token", request->attempt_token().size(), v1::limits::kIdBytes); !refused.ok())
+    return refused;
   const JobId job = std::get<JobId>(id);
   auto reply = coordinator_.with_store(
       [&](JobStore& store, Timestamp now) { return store.heartbeat(job, request->attempt_token(), now); });
@@ -170,6 +187,8 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         if (message.result_chunk().data().size() > kMaxResultChunkBytes)
           return resource_exhausted("result_chunk.data", "chunks are at most 1 MiB");
         if (!file) file.emplace(coordinator_.results_dir() / name);
+        if (auto refused = file_limit("result_chunk", *file, message.result_chunk().data().size()); !refused.ok())
+          return refused;
         if (auto status = file->append(message.result_chunk().offset(), message.result_chunk().data()); !status.ok())
           return to_grpc(status, attempt.job_id);
         break;
@@ -184,6 +203,13 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
           return invalid_argument("end.failure.kind", "is unspecified");
         if (end.has_summary() && end.result_size() == 0)
           return invalid_argument("end.result_size", "is 0: a finished run has a file");
+        if (auto refused = size_limit("end.failure.message", end.failure().message().size(),
+                                      v1::limits::kFailureMessageBytes);
+            !refused.ok())
+          return refused;
+        if (auto refused = size_limit("end.summary", end.summary().ByteSizeLong(), v1::limits::kSummaryBytes);
+            !refused.ok())
+          return refused;
         std::string result_path;
         if (end.result_size() > 0 || file) {
           if (!file) return invalid_argument("end.result_size", "is " + std::to_string(end.result_size()) +
@@ -238,6 +264,7 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
     if (message.has_chunk()) {
       if (message.chunk().data().size() > kMaxResultChunkBytes)
         return resource_exhausted("chunk.data", "chunks are at most 1 MiB");
+      if (auto refused = file_limit("chunk", file, message.chunk().data().size()); !refused.ok()) return refused;
       if (auto status = file.append(message.chunk().offset(), message.chunk().data()); !status.ok())
         return to_grpc(status, attempt.job_id);
       continue;
@@ -266,6 +293,8 @@ grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   const auto id = job_id_field(request->job_id(), "job_id");
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  if (auto refused = size_limit("attempt_token", request->attempt_token().size(), v1::limits::kIdBytes); !refused.ok())
+    return refused;
   const JobId job = std::get<JobId>(id);
   auto found = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<Job> {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool committed, store.attempt_committed(job, request->attempt_token()));
@@ -285,8 +314,12 @@ grpc::Status WorkerService::Release(grpc::ServerContext* context, const v1::Rele
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
   const auto id = job_id_field(request->job_id(), "job_id");
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
+  if (auto refused = size_limit("attempt_token", request->attempt_token().size(), v1::limits::kIdBytes); !refused.ok())
+    return refused;
   const JobId job = std::get<JobId>(id);
-  const std::string reason = request->reason().substr(0, 1000);
+  if (auto refused = size_limit("reason", request->reason().size(), v1::limits::kReleaseReasonBytes); !refused.ok())
+    return refused;
+  const std::string& reason = request->reason();
   auto released = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.release(job, request->attempt_token(), reason.empty() ? "released by its worker" : reason, now);
   });

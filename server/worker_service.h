@@ -4,6 +4,7 @@
 // attempt fetches; a stopping worker hands its job back.
 #include "access.h"
 #include "coordinator.h"
+#include "result_file.h"
 #include "pipeflow/v1/service.grpc.pb.h"
 
 namespace pipeflow::server {
@@ -26,6 +27,9 @@ class WorkerService final : public v1::Worker::Service {
                        v1::ReleaseResponse* response) override;
 
  private:
+  // OK, or RESOURCE_EXHAUSTED naming `field` when `more` bytes would take `file` over the server's limit.
+  grpc::Status file_limit(const std::string& field, const IncomingFile& file, std::size_t more) const;
+
   Coordinator& coordinator_;
   const AccessControl& access_;
 };

@@ -294,6 +294,20 @@ TEST(ServiceCli, BadFilesAndUnknownIdsGiveTheirExitCodes) {
   EXPECT_TRUE(contains(unknown.err, "j999")) << unknown.err;
 }
 
+TEST(ServiceCli, ASweepWithOneBadBaseValueIsRefusedWithItsFirstProblemsAndACount) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  Cli pipeflow(dir, server.address());
+  // Every one of the 30 points has the problem: 30 violations, more than gRPC's metadata carries whole.
+  const std::string sweep = "base {\n" + replaced(kTinyFlowScene, "fill_fraction: 0.15", "fill_fraction: 0.9") +
+                            "}\naxes { path: \"seed\" range { first: 1 count: 30 } }\n";
+  const CommandResult refused = pipeflow({"sweep", dir.write("bad.sweep", sweep).string()});
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_FALSE(contains(refused.err, "metadata")) << refused.err;
+  EXPECT_TRUE(contains(refused.err, "point 0 (seed=1): particles.fill_fraction")) << refused.err;
+  EXPECT_TRUE(std::regex_search(refused.err, std::regex("; and [0-9]+ more problems"))) << refused.err;
+}
+
 TEST(ServiceCli, RetryingOrCancellingAFinishedJobExitsWith4) {
   ScratchDir dir;
   Server server(dir / "data");

@@ -509,24 +509,25 @@ TEST(Service, WorkerWithTwoThreadsRunsTwoJobsAtOnce) {
   }
 }
 
+// A status's first detail as a Detail (empty when it has none of that type).
+template <class Detail>
+Detail detail_of(const grpc::Status& status) {
+  google::rpc::Status details;
+  Detail detail;
+  if (details.ParseFromString(status.error_details()) && details.details_size() > 0) details.details(0).UnpackTo(&detail);
+  return detail;
+}
+
 // The field of the first BadRequest violation in a status's details.
 std::string violated_field(const grpc::Status& status) {
-  google::rpc::Status details;
-  google::rpc::BadRequest bad_request;
-  if (!details.ParseFromString(status.error_details()) || details.details_size() == 0 ||
-      !details.details(0).UnpackTo(&bad_request) || bad_request.field_violations_size() == 0)
-    return "";
-  return bad_request.field_violations(0).field();
+  const auto detail = detail_of<google::rpc::BadRequest>(status);
+  return detail.field_violations_size() > 0 ? detail.field_violations(0).field() : "";
 }
 
 // The type of the first PreconditionFailure violation in a status's details.
 std::string violated_precondition(const grpc::Status& status) {
-  google::rpc::Status details;
-  google::rpc::PreconditionFailure failure;
-  if (!details.ParseFromString(status.error_details()) || details.details_size() == 0 ||
-      !details.details(0).UnpackTo(&failure) || failure.violations_size() == 0)
-    return "";
-  return failure.violations(0).type();
+  const auto detail = detail_of<google::rpc::PreconditionFailure>(status);
+  return detail.violations_size() > 0 ? detail.violations(0).type() : "";
 }
 
 TEST(Service, BadRequestsAreRefusedWithTheirStatusAndLeaveTheDatabaseIntact) {
@@ -730,6 +731,178 @@ TEST(Service, AWorkerOfOldCodeDrainsTheJobsOfItsCodeAndIsThenToldWhatWaits) {
   v1::ClaimResponse new_claim;
   ASSERT_TRUE(worker_stub->Claim(context().get(), new_worker, &new_claim).ok());
   EXPECT_EQ(new_claim.assignment().job_id(), new_job);
+}
+
+// What a QuotaFailure names, the subject of its first violation.
+std::string quota_subject(const grpc::Status& status) {
+  const auto detail = detail_of<google::rpc::QuotaFailure>(status);
+  return detail.violations_size() > 0 ? detail.violations(0).subject() : "";
+}
+
+// An Upload call of one attempt, its messages written one by one.
+struct OpenUpload {
+  std::unique_ptr<grpc::ClientContext> call = context();
+  v1::UploadResponse response;
+  std::unique_ptr<grpc::ClientWriter<v1::UploadRequest>> writer;
+  OpenUpload(v1::Worker::Stub& stub, const v1::Assignment& assignment) : writer(stub.Upload(call.get(), &response)) {
+    v1::UploadRequest header;
+    header.mutable_header()->set_job_id(assignment.job_id());
+    header.mutable_header()->set_attempt_token(assignment.attempt_token());
+    writer->Write(header);
+  }
+  grpc::Status finish(const std::vector<v1::UploadRequest>& messages) {
+    for (const auto& message : messages) writer->Write(message);
+    writer->WritesDone();
+    return writer->Finish();
+  }
+};
+
+v1::UploadRequest chunk_of(const std::string& bytes) {
+  v1::UploadRequest chunk;
+  chunk.mutable_result_chunk()->set_offset(0);
+  chunk.mutable_result_chunk()->set_data(bytes);
+  return chunk;
+}
+
+v1::UploadRequest summary_end(const std::string& bytes) {
+  v1::UploadRequest end;
+  end.mutable_end()->mutable_summary()->set_steps(1);
+  end.mutable_end()->set_result_size(bytes.size());
+  end.mutable_end()->set_result_digest(fnv1a64(bytes));
+  return end;
+}
+
+v1::Assignment claim_one(v1::Worker::Stub& stub) {
+  v1::ClaimRequest claim;
+  claim.set_worker_id("test");
+  claim.set_code_version(std::string(code_identity()));
+  v1::ClaimResponse claimed;
+  EXPECT_TRUE(stub.Claim(context().get(), claim, &claimed).ok());
+  return claimed.assignment();
+}
+
+TEST(Service, EveryFieldOverItsSizeLimitIsRefusedNamingIt) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--max-result-size", "1000"});
+  auto stub = server.client();
+  auto worker_stub = server.worker_client();
+
+  v1::ClaimRequest claim;
+  claim.set_worker_id(std::string(3'500'000, 'w'));
+  claim.set_code_version(std::string(code_identity()));
+  v1::ClaimResponse claimed;
+  grpc::Status status = worker_stub->Claim(context().get(), claim, &claimed);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(violated_field(status), "worker_id");
+  claim.set_worker_id("test");
+  claim.set_code_version(std::string(300, 'c'));
+  EXPECT_EQ(violated_field(worker_stub->Claim(context().get(), claim, &claimed)), "code_version");
+
+  v1::Job job;
+  v1::GetJobRequest get;
+  get.set_job_id(std::string(1'000'000, 'j'));
+  status = stub->GetJob(context().get(), get, &job);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_LT(status.error_message().size(), 200u) << "the id is not echoed";
+
+  v1::SubmitSweepRequest sweep;
+  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(
+      R"(base { pipe { diameter_ratio: 4 length: 0.01 } run { duration: 0.002 } })", sweep.mutable_sweep()));
+  v1::SweepAxis& axis = *sweep.mutable_sweep()->add_axes();
+  axis.set_path("run.startup");
+  axis.add_text_values(std::string(5000, ' ') + "{duration: 0.3}");
+  v1::SubmitSweepResponse swept;
+  EXPECT_EQ(violated_field(stub->SubmitSweep(context().get(), sweep, &swept)), "sweep.axes[0].text_values[0]");
+
+  const std::string queued = submit(*stub, tiny_scene());
+  const v1::Assignment assignment = claim_one(*worker_stub);
+  ASSERT_EQ(assignment.job_id(), queued);
+  const std::string bytes = "an HDF5 file";
+  v1::UploadRequest long_summary = summary_end(bytes);
+  long_summary.mutable_end()->mutable_summary()->add_effects(std::string(70'000, 'e'));
+  EXPECT_EQ(violated_field(OpenUpload(*worker_stub, assignment).finish({chunk_of(bytes), long_summary})),
+            "end.summary");
+  v1::UploadRequest long_failure;
+  long_failure.mutable_end()->mutable_failure()->set_kind(v1::WORKER_ERROR);
+  long_failure.mutable_end()->mutable_failure()->set_message(std::string(17'000, 'f'));
+  EXPECT_EQ(violated_field(OpenUpload(*worker_stub, assignment).finish({long_failure})), "end.failure.message");
+  const std::string large(1001, 'x');  // over --max-result-size
+  status = OpenUpload(*worker_stub, assignment).finish({chunk_of(large), summary_end(large)});
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(quota_subject(status), "result_chunk");
+  v1::ReleaseRequest release;
+  release.set_job_id(queued);
+  release.set_attempt_token(assignment.attempt_token());
+  release.set_reason(std::string(2000, 'r'));
+  v1::ReleaseResponse released;
+  EXPECT_EQ(violated_field(worker_stub->Release(context().get(), release, &released)), "reason");
+
+  EXPECT_EQ(get_job(*stub, queued).state(), v1::RUNNING) << "nothing refused changed the job";
+  EXPECT_TRUE(result_files(server.data_dir()).empty()) << "refused uploads leave no file";
+  const std::vector<v1::Job> listed = list_jobs(*stub);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].worker_id(), "test");
+}
+
+TEST(Service, TwoRacingUploadsOfOneResultLeaveOneFile) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  auto stub = server.client();
+  auto worker_stub = server.worker_client();
+  const std::string job = submit(*stub, tiny_scene());
+  const v1::Assignment assignment = claim_one(*worker_stub);
+  ASSERT_EQ(assignment.job_id(), job);
+  // A worker's retried upload while its first is still in flight: both have written their file before
+  // either commits.
+  const std::string bytes = "an HDF5 file";
+  OpenUpload first(*worker_stub, assignment), second(*worker_stub, assignment);
+  first.writer->Write(chunk_of(bytes));
+  second.writer->Write(chunk_of(bytes));
+  ASSERT_TRUE(wait_until([&] { return result_files(server.data_dir()).size() == 2; }, std::chrono::seconds(10)))
+      << "both uploads have their partial file";
+  EXPECT_TRUE(first.finish({summary_end(bytes)}).ok());
+  EXPECT_TRUE(second.finish({summary_end(bytes)}).ok());
+  EXPECT_TRUE(second.response.committed());
+  EXPECT_EQ(get_job(*stub, job).state(), v1::SUCCEEDED);
+  const std::vector<std::filesystem::path> files = result_files(server.data_dir());
+  ASSERT_EQ(files.size(), 1u) << "the loser's file is removed";
+  EXPECT_EQ(read_text(files[0]), bytes);
+  EXPECT_EQ(download(*stub, job), bytes);
+}
+
+TEST(Service, WatchTellsWhichRowsTheServerHoldsNoLonger) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--live-rows-per-job", "1", "--lease", "2"});
+  auto worker = start_worker(server.address(), dir / "worker.log");
+  auto stub = server.client();
+  v1::Scene scene = tiny_scene(30.0);  // running still while it is watched; cancelled at the end
+  scene.mutable_measure()->set_slabs(2000);  // rows of 32 kB: the window holds about 32 of them
+  const std::string job = submit(*stub, scene);
+  ASSERT_TRUE(wait_until([&] { return get_job(*stub, job).progress().simulated_time() > 0.1; },
+                         std::chrono::seconds(60)));  // 500 rows made (one per 0.2 ms)
+
+  v1::WatchRequest request;
+  request.set_id(job);
+  request.set_field_rows(true);
+  grpc::ClientContext call;
+  call.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto stream = stub->Watch(&call, request);
+  v1::WatchEvent event;
+  std::optional<v1::FieldRowsGone> gone;
+  std::vector<v1::FieldRow> rows;
+  while (rows.empty() && stream->Read(&event)) {
+    if (event.has_field_rows_gone()) gone = event.field_rows_gone();
+    rows.insert(rows.end(), event.field_rows().begin(), event.field_rows().end());
+  }
+  call.TryCancel();
+  ASSERT_TRUE(gone.has_value()) << "the first rows are no longer held";
+  EXPECT_EQ(gone->first(), 0u);
+  EXPECT_GT(gone->count(), 0u);
+  EXPECT_NE(gone->reason().find("--live-rows-per-job"), std::string::npos) << gone->reason();
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.front().sample(), gone->count()) << "the rows go on after those gone";
+  EXPECT_LE(rows.size() * rows.front().ByteSizeLong(), std::size_t{1} << 20) << "at most the window";
+  EXPECT_TRUE(cancel(*stub, job).ok());
 }
 
 TEST(Service, TenThousandJobSweepIsSubmittedAndListed) {
