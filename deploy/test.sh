@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# Builds pipeflow and runs its test suite (the fast tier: tests labelled `long` are left out).
+# Builds pipeflow and runs its test suite (the fast tier: tests labelled `long` or `soak` are left out).
 #
 #   deploy/test.sh                 build in ./build and run ctest
 #   BUILD_DIR=dir deploy/test.sh   use another build directory
 #   deploy/test.sh -L long         extra arguments go to ctest (here: only the long validation runs;
-#                                  -LE long is then not added)
+#                                  -LE "long|soak" is then not added)
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -16,7 +16,7 @@ cmake --build "$build" -j"$jobs"
 
 ctest_args=(--output-on-failure -j"$jobs" --no-tests=error --timeout 900)
 if [ $# -eq 0 ]; then
-  ctest_args+=(-LE long)
+  ctest_args+=(-LE "long|soak")
 fi
 cd "$build"
 exec ctest "${ctest_args[@]}" "$@"

@@ -20,3 +20,13 @@ target_compile_definitions(service_cli_test PRIVATE
   PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
   PIPEFLOW_CLIENT="$<TARGET_FILE:pipeflow>")
 add_dependencies(service_cli_test pipeflow-server pipeflow-worker pipeflow)
+
+# The soak (minutes): clients and workers under load, memory flat. Left out of deploy/test.sh's default.
+pipeflow_test(service_soak_test
+  SOURCES soak_test.cpp
+  LIBS pipeflow_scene_file pipeflow_proto
+  LABELS soak)
+target_compile_definitions(service_soak_test PRIVATE
+  PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>")
+add_dependencies(service_soak_test pipeflow-server pipeflow-worker)

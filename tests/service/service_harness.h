@@ -109,6 +109,7 @@ class Server {
 
   const std::string& address() const { return address_; }
   const std::filesystem::path& data_dir() const { return data_dir_; }
+  pid_t pid() const { return process_->pid(); }
   std::unique_ptr<v1::Pipeflow::Stub> client() const {
     return v1::Pipeflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
   }
