@@ -168,6 +168,24 @@ TEST(RunFile, ValuesMatchTheSummary) {
   }
 }
 
+TEST(RunFile, RowsAreReadInPiecesAsInTheWhole) {
+  ScratchDir dir;
+  run_tiny(dir);
+  const RunFile file(dir / "run.h5");
+  const std::string phi = observable(kPackingFraction).value();
+  const RunFile::Array whole = file.read(phi);
+  ASSERT_EQ(file.shape(phi), whole.shape);
+  const std::uint64_t rows = whole.shape.at(0), slabs = whole.shape.at(1);
+  ASSERT_GE(rows, 3u);
+  const RunFile::Array middle = file.read_rows(phi, 1, 2);
+  EXPECT_EQ(middle.shape, (std::vector<std::uint64_t>{2, slabs}));
+  EXPECT_EQ(middle.values, std::vector<double>(whole.values.begin() + static_cast<std::ptrdiff_t>(slabs),
+                                               whole.values.begin() + static_cast<std::ptrdiff_t>(3 * slabs)));
+  const RunFile::Array last = file.read_rows(phi, rows - 1, 10);
+  EXPECT_EQ(last.shape, (std::vector<std::uint64_t>{1, slabs})) << "fewer where the rows end";
+  EXPECT_EQ(file.read_rows(phi, rows, 10).shape, (std::vector<std::uint64_t>{0, slabs}));
+}
+
 TEST(RunFile, HoldsTheBeadsOfTheTextures) {
   ScratchDir dir;
   // A startup needs a smooth pipe or the pipe's own texture (other beads would appear among the
