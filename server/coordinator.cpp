@@ -77,7 +77,8 @@ Coordinator::Coordinator(JobStore store, const CoordinatorOptions& options, int 
       started_wall_(options.wall_clock()),
       started_steady_(options.steady_clock()),
       lock_(lock),
-      store_(std::move(store)) {
+      store_(std::move(store)),
+      live_(options.live_rows) {
   maintenance_ = std::thread([this] { maintain(); });
 }
 

@@ -19,6 +19,7 @@
 
 #include "job_store.h"
 #include "live_view.h"
+#include "pipeflow/v1/limits.h"
 
 namespace pipeflow::server {
 
@@ -30,6 +31,8 @@ struct CoordinatorOptions {
   // The clocks now() is made of (tests set them).
   std::function<std::chrono::system_clock::time_point()> wall_clock = std::chrono::system_clock::now;
   std::function<std::chrono::steady_clock::time_point()> steady_clock = std::chrono::steady_clock::now;
+  LiveRowLimits live_rows;         // the memory the field rows of the live view may take
+  std::uint64_t max_result_bytes = v1::limits::kDefaultResultFileBytes;  // of a result or checkpoint file
 };
 
 class Coordinator {

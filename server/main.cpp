@@ -42,6 +42,9 @@ struct ServerOptions {
   int max_attempts = 3;
   int max_lost_workers = 10;
   int max_threads = 1024;
+  std::size_t live_rows_per_job_mib = LiveRowLimits().bytes_per_job >> 20;
+  std::size_t live_rows_total_mib = LiveRowLimits().bytes_total >> 20;
+  std::uint64_t max_result_size = pipeflow::v1::limits::kDefaultResultFileBytes;
   std::string synchronous = "full";
 };
 
@@ -109,6 +112,9 @@ int serve(const ServerOptions& options) {
   coordinator_options.store.max_lost_workers = options.max_lost_workers;
   coordinator_options.store.lost_workers_failure = lost_workers_failure(options.max_lost_workers);
   coordinator_options.lease = std::chrono::seconds(options.lease_seconds);
+  coordinator_options.live_rows = {.bytes_per_job = options.live_rows_per_job_mib << 20,
+                                   .bytes_total = options.live_rows_total_mib << 20};
+  coordinator_options.max_result_bytes = options.max_result_size;
   coordinator_options.code_version = pipeflow::code_identity();
   coordinator_options.store.upgrade_version1 = version1_upgrade();
   auto coordinator = Coordinator::open(coordinator_options);
@@ -238,6 +244,16 @@ int main(int argc, char** argv) {
   app.add_option("--max-threads", options.max_threads,
                  "Threads serving calls at once; calls beyond them are refused with RESOURCE_EXHAUSTED")
       ->check(CLI::Range(8, 65536))
+      ->capture_default_str();
+  app.add_option("--live-rows-per-job", options.live_rows_per_job_mib,
+                 "MiB of a job's latest field rows held in memory for Watch (older ones are read from its result file)")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  app.add_option("--live-rows-total", options.live_rows_total_mib, "MiB of field rows held in memory over all jobs")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  app.add_option("--max-result-size", options.max_result_size, "Bytes a result or checkpoint file may have")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 50))
       ->capture_default_str();
   app.add_option("--synchronous", options.synchronous,
                  "SQLite synchronous mode: full survives power loss, normal only process crashes")

@@ -31,3 +31,7 @@ pipeflow_test(server_rpc_status_test
 pipeflow_test(server_coordinator_test
   SOURCES coordinator_test.cpp
   LIBS pipeflow_service)
+
+pipeflow_test(server_live_view_test
+  SOURCES live_view_test.cpp
+  LIBS pipeflow_service)
