@@ -72,9 +72,9 @@ v1::SweepCounts counts(const std::vector<Job>& jobs) {
 
 // A submission's request id is the client's: at most 128 printable ASCII characters (a UUID has 36).
 std::optional<grpc::Status> check_request_id(const std::string& request_id) {
-  constexpr std::size_t kMaxRequestId = 128;
-  if (request_id.size() > kMaxRequestId)
-    return invalid_argument("request_id", "has " + std::to_string(request_id.size()) + " bytes; at most 128");
+  if (request_id.size() > v1::limits::kRequestIdBytes)
+    return invalid_argument("request_id", "has " + std::to_string(request_id.size()) + " bytes; at most " +
+                                              std::to_string(v1::limits::kRequestIdBytes));
   if (!std::all_of(request_id.begin(), request_id.end(), [](char c) { return c > ' ' && c < 127; }))
     return invalid_argument("request_id", "holds a character that is not printable ASCII");
   return std::nullopt;

@@ -12,6 +12,7 @@ inline constexpr std::size_t kCodeVersionBytes = 256;   // ClaimRequest.code_ver
 inline constexpr std::size_t kFailureMessageBytes = 16 << 10;  // Failure.message
 inline constexpr std::size_t kSummaryBytes = 64 << 10;  // a RunSummary, serialized
 inline constexpr std::size_t kReleaseReasonBytes = 1000;  // ReleaseRequest.reason
+inline constexpr std::size_t kRequestIdBytes = 128;     // SubmitRequest and SubmitSweepRequest.request_id
 inline constexpr std::size_t kAxisPathBytes = 256;      // SweepAxis.path
 inline constexpr std::size_t kAxisTextValueBytes = 4 << 10;  // each of SweepAxis.text_values
 inline constexpr std::uint64_t kDefaultResultFileBytes = std::uint64_t{1} << 30;  // --max-result-size
