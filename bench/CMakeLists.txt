@@ -10,11 +10,15 @@ find_package(benchmark CONFIG REQUIRED)
 add_executable(pipeflow_bench_core bench_core.cpp)
 target_link_libraries(pipeflow_bench_core PRIVATE pipeflow_dem benchmark::benchmark)
 
-# A quick check that converter, worker and LIGGGHTS input fit together (LIGGGHTS half only if installed).
-add_test(NAME bench_smoke
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:pipeflow_state_to_liggghts>
-                 $<TARGET_FILE:pipeflow-worker> ${CMAKE_CURRENT_BINARY_DIR}/smoke)
-set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+# A quick check that converter, worker and the LIGGGHTS and LAMMPS inputs fit together: pipeflow's half
+# always; each peer's half is skipped (exit 77) where that peer is not installed, as it is only with
+# `deploy/install-deps.sh --bench`, so that a skip shows in ctest's summary.
+foreach(part pipeflow liggghts lammps)
+  add_test(NAME bench_smoke_${part}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:pipeflow_state_to_liggghts>
+                   $<TARGET_FILE:pipeflow-worker> ${CMAKE_CURRENT_BINARY_DIR}/smoke-${part} ${part})
+  set_tests_properties(bench_smoke_${part} PROPERTIES LABELS bench SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
 
 # The job queue's claim-and-complete throughput on a database file (Google Benchmark).
 add_executable(pipeflow_bench_job_store bench_job_store.cpp)

@@ -6,13 +6,13 @@
 #
 #   tests/deploy/credentials_test.sh PIPEFLOW_SERVER PIPEFLOW_WORKER PIPEFLOW_CLIENT
 #
-# Exit 77 (skipped) when openssl is not installed.
+# Fails when openssl is not installed: deploy/install-deps.sh installs it.
 set -euo pipefail
 
 [ $# -eq 3 ] || { echo "usage: $0 PIPEFLOW_SERVER PIPEFLOW_WORKER PIPEFLOW_CLIENT" >&2; exit 2; }
 server_program="$1" worker_program="$2" client_program="$3"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-command -v openssl >/dev/null || { echo "SKIP: openssl is not installed (deploy/install-deps.sh)"; exit 77; }
+command -v openssl >/dev/null || { echo "FAIL: openssl is not installed (deploy/install-deps.sh installs it)" >&2; exit 1; }
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 tmp="$(mktemp -d /tmp/pipeflow-credentials-test.XXXXXX)"

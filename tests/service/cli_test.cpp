@@ -398,7 +398,8 @@ TEST(ServiceCli, ServerAndClientRefuseATokenFileOthersMayRead) {
 
 TEST(ServiceCli, TlsServerIsReachedWithItsCertificateOnly) {
   const std::string openssl = find_on_path("openssl");
-  if (openssl.empty()) GTEST_SKIP() << "openssl is not on PATH";
+  // deploy/install-deps.sh installs openssl, so a machine without it is set up wrong: fail, not skip.
+  ASSERT_FALSE(openssl.empty()) << "openssl is not on PATH (deploy/install-deps.sh installs it)";
   ScratchDir dir;
   const std::string key = (dir / "key.pem").string(), certificate = (dir / "cert.pem").string();
   const CommandResult generated =
