@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <numeric>
 
 #include "pipeflow/v1/service.pb.h"
 #include "runfile/h5md_format.h"
@@ -86,8 +87,16 @@ TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
   EXPECT_NEAR(summary.simulated_time(), 0.002, timestep);
   EXPECT_GT(summary.wall_time(), 0);
   EXPECT_GT(summary.particle_steps_per_second(), 0);
-  EXPECT_GT(summary.mean_axial_velocity(), 0);
-  EXPECT_GT(summary.mass_flux(), 0);
+  // Nothing touches within 2 ms, so the packing falls freely, which velocity Verlet integrates exactly:
+  // <v_z> is g times the mean time of the samples (every 0.2 ms and the last state), Q = N m <v_z> / L.
+  const auto steps = static_cast<std::int64_t>(summary.steps());
+  std::vector<double> sample_times;
+  for (std::int64_t step = 0; step < steps; step += std::llround(0.0002 / timestep)) sample_times.push_back(step * timestep);
+  sample_times.push_back(steps * timestep);
+  const double mean_sample_time = std::accumulate(sample_times.begin(), sample_times.end(), 0.0) / sample_times.size();
+  EXPECT_NEAR(summary.mean_axial_velocity(), 9.81 * mean_sample_time, 1e-12);
+  const double mass = 4.0 / 3 * M_PI * std::pow(0.6e-3, 3) * 2650;
+  EXPECT_NEAR(summary.mass_flux(), 30 * mass * summary.mean_axial_velocity() / 0.01, 1e-15);
   EXPECT_FALSE(summary.jammed());
   EXPECT_FALSE(summary.has_jam_time());
   EXPECT_GT(summary.neighbor_rebuilds(), 0u);
