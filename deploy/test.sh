@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Builds pipeflow and runs its test suite (the fast tier: tests labelled `long` are left out).
+# Builds pipeflow and runs its test suite: every tier but `long`, the flow-level tier `flow` (short pipes
+# against stored references, about a minute of CPU) included.
 #
 #   deploy/test.sh                 build in ./build and run ctest
 #   BUILD_DIR=dir deploy/test.sh   use another build directory
 #   deploy/test.sh -L long         extra arguments go to ctest (here: only the long validation runs;
-#                                  -LE long is then not added)
+#                                  -LE long is then not added); -L flow: only the flow tier
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
