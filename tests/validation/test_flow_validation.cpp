@@ -33,8 +33,9 @@ TEST(PaperFlow, SmoothFluxAndHelixLawAtDf35) {
 TEST(PaperFlow, SmoothPipeAtDf25JamsNearThePapersT50) {
   // docs/physics.md §10.4 at Vf = 0.175: onset t0 = 0.012 / Vf^2 = 0.39 s (0.1 % of runs jammed), half the
   // runs jammed by t50 = t0 + tau = 2.0 s. If runs jam at a constant rate after t0 (the paper gives no
-  // shape), the median of 4 runs lies in [0.79, 5.1] s with 95 % probability. Measured for seeds 1-4
-  // (examples/studies/fig3-jamming-reduced.sweep, 2026-12-12): all jammed, the first at 1.59 s, median 1.89 s.
+  // shape), the median of 4 runs lies in [0.79, 5.1] s with 95 % probability. Measured for seeds 1-4 of
+  // examples/studies/fig3-jamming-reduced.sweep (its timestep T_col/84, 2026-12-12): all jammed, the first
+  // at 1.59 s, median 1.89 s.
   std::vector<double> jam_times;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const testing::FlowResult r = run_flow(paper_scene(2.5, 0.175, 6.0, 1.0, seed), 0.0);
