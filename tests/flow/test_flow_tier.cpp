@@ -1,5 +1,6 @@
 // The `flow` tier: short flows of the paper's material against references measured over seeds, so that a
-// change that moves the flux, the helix effect or the jamming fails here and not only in the long tier.
+// change that moves the flux or the helix effect fails here and not only in the long tier (0.1 m pipes do
+// not jam, so jamming is left to the long tier).
 //
 // The flow is chaotic: any change of a trajectory, even a rounding-level one, gives another sample of the
 // same statistics. So a test compares its seed's value x with the mean m and standard deviation s over
