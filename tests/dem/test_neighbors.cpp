@@ -4,8 +4,11 @@
 
 #include <set>
 
+#include "dem/bead_grid.h"
+#include "dem/cell_grid.h"
 #include "dem/contact_laws.h"
 #include "dem/neighbor_list.h"
+#include "dem/placement.h"
 #include "dem/random.h"
 #include "scenes.h"
 
@@ -45,12 +48,13 @@ std::vector<Eigen::Vector3d> positions(const std::vector<BodyState>& bodies) {
   return x;
 }
 
-std::set<std::pair<int, int>> brute_force_pairs(const std::vector<Eigen::Vector3d>& x, double distance) {
+std::set<std::pair<int, int>> brute_force_pairs(const std::vector<Eigen::Vector3d>& x, double distance,
+                                                double length = kLength) {
   std::set<std::pair<int, int>> pairs;
   for (int i = 0; i < static_cast<int>(x.size()); ++i)
     for (int j = i + 1; j < static_cast<int>(x.size()); ++j) {
       Eigen::Vector3d d = x[i] - x[j];
-      d.z() = wrap_axial(d.z(), kLength);
+      d.z() = wrap_axial(d.z(), length);
       if (d.norm() < distance) pairs.insert({i, j});
     }
   return pairs;
@@ -220,6 +224,76 @@ TEST(NeighborList, TheSkinChangesTheWorkNotTheTrajectory) {
     EXPECT_LT((a.forces()[i] - b.forces()[i]).norm(), 1e-9 * largest_force) << "body " << i;
     EXPECT_LT((a.torques()[i] - b.torques()[i]).norm(), 1e-9 * largest_force * kRadius) << "body " << i;
   }
+}
+
+// A few bodies in a pipe of Df = 5000 (the paper's widest is 4): the grids take cells by the bodies'
+// number, not the pipe's volume (else some 1e9 cells, whose count overflowed an int).
+constexpr double kWidePipeRadius = 2500 * 2 * kRadius, kWidePipeLength = 100 * 2 * kRadius;
+
+TEST(CellGrid, AnOrdinaryPackingKeepsCellsOfTheCutoff) {
+  // Df = 4, L = 833 d at Vf = 0.15: the paper's default pipe, whose grid (and work) must not change.
+  const double d = 2 * kRadius, cutoff = 1.3 * d;
+  EXPECT_EQ(bounded_cell_size(4 * d, 833 * d, cutoff, 2000), cutoff);
+}
+
+TEST(CellGrid, SparseBodiesInAWidePipeTakeCellsByTheirNumber) {
+  const double cell = bounded_cell_size(2 * kWidePipeRadius, kWidePipeLength, 2 * kRadius, 100);
+  const double across = cells_across(2 * kWidePipeRadius, cell);
+  EXPECT_GT(cell, 2 * kRadius);
+  EXPECT_LE(across * across * layers_along(kWidePipeLength, cell), std::max(kMinCells, 100 * kCellsPerBody));
+  // A long, narrow pipe: one cell across, so the length alone must give way.
+  const double long_cell = bounded_cell_size(2 * kRadius, 1e12 * kRadius, 2 * kRadius, 10);
+  EXPECT_LE(layers_along(1e12 * kRadius, long_cell), kMinCells);
+}
+
+TEST(NeighborList, SparseBodiesInAWidePipeNeedFewCellsAndMissNoPair) {
+  // 60 pairs closer than the cutoff, spread over the wide pipe, some across the seam.
+  Random random(5, RandomStream::placement);
+  std::vector<Eigen::Vector3d> x;
+  for (int k = 0; k < 60; ++k) {
+    const double r = (kWidePipeRadius - 3 * kRadius) * std::sqrt(random.uniform());
+    const double angle = random.uniform(0, 2 * M_PI);
+    const double z = k % 4 == 0 ? kWidePipeLength - 0.2 * kRadius : random.uniform(0, kWidePipeLength);
+    const Eigen::Vector3d p(r * std::cos(angle), r * std::sin(angle), z);
+    Eigen::Vector3d partner = p + 2.2 * kRadius * Eigen::Vector3d(random.uniform(-1, 1), random.uniform(-1, 1),
+                                                                  random.uniform(-1, 1)).normalized();
+    partner.z() = std::fmod(partner.z() + kWidePipeLength, kWidePipeLength);
+    x.push_back(p);
+    x.push_back(partner);
+  }
+  NeighborList list;
+  list.configure(kWidePipeRadius, kWidePipeLength, 2 * kRadius, kSkin);
+  list.build(x, std::vector<int>(x.size(), 0));
+  EXPECT_LE(list.cells(), std::max(kMinCells, kCellsPerBody * x.size()));
+  const auto expected = brute_force_pairs(x, 2 * kRadius + kSkin, kWidePipeLength);
+  EXPECT_GE(expected.size(), 60u);
+  EXPECT_EQ(listed_pairs(list), expected);
+}
+
+TEST(BeadGrid, AFewBeadsInALongPipeTakeBinsByTheirNumber) {
+  // Ten beads over 1e9 reaches: binned by the reach, 4 GB of bins (and more than an int counts).
+  const double reach = 2 * kRadius, length = 1e9 * reach;
+  std::vector<Eigen::Vector3d> beads;
+  for (int k = 0; k < 10; ++k) beads.emplace_back(kPipeRadius, 0, k * 0.1 * length);
+  const BeadGrid grid(beads, length, reach);
+  EXPECT_LE(grid.bins(), kMinCells);
+  int near_first = 0;
+  grid.for_each_near(0.5 * reach, [&](int id, const Eigen::Vector3d&) { near_first += id == 0; });
+  EXPECT_EQ(near_first, 1);
+}
+
+TEST(Placement, PlacesAFewSpheresInAWidePipe) {
+  WallGeometry wall;
+  wall.diameter = 2 * kWidePipeRadius;
+  const double length = 8 * 2 * kRadius;  // a grid one diameter wide: 2e8 cells of 24 bytes
+  const std::vector<BodyState> bodies = place_randomly(100, kRadius, wall, length, 0.01, 1);
+  ASSERT_EQ(bodies.size(), 100u);
+  std::vector<Eigen::Vector3d> x;
+  for (const BodyState& b : bodies) {
+    EXPECT_LE(std::hypot(b.position.x(), b.position.y()), kWidePipeRadius - kRadius);
+    x.push_back(b.position);
+  }
+  EXPECT_TRUE(brute_force_pairs(x, 2 * kRadius, length).empty());
 }
 
 }  // namespace

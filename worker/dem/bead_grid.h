@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "dem/cell_grid.h"
 #include "dem/neighbor_list.h"
 
 namespace pipeflow::dem {
@@ -16,8 +17,11 @@ class BeadGrid {
   // reach: the largest axial distance at which a body can touch a bead (R + r_s).
   BeadGrid(const std::vector<Eigen::Vector3d>& beads, double length, double reach) {
     if (beads.empty()) return;
-    bins_ = static_cast<int>(std::floor(length / reach));
-    if (bins_ < 3) bins_ = 1;
+    // At least `reach` wide, and no more bins than the beads need (dem/cell_grid.h): a few beads in a
+    // long pipe take memory by their number.
+    const double bins = std::min(std::floor(length / reach),
+                                 std::max(kMinCells, kCellsPerBody * static_cast<double>(beads.size())));
+    bins_ = bins < 3 ? 1 : static_cast<int>(bins);
     bin_width_ = length / bins_;
     std::vector<int> order(beads.size());
     for (std::size_t k = 0; k < beads.size(); ++k) order[k] = static_cast<int>(k);
@@ -33,6 +37,7 @@ class BeadGrid {
   }
 
   bool empty() const { return ids_.empty(); }
+  int bins() const { return bins_; }
 
   // Calls visit(bead_id, bead_position) for every bead within one bin of z.
   template <class Visit>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/cell_grid.h"
+
 namespace pipeflow::dem {
 
 void NeighborList::configure(double extent, double length, double contact_distance, double skin) {
@@ -11,13 +13,17 @@ void NeighborList::configure(double extent, double length, double contact_distan
   const double cutoff = contact_distance + skin;
   cutoff_ = cutoff;
   skin_half_sq_ = 0.25 * skin * skin;
-  nxy_ = std::max(1, static_cast<int>(std::floor(2.0 * extent / cutoff)));
-  cell_xy_ = 2.0 * extent / nxy_;
-  nz_ = static_cast<int>(std::floor(length / cutoff));
-  if (nz_ < 3) nz_ = 1;  // fewer than three layers: one layer holding everything is exact and simplest
-  cell_z_ = length / nz_;
-  z_offsets_ = nz_ == 1 ? std::vector<int>{0} : std::vector<int>{-1, 0, 1};
   reference_.clear();  // forces a build
+}
+
+void NeighborList::size_cells(std::size_t bodies) {
+  const double cell = bounded_cell_size(2.0 * extent_, length_, cutoff_, bodies);
+  nxy_ = static_cast<int>(cells_across(2.0 * extent_, cell));
+  cell_xy_ = 2.0 * extent_ / nxy_;
+  // Fewer than three layers become one: one layer holding everything is exact and simplest.
+  nz_ = static_cast<int>(layers_along(length_, cell));
+  cell_z_ = length_ / nz_;
+  z_offsets_ = nz_ == 1 ? std::vector<int>{0} : std::vector<int>{-1, 0, 1};
 }
 
 void NeighborList::restore(State state) {
@@ -31,11 +37,12 @@ void NeighborList::restore(State state) {
 
 std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) const {
   // A body pressed past the wall still belongs to the outermost cell.
-  auto xy_index = [&](double c) {
-    return std::clamp(static_cast<int>(std::floor((c + extent_) / cell_xy_)), 0, nxy_ - 1);
+  // Clamped before the conversion, which a body flung far away would overflow.
+  auto index = [](double position, double cell, int cells) {
+    return static_cast<int>(std::clamp(std::floor(position / cell), 0.0, cells - 1.0));
   };
-  return {xy_index(p.x()), xy_index(p.y()),
-          std::clamp(static_cast<int>(std::floor(p.z() / cell_z_)), 0, nz_ - 1)};
+  return {index(p.x() + extent_, cell_xy_, nxy_), index(p.y() + extent_, cell_xy_, nxy_),
+          index(p.z(), cell_z_, nz_)};
 }
 
 NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
@@ -63,12 +70,12 @@ bool NeighborList::needs_rebuild(const DriftCheck& check) {
 
 void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
   const std::size_t n = x.size();
-  const int cells = nxy_ * nxy_ * nz_;
-  cell_head_.assign(cells, -1);
+  size_cells(n);
+  cell_head_.assign(cells(), -1);
   cell_next_.resize(n);
   for (std::size_t i = n; i-- > 0;) {
     const auto [cx, cy, cz] = cell_coordinates(x[i]);
-    const int c = (cz * nxy_ + cy) * nxy_ + cx;
+    const std::size_t c = cell_index(cx, cy, cz);
     cell_next_[i] = cell_head_[c];
     cell_head_[c] = static_cast<int>(i);
   }
@@ -86,7 +93,7 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
       const int iz = (cz + dz + nz_) % nz_;
       for (int iy = std::max(0, cy - 1); iy <= std::min(nxy_ - 1, cy + 1); ++iy)
         for (int ix = std::max(0, cx - 1); ix <= std::min(nxy_ - 1, cx + 1); ++ix)
-          for (int j = cell_head_[(iz * nxy_ + iy) * nxy_ + ix]; j >= 0; j = cell_next_[j]) {
+          for (int j = cell_head_[cell_index(ix, iy, iz)]; j >= 0; j = cell_next_[j]) {
             if (j <= static_cast<int>(i)) continue;
             Eigen::Vector3d d = x[i] - x[j];
             d.z() = wrap_axial(d.z(), length_);

@@ -69,6 +69,8 @@ class NeighborList {
   std::vector<Entry>& entries() { return entries_; }
   const std::vector<Entry>& entries() const { return entries_; }
   std::int64_t builds() const { return builds_; }
+  // Cells of the grid of the last build: bounded by the bodies (dem/cell_grid.h), not the pipe's volume.
+  std::size_t cells() const { return static_cast<std::size_t>(nxy_) * nxy_ * nz_; }
 
   // What a build and the drift checks leave behind, for an exact restart (dem/saved_state.h). The
   // cells are scratch of the next build.
@@ -84,7 +86,12 @@ class NeighborList {
   void restore(State state);
 
  private:
+  // Cells at least the cutoff wide, as many as `bodies` bodies need.
+  void size_cells(std::size_t bodies);
   std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
+  std::size_t cell_index(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z) * nxy_ + y) * nxy_ + x;
+  }
 
   double extent_ = 0, length_ = 0, cutoff_ = 0, skin_half_sq_ = 0;
   int nxy_ = 1, nz_ = 1;

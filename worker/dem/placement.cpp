@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dem/bead_grid.h"
+#include "dem/cell_grid.h"
 #include "dem/errors.h"
 #include "dem/random.h"
 
@@ -17,13 +18,15 @@ std::vector<BodyState> place_randomly(std::size_t count, double radius, const Wa
   if (max_r <= 0) throw ConfigError("the pipe is too narrow for a particle");
   const BeadGrid beads(wall.beads, length, radius + bead_radius);
 
-  // A grid of cells one diameter wide: any overlapping sphere is in a neighbouring cell.
-  const double cell = 2.0 * radius;
+  // A grid of cells at least one diameter wide: any overlapping sphere is in a neighbouring cell.
+  const double contact = 2.0 * radius;
+  const double cell = bounded_cell_size(2.0 * max_r, length, contact, count);
   const int nxy = std::max(1, static_cast<int>(std::ceil(2.0 * max_r / cell)));
   const int nz = std::max(1, static_cast<int>(std::floor(length / cell)));
   std::vector<std::vector<int>> cells(static_cast<std::size_t>(nxy) * nxy * nz);
   auto cell_xy = [&](double c) { return std::clamp(static_cast<int>((c + max_r) / cell), 0, nxy - 1); };
   auto cell_z = [&](double z) { return std::clamp(static_cast<int>(z / length * nz), 0, nz - 1); };
+  auto cell_of = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * nxy + y) * nxy + x; };
 
   std::vector<BodyState> bodies;
   bodies.reserve(count);
@@ -34,10 +37,10 @@ std::vector<BodyState> place_randomly(std::size_t count, double radius, const Wa
     for (int dz = -1; dz <= 1; ++dz)
       for (int iy = std::max(0, cy - 1); iy <= std::min(nxy - 1, cy + 1); ++iy)
         for (int ix = std::max(0, cx - 1); ix <= std::min(nxy - 1, cx + 1); ++ix)
-          for (int other : cells[((cz + dz + nz) % nz * nxy + iy) * nxy + ix]) {
+          for (int other : cells[cell_of(ix, iy, (cz + dz + nz) % nz)]) {
             Eigen::Vector3d d = p - bodies[other].position;
             d.z() = wrap_axial(d.z(), length);
-            if (d.squaredNorm() < cell * cell) return true;
+            if (d.squaredNorm() < contact * contact) return true;
           }
     bool touches_bead = false;
     beads.for_each_near(p.z(), [&](int, const Eigen::Vector3d& b) {
@@ -61,7 +64,7 @@ std::vector<BodyState> place_randomly(std::size_t count, double radius, const Wa
       const Eigen::Vector3d radial = r > 0 ? Eigen::Vector3d(std::cos(angle), std::sin(angle), 0)
                                            : Eigen::Vector3d::UnitX();
       body.velocity = random.uniform(-radial_speed, radial_speed) * radial;
-      cells[(cell_z(p.z()) * nxy + cell_xy(p.y())) * nxy + cell_xy(p.x())].push_back(static_cast<int>(k));
+      cells[cell_of(cell_xy(p.x()), cell_xy(p.y()), cell_z(p.z()))].push_back(static_cast<int>(k));
       bodies.push_back(body);
       placed = true;
     }
