@@ -3,6 +3,7 @@
 
 #include "dem/contact_params.h"
 #include "dem/errors.h"
+#include "dem/limits.h"
 #include "dem/restitution.h"
 #include "dem/scene_spec.h"
 #include "dem/simulation.h"
@@ -88,6 +89,16 @@ TEST(Parameters, DefaultTimestepIsThePapersAndTheLimitIsStated) {
   EXPECT_THROW(derive(s), ConfigError);
   s.timestep = d.max_timestep;
   EXPECT_NO_THROW(derive(s));
+}
+
+TEST(Parameters, TheCoreRefusesMoreParticlesThanItsLimit) {
+  SceneSpec s;
+  s.pipe_length = 0.05;
+  s.duration = 0.01;
+  s.count = static_cast<std::size_t>(limits::kMaxBodies);
+  EXPECT_NO_THROW(derive(s));  // derive allocates nothing per particle
+  s.count += 1;
+  EXPECT_THROW(derive(s), ConfigError);
 }
 
 }  // namespace

@@ -313,7 +313,7 @@ const BadInput kBadInputs[] = {
        s.mutable_particles()->clear_fill_fraction();
        s.mutable_particles()->set_count(0);
      },
-     "particles.count", "must be at least 1"},
+     "particles.count", "is 0; must lie in [1, 1e+07]"},
     {"count_beyond_packing",
      [](v1::Scene& s) {
        s.mutable_particles()->clear_fill_fraction();
@@ -389,7 +389,21 @@ const BadInput kBadInputs[] = {
     {"too_many_default_slabs", set({"pipe.length=1e4", "particles.fill_fraction=1e-6"}), "measure.slabs",
      "give measure.slabs"},
     {"a_run_that_never_ends", set({"run.duration=1e300"}), "run.duration", "steps of"},
-    {"a_timestep_too_small_to_end", set({"material.young_modulus=1e300"}), "run.duration", "at most 1e+12"},
+    {"a_default_timestep_too_small_to_end", set({"material.young_modulus=1e300"}), "run.duration",
+     "at most 1e+12"},
+    {"a_timestep_too_small_to_end", set({"run.timestep=1e-300"}), "run.timestep",
+     "is 1e-300 s; gives 2e+297 steps in run.duration = 0.002 s; at most 1e+12 steps are allowed"},
+    {"a_timestep_fraction_too_small_to_end", set({"run.timestep_fraction=1e-300"}), "run.timestep_fraction",
+     "steps in run.duration = 0.002 s; at most 1e+12"},
+    {"count_above_the_maximum",
+     [](v1::Scene& s) {
+       s.mutable_particles()->clear_fill_fraction();
+       apply_override(s, "pipe.diameter_ratio=500");
+       apply_override(s, "particles.count=20000000");
+     },
+     "particles.count", "is 2e+07; must lie in [1, 1e+07]"},
+    {"restitution_below_the_pade_range", set({"material.restitution=1e-7"}), "material.restitution",
+     "is 1e-07; must lie in (9.86456e-06, 1] with the VISCOELASTIC normal_damping"},
     {"diameter_far_below_si", set({"particles.diameter=1e-300"}), "particles.diameter", "sizes are in m"},
     {"zero_slabs", set({"measure.slabs=0"}), "measure.slabs", "must lie in [1, 1e+06]"},
     {"negative_snapshot_interval", set({"measure.snapshot_interval=-1"}), "measure.snapshot_interval",

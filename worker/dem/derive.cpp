@@ -72,6 +72,8 @@ Derived derive(const SceneSpec& s) {
   require(s.sample_interval > 0, "the sample interval must be > 0");
   require(s.snapshot_interval >= 0, "the snapshot interval must be >= 0");
   require(s.bodies.empty() ? s.count > 0 : true, "a scene needs at least one particle");
+  require((s.bodies.empty() ? s.count : s.bodies.size()) <= limits::kMaxBodies,
+          format_message("a scene has at most %g particles", limits::kMaxBodies));
   const bool viscoelastic = m.restitution < 1 && m.normal_damping == NormalDamping::viscoelastic;
   if (viscoelastic) require(pade_in_range(m.restitution), "restitution below the range of the Padé approximant");
 

@@ -35,6 +35,11 @@ inline constexpr double kMaxPoissonRatio = 0.5;
 // damping constant stops a collision dead (e = 0).
 inline constexpr double kMaxRestitution = 1;
 
+// A scene has at most kMaxBodies particles, and a texture at most kMaxBodies beads: beyond it a run would
+// not fit in memory, and a typo (a count with a digit too many, a wavelength in mm instead of m) should
+// be an error, not an allocation failure.
+inline constexpr double kMaxBodies = 1e7;
+
 // A texture has at least kMinBeadsPerWavelength beads per wavelength.
 inline constexpr int kMinBeadsPerWavelength = 1;
 

@@ -27,9 +27,9 @@ double pade_restitution(double v_star) {
 // epsilon(0) = 1 and epsilon falls monotonically on [0, kMaxVStar].
 constexpr double kMaxVStar = 40;
 
-bool pade_in_range(double restitution) {
-  return restitution > pade_restitution(kMaxVStar) && restitution < 1;
-}
+double pade_min_restitution() { return pade_restitution(kMaxVStar); }
+
+bool pade_in_range(double restitution) { return restitution > pade_min_restitution() && restitution < 1; }
 
 double pade_v_star(double restitution) {
   if (!pade_in_range(restitution))

@@ -7,8 +7,10 @@ namespace pipeflow::dem {
 // epsilon(v*) from the [3/6] Padé approximant, v* = beta^(1/2) v^(1/10).
 double pade_restitution(double v_star);
 
-// Whether e lies in the range the approximant can be inverted on (e above about 1e-5).
+// Whether e lies in the range the approximant can be inverted on, (pade_min_restitution(), 1).
 bool pade_in_range(double restitution);
+// The lowest restitution the approximant reaches on its bracket (about 1e-5).
+double pade_min_restitution();
 
 // The v* > 0 at which pade_restitution(v*) equals e, for e in (0, 1). Bisection: the approximant is
 // monotonically decreasing on the bracket.

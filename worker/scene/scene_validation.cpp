@@ -12,6 +12,7 @@
 #include <numeric>
 
 #include "dem/limits.h"
+#include "dem/restitution.h"
 #include "scene/scene_defaults.h"
 #include "scene/scene_file.h"
 #include "scene/scene_preparation.h"
@@ -123,9 +124,9 @@ void check_texture(const v1::Texture& texture, const std::string& prefix, const 
   } else {
     checker.positive(path + ".wavelength", beads->wavelength(), "m");
     const double bead_count = beads->beads_per_wavelength() * s.pipe().length() / beads->wavelength();
-    checker.check(!(beads->wavelength() > 0) || bead_count <= kMaxBodies, path + ".wavelength",
+    checker.check(!(beads->wavelength() > 0) || bead_count <= limits::kMaxBodies, path + ".wavelength",
                   beads->wavelength(), "m",
-                  "gives " + approx(bead_count) + " beads; at most " + number(kMaxBodies) + " are allowed");
+                  "gives " + approx(bead_count) + " beads; at most " + number(limits::kMaxBodies) + " are allowed");
   }
   if (beads->beads_per_wavelength() < limits::kMinBeadsPerWavelength)
     checker.add(path + ".beads_per_wavelength",
@@ -173,18 +174,19 @@ void check_particles(const v1::Scene& given, const v1::Scene& s, Checker& checke
     const double n = std::round(vf * spheres_filling_pipe);
     checker.check(vf <= 0 || n >= 1, "particles.fill_fraction", vf, "",
                   "gives N = 0 particles in this pipe (N = Vf * pipe volume / particle volume, rounded)");
-    checker.check(n <= kMaxBodies, "particles.fill_fraction", vf, "",
-                  "gives N = " + number(n) + " particles; at most " + number(kMaxBodies) + " are allowed");
+    checker.check(n <= limits::kMaxBodies, "particles.fill_fraction", vf, "",
+                  "gives N = " + number(n) + " particles; at most " + number(limits::kMaxBodies) + " are allowed");
   }
   if (g.has_count()) {
     const double vf = p.count() / spheres_filling_pipe;
-    checker.check(p.count() >= 1, "particles.count", p.count(), "", "must be at least 1");
+    checker.check(p.count() >= 1 && p.count() <= limits::kMaxBodies, "particles.count", p.count(), "",
+                  "must lie in [1, " + number(limits::kMaxBodies) + "]");
     checker.check(vf <= kMaxFillFraction, "particles.count", p.count(), "",
                   "fills " + approx(vf) + " of the pipe volume; at most " + number(kMaxFillFraction) +
                       " (random close packing) is possible");
   }
-  checker.check(p.bodies_size() <= kMaxBodies, "particles.bodies", p.bodies_size(), "entries",
-                "at most " + number(kMaxBodies) + " are allowed");
+  checker.check(p.bodies_size() <= limits::kMaxBodies, "particles.bodies", p.bodies_size(), "entries",
+                "at most " + number(limits::kMaxBodies) + " are allowed");
 }
 
 // Problems of explicit bodies: the first few listed, the rest counted (a bad state has thousands).
@@ -301,6 +303,12 @@ void check_material(const v1::Material& m, Checker& checker) {
   checker.non_negative("material.friction", m.friction(), "");
   checker.check(m.restitution() > 0 && m.restitution() <= limits::kMaxRestitution, "material.restitution",
                 m.restitution(), "", "must lie in (0, " + number(limits::kMaxRestitution) + "]");
+  // The viscoelastic law's A_n comes from inverting the Padé approximant of e(v*), which ends above 0.
+  checker.check(!(m.restitution() > 0) || m.restitution() >= 1 || m.normal_damping() == v1::CONSTANT_RESTITUTION ||
+                    dem::pade_in_range(m.restitution()),
+                "material.restitution", m.restitution(), "",
+                "must lie in (" + approx(dem::pade_min_restitution()) + ", " + number(limits::kMaxRestitution) +
+                    "] with the VISCOELASTIC normal_damping (the range of the Padé approximant of e(v) it inverts)");
   checker.positive("material.restitution_speed", m.restitution_speed(), "m/s");
 }
 
@@ -405,10 +413,19 @@ std::vector<SceneProblem> find_derived_problems(const v1::Scene& resolved, const
                     ", the stable limit T_col(1 m/s) / " + number(limits::kMinStepsPerCollision) +
                     " of the stiffest contact type (T_col = " +
                     with_unit(derived.collision_time, "s") + ")");
-  const double steps = resolved.run().duration() / dt;
-  checker.check(steps <= kMaxSteps, "run.duration", resolved.run().duration(), "s",
-                "gives " + approx(steps) + " steps of " + with_unit(dt, "s") + "; at most " +
-                    number(kMaxSteps) + " are allowed");
+  // Too many steps: named by the timestep (or its fraction) where the scene gives one, else by the duration.
+  const v1::Run& run = resolved.run();
+  const double steps = run.duration() / dt;
+  const std::string too_many = "; at most " + number(kMaxSteps) + " steps are allowed";
+  const std::string in_duration = approx(steps) + " steps in run.duration = " + with_unit(run.duration(), "s");
+  if (run.has_timestep())
+    checker.check(steps <= kMaxSteps, "run.timestep", dt, "s", "gives " + in_duration + too_many);
+  else if (run.has_timestep_fraction())
+    checker.check(steps <= kMaxSteps, "run.timestep_fraction", run.timestep_fraction(), "",
+                  "gives a timestep of " + with_unit(dt, "s") + ", " + in_duration + too_many);
+  else
+    checker.check(steps <= kMaxSteps, "run.duration", run.duration(), "s",
+                  "gives " + approx(steps) + " steps of " + with_unit(dt, "s") + too_many);
   const std::string at_least_a_step = "must be at least one timestep, " + with_unit(dt, "s");
   checker.check(resolved.measure().sample_interval() >= dt, "measure.sample_interval",
                 resolved.measure().sample_interval(), "s", at_least_a_step);

@@ -9,9 +9,6 @@
 
 namespace pipeflow::scene {
 
-// The largest number of particles or beads a scene may ask for: beyond it a run would not fit in
-// memory, and a typo (a wavelength in mm instead of m) should be an error, not an allocation failure.
-inline constexpr double kMaxBodies = 1e7;
 // Random close packing: no sphere packing can be filled beyond it at random.
 inline constexpr double kMaxFillFraction = 0.64;
 
