@@ -7,7 +7,12 @@ namespace pipeflow::client {
 
 namespace {
 std::string read_local_file(const std::string& path, const std::string& what) {
-  std::optional<std::string> content = read_file(path);
+  std::optional<std::string> content;
+  try {
+    content = read_file(path);
+  } catch (const InputFileError& e) {
+    throw ClientError(ExitCode::bad_input, "the " + what + ": " + e.what());
+  }
   if (!content) throw ClientError(ExitCode::bad_input, "cannot read the " + what + " " + path);
   return std::move(*content);
 }

@@ -2,6 +2,9 @@
 #include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include "common/text_file.h"
 
 #include "support/test_support.h"
 
@@ -71,6 +74,62 @@ TEST(SceneFile, MalformedTextNamesTheLine) {
   EXPECT_NE(problem.find("a.scene:3:16: Expected double"), std::string::npos) << problem;
 }
 
+// A value of the wrong type is named by its field, with its position and the type the field takes.
+struct WrongValue {
+  const char* text;
+  const char* field;
+  const char* says;
+};
+
+class WrongTextValue : public ::testing::TestWithParam<WrongValue> {};
+
+TEST_P(WrongTextValue, IsNamedByItsField) {
+  try {
+    parse_scene(GetParam().text, "a.scene", false);
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    ASSERT_EQ(e.problems().size(), 1u) << e.what();
+    EXPECT_EQ(e.problems()[0].field, GetParam().field) << e.what();
+    EXPECT_NE(e.problems()[0].message.find(GetParam().says), std::string::npos) << e.what();
+  }
+}
+
+const WrongValue kWrongTextValues[] = {
+    {"particles { count: -5 }", "particles.count", "a.scene:1:20: Expected integer, got: - (takes a uint32 value)"},
+    {"particles {\n  count: 1.5\n}", "particles.count", "a.scene:2:10: Expected integer, got: 1.5"},
+    {"particles { fill_fraction: \"abc\" }", "particles.fill_fraction", "Expected double, got: \"abc\""},
+    {"seed: -1", "seed", "a.scene:1:7: Expected integer, got: -"},
+    {"seed: 18446744073709551616", "seed", "Integer out of range"},
+    {"material { normal_damping: SOFT }", "material.normal_damping",
+     "(takes a NormalDamping (one of NORMAL_DAMPING_UNSPECIFIED, VISCOELASTIC, CONSTANT_RESTITUTION))"},
+    // Repeated entries are counted, across the nesting and after a comment.
+    {"particles { bodies { position { x: 0 } }\n# the second\nbodies { position { y: 0 x: one } } }",
+     "particles.bodies[1].position.x", "a.scene:3:29: Expected double, got: one"},
+    {"run { startup: { texture < helix { wavelength: \"0.025\" } > } }", "run.startup.texture.helix.wavelength",
+     "Expected double"},
+    // An unknown field is named in its message.
+    {"pipe { length: 1 lenght: 2 }", "pipe.lenght", "has no field named \"lenght\""},
+};
+
+INSTANTIATE_TEST_SUITE_P(SceneFile, WrongTextValue, ::testing::ValuesIn(kWrongTextValues));
+
+TEST(SceneFile, ASyntaxErrorAtNoFieldIsNamedByItsPosition) {
+  const std::string problem = scene_error([] { parse_scene("seed: 1\n}", "a.scene", false); });
+  EXPECT_EQ(problem.rfind("a.scene:2:1: ", 0), 0u) << problem;
+}
+
+TEST(SceneFile, WrongJsonValuesAreNamedByTheirField) {
+  for (const auto& [json, field] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"particles": {"count": -5}})", "particles.count"},
+           {R"({"particles": {"count": 1.5}})", "particles.count"},
+           {R"({"particles": {"fill_fraction": "abc"}})", "particles.fill_fraction"},
+           {R"({"seed": -1})", "seed"},
+           {R"({"seed": 18446744073709551616})", "seed"}}) {
+    const std::string problem = scene_error([&] { parse_scene(json, "x.json", true); });
+    EXPECT_NE(problem.find("(" + field + ")"), std::string::npos) << problem;
+  }
+}
+
 TEST(SceneFile, UnknownJsonFieldIsNamed) {
   const std::string problem = scene_error([] { parse_scene(R"({"pipe": {"lenght": 1}})", "x.json", true); });
   EXPECT_NE(problem.find("lenght"), std::string::npos) << problem;
@@ -87,6 +146,30 @@ TEST(SceneFile, MissingFileOrADirectoryIsAnError) {
   ScratchDir dir;
   const std::string directory = scene_error([&] { read_scene_file(dir / ""); });
   EXPECT_NE(directory.find("is a directory"), std::string::npos) << directory;
+}
+
+TEST(SceneFile, AFifoOrADeviceIsRefusedWithoutReading) {
+  ScratchDir dir;
+  const std::filesystem::path fifo = dir / "scene.fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // Opening a FIFO with no writer would block: the test would hang rather than fail.
+  const std::string from_fifo = scene_error([&] { read_scene_file(fifo); });
+  EXPECT_NE(from_fifo.find("is a FIFO, not a regular file"), std::string::npos) << from_fifo;
+  const std::string from_device = scene_error([] { read_scene_file("/dev/zero"); });
+  EXPECT_EQ(from_device, "/dev/zero: is a character device, not a regular file (a scene file is read whole)");
+  const std::string sweep = scene_error([] {
+    v1::Scene message;
+    read_message_file("/dev/zero", "sweep", message);
+  });
+  EXPECT_EQ(sweep, "/dev/zero: is a character device, not a regular file (a sweep file is read whole)");
+}
+
+TEST(SceneFile, AFileAboveTheSizeLimitIsRefused) {
+  ScratchDir dir;
+  const auto path = dir.write("huge.scene", "seed: 1\n");
+  std::filesystem::resize_file(path, kMaxInputFileBytes + 1);  // sparse: takes no disk
+  const std::string problem = scene_error([&] { read_scene_file(path); });
+  EXPECT_NE(problem.find("is larger than 64 MiB"), std::string::npos) << problem;
 }
 
 TEST(SceneFile, PrintedSceneReadsBackEqual) {

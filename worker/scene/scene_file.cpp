@@ -1,9 +1,11 @@
 #include "scene/scene_file.h"
 
 #include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -15,28 +17,119 @@ namespace pipeflow::scene {
 namespace {
 namespace pb = google::protobuf;
 
-// Turns the text-format parser's errors into problems named "origin:line:column".
+std::string describe_type(const pb::FieldDescriptor& field) {
+  if (const pb::EnumDescriptor* type = field.enum_type())
+    return type->name() + " (one of " + value_names(*type) + ")";
+  if (field.message_type() != nullptr) return field.message_type()->name() + " (write {field: value ...})";
+  return field.type_name() + std::string(" value");
+}
+
+// The field a text-format parser error lies at, found by reading the tokens up to it.
+struct FieldAt {
+  std::string path;  // e.g. "particles.bodies[1].position.x", or "" when the error is at no field
+  const pb::FieldDescriptor* field = nullptr;  // null for a field the message does not have
+};
+
+class SilentCollector : public pb::io::ErrorCollector {
+  void AddError(int, pb::io::ColumnNumber, const std::string&) override {}
+};
+
+// The field whose name or value starts at (line, column), counted from 0 like the parser's errors: the
+// parser reports a bad value by its position only.
+FieldAt field_at(const std::string& content, const pb::Descriptor& root, int line, int column) {
+  struct Frame {
+    const pb::Descriptor* type;  // null inside a field the message does not have
+    std::string path;            // "" or "particles.bodies[1]."
+    std::map<std::string, int> entries;  // entries of each repeated field so far
+    bool in_list = false;                 // inside "name: [a, b]", where a comma precedes a value
+  };
+  std::vector<Frame> frames{{&root, "", {}, false}};
+  pb::io::ArrayInputStream input(content.data(), static_cast<int>(content.size()));
+  SilentCollector silent;
+  pb::io::Tokenizer tokens(&input, &silent);
+  tokens.set_comment_style(pb::io::Tokenizer::SH_COMMENT_STYLE);
+  tokens.set_require_space_after_number(false);
+  tokens.set_allow_multiline_strings(true);
+
+  auto at_error = [&](const pb::io::Tokenizer::Token& t) { return t.line == line && t.column == column; };
+  auto past_error = [&](const pb::io::Tokenizer::Token& t) {
+    return t.line > line || (t.line == line && t.column > column);
+  };
+  pb::io::Tokenizer::Token previous;
+  FieldAt current;            // the last field named in the innermost frame
+  bool expect_value = false;  // after "name:", before its value
+  bool after_name = false;    // the value just read was a name (an enum's): the parser reports it at
+                              // the next token, as it does an unknown field
+  while (tokens.Next()) {
+    const pb::io::Tokenizer::Token& token = tokens.current();
+    const bool opens = token.text == "{" || token.text == "<";
+    if (previous.type == pb::io::Tokenizer::TYPE_IDENTIFIER && (token.text == ":" || opens)) {
+      const Frame& frame = frames.back();
+      current.path = frame.path + previous.text;
+      current.field = frame.type ? frame.type->FindFieldByName(previous.text) : nullptr;
+      if (at_error(previous) || at_error(token)) return current;
+    }
+    if (past_error(token)) break;
+    if (after_name && at_error(token)) return current;
+    after_name = false;
+    if (expect_value && token.text != ":") {
+      if (at_error(token)) return current;
+      after_name = token.type == pb::io::Tokenizer::TYPE_IDENTIFIER;
+      expect_value = token.text == "-";  // the number after a sign is the value too
+    }
+    if (token.text == ":" || token.text == "[" || (token.text == "," && frames.back().in_list)) {
+      expect_value = true;
+      if (token.text == "[") frames.back().in_list = true;
+    } else if (token.text == "]") {
+      frames.back().in_list = false;
+    } else if (opens) {
+      Frame inner{nullptr, current.path, {}, false};
+      if (current.field != nullptr) {
+        if (current.field->is_repeated())
+          inner.path.append("[").append(std::to_string(frames.back().entries[current.field->name()]++)).append("]");
+        inner.type = current.field->message_type();
+      }
+      inner.path += ".";
+      frames.push_back(std::move(inner));
+      expect_value = false;
+    } else if ((token.text == "}" || token.text == ">") && frames.size() > 1) {
+      frames.pop_back();
+    }
+    previous = token;
+  }
+  return {};
+}
+
+// Turns the text-format parser's errors into problems named by the field they lie at, with
+// "origin:line:column" in the message (by the position alone where they lie at no field).
 class ProblemCollector : public pb::io::ErrorCollector {
  public:
+  // Without the content (an override's value, named by its path already), by the position alone.
   explicit ProblemCollector(std::string origin) : origin_(std::move(origin)) {}
+  ProblemCollector(std::string origin, const std::string& content, const pb::Descriptor& type)
+      : origin_(std::move(origin)), content_(&content), type_(&type) {}
   void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
     // The parser counts lines and columns from 0; line -1 means the error has no position.
-    const std::string where =
-        line < 0 ? origin_ : origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
-    problems_.push_back({where, message});
+    if (line < 0) {
+      problems_.push_back({origin_, message});
+      return;
+    }
+    const std::string where = origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
+    const FieldAt at = content_ ? field_at(*content_, *type_, line, column) : FieldAt{};
+    if (at.path.empty())
+      problems_.push_back({where, message});
+    else
+      problems_.push_back({at.path, where + ": " + message +
+                                        (at.field ? " (takes a " + describe_type(*at.field) + ")" : "")});
   }
   std::vector<SceneProblem> take() { return std::move(problems_); }
 
  private:
   std::string origin_;
+  const std::string* content_ = nullptr;
+  const pb::Descriptor* type_ = nullptr;
   std::vector<SceneProblem> problems_;
 };
-
-bool looks_like_json(const std::string& content) {
-  for (char c : content)
-    if (!std::isspace(static_cast<unsigned char>(c))) return c == '{';
-  return false;
-}
 
 [[noreturn]] void fail(const std::string& field, const std::string& message) {
   throw SceneError(field, message);
@@ -46,13 +139,6 @@ std::string field_names(const pb::Descriptor& type) {
   std::string names;
   for (int i = 0; i < type.field_count(); ++i) names += (i ? ", " : "") + type.field(i)->name();
   return names;
-}
-
-std::string describe_type(const pb::FieldDescriptor& field) {
-  if (const pb::EnumDescriptor* type = field.enum_type())
-    return type->name() + " (one of " + value_names(*type) + ")";
-  if (field.message_type() != nullptr) return field.message_type()->name() + " (write {field: value ...})";
-  return field.type_name() + std::string(" value");
 }
 
 // Prints a message on one line (a state holds thousands of bodies).
@@ -107,16 +193,26 @@ void parse_message(const std::string& content, const std::string& origin, bool j
       fail(origin, "not a valid JSON " + std::string(kind) + ": " + std::string(status.message()));
     return;
   }
-  ProblemCollector problems(origin);
+  ProblemCollector problems(origin, content, *message.GetDescriptor());
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&problems);
   if (!parser.ParseFromString(content, &message)) throw SceneError(problems.take());
 }
 
+bool looks_like_json(std::string_view content) {
+  for (char c : content)
+    if (!std::isspace(static_cast<unsigned char>(c))) return c == '{';
+  return false;
+}
+
 void read_message_file(const std::filesystem::path& path, std::string_view kind, pb::Message& message) {
   const std::string file = std::string(kind) + " file";
-  if (std::filesystem::is_directory(path)) fail(path.string(), "is a directory, not a " + file);
-  const std::optional<std::string> content = read_file(path);
+  std::optional<std::string> content;
+  try {
+    content = read_file(path);
+  } catch (const UnfitFileError& e) {
+    fail(path.string(), e.reason() + " (a " + file + " is read whole)");
+  }
   if (!content) fail(path.string(), "cannot read the " + file);
   const std::string& text = *content;
   parse_message(text, path.string(), path.extension() == ".json" || looks_like_json(text), kind, message);

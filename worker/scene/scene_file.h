@@ -15,6 +15,8 @@ namespace pipeflow::scene {
 // SceneError naming the line (text format) or the field (JSON); `kind` ("scene", "sweep") names what
 // was expected.
 void read_message_file(const std::filesystem::path& path, std::string_view kind, google::protobuf::Message& message);
+// Whether a message's content is JSON by its first non-blank character, '{'.
+bool looks_like_json(std::string_view content);
 // The same for a message held in memory; `origin` names it in messages.
 void parse_message(const std::string& content, const std::string& origin, bool json, std::string_view kind,
                    google::protobuf::Message& message);
