@@ -81,6 +81,8 @@ struct WrongValue {
   const char* says;
 };
 
+void PrintTo(const WrongValue& v, std::ostream* out) { *out << v.text; }
+
 class WrongTextValue : public ::testing::TestWithParam<WrongValue> {};
 
 TEST_P(WrongTextValue, IsNamedByItsField) {
@@ -126,7 +128,7 @@ TEST(SceneFile, WrongJsonValuesAreNamedByTheirField) {
            {R"({"seed": -1})", "seed"},
            {R"({"seed": 18446744073709551616})", "seed"}}) {
     const std::string problem = scene_error([&] { parse_scene(json, "x.json", true); });
-    EXPECT_NE(problem.find("(" + field + ")"), std::string::npos) << problem;
+    EXPECT_EQ(problem.rfind(field + ": x.json: not a valid JSON scene: ", 0), 0u) << problem;
   }
 }
 

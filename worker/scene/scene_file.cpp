@@ -55,7 +55,7 @@ FieldAt field_at(const std::string& content, const pb::Descriptor& root, int lin
   auto past_error = [&](const pb::io::Tokenizer::Token& t) {
     return t.line > line || (t.line == line && t.column > column);
   };
-  pb::io::Tokenizer::Token previous;
+  pb::io::Tokenizer::Token previous = tokens.current();  // TYPE_START
   FieldAt current;            // the last field named in the innermost frame
   bool expect_value = false;  // after "name:", before its value
   bool after_name = false;    // the value just read was a name (an enum's): the parser reports it at
@@ -189,9 +189,13 @@ void parse_message(const std::string& content, const std::string& origin, bool j
     pb::util::JsonParseOptions options;
     options.ignore_unknown_fields = false;
     const auto status = pb::util::JsonStringToMessage(content, &message, options);
-    if (!status.ok())
-      fail(origin, "not a valid JSON " + std::string(kind) + ": " + std::string(status.message()));
-    return;
+    if (status.ok()) return;
+    const std::string error(status.message());
+    const std::string what = origin + ": not a valid JSON " + std::string(kind) + ": ";
+    // A bad value's message starts with its field's path: "(particles.count): invalid value 1.5 ...".
+    if (const auto close = error.find("): "); error.starts_with('(') && close != std::string::npos)
+      fail(error.substr(1, close - 1), what + error.substr(close + 3));
+    fail(origin, what + error);
   }
   ProblemCollector problems(origin, content, *message.GetDescriptor());
   pb::TextFormat::Parser parser;
