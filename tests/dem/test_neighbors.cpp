@@ -81,6 +81,15 @@ TEST(NeighborList, ListsExactlyThePairsWithinTheCutoff) {
   EXPECT_GT(across_seam, 5);  // the case really crosses the seam
 }
 
+TEST(NeighborList, ABodyFlungFarAwayBelongsToTheOutermostCell) {
+  // Its cell index does not fit an int: clamped before the conversion (UBSan: float-cast-overflow).
+  std::vector<Eigen::Vector3d> x = {{0, 0, 0.005}, {kRadius, 0, 0.005}, {1e30, -1e30, 1e30}};
+  NeighborList list;
+  list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+  list.build(x, std::vector<int>(x.size(), 0));
+  EXPECT_EQ(listed_pairs(list), (std::set<std::pair<int, int>>{{0, 1}}));
+}
+
 TEST(NeighborList, CommonDriftNeedsNoRebuildAndMissesNoContact) {
   std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 2));
   std::vector<int> images(x.size(), 0);

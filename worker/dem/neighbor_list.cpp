@@ -10,8 +10,7 @@ namespace pipeflow::dem {
 void NeighborList::configure(double extent, double length, double contact_distance, double skin) {
   extent_ = extent;
   length_ = length;
-  const double cutoff = contact_distance + skin;
-  cutoff_ = cutoff;
+  cutoff_ = contact_distance + skin;
   skin_half_sq_ = 0.25 * skin * skin;
   reference_.clear();  // forces a build
 }

@@ -85,8 +85,10 @@ FieldAt field_at(const std::string& content, const pb::Descriptor& root, int lin
     } else if (opens) {
       Frame inner{nullptr, current.path, {}, false};
       if (current.field != nullptr) {
-        if (current.field->is_repeated())
-          inner.path.append("[").append(std::to_string(frames.back().entries[current.field->name()]++)).append("]");
+        if (current.field->is_repeated()) {
+          const int entry = frames.back().entries[current.field->name()]++;
+          inner.path.append("[").append(std::to_string(entry)).append("]");
+        }
         inner.type = current.field->message_type();
       }
       inner.path += ".";
