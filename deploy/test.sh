@@ -36,7 +36,7 @@ if [ "$run_fuzzers" -eq 1 ]; then
     found="$fuzz_build/fuzz/found-$name"  # new inputs go here, not into the repository's corpus
     mkdir -p "$found"
     "$fuzz_build/fuzz/fuzz_$name" -max_total_time=20 -rss_limit_mb=2048 -timeout=10 \
-      -artifact_prefix="$fuzz_build/fuzz/$name-" "$found" "$corpus"
+      -dict="$root/tests/fuzz/$name.dict" -artifact_prefix="$fuzz_build/fuzz/$name-" "$found" "$corpus"
   done
 fi
 

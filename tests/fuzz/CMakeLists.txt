@@ -1,6 +1,6 @@
 # libFuzzer targets of the parsers that take user input (PIPEFLOW_FUZZ=ON, clang): build them alone,
-# `cmake --build build-fuzz --target pipeflow_fuzzers`, and run each on its corpus, corpus/NAME/
-# (deploy/test.sh --fuzz runs each briefly).
+# `cmake --build build-fuzz --target pipeflow_fuzzers`, and run each on its corpus, corpus/NAME/, with
+# its dictionary of field names, NAME.dict (deploy/test.sh runs each for 20 s).
 
 add_custom_target(pipeflow_fuzzers)
 

@@ -118,6 +118,10 @@ INSTANTIATE_TEST_SUITE_P(SceneFile, WrongTextValue, ::testing::ValuesIn(kWrongTe
 TEST(SceneFile, ASyntaxErrorAtNoFieldIsNamedByItsPosition) {
   const std::string problem = scene_error([] { parse_scene("seed: 1\n}", "a.scene", false); });
   EXPECT_EQ(problem.rfind("a.scene:2:1: ", 0), 0u) << problem;
+  // At the first token the walk has no token before it (fuzz_scene found it reading an uninitialised
+  // one: tests/fuzz/corpus/scene/crash-first-token.scene; deploy/test.sh --sanitize catches it here).
+  const std::string first = scene_error([] { parse_scene(": 5", "a.scene", false); });
+  EXPECT_EQ(first.rfind("a.scene:1:1: ", 0), 0u) << first;
 }
 
 TEST(SceneFile, WrongJsonValuesAreNamedByTheirField) {

@@ -286,13 +286,14 @@ TEST(SweepFile, TextAndJsonReadAlike) {
   EXPECT_EQ(text.SerializeAsString(), json.SerializeAsString());
 }
 
-TEST(SweepFile, SyntaxErrorsNameTheLine) {
+TEST(SweepFile, SyntaxErrorsNameTheFieldAndTheLine) {
   try {
     parse_sweep("base { seed: 1 }\naxes { path: \"seed\" valuse: [1] }\n", "bad.sweep", false);
     FAIL() << "accepted";
   } catch (const SweepError& e) {
     ASSERT_FALSE(e.problems().empty());
-    EXPECT_THAT(e.problems()[0].field, HasSubstr("bad.sweep:2:"));
+    EXPECT_EQ(e.problems()[0].field, "axes[0].valuse");
+    EXPECT_THAT(e.problems()[0].message, HasSubstr("bad.sweep:2:"));
     EXPECT_THAT(e.problems()[0].message, HasSubstr("valuse"));
   }
   EXPECT_THROW(parse_sweep(R"({"axes": [{"paths": "seed"}]})", "bad.json", true), SweepError);
