@@ -34,9 +34,16 @@ if [ "$run_fuzzers" -eq 1 ]; then
   for corpus in "$root"/tests/fuzz/corpus/*/; do
     name="$(basename "$corpus")"
     found="$fuzz_build/fuzz/found-$name"  # new inputs go here, not into the repository's corpus
+    log="$fuzz_build/fuzz/$name.log"
     mkdir -p "$found"
-    "$fuzz_build/fuzz/fuzz_$name" -max_total_time=20 -rss_limit_mb=2048 -timeout=10 \
-      -dict="$root/tests/fuzz/$name.dict" -artifact_prefix="$fuzz_build/fuzz/$name-" "$found" "$corpus"
+    if ! "$fuzz_build/fuzz/fuzz_$name" -max_total_time=20 -rss_limit_mb=2048 -timeout=10 \
+      -dict="$root/tests/fuzz/$name.dict" -artifact_prefix="$fuzz_build/fuzz/$name-" "$found" "$corpus" \
+      > "$log" 2>&1; then
+      tail -n 40 "$log"
+      echo "test.sh: fuzz_$name failed; its input is in $fuzz_build/fuzz/ (log: $log)" >&2
+      exit 1
+    fi
+    echo "fuzz_$name: $(tail -n 1 "$log")"
   done
 fi
 
