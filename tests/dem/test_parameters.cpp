@@ -156,5 +156,15 @@ TEST(Parameters, DefaultTimestepIsThePapersAndTheLimitIsStated) {
   EXPECT_EQ(derive(s).timestep, d.max_timestep);
 }
 
+TEST(Parameters, TheCoreRefusesMoreParticlesThanItsLimit) {
+  SceneSpec s;
+  s.pipe_length = 0.05;
+  s.duration = 0.01;
+  s.count = static_cast<std::size_t>(limits::kMaxBodies);
+  EXPECT_NO_THROW(derive(s));  // derive allocates nothing per particle
+  s.count += 1;
+  EXPECT_THROW(derive(s), ConfigError);
+}
+
 }  // namespace
 }  // namespace pipeflow::dem
