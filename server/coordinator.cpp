@@ -4,6 +4,8 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <iostream>
 #include <set>
 
@@ -12,6 +14,14 @@ namespace {
 
 Timestamp wall_time(std::chrono::system_clock::time_point time) {
   return std::chrono::time_point_cast<std::chrono::milliseconds>(time);
+}
+
+// A path the server must write to, refused as read-only (a read-only mount, or a mode without write
+// permission) before anything tries to write there; a path that does not exist yet is not refused.
+Status require_writable(const std::filesystem::path& path, const std::string& what) {
+  if (::access(path.c_str(), W_OK) == 0 || errno == ENOENT) return Status();
+  return Status(StatusCode::failed_precondition,
+                path.string() + " is read-only (" + std::strerror(errno) + "); the server writes " + what + " there");
 }
 
 // Removes the files of `dir` (a directory of the data directory) whose paths, as the store keeps them
@@ -35,6 +45,9 @@ void remove_unnamed_files(const std::filesystem::path& dir, const Result<std::ve
 }  // namespace
 
 Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions& options) {
+  PIPEFLOW_RETURN_IF_ERROR(require_writable(options.data_dir, "its database, results and checkpoints"));
+  const std::filesystem::path database = options.data_dir / "pipeflow.db";
+  PIPEFLOW_RETURN_IF_ERROR(require_writable(database, "the queue"));
   std::error_code error;
   const std::filesystem::path results = options.data_dir / "results";
   const std::filesystem::path checkpoints = options.data_dir / "checkpoints";
@@ -55,7 +68,7 @@ Result<std::unique_ptr<Coordinator>> Coordinator::open(const CoordinatorOptions&
     return Status(StatusCode::failed_precondition,
                   options.data_dir.string() + " is in use by another pipeflow-server (" + lock_path.string() + ")");
   }
-  auto store = JobStore::open(options.data_dir / "pipeflow.db", options.store);
+  auto store = JobStore::open(database, options.store);
   if (!store.ok()) {
     ::close(lock);
     return store.status();

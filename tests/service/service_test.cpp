@@ -477,6 +477,29 @@ TEST(Service, SecondServerOnTheSamePortExitsWith2) {
   EXPECT_NE(second.err.find(first.address() + " is in use"), std::string::npos) << second.err;
 }
 
+// A data directory or a database the server cannot write is refused as read-only, before the lock file
+// or SQLite fail on it with messages that say something else. The read-only mount exists only in the
+// server's own mount namespace, so the test needs root.
+TEST(Service, AReadOnlyDataDirectoryOrDatabaseIsRefusedAsSuch) {
+  if (::geteuid() != 0 || !std::filesystem::exists("/usr/bin/unshare")) GTEST_SKIP() << "needs root and unshare";
+  ScratchDir dir;
+  const std::filesystem::path data = dir / "data";
+  { Server made(data); }  // a data directory with its database
+  const auto serve_with_read_only = [&](const std::filesystem::path& mounted) {
+    const std::string script =
+        R"(mount --bind "$1" "$1" && mount -o remount,bind,ro "$1" && exec "$2" --data "$3" --listen 127.0.0.1:0)";
+    return run_command({"/usr/bin/unshare", "-m", "/bin/sh", "-c", script, "sh", mounted.string(), PIPEFLOW_SERVER,
+                        data.string()},
+                       dir / "read-only", {}, std::chrono::seconds(30));
+  };
+  for (const std::filesystem::path& mounted : {data, data / "pipeflow.db"}) {
+    const CommandResult refused = serve_with_read_only(mounted);
+    EXPECT_EQ(refused.exit_code, 1) << refused.err;
+    EXPECT_NE(refused.err.find(mounted.string() + " is read-only (Read-only file system)"), std::string::npos)
+        << refused.err;
+  }
+}
+
 // Calls beyond --max-threads are refused with RESOURCE_EXHAUSTED instead of each taking a thread: Watch
 // streams of a job that no worker runs stay open until cancelled.
 TEST(Service, CallsBeyondTheThreadCapAreRefusedAndThreadsStayBounded) {
