@@ -30,3 +30,11 @@ target_compile_definitions(service_soak_test PRIVATE
   PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
   PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>")
 add_dependencies(service_soak_test pipeflow-server pipeflow-worker)
+
+# The kill loop (bash, a few minutes): kill -9 of the server and the workers at random while a sweep runs;
+# nothing lost or doubled. Label soak, with the soak; KILL_LOOP_ITERATIONS for its length (default 30).
+add_test(NAME service_kill_loop
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_loop.sh
+    $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow-worker> $<TARGET_FILE:pipeflow>)
+# Two workers and a server share the cores with the tests beside it.
+set_tests_properties(service_kill_loop PROPERTIES LABELS soak SKIP_RETURN_CODE 77 TIMEOUT 900 PROCESSORS 2)
