@@ -5,11 +5,12 @@
 # 2 x ITERATIONS short jobs (about 30 spheres, 1-2 s each); then ITERATIONS times: sleep 0.2-3 s, kill -9
 # the server, a worker, or both, and start again what was killed (the server on the port it had, so that
 # the workers reconnect to it). Then it lets the sweep finish and checks that
-#   - every job succeeded, and the server logged each success once (no job stored twice),
+#   - every job succeeded, its result was uploaded and stored once (no job run to success twice),
 #   - results/ holds exactly one file per job and nothing else (no orphan, no partial upload),
 #   - every result downloads (`pipeflow get`) as the HDF5 file of the size the job states,
 #   - `pipeflow study` has every point with all its seeds succeeded,
-#   - a worker that outlived a server kill claimed a job from the restarted server.
+#   - a worker that outlived a server kill claimed a job from the restarted server,
+#   - no checkpoint is left, and no killed worker's temporary directory (the next worker removes it).
 # It prints one line: iterations, kills, jobs, outcome; exit 1 on any loss or duplicate.
 #
 #   tests/service/kill_loop.sh PIPEFLOW_SERVER PIPEFLOW_WORKER PIPEFLOW_CLIENT [ITERATIONS]
@@ -47,6 +48,7 @@ wait_for() {
 
 tmp="$(mktemp -d /tmp/pipeflow-kill-loop.XXXXXX)"
 data="$tmp/data"
+mkdir "$tmp/worker-tmp"  # the workers' $TMPDIR, to find what killed workers leave
 server_pid="" worker_pids=("" "")
 
 cleanup() {
@@ -79,7 +81,7 @@ start_server() {
   server_pid=$!
 }
 start_worker() {
-  "$worker_program" serve --server "$PIPEFLOW_SERVER" 2>>"$tmp/worker-$1.log" &
+  TMPDIR="$tmp/worker-tmp" "$worker_program" serve --server "$PIPEFLOW_SERVER" 2>>"$tmp/worker-$1.log" &
   worker_pids[$1]=$!
 }
 # kill_hard PID: SIGKILL, and reaped, so that its port and server.lock are free.
@@ -131,21 +133,25 @@ for ((iteration = 1; iteration <= iterations; iteration++)); do
   log "iteration $iteration: killed ${victims[*]}; $(pipeflow jobs --sweep "$sweep" -o json | jq -r 'group_by(.state) | map("\(length) \(.[0].state | ascii_downcase)") | join(", ")')"
 done
 
+problems=()
 status=0
 pipeflow watch "$sweep" --for $((60 + 3 * job_count)) -o json >/dev/null 2>&1 || status=$?
 pipeflow jobs --sweep "$sweep" -o json >"$tmp/jobs.json"
 [ "$status" -eq 0 ] ||
-  fail "pipeflow watch $sweep ended with exit $status: $(jq -c '[.[] | select(.state != "SUCCEEDED") | [.id, .state, .failure]]' "$tmp/jobs.json")"
+  problems+=("pipeflow watch $sweep ended with exit $status: $(jq -c '[.[] | select(.state != "SUCCEEDED") | [.id, .state, .failure.kind]]' "$tmp/jobs.json")")
 
-# Every job succeeded, and its success was stored once.
-problems=()
+# Every job succeeded, its success stored once.
 [ "$(jq length "$tmp/jobs.json")" -eq "$job_count" ] || problems+=("the sweep has $(jq length "$tmp/jobs.json") jobs, not $job_count")
 not_succeeded="$(jq -r '[.[] | select(.state != "SUCCEEDED") | "\(.id) \(.state)"] | join(", ")' "$tmp/jobs.json")"
 [ -z "$not_succeeded" ] || problems+=("not succeeded: $not_succeeded")
 jobs=($(jq -r '.[].id' "$tmp/jobs.json"))
 for job in "${jobs[@]}"; do
+  # A server killed between the commit and its log line logs no success, a worker killed before its
+  # log line no upload: at most one of each, and exactly one stored result.
   successes="$(grep -cx "pipeflow-server: $job succeeded" "$tmp/server.log" || true)"
-  [ "$successes" -eq 1 ] || problems+=("$job succeeded $successes times")
+  [ "$successes" -le 1 ] || problems+=("the server logged $job's success $successes times")
+  uploads="$(cat "$tmp"/worker-*.log | grep -cx "$job: result uploaded" || true)"
+  [ "$uploads" -le 1 ] || problems+=("workers uploaded $job's result $uploads times")
   results=("$data/results/$job"-*.h5)
   if [ ! -e "${results[0]}" ] || [ "${#results[@]}" -ne 1 ]; then
     problems+=("$job has $(ls "$data/results" | grep -c "^$job-" || true) result files, not 1")
@@ -180,14 +186,23 @@ reconnects="$(awk '
   END { n = 0; for (worker in reconnected) n++; print n }' "$tmp/server.log")"
 [ "$server_kills" -eq 0 ] || [ "$reconnects" -gt 0 ] || problems+=("no worker claimed a job from a restarted server")
 
+# A killed worker's directory is removed by the next worker to start: only the running workers' are left.
+for dir in "$tmp"/worker-tmp/*; do
+  [ -e "$dir" ] || continue
+  case "$(basename "$dir")" in
+    "pipeflow-worker-${worker_pids[0]}" | "pipeflow-worker-${worker_pids[1]}") ;;
+    *) problems+=("a killed worker's $(basename "$dir") is left in \$TMPDIR") ;;
+  esac
+done
 leftover_checkpoints="$(find "$data/checkpoints" -type f | wc -l)"
 [ "$leftover_checkpoints" -eq 0 ] || problems+=("$leftover_checkpoints checkpoint files left in checkpoints/")
 
+runs="$(cat "$tmp"/worker-*.log | grep -c ': running: ' || true)"
 requeues="$(jq '[.[].lost_workers | tonumber] | add' "$tmp/jobs.json")"
 outcome="nothing lost or doubled"
 [ "${#problems[@]}" -eq 0 ] || outcome="${#problems[@]} problems"
 summary="kill loop: $iterations iterations, $server_kills server kills, $worker_kills worker kills, $job_count jobs"
-summary+=" ($requeues lost-worker requeues, $reconnects workers reconnected to a restarted server), $outcome"
+summary+=" ($runs runs started, $requeues lost-worker requeues, $reconnects workers reconnected to a restarted server), $outcome"
 summary+=" ($((SECONDS - started)) s, seed $seed)"
 if [ "${#problems[@]}" -ne 0 ]; then
   printf 'FAIL: %s\n' "${problems[@]}" >&2
