@@ -33,18 +33,7 @@ for program in jq h5ls; do
   command -v "$program" >/dev/null || { echo "SKIP: $program is not installed (deploy/install-deps.sh)"; exit 77; }
 done
 
-started=$SECONDS
-log() { echo "[$((SECONDS - started)) s] $*"; }
-fail() { echo "FAIL: $*" >&2; exit 1; }
-# wait_for SECONDS WHAT COMMAND...: polls COMMAND every 0.2 s; fails naming WHAT when it keeps failing.
-wait_for() {
-  local limit="$1" what="$2" deadline=$((SECONDS + $1))
-  shift 2
-  until "$@"; do
-    [ "$SECONDS" -lt "$deadline" ] || fail "no $what within $limit s"
-    sleep 0.2
-  done
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../support/test_helpers.sh"  # log, fail, wait_for
 
 tmp="$(mktemp -d /tmp/pipeflow-kill-loop.XXXXXX)"
 data="$tmp/data"
@@ -145,7 +134,9 @@ pipeflow jobs --sweep "$sweep" -o json >"$tmp/jobs.json"
 not_succeeded="$(jq -r '[.[] | select(.state != "SUCCEEDED") | "\(.id) \(.state)"] | join(", ")' "$tmp/jobs.json")"
 [ -z "$not_succeeded" ] || problems+=("not succeeded: $not_succeeded")
 jobs=($(jq -r '.[].id' "$tmp/jobs.json"))
+declare -A is_job
 for job in "${jobs[@]}"; do
+  is_job[$job]=1
   # A server killed between the commit and its log line logs no success, a worker killed before its
   # log line no upload: at most one of each, and exactly one stored result.
   successes="$(grep -cx "pipeflow-server: $job succeeded" "$tmp/server.log" || true)"
@@ -161,7 +152,7 @@ done
 for file in "$data"/results/*; do
   [ -e "$file" ] || continue
   name="$(basename "$file")"
-  if [[ ! "$name" =~ ^(j[0-9]+)-[0-9a-f]+-[0-9]+\.h5$ ]] || ! printf '%s\n' "${jobs[@]}" | grep -qx "${BASH_REMATCH[1]}"; then
+  if [[ ! "$name" =~ ^(j[0-9]+)-[0-9a-f]+-[0-9]+\.h5$ ]] || [ -z "${is_job[${BASH_REMATCH[1]}]:-}" ]; then
     problems+=("results/$name belongs to no job")
   fi
 done

@@ -33,18 +33,7 @@ for program in h5diff jq; do
   command -v "$program" >/dev/null || skip "$program is not installed (deploy/install-deps.sh)"
 done
 
-started=$SECONDS
-log() { echo "[$((SECONDS - started)) s] $*"; }
-fail() { echo "FAIL: $*" >&2; exit 1; }
-# wait_for SECONDS WHAT COMMAND...: polls COMMAND every 0.2 s; fails naming WHAT when it keeps failing.
-wait_for() {
-  local limit="$1" what="$2" deadline=$((SECONDS + $1))
-  shift 2
-  until "$@"; do
-    [ "$SECONDS" -lt "$deadline" ] || fail "no $what within $limit s"
-    sleep 0.2
-  done
-}
+source "$root/tests/support/test_helpers.sh"  # log, fail, wait_for
 
 tmp="$(mktemp -d /tmp/pipeflow-slurm-test.XXXXXX)"
 chmod 0755 "$tmp"  # munged runs as the munge user and must reach its socket below
