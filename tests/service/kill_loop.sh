@@ -9,7 +9,7 @@
 #   - results/ holds exactly one file per job and nothing else (no orphan, no partial upload),
 #   - every result downloads (`pipeflow get`) as the HDF5 file of the size the job states,
 #   - `pipeflow study` has every point with all its seeds succeeded,
-#   - a worker that outlived a server kill claimed a job from the restarted server,
+#   - some worker claimed jobs from more than one start of the server (it reconnected to a restart),
 #   - no checkpoint is left, and no killed worker's temporary directory (the next worker removes it).
 # It prints one line: iterations, kills, jobs, outcome; exit 1 on any loss or duplicate.
 #
