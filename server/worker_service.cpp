@@ -47,6 +47,17 @@ grpc::Status check_code(Coordinator& coordinator, const v1::ClaimRequest& reques
                              nothing_waits_for(request.code_version(), server_code, *backlog));
 }
 
+// The job of an attempt a call names by its job id and attempt token (`prefix` is where the two fields
+// sit in the request): the id parsed, the token within its limit.
+std::variant<JobId, grpc::Status> attempt_job(const std::string& job_id, const std::string& token,
+                                              const std::string& prefix = "") {
+  auto id = job_id_field(job_id, prefix + "job_id");
+  if (std::holds_alternative<grpc::Status>(id)) return id;
+  if (auto refused = size_limit(prefix + "attempt_token", token.size(), v1::limits::kIdBytes); !refused.ok())
+    return refused;
+  return id;
+}
+
 // The attempt an upload is for, named by the header its first message must be.
 struct UploadAttempt {
   JobId job;
@@ -59,11 +70,8 @@ std::variant<UploadAttempt, grpc::Status> open_upload(grpc::ServerReader<Message
   Message message;
   if (!reader.Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
   const v1::UploadHeader& header = message.header();
-  const auto id = job_id_field(header.job_id(), "header.job_id");
+  const auto id = attempt_job(header.job_id(), header.attempt_token(), "header.");
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
-  if (auto refused = size_limit("header.attempt_token", header.attempt_token().size(), v1::limits::kIdBytes);
-      !refused.ok())
-    return refused;
   UploadAttempt attempt{std::get<JobId>(id), header.job_id(), header.attempt_token()};
   auto committed = coordinator.with_store(
       [&](JobStore& store, Timestamp) { return store.attempt_committed(attempt.job, attempt.token); });
@@ -145,10 +153,8 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
 grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
                                       v1::HeartbeatResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  const auto id = job_id_field(request->job_id(), "job_id");
+  const auto id = attempt_job(request->job_id(), request->attempt_token());
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
-  if (auto refused = size_limit("attempt_token", request->attempt_token().size(), v1::limits::kIdBytes); !refused.ok())
-    return refused;
   const JobId job = std::get<JobId>(id);
   auto reply = coordinator_.with_store(
       [&](JobStore& store, Timestamp now) { return store.heartbeat(job, request->attempt_token(), now); });
@@ -293,10 +299,8 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
 grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1::GetCheckpointRequest* request,
                                           grpc::ServerWriter<v1::ResultChunk>* writer) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  const auto id = job_id_field(request->job_id(), "job_id");
+  const auto id = attempt_job(request->job_id(), request->attempt_token());
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
-  if (auto refused = size_limit("attempt_token", request->attempt_token().size(), v1::limits::kIdBytes); !refused.ok())
-    return refused;
   const JobId job = std::get<JobId>(id);
   auto found = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<Job> {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool committed, store.attempt_committed(job, request->attempt_token()));
@@ -314,10 +318,8 @@ grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1
 grpc::Status WorkerService::Release(grpc::ServerContext* context, const v1::ReleaseRequest* request,
                                     v1::ReleaseResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  const auto id = job_id_field(request->job_id(), "job_id");
+  const auto id = attempt_job(request->job_id(), request->attempt_token());
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
-  if (auto refused = size_limit("attempt_token", request->attempt_token().size(), v1::limits::kIdBytes); !refused.ok())
-    return refused;
   const JobId job = std::get<JobId>(id);
   if (auto refused = size_limit("reason", request->reason().size(), v1::limits::kReleaseReasonBytes); !refused.ok())
     return refused;
