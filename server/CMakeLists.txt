@@ -10,6 +10,12 @@ add_library(pipeflow_sweep sweep.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto pipeflow_common)
 
+# The statuses the server answers with, and the checks of each call's request before the store is asked
+# (functions of the request alone: tests/fuzz drives them).
+add_library(pipeflow_requests request_checks.cpp rpc_status.cpp)
+target_include_directories(pipeflow_requests PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipeflow_requests PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_proto)
+
 # The gRPC services over the job store, and the server program. The run-file reader is for studies
 # (the lognormal fit reads the stored result files); the server writes none.
 add_library(pipeflow_service
@@ -20,12 +26,11 @@ add_library(pipeflow_service
   local_workers.cpp
   pipeflow_service.cpp
   result_file.cpp
-  rpc_status.cpp
   study.cpp
   study_fits.cpp
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_service PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto
+target_link_libraries(pipeflow_service PUBLIC pipeflow_requests pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto
                                        PRIVATE pipeflow_run_file pipeflow_common)
 
 add_executable(pipeflow-server main.cpp)

@@ -14,8 +14,8 @@
 
 #include "fits.h"
 #include "job_messages.h"
+#include "request_checks.h"
 #include "result_file.h"
-#include "pipeflow/v1/limits.h"
 #include "rpc_status.h"
 #include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
@@ -27,24 +27,9 @@
 namespace pipeflow::server {
 namespace {
 
-constexpr std::uint32_t kDefaultPageSize = 1000;
-constexpr std::uint32_t kMaxPageSize = 10000;
 constexpr int kWatchEventJobs = 1000;
 constexpr auto kWatchKeepalive = std::chrono::seconds(10);
 constexpr std::size_t kWatchEventBytes = 1 << 20;
-
-using JobOrSweep = std::variant<JobId, SweepId>;
-
-std::optional<JobState> to_state(v1::JobState state) {
-  switch (state) {
-    case v1::QUEUED: return JobState::queued;
-    case v1::RUNNING: return JobState::running;
-    case v1::SUCCEEDED: return JobState::succeeded;
-    case v1::FAILED: return JobState::failed;
-    case v1::CANCELLED: return JobState::cancelled;
-    default: return std::nullopt;
-  }
-}
 
 // Every job of a sweep, fetched in pages so that the store is not held for long.
 Result<std::vector<Job>> sweep_jobs(Coordinator& coordinator, SweepId sweep) {
@@ -68,33 +53,6 @@ v1::SweepCounts counts(const std::vector<Job>& jobs) {
   counts.set_failed(in[static_cast<int>(JobState::failed)]);
   counts.set_cancelled(in[static_cast<int>(JobState::cancelled)]);
   return counts;
-}
-
-// A submission's request id is the client's: at most 128 printable ASCII characters (a UUID has 36).
-std::optional<grpc::Status> check_request_id(const std::string& request_id) {
-  if (request_id.size() > v1::limits::kRequestIdBytes)
-    return invalid_argument("request_id", "has " + std::to_string(request_id.size()) + " bytes; at most " +
-                                              std::to_string(v1::limits::kRequestIdBytes));
-  if (!std::all_of(request_id.begin(), request_id.end(), [](char c) { return c > ' ' && c < 127; }))
-    return invalid_argument("request_id", "holds a character that is not printable ASCII");
-  return std::nullopt;
-}
-
-// The axes' paths and text values over their limits, named by their place in the request.
-void oversized_axes(const google::protobuf::RepeatedPtrField<v1::SweepAxis>& axes, const std::string& prefix,
-                    std::vector<scene::SceneProblem>& problems) {
-  for (int i = 0; i < axes.size(); ++i) {
-    const v1::SweepAxis& axis = axes[i];
-    const std::string at = prefix + "axes[" + std::to_string(i) + "]";
-    const auto check = [&](const std::string& field, std::size_t bytes, std::size_t limit) {
-      if (bytes > limit)
-        problems.push_back({at + field, "is " + std::to_string(bytes) + " bytes; at most " + std::to_string(limit)});
-    };
-    check(".path", axis.path().size(), v1::limits::kAxisPathBytes);
-    for (int v = 0; v < axis.text_values_size(); ++v)
-      check(".text_values[" + std::to_string(v) + "]", axis.text_values(v).size(), v1::limits::kAxisTextValueBytes);
-    oversized_axes(axis.linked(), at + ".linked", problems);
-  }
 }
 
 // Writes field rows to a Watch in events of about kWatchEventBytes, below gRPC's default message limit
@@ -216,14 +174,9 @@ v1::Job PipeflowService::message(const Job& job, bool with_scenes) const {
 grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::SubmitRequest* request,
                                      v1::SubmitResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  if (!request->has_scene()) return invalid_argument("scene", "is missing");
-  if (auto refused = check_request_id(request->request_id())) return *refused;
-  scene::PreparedScene prepared;
-  try {
-    prepared = scene::prepare_scene(request->scene());
-  } catch (const scene::SceneError& e) {
-    return invalid_argument(e.problems(), "scene.");
-  }
+  auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  const scene::PreparedScene& prepared = std::get<scene::PreparedScene>(checked);
   const SceneToRun scene = scene_to_run(request->scene(), prepared.resolved, coordinator_.options().code_version);
   auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.submit(scene, std::nullopt, request->force(), now, request->request_id());
@@ -238,19 +191,9 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
 grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1::SubmitSweepRequest* request,
                                           v1::SubmitSweepResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  if (!request->has_sweep()) return invalid_argument("sweep", "is missing");
-  if (auto refused = check_request_id(request->request_id())) return *refused;
-  std::vector<scene::SceneProblem> oversized;
-  oversized_axes(request->sweep().axes(), "sweep.", oversized);
-  if (!oversized.empty()) return invalid_argument(oversized);
-  std::vector<SweepPoint> points;
-  try {
-    points = expand_sweep(request->sweep());
-  } catch (const SweepTooLargeError& e) {
-    return resource_exhausted("sweep points", e.what());
-  } catch (const SweepError& e) {
-    return invalid_argument(e.problems(), "sweep.");
-  }
+  auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  const std::vector<SweepPoint>& points = std::get<std::vector<SweepPoint>>(checked);
   const std::string& code_version = coordinator_.options().code_version;
   std::vector<SceneToRun> scenes;
   scenes.reserve(points.size());
@@ -274,29 +217,9 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
 grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,
                                        v1::ListJobsResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  JobFilter filter;
-  if (!request->sweep_id().empty()) {
-    const auto sweep = sweep_id_field(request->sweep_id(), "sweep_id");
-    if (const auto* error = std::get_if<grpc::Status>(&sweep)) return *error;
-    filter.sweep = std::get<SweepId>(sweep);
-  }
-  if (request->state() != v1::JOB_STATE_UNSPECIFIED) {
-    filter.state = to_state(request->state());
-    if (!filter.state) return invalid_argument("state", "is " + std::to_string(request->state()) + ": no such state");
-  }
-  if (request->page_size() > kMaxPageSize)
-    return invalid_argument("page_size", "is " + std::to_string(request->page_size()) + "; at most 10000");
-  filter.limit = request->page_size() == 0 ? kDefaultPageSize : request->page_size();
-  if (!request->page_token().empty()) {
-    std::size_t parsed = 0;
-    try {
-      filter.offset = std::stoll(request->page_token(), &parsed);
-    } catch (const std::exception&) {
-      parsed = 0;
-    }
-    if (parsed != request->page_token().size() || filter.offset < 0)
-      return invalid_argument("page_token", "is not one this server gave");
-  }
+  auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  const JobFilter& filter = std::get<JobFilter>(checked);
   auto jobs = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<std::vector<Job>> {
     if (filter.sweep) PIPEFLOW_RETURN_IF_ERROR(store.get(*filter.sweep));
     return store.list(filter);
@@ -311,7 +234,7 @@ grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::L
 grpc::Status PipeflowService::GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,
                                      v1::Job* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  const auto id = job_id_field(request->job_id(), "job_id");
+  const auto id = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(std::get<JobId>(id)); });
   if (!job.ok()) return to_grpc(job.status(), request->job_id());
@@ -322,9 +245,12 @@ grpc::Status PipeflowService::GetJob(grpc::ServerContext* context, const v1::Get
 grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::CancelRequest* request,
                                      v1::CancelResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  auto cancelled = change_jobs(request->id(), JobState::cancelled, &JobStore::cancel, &JobStore::cancel);
+  const auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  const JobOrSweep& target = std::get<JobOrSweep>(checked);
+  auto cancelled = change_jobs(target, request->id(), JobState::cancelled, &JobStore::cancel, &JobStore::cancel);
   if (auto* error = std::get_if<grpc::Status>(&cancelled)) return *error;
-  if (const auto job = parse_job_id(request->id())) coordinator_.live().finish(*job);
+  if (const auto* job = std::get_if<JobId>(&target)) coordinator_.live().finish(*job);
   response->set_cancelled(std::get<std::int64_t>(cancelled));
   return grpc::Status::OK;
 }
@@ -332,18 +258,19 @@ grpc::Status PipeflowService::Cancel(grpc::ServerContext* context, const v1::Can
 grpc::Status PipeflowService::Retry(grpc::ServerContext* context, const v1::RetryRequest* request,
                                     v1::RetryResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  auto requeued = change_jobs(request->id(), JobState::queued, &JobStore::retry, &JobStore::retry);
+  const auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  auto requeued =
+      change_jobs(std::get<JobOrSweep>(checked), request->id(), JobState::queued, &JobStore::retry, &JobStore::retry);
   if (auto* error = std::get_if<grpc::Status>(&requeued)) return *error;
   coordinator_.job_queued();
   response->set_requeued(std::get<std::int64_t>(requeued));
   return grpc::Status::OK;
 }
 
-std::variant<std::int64_t, grpc::Status> PipeflowService::change_jobs(const std::string& id, JobState entered,
-                                                                      JobChange job_change, SweepChange sweep_change) {
-  const auto parsed = job_or_sweep_id_field(id, "id");
-  if (const auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
-  const JobOrSweep target = std::get<JobOrSweep>(parsed);
+std::variant<std::int64_t, grpc::Status> PipeflowService::change_jobs(const JobOrSweep& target, const std::string& id,
+                                                                      JobState entered, JobChange job_change,
+                                                                      SweepChange sweep_change) {
   auto changed = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::int64_t> {
     if (const auto* job = std::get_if<JobId>(&target)) {
       PIPEFLOW_RETURN_IF_ERROR((store.*job_change)(*job, now));
@@ -361,7 +288,7 @@ std::variant<std::int64_t, grpc::Status> PipeflowService::change_jobs(const std:
 grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::GetResultRequest* request,
                                         grpc::ServerWriter<v1::ResultChunk>* writer) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  const auto id = job_id_field(request->job_id(), "job_id");
+  const auto id = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(std::get<JobId>(id)); });
   if (!job.ok()) return to_grpc(job.status(), request->job_id());
@@ -379,7 +306,7 @@ grpc::Status PipeflowService::GetResult(grpc::ServerContext* context, const v1::
 grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::GetStudyRequest* request,
                                        v1::Study* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  const auto id = sweep_id_field(request->sweep_id(), "sweep_id");
+  const auto id = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   const SweepId sweep = std::get<SweepId>(id);
   auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(sweep); });
@@ -399,11 +326,9 @@ grpc::Status PipeflowService::GetStudy(grpc::ServerContext* context, const v1::G
 grpc::Status PipeflowService::Watch(grpc::ServerContext* context, const v1::WatchRequest* request,
                                     grpc::ServerWriter<v1::WatchEvent>* writer) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
-  const auto parsed = job_or_sweep_id_field(request->id(), "id");
+  const auto parsed = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&parsed)) return *error;
   const JobOrSweep id = std::get<JobOrSweep>(parsed);
-  if (request->field_rows() && !std::holds_alternative<JobId>(id))
-    return invalid_argument("field_rows", "is for watching one job, not a sweep");
   const auto* sweep = std::get_if<SweepId>(&id);
   if (sweep) {  // a sweep's jobs are listed below; an unknown sweep would list none
     auto found = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(*sweep); });

@@ -6,6 +6,7 @@
 #include "access.h"
 #include "coordinator.h"
 #include "pipeflow/v1/service.grpc.pb.h"
+#include "request_checks.h"
 
 namespace pipeflow::server {
 
@@ -33,11 +34,12 @@ class PipeflowService final : public v1::Pipeflow::Service {
 
  private:
   v1::Job message(const Job& job, bool with_scenes) const;
-  // Cancel and Retry: one job, or each job of a sweep; counted by how many entered the state.
+  // Cancel and Retry: one job, or each job of a sweep (`id` as the request named it); counted by how many
+  // entered the state.
   using JobChange = Result<Job> (JobStore::*)(JobId, Timestamp);
   using SweepChange = Result<Sweep> (JobStore::*)(SweepId, Timestamp);
-  std::variant<std::int64_t, grpc::Status> change_jobs(const std::string& id, JobState entered, JobChange job_change,
-                                                       SweepChange sweep_change);
+  std::variant<std::int64_t, grpc::Status> change_jobs(const JobOrSweep& target, const std::string& id,
+                                                       JobState entered, JobChange job_change, SweepChange sweep_change);
 
   Coordinator& coordinator_;
   const AccessControl& access_;

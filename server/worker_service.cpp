@@ -7,7 +7,7 @@
 #include <iostream>
 
 #include "job_messages.h"
-#include "pipeflow/v1/limits.h"
+#include "request_checks.h"
 #include "result_file.h"
 #include "rpc_status.h"
 #include "scene/scene_file.h"
@@ -47,17 +47,6 @@ grpc::Status check_code(Coordinator& coordinator, const v1::ClaimRequest& reques
                              nothing_waits_for(request.code_version(), server_code, *backlog));
 }
 
-// The job of an attempt a call names by its job id and attempt token (`prefix` is where the two fields
-// sit in the request): the id parsed, the token within its limit.
-std::variant<JobId, grpc::Status> attempt_job(const std::string& job_id, const std::string& token,
-                                              const std::string& prefix = "") {
-  auto id = job_id_field(job_id, prefix + "job_id");
-  if (std::holds_alternative<grpc::Status>(id)) return id;
-  if (auto refused = size_limit(prefix + "attempt_token", token.size(), v1::limits::kIdBytes); !refused.ok())
-    return refused;
-  return id;
-}
-
 // The attempt an upload is for, named by the header its first message must be.
 struct UploadAttempt {
   JobId job;
@@ -70,7 +59,7 @@ std::variant<UploadAttempt, grpc::Status> open_upload(grpc::ServerReader<Message
   Message message;
   if (!reader.Read(&message) || !message.has_header()) return invalid_argument("header", "must come first");
   const v1::UploadHeader& header = message.header();
-  const auto id = attempt_job(header.job_id(), header.attempt_token(), "header.");
+  const auto id = check_request(header);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   UploadAttempt attempt{std::get<JobId>(id), header.job_id(), header.attempt_token()};
   auto committed = coordinator.with_store(
@@ -92,12 +81,7 @@ grpc::Status WorkerService::file_limit(const std::string& field, const IncomingF
 grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimRequest* request,
                                   v1::ClaimResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  if (request->worker_id().empty()) return invalid_argument("worker_id", "is empty");
-  if (request->code_version().empty()) return invalid_argument("code_version", "is empty");
-  for (const auto& [field, bytes, limit] :
-       {std::tuple("worker_id", request->worker_id().size(), v1::limits::kWorkerIdBytes),
-        std::tuple("code_version", request->code_version().size(), v1::limits::kCodeVersionBytes)})
-    if (auto refused = size_limit(field, bytes, limit); !refused.ok()) return refused;
+  if (grpc::Status refused = check_request(*request); !refused.ok()) return refused;
   if (grpc::Status refused = check_code(coordinator_, *request); !refused.ok()) return refused;
   const CoordinatorOptions& options = coordinator_.options();
   // Answer half a second before the caller's deadline, so that the answer arrives in time.
@@ -153,7 +137,7 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
 grpc::Status WorkerService::Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
                                       v1::HeartbeatResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  const auto id = attempt_job(request->job_id(), request->attempt_token());
+  const auto id = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   const JobId job = std::get<JobId>(id);
   auto reply = coordinator_.with_store(
@@ -192,8 +176,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         break;
       case v1::UploadRequest::kResultChunk: {
         if (replay) break;
-        if (message.result_chunk().data().size() > kMaxResultChunkBytes)
-          return resource_exhausted("result_chunk.data", "chunks are at most 1 MiB");
+        if (auto refused = check_chunk(message.result_chunk(), "result_chunk"); !refused.ok()) return refused;
         if (!file) file.emplace(coordinator_.results_dir() / name);
         if (auto refused = file_limit("result_chunk", *file, message.result_chunk().data().size()); !refused.ok())
           return refused;
@@ -205,19 +188,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         response->set_committed(replay);
         if (replay) return grpc::Status::OK;
         const v1::UploadEnd& end = message.end();
-        if (!end.has_summary() && !end.has_failure())
-          return invalid_argument("end.outcome", "is missing: a summary or a failure");
-        if (end.has_failure() && end.failure().kind() == v1::FAILURE_KIND_UNSPECIFIED)
-          return invalid_argument("end.failure.kind", "is unspecified");
-        if (end.has_summary() && end.result_size() == 0)
-          return invalid_argument("end.result_size", "is 0: a finished run has a file");
-        if (auto refused = size_limit("end.failure.message", end.failure().message().size(),
-                                      v1::limits::kFailureMessageBytes);
-            !refused.ok())
-          return refused;
-        if (auto refused = size_limit("end.summary", end.summary().ByteSizeLong(), v1::limits::kSummaryBytes);
-            !refused.ok())
-          return refused;
+        if (auto refused = check_request(end); !refused.ok()) return refused;
         std::string result_path;
         if (end.result_size() > 0 || file) {
           if (!file) return invalid_argument("end.result_size", "is " + std::to_string(end.result_size()) +
@@ -270,8 +241,7 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
   while (reader->Read(&message)) {
     if (context->IsCancelled()) return grpc::Status::CANCELLED;
     if (message.has_chunk()) {
-      if (message.chunk().data().size() > kMaxResultChunkBytes)
-        return resource_exhausted("chunk.data", "chunks are at most 1 MiB");
+      if (auto refused = check_chunk(message.chunk(), "chunk"); !refused.ok()) return refused;
       if (auto refused = file_limit("chunk", file, message.chunk().data().size()); !refused.ok()) return refused;
       if (auto status = file.append(message.chunk().offset(), message.chunk().data()); !status.ok())
         return to_grpc(status, attempt.job_id);
@@ -279,7 +249,7 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
     }
     if (!message.has_end()) return invalid_argument("part", "a header may come only first");
     const v1::CheckpointEnd& end = message.end();
-    if (end.size() == 0) return invalid_argument("end.size", "is 0: a checkpoint is a file");
+    if (auto refused = check_request(end); !refused.ok()) return refused;
     if (auto status = file.commit(end.size(), end.digest()); !status.ok()) return to_grpc(status, attempt.job_id);
     const auto recorded = coordinator_.with_store([&](JobStore& store, Timestamp now) {
       return store.record_checkpoint(job, token, name, static_cast<std::int64_t>(end.step()), end.simulated_time(), now);
@@ -299,7 +269,7 @@ grpc::Status WorkerService::UploadCheckpoint(grpc::ServerContext* context,
 grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1::GetCheckpointRequest* request,
                                           grpc::ServerWriter<v1::ResultChunk>* writer) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  const auto id = attempt_job(request->job_id(), request->attempt_token());
+  const auto id = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   const JobId job = std::get<JobId>(id);
   auto found = coordinator_.with_store([&](JobStore& store, Timestamp) -> Result<Job> {
@@ -318,11 +288,9 @@ grpc::Status WorkerService::GetCheckpoint(grpc::ServerContext* context, const v1
 grpc::Status WorkerService::Release(grpc::ServerContext* context, const v1::ReleaseRequest* request,
                                     v1::ReleaseResponse* response) {
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::worker);
-  const auto id = attempt_job(request->job_id(), request->attempt_token());
+  const auto id = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&id)) return *error;
   const JobId job = std::get<JobId>(id);
-  if (auto refused = size_limit("reason", request->reason().size(), v1::limits::kReleaseReasonBytes); !refused.ok())
-    return refused;
   const std::string& reason = request->reason();
   auto released = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.release(job, request->attempt_token(), reason.empty() ? "released by its worker" : reason, now);

@@ -15,3 +15,4 @@ endfunction()
 
 pipeflow_fuzzer(fuzz_scene pipeflow_scene)
 pipeflow_fuzzer(fuzz_sweep pipeflow_sweep)
+pipeflow_fuzzer(fuzz_requests pipeflow_requests)

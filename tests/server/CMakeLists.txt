@@ -35,3 +35,7 @@ pipeflow_test(server_coordinator_test
 pipeflow_test(server_live_view_test
   SOURCES live_view_test.cpp
   LIBS pipeflow_service)
+
+pipeflow_test(server_request_checks_test
+  SOURCES request_checks_test.cpp
+  LIBS pipeflow_requests pipeflow_scene_file)

@@ -1,0 +1,105 @@
+// The checks of each call's request before the store is asked (server/request_checks.h). The service
+// tests send the common refusals through gRPC; these pin the checks' edges, and tests/fuzz drives them
+// with any bytes.
+#include "request_checks.h"
+
+#include <gtest/gtest.h>
+
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
+#include "scene/scene_file.h"
+#include "support/test_support.h"
+
+namespace pipeflow::server {
+namespace {
+
+// The field the refusal names: its first BadRequest violation's.
+template <class T>
+std::string refused_field(const Checked<T>& checked) {
+  const auto* status = std::get_if<grpc::Status>(&checked);
+  if (!status) return "(accepted)";
+  google::rpc::Status details;
+  google::rpc::BadRequest bad_request;
+  if (status->error_code() != grpc::StatusCode::INVALID_ARGUMENT || !details.ParseFromString(status->error_details()) ||
+      details.details_size() == 0 || !details.details(0).UnpackTo(&bad_request) ||
+      bad_request.field_violations_size() == 0)
+    return "(refused otherwise: " + status->error_message() + ")";
+  return bad_request.field_violations(0).field();
+}
+
+std::string refused_field(const grpc::Status& status) { return refused_field(Checked<bool>(status)); }
+
+void set_tiny_scene(v1::Scene& scene) { scene = scene::parse_scene(testing::kTinyFlowScene, "tiny", false); }
+
+TEST(RequestChecks, APageTokenIsTheDigitsOfAnOffsetAndNothingElse) {
+  v1::ListJobsRequest request;
+  request.set_page_token("40");
+  const auto filter = check_request(request);
+  ASSERT_TRUE(std::holds_alternative<JobFilter>(filter));
+  EXPECT_EQ(std::get<JobFilter>(filter).offset, 40);
+  EXPECT_EQ(std::get<JobFilter>(filter).limit, kDefaultPageSize);
+  for (const char* token : {"-1", "+5", " 5", "5 ", "0x10", "99999999999999999999", "4e2"}) {
+    request.set_page_token(token);
+    EXPECT_EQ(refused_field(check_request(request)), "page_token") << token;
+  }
+}
+
+TEST(RequestChecks, EnumValuesOutsideTheContractAreRefusedNamingTheField) {
+  v1::ListJobsRequest list;
+  list.set_state(static_cast<v1::JobState>(99));
+  EXPECT_EQ(refused_field(check_request(list)), "state");
+
+  v1::GetStudyRequest study;
+  study.set_sweep_id("s1");
+  study.set_fit(static_cast<v1::StudyFit>(99));
+  EXPECT_EQ(refused_field(check_request(study)), "fit");
+
+  v1::UploadEnd end;
+  end.mutable_failure()->set_kind(static_cast<v1::FailureKind>(99));
+  EXPECT_EQ(refused_field(check_request(end)), "end.failure.kind");
+  end.mutable_failure()->set_kind(v1::FAILURE_KIND_UNSPECIFIED);
+  EXPECT_EQ(refused_field(check_request(end)), "end.failure.kind");
+  end.mutable_failure()->set_kind(v1::WORKER_ERROR);
+  EXPECT_TRUE(check_request(end).ok());
+}
+
+TEST(RequestChecks, ASweepOverItsPointLimitIsRefusedAsExhaustedNotAsInvalid) {
+  v1::SubmitSweepRequest request;
+  set_tiny_scene(*request.mutable_sweep()->mutable_base());
+  v1::SweepAxis& seeds = *request.mutable_sweep()->add_axes();
+  seeds.set_path("seed");
+  seeds.mutable_range()->set_first(1);
+  seeds.mutable_range()->set_count(3);
+  v1::SweepAxis& diameters = *request.mutable_sweep()->add_axes();
+  diameters.set_path("pipe.diameter_ratio");
+  diameters.add_values(3.5);
+  diameters.add_values(4);
+  ASSERT_EQ(refused_field(check_request(request, 6)), "(accepted)");
+  EXPECT_EQ(std::get<std::vector<SweepPoint>>(check_request(request, 6)).size(), 6u);
+  const auto refused = check_request(request, 5);
+  ASSERT_TRUE(std::holds_alternative<grpc::Status>(refused));
+  EXPECT_EQ(std::get<grpc::Status>(refused).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+}
+
+TEST(RequestChecks, AnUploadsHeaderIsNamedWhereItSits) {
+  v1::UploadHeader header;
+  header.set_job_id("j1");
+  header.set_attempt_token(std::string(65, 'a'));
+  EXPECT_EQ(refused_field(check_request(header)), "header.attempt_token");
+  header.set_job_id("s1");
+  EXPECT_EQ(refused_field(check_request(header)), "header.job_id");
+}
+
+TEST(RequestChecks, ARequestIdIsPrintableAsciiWithinItsLimit) {
+  v1::SubmitRequest request;
+  set_tiny_scene(*request.mutable_scene());
+  request.set_request_id("0c1d2e3f-4a5b");
+  ASSERT_EQ(refused_field(check_request(request)), "(accepted)");
+  for (const std::string& id : {std::string(129, 'x'), std::string("a b"), std::string("caf\xc3\xa9")}) {
+    request.set_request_id(id);
+    EXPECT_EQ(refused_field(check_request(request)), "request_id") << id;
+  }
+}
+
+}  // namespace
+}  // namespace pipeflow::server
