@@ -17,6 +17,8 @@
 #include <type_traits>
 #include <variant>
 
+#include <google/protobuf/stubs/logging.h>
+
 #include "request_checks.h"
 
 namespace {
@@ -94,6 +96,12 @@ const std::function<void(const std::uint8_t*, std::size_t)> kChecks[] = {
 };
 
 }  // namespace
+
+// Bytes that are no message make protobuf log each refusal: quiet, so that the fuzzer's own lines show.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
