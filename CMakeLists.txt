@@ -30,6 +30,7 @@ if(PIPEFLOW_FUZZ)
 endif()
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)  # GCC's libgomp; with clang (tests/fuzz) LLVM's libomp
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)

@@ -21,7 +21,7 @@ packages=(
   libplplot-dev plplot-driver-cairo
   openssl                 # deploy/credentials.sh, the TLS tests
   hdf5-tools jq           # h5diff: run files compared bit for bit; jq: the client's JSON, in the bash tests
-  clang libclang-rt-14-dev  # tests/fuzz/: libFuzzer and clang's sanitizers (deploy/test.sh)
+  clang libclang-rt-14-dev libomp-14-dev  # tests/fuzz/: libFuzzer, clang's sanitizers and OpenMP (deploy/test.sh)
   slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)
 )
 

@@ -1,4 +1,5 @@
-# The DEM core: a library that depends on Eigen alone. Its headers are included as "dem/...".
+# The DEM core: a library that depends on Eigen and OpenMP (its threads) alone. Its headers are included
+# as "dem/...".
 add_library(pipeflow_dem
   errors.cpp
   restitution.cpp
@@ -12,4 +13,4 @@ add_library(pipeflow_dem
   run.cpp
   measurements.cpp)
 pipeflow_room_includes(pipeflow_dem)
-target_link_libraries(pipeflow_dem PUBLIC Eigen3::Eigen)
+target_link_libraries(pipeflow_dem PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

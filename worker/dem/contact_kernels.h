@@ -3,6 +3,9 @@
 // body's own list. They own traversal, contact history and accumulation; the law of one contact is
 // contact_force (dem/contact_laws.h). Internal to the core.
 #include <Eigen/Core>
+#include <omp.h>
+
+#include <algorithm>
 #include <utility>
 
 #include "dem/contact_laws.h"
@@ -29,68 +32,143 @@ struct ContactKernel {
   using Tangential = typename M::Tangential;
 
   static void compute_forces(SimulationState& s, double history_dt) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      s.f[i].setZero();
-      s.t[i].setZero();
-    }
+    s.size_scratch();
+    std::fill(s.f.begin(), s.f.end(), Eigen::Vector3d::Zero());
+    std::fill(s.t.begin(), s.t.end(), Eigen::Vector3d::Zero());
     accumulate_forces(s, history_dt);
   }
 
-  // Adds the contact forces at the current positions to s.f and s.t, and records the largest overlap.
+  // The contact forces at the current positions into s.f and s.t, which are zero (the time loop clears
+  // them in its drift pass), and the largest overlap: a sweep over
+  // the pairs, then over the bodies for their wall and bead contacts. Called by every thread of a team
+  // (dem/integration.h), or by one thread alone. A thread alone adds each pair's force to both bodies as
+  // it goes. A team keeps each pair's force with the pair; then each body sums its own in the order the
+  // sweep adds them (first the pairs listing it second, by their first body, then its own by their
+  // second), so that the result is the same to the bit for any number of threads.
   static void accumulate_forces(SimulationState& s, double history_dt) {
+    if (omp_get_num_threads() == 1) {
+      sweep(s, history_dt);
+      return;
+    }
     const Geometry g = s.geometry;
     const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
-    const int n_bodies = static_cast<int>(s.x.size());
-    double max_xi = 0;
-    long max_xi_body = -1;
-    auto track_overlap = [&](int i, double xi) {
-      if (xi > max_xi) {
-        max_xi = xi;
-        max_xi_body = i;
+#pragma omp for schedule(dynamic)
+    for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
+      LargestOverlap& largest = s.chunk_overlaps[chunk].pairs = {};
+      for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
+        const Eigen::Vector3d position = s.x[i];
+        for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k)
+          pair_contact(s, i, position, s.neighbors.entries()[k], g, pp, history_dt, largest, s.pair_forces[k]);
       }
-    };
+    }
+#pragma omp for schedule(dynamic)
+    for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
+      LargestOverlap& largest = s.chunk_overlaps[chunk].fixed = {};
+      for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
+        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+        add_pair_forces(s, i, f, t);
+        fixed_contacts(s, i, g, pw, pb, history_dt, largest, f, t);
+        s.f[i] = f;
+        s.t[i] = t;
+      }
+    }
+#pragma omp single
+    {
+      // The first largest, pairs before the wall and the beads, as the sweep finds it.
+      LargestOverlap largest;
+      for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.pairs.body, c.pairs.xi);
+      for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.fixed.body, c.fixed.xi);
+      s.max_xi = largest.xi;
+      s.max_xi_body = largest.body;
+    }
+  }
 
+  // What accumulate_forces does on one thread.
+  static void sweep(SimulationState& s, double history_dt) {
+    const Geometry g = s.geometry;
+    const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
+    LargestOverlap pairs, fixed;
     auto& entries = s.neighbors.entries();
-    for (int i = 0; i < n_bodies; ++i) {
-      const Eigen::Vector3d xi_position = s.x[i];
+    for (int i = 0, n = static_cast<int>(s.x.size()); i < n; ++i) {
+      const Eigen::Vector3d position = s.x[i];
       for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
         NeighborList::Entry& e = entries[k];
-        double xi;
-        Eigen::Vector3d n;
-        if (!sphere_overlap(xi_position, s.x[e.j], 2.0 * g.radius, g.length, xi, n)) {
-          if (e.touching) e.touching = false;  // contact lost: its history goes
-          continue;
-        }
-        track_overlap(i, xi);
-        const double lever = g.radius - 0.5 * xi;
-        Eigen::Vector3d spin = Eigen::Vector3d::Zero();
-        if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
-        const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(
-            pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
-        s.f[i] += c.total;
-        s.f[e.j] -= c.total;
+        PairForce c;
+        if (!pair_contact(s, i, position, e, g, pp, history_dt, pairs, c)) continue;
+        s.f[i] += c.force;
+        s.f[e.j] -= c.force;
         if constexpr (Tangential::enabled) {
-          const Eigen::Vector3d torque = -lever * n.cross(c.tangential);
-          s.t[i] += torque;
-          s.t[e.j] += torque;
+          s.t[i] += c.torque;
+          s.t[e.j] += c.torque;
         }
       }
     }
+    for (int i = 0, n = static_cast<int>(s.x.size()); i < n; ++i)
+      fixed_contacts(s, i, g, pw, pb, history_dt, fixed, s.f[i], s.t[i]);
+    if (fixed.xi > pairs.xi) pairs = fixed;
+    s.max_xi = pairs.xi;
+    s.max_xi_body = pairs.body;
+  }
 
-    for (int i = 0; i < n_bodies; ++i) {
-      double xi;
-      Eigen::Vector3d n;
-      WallContact& wall = s.wall_contacts[i];
-      if (wall_overlap(s.x[i], g, xi, n)) {
-        track_overlap(i, xi);
-        apply_fixed_partner(s, i, g, pw, xi, n, current_history(wall.touching, wall.shear), history_dt);
-      } else if (wall.touching) {
-        wall.touching = false;
-      }
-      if constexpr (M::beads) bead_contacts(s, i, g, pb, history_dt, track_overlap);
+  // The contact of pair e of body i (at `position`) into `out` (the force on i, the torque on each), or
+  // false when they do not touch, and then its history goes. The caller's copies of the constants and
+  // the position, which writes to forces (doubles too) cannot make the compiler reload.
+  [[gnu::always_inline]] static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position,
+                                                  NeighborList::Entry& e, const Geometry& g, const ContactParams& pp,
+                                                  double history_dt, LargestOverlap& largest, PairForce& out) {
+    double xi;
+    Eigen::Vector3d n;
+    if (!sphere_overlap(position, s.x[e.j], 2.0 * g.radius, g.length, xi, n)) {
+      if (e.touching) e.touching = false;
+      return false;
     }
-    s.max_xi = max_xi;
-    s.max_xi_body = max_xi_body;
+    largest.add(i, xi);
+    const double lever = g.radius - 0.5 * xi;
+    Eigen::Vector3d spin = Eigen::Vector3d::Zero();
+    if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
+    const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(
+        pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
+    out.force = c.total;
+    if constexpr (Tangential::enabled) out.torque = -lever * n.cross(c.tangential);
+    return true;
+  }
+
+  // A team's sum of the kept pair forces on body i, in the sweep's order.
+  static void add_pair_forces(const SimulationState& s, int i, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+    const auto& entries = s.neighbors.entries();
+    const auto& partners = s.neighbors.partner_entries();
+    for (int p = s.neighbors.partner_begin(i), end = s.neighbors.partner_begin(i + 1); p < end; ++p) {
+      const int k = partners[p];
+      if (!entries[k].touching) continue;
+      f -= s.pair_forces[k].force;
+      if constexpr (Tangential::enabled) t += s.pair_forces[k].torque;
+    }
+    for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
+      if (!entries[k].touching) continue;
+      f += s.pair_forces[k].force;
+      if constexpr (Tangential::enabled) t += s.pair_forces[k].torque;
+    }
+  }
+
+  // Body i's contacts with the wall and the beads, added to f and t.
+  [[gnu::always_inline]] static void fixed_contacts(SimulationState& s, int i, const Geometry& g,
+                                                    const ContactParams& pw, const ContactParams& pb, double history_dt,
+                                                    LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+    double xi;
+    Eigen::Vector3d n;
+    WallContact& wall = s.wall_contacts[i];
+    if (wall_overlap(s.x[i], g, xi, n)) {
+      largest.add(i, xi);
+      apply_fixed_partner(s, i, g, pw, xi, n, current_history(wall.touching, wall.shear), history_dt, f, t);
+    } else if (wall.touching) {
+      wall.touching = false;
+    }
+    if constexpr (M::beads) bead_contacts(s, i, g, pb, history_dt, largest, f, t);
+  }
+
+  static int chunk_begin(std::size_t chunk) { return static_cast<int>(chunk * kChunkBodies); }
+  static int chunk_end(const SimulationState& s, std::size_t chunk) {
+    return static_cast<int>(std::min(s.x.size(), (chunk + 1) * kChunkBodies));
   }
 
   // The elastic energy of every contact at the current positions, J.
@@ -113,20 +191,21 @@ struct ContactKernel {
   }
 
   // A contact with a partner of infinite mass at rest (the wall or a bead).
-  [[gnu::always_inline]] static void apply_fixed_partner(SimulationState& s, int i, const Geometry& g,
+  // Adds its force and torque on body i to f and t.
+  [[gnu::always_inline]] static void apply_fixed_partner(const SimulationState& s, int i, const Geometry& g,
                                                          const ContactParams& p, double xi, const Eigen::Vector3d& n,
-                                                         Eigen::Vector3d& shear, double history_dt) {
+                                                         Eigen::Vector3d& shear, double history_dt, Eigen::Vector3d& f,
+                                                         Eigen::Vector3d& t) {
     const double lever = g.radius - 0.5 * xi;
     Eigen::Vector3d spin = Eigen::Vector3d::Zero();
     if constexpr (Tangential::enabled) spin = lever * s.w[i];
     const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(p, n, xi, s.v[i], spin, shear, history_dt);
-    s.f[i] += c.total;
-    if constexpr (Tangential::enabled) s.t[i] -= lever * n.cross(c.tangential);
+    f += c.total;
+    if constexpr (Tangential::enabled) t -= lever * n.cross(c.tangential);
   }
 
-  template <class Track>
-  static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb,
-                            double history_dt, Track& track_overlap) {
+  static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
+                            LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
     const Eigen::Vector3d p = s.x[i];
     BeadList& list = s.bead_lists[i];
     if (!near_beads(p, g)) {
@@ -145,9 +224,9 @@ struct ContactKernel {
         if (e.touching) e.touching = false;
         continue;
       }
-      track_overlap(i, xi);
+      largest.add(i, xi);
       list.touching = true;
-      apply_fixed_partner(s, i, g, pb, xi, n, current_history(e.touching, e.shear), history_dt);
+      apply_fixed_partner(s, i, g, pb, xi, n, current_history(e.touching, e.shear), history_dt, f, t);
     }
   }
 
@@ -159,7 +238,8 @@ struct ContactKernel {
   // The beads within contact distance plus the skin, keeping the history of those still listed.
   static void rebuild_bead_list(SimulationState& s, int i, const Geometry& g) {
     BeadList& list = s.bead_lists[i];
-    std::swap(list.entries, s.bead_scratch);
+    std::vector<NeighborList::Entry>& scratch = s.bead_scratch[omp_get_thread_num()];
+    std::swap(list.entries, scratch);
     list.entries.clear();
     const Eigen::Vector3d p = s.x[i];
     const double cutoff = g.radius + g.bead_radius + g.skin;
@@ -168,7 +248,7 @@ struct ContactKernel {
       d.z() = wrap_axial(d.z(), g.length);
       if (d.squaredNorm() >= cutoff * cutoff) return;
       NeighborList::Entry entry{id, false, Eigen::Vector3d::Zero()};
-      for (const NeighborList::Entry& old : s.bead_scratch)
+      for (const NeighborList::Entry& old : scratch)
         if (old.j == id) entry = old;
       list.entries.push_back(entry);
     });

@@ -2,7 +2,9 @@
 // Velocity Verlet for a kernel: the kicks, the drift with the periodic wrap and the neighbour-list
 // check, and the step loop around the force evaluation. Internal to the core.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
+#include <exception>
 
 #include "dem/contact_kernels.h"
 #include "dem/guards.h"
@@ -19,16 +21,26 @@ struct VelocityVerlet {
   // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
   // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
   // evaluation, with the second half kick left to the next call (or to synchronise()).
+  // One team of s.threads threads runs the whole call: the loops below share their bodies out, and
+  // what is done once per step (the checks, a neighbour rebuild) one thread does while the rest wait.
   static void advance(SimulationState& s, std::int64_t steps) {
     if (steps <= 0) return;
-    kick_and_drift(s, s.half_step ? s.dt : 0.5 * s.dt);
+    s.size_scratch();
+    const double first_kick = s.half_step ? s.dt : 0.5 * s.dt;
     s.half_step = true;
     s.synchronised_valid = false;
-    for (std::int64_t step = 0; step < steps; ++step) {
-      Forces::accumulate_forces(s, s.dt);
-      check_overlap(s);
-      if (step + 1 < steps) kick_and_drift(s, s.dt);
+    std::exception_ptr failure;  // an exception may not leave its thread's part of the team
+#pragma omp parallel num_threads(s.threads)
+    {
+      kick_and_drift(s, first_kick, failure);
+      for (std::int64_t step = 0; step < steps && !failure; ++step) {
+        Forces::accumulate_forces(s, s.dt);
+#pragma omp single
+        once(failure, [&] { check_overlap(s); });
+        if (!failure && step + 1 < steps) kick_and_drift(s, s.dt, failure);
+      }
     }
+    if (failure) std::rethrow_exception(failure);
   }
 
   static void synchronise(SimulationState& s) {
@@ -71,35 +83,61 @@ struct VelocityVerlet {
     for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, k);
   }
 
-  // Kicks by tau, moves the bodies one step, clears the forces for the next evaluation and checks
-  // the neighbour list, all in one pass.
-  static void kick_and_drift(SimulationState& s, double tau) {
+  // What one thread does for the team, with its exception kept for after the team's end.
+  template <class Work>
+  static void once(std::exception_ptr& failure, Work work) {
+    try {
+      work();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  }
+
+  // Kicks by tau, moves the bodies one step, clears the forces for the next evaluation and checks the
+  // neighbour list, in one pass over the bodies; then one thread sums the chunks' checks and rebuilds
+  // the list if it must.
+  static void kick_and_drift(SimulationState& s, double tau, std::exception_ptr& failure) {
     const Kick k(s, tau);
     const double dt = s.dt, length = s.geometry.length;
     const std::size_t n = s.x.size();
-    NeighborList::DriftCheck drift_check = s.neighbors.start();
-    Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      kick_body(s, i, k);
-      Eigen::Vector3d& x = s.x[i];
-      x += dt * s.v[i];
-      if constexpr (M::gravity) sum_v += s.v[i];
-      if (x.z() >= length) {
-        x.z() -= length;
-        ++s.image[i];
-      } else if (x.z() < 0) {
-        x.z() += length;
-        if (x.z() >= length) x.z() = 0;  // -tiny + L rounds to L
-        --s.image[i];
+    const NeighborList::DriftCheck start = s.neighbors.start();
+#pragma omp for schedule(static)
+    for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
+      NeighborList::DriftCheck drift_check = start;
+      Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
+      for (std::size_t i = chunk * kChunkBodies, end = std::min(n, i + kChunkBodies); i < end; ++i) {
+        kick_body(s, i, k);
+        Eigen::Vector3d& x = s.x[i];
+        x += dt * s.v[i];
+        if constexpr (M::gravity) sum_v += s.v[i];
+        if (x.z() >= length) {
+          x.z() -= length;
+          ++s.image[i];
+        } else if (x.z() < 0) {
+          x.z() += length;
+          if (x.z() >= length) x.z() = 0;  // -tiny + L rounds to L
+          --s.image[i];
+        }
+        s.f[i].setZero();
+        if constexpr (kRotation) s.t[i].setZero();
+        drift_check.add(s.neighbors.displacement(i, x, s.image[i]));
       }
-      s.f[i].setZero();
-      if constexpr (kRotation) s.t[i].setZero();
-      drift_check.add(s.neighbors.displacement(i, x, s.image[i]));
+      s.chunk_drift[chunk] = drift_check;
+      if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
     }
-    if constexpr (M::gravity) s.gravity_displacement += s.gravity.dot(sum_v) * dt;
-    ++s.step;
-    check_positions(s, drift_check);
-    if (s.neighbors.needs_rebuild(drift_check)) s.neighbors.build(s.x, s.image);
+#pragma omp single
+    once(failure, [&] {
+      NeighborList::DriftCheck drift_check = s.chunk_drift[0];
+      for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
+      if constexpr (M::gravity) {
+        Eigen::Vector3d sum_v = s.chunk_velocity[0];
+        for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_velocity[chunk];
+        s.gravity_displacement += s.gravity.dot(sum_v) * dt;
+      }
+      ++s.step;
+      check_positions(s, drift_check);
+      if (s.neighbors.needs_rebuild(drift_check)) s.build_neighbors();
+    });
   }
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 // Verlet neighbour list with a skin, built through a cell grid, periodic in z. Each pair is listed
 // once (j > i) and carries its tangential history, which survives rebuilds while the pair stays listed.
+// Each body also knows the entries that list it as j, so that it can sum its own forces (threads).
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -41,13 +42,21 @@ class NeighborList {
       sum_ += displacement;
       ++count_;
     }
+    // Takes in the bodies `other` checked: the larger deviation, the sums added.
+    void merge(const DriftCheck& other) {
+      max_deviation_sq_ = std::max(max_deviation_sq_, other.max_deviation_sq_);
+      sum_ += other.sum_;
+      count_ += other.count_;
+    }
     // NaN and Inf propagate into the sum, not through std::max.
     bool finite() const { return sum_.allFinite(); }
+    // A check of no body yet, for storage.
+    DriftCheck() = default;
 
    private:
     friend class NeighborList;
     explicit DriftCheck(const Eigen::Vector3d& centre) : centre_(centre) {}
-    Eigen::Vector3d centre_, sum_ = Eigen::Vector3d::Zero();
+    Eigen::Vector3d centre_ = Eigen::Vector3d::Zero(), sum_ = Eigen::Vector3d::Zero();
     double max_deviation_sq_ = 0;
     std::size_t count_ = 0;
   };
@@ -68,6 +77,10 @@ class NeighborList {
   int begin(std::size_t i) const { return offsets_[i]; }
   std::vector<Entry>& entries() { return entries_; }
   const std::vector<Entry>& entries() const { return entries_; }
+  // Indices into entries() of the pairs that list body j as their j, by ascending first body:
+  // partner_entries()[partner_begin(j) .. partner_begin(j + 1)).
+  int partner_begin(std::size_t j) const { return partner_offsets_[j]; }
+  const std::vector<int>& partner_entries() const { return partner_entries_; }
   std::int64_t builds() const { return builds_; }
   // Cells of the grid of the last build: bounded by the bodies (dem/cell_grid.h), not the pipe's volume.
   std::size_t cells() const { return static_cast<std::size_t>(nxy_) * nxy_ * nz_; }
@@ -89,6 +102,8 @@ class NeighborList {
   // Cells at least the cutoff wide, as many as `bodies` bodies need.
   void size_cells(std::size_t bodies);
   std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
+  // partner_offsets_ and partner_entries_ from entries_.
+  void index_partners();
   std::size_t cell_index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z) * nxy_ + y) * nxy_ + x;
   }
@@ -99,6 +114,7 @@ class NeighborList {
   std::vector<int> z_offsets_;  // distinct neighbouring z layers (fewer than 3 when the pipe is short)
   std::vector<int> offsets_;
   std::vector<Entry> entries_;
+  std::vector<int> partner_offsets_, partner_entries_;
   std::vector<Eigen::Vector3d> reference_;  // unwrapped positions at the last build
   Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();       // mean displacement at the last check
   Eigen::Vector3d drift_step_ = Eigen::Vector3d::Zero();  // its change over the last check

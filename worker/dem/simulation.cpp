@@ -147,9 +147,28 @@ void Simulation::set_wall(const WallGeometry& wall) {
   if (s.kernel) s.kernel->synchronise(s);
   install_wall(wall);
   for (BeadList& list : s.bead_lists) list = BeadList{};  // bead k of another texture is another bead
-  s.neighbors.build(s.x, s.image);
+  s.build_neighbors();
   s.kernel->compute_forces(s, 0.0);
 }
+
+void SimulationState::build_neighbors() {
+  neighbors.build(x, image);
+  pair_forces.resize(neighbors.entries().size());
+}
+
+void SimulationState::size_scratch() {
+  pair_forces.resize(neighbors.entries().size());
+  chunk_overlaps.resize(chunks());
+  chunk_drift.resize(chunks());
+  chunk_velocity.resize(chunks());
+  bead_scratch.resize(threads);
+}
+
+void Simulation::set_threads(int threads) {
+  if (threads < 1) throw ConfigError("threads is " + std::to_string(threads) + ": at least 1");
+  state_->threads = threads;
+}
+int Simulation::threads() const { return state_->threads; }
 
 const Effects& Simulation::effects() const { return state_->effects; }
 const WallGeometry& Simulation::wall() const { return state_->wall; }

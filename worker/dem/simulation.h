@@ -104,6 +104,10 @@ class Simulation {
 
   SavedState save_state() const;
 
+  // Threads that advance() runs on (1 unless set): the trajectory is the same to the bit for any number.
+  void set_threads(int threads);
+  int threads() const;
+
   // Advances by `steps` velocity-Verlet steps. Throws InstabilityError on NaN/Inf or an overlap beyond
   // scene.max_overlap.
   void advance(std::int64_t steps);

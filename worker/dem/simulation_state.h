@@ -23,6 +23,34 @@ struct Geometry {
   double length = 0, radius = 0, wall_radius = 0, bead_radius = 0, skin = 0;
 };
 
+// Bodies are handed to threads in chunks of this many. Sums over bodies (the neighbour list's drift,
+// gravity's work) are summed within each chunk and then chunk by chunk, so that the number of threads
+// changes no bit of a run.
+inline constexpr std::size_t kChunkBodies = 64;
+
+// The largest overlap seen and its body: the first of equals.
+struct LargestOverlap {
+  double xi = 0;  // m
+  long body = -1;
+  void add(long i, double overlap) {
+    if (overlap > xi) {
+      xi = overlap;
+      body = i;
+    }
+  }
+};
+
+// A chunk's largest overlaps: of its pairs, and of its bodies with the wall and the beads.
+struct ChunkOverlaps {
+  LargestOverlap pairs, fixed;
+};
+
+// A contact's force on the first body of its pair and the torque on each, from the pair loop to the
+// bodies' own sums.
+struct PairForce {
+  Eigen::Vector3d force, torque;
+};
+
 struct SimulationState {
   std::vector<Eigen::Vector3d> x, v, w, f, t;
   // Between calls to advance() v and w are the leapfrog's half-step velocities and f, t the forces
@@ -43,7 +71,13 @@ struct SimulationState {
   NeighborList neighbors;
   std::vector<WallContact> wall_contacts;
   std::vector<BeadList> bead_lists;
-  std::vector<NeighborList::Entry> bead_scratch;  // the list being replaced, reused between rebuilds
+  // Per thread: the bead list being replaced, reused between rebuilds.
+  std::vector<std::vector<NeighborList::Entry>> bead_scratch;
+  int threads = 1;
+  std::vector<PairForce> pair_forces;  // one per neighbour-list entry
+  std::vector<ChunkOverlaps> chunk_overlaps;
+  std::vector<NeighborList::DriftCheck> chunk_drift;
+  std::vector<Eigen::Vector3d> chunk_velocity;  // each chunk's sum of v, for gravity's work
   Effects effects;
   std::unique_ptr<Kernel> kernel;
   std::int64_t step = 0;
@@ -52,6 +86,10 @@ struct SimulationState {
   long max_xi_body = -1;
 
   double time() const { return step * dt; }
+  std::size_t chunks() const { return (x.size() + kChunkBodies - 1) / kChunkBodies; }
+  // Rebuilds the neighbour list, and sizes what the loops keep per entry, chunk and thread.
+  void build_neighbors();
+  void size_scratch();
 };
 
 // The constants of contacts with the beads of `wall` (none without beads): derive() reports them for

@@ -55,9 +55,9 @@ v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
 }  // namespace
 
 JobAttempt::JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
-                       std::chrono::seconds checkpoint_interval, std::ostream& log)
+                       std::chrono::seconds checkpoint_interval, int threads, std::ostream& log)
     : connection_(connection), assignment_(std::move(assignment)), work_dir_(std::move(work_dir)), log_(log),
-      checkpoint_interval_(checkpoint_interval) {}
+      checkpoint_interval_(checkpoint_interval), threads_(threads) {}
 
 void JobAttempt::log(const std::string& line) {
   static std::mutex log_mutex;  // attempts on several threads share the log
@@ -382,6 +382,7 @@ bool JobAttempt::run_and_upload(const Files& files) {
   options.monitor = this;
   options.pauses = this;
   options.checkpoint = files.checkpoint;
+  options.threads = threads_;
   if (resuming) options.resume = files.resume;
 
   v1::UploadEnd end;

@@ -21,9 +21,10 @@ namespace pipeflow::worker {
 
 class JobAttempt : public RunMonitor, public RunPauses {
  public:
-  // checkpoint_interval: wall time between periodic checkpoints (0: only when stopped by a signal).
+  // checkpoint_interval: wall time between periodic checkpoints (0: only when stopped by a signal);
+  // threads: the core's for the run.
   JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
-             std::chrono::seconds checkpoint_interval, std::ostream& log);
+             std::chrono::seconds checkpoint_interval, int threads, std::ostream& log);
   // Runs the job and uploads its outcome, or hands it back when a stop signal came (returns false);
   // never throws (what goes wrong is the job's failure or logged).
   bool execute();
@@ -73,6 +74,7 @@ class JobAttempt : public RunMonitor, public RunPauses {
   std::uint64_t rows_acknowledged_ = 0;  // the server has taken every sample below this
   bool rows_dropped_ = false;            // logged once
   const std::chrono::seconds checkpoint_interval_;
+  const int threads_;
   std::chrono::steady_clock::time_point next_checkpoint_;
   Action last_action_ = Action::go_on;
   std::filesystem::path checkpoint_file_;

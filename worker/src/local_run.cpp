@@ -1,5 +1,6 @@
 #include "local_run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -70,6 +71,10 @@ std::filesystem::path partial_output_path(const std::filesystem::path& output) {
   return runfile::H5mdWriter::partial_path_for(output);
 }
 
+int useful_threads(int threads, std::size_t bodies) {
+  return static_cast<int>(std::clamp<std::size_t>(bodies / kMinBodiesPerThread, 1, std::max(threads, 1)));
+}
+
 std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const LocalRunOptions& options) {
   std::optional<runfile::RunCheckpoint> resumed;
   if (options.resume) {
@@ -86,6 +91,7 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
     throw scene::SceneError("particles", e.what());
   }
   dem::Simulation& sim = *constructed;
+  sim.set_threads(useful_threads(options.threads, sim.size()));
   const dem::Derived& derived = sim.derived();
   const runfile::RunDescription description = describe(scene);
 
@@ -157,6 +163,7 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
   s.set_steps(sim.step());
   s.set_simulated_time(sim.time());
   s.set_wall_time(total_wall_time);
+  s.set_threads(static_cast<std::uint32_t>(sim.threads()));
   s.set_particle_steps_per_second(total_wall_time > 0 ? static_cast<double>(s.particles()) *
                                                             static_cast<double>(s.steps()) / total_wall_time
                                                       : 0);

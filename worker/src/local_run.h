@@ -53,7 +53,14 @@ struct LocalRunOptions {
   std::ostream* log = nullptr;                      // progress bar and notes (stderr), or none
   bool interactive = false;                         // log is a terminal: redraw the bar in place
   RunMonitor* monitor = nullptr;                    // or none
+  int threads = 1;  // at most, for the core (useful_threads); the result is the same for any number
 };
+
+// A team of threads waits for its slowest at a few barriers per step, microseconds each: below about this
+// many bodies per thread a thread costs more than it gains.
+inline constexpr std::size_t kMinBodiesPerThread = 1000;
+// The threads a run of `bodies` bodies uses when `threads` are allowed.
+int useful_threads(int threads, std::size_t bodies);
 
 // Writes options.output (and options.save_scene) and returns the summary; returns nothing when the run
 // paused (RunPauses::Action::pause), its state then in options.checkpoint and no output written.

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "common/exit_codes.h"
+#include "common/usable_cores.h"
 #include "local_run.h"
 #include "runfile/checkpoint.h"
 #include "scene/scene_file.h"
@@ -26,6 +27,7 @@ struct RunOptions {
   std::string save_state;  // default: the output's name with .state.h5
   std::string resume;
   std::optional<double> stop_at;
+  int threads = usable_cores();
 };
 
 // A run cannot be interrupted mid-step, so stops wait for the next pause point.
@@ -80,6 +82,7 @@ int run_scene(const RunOptions& options) {
   run.origin = options.resume.empty() ? options.scene : options.resume;
   run.log = &std::cerr;
   run.interactive = isatty(STDERR_FILENO) != 0;
+  run.threads = options.threads;
   install_stop_signals();
   const std::optional<v1::RunSummary> summary = run_local(*prepared, run);
   if (!summary) {
@@ -113,6 +116,11 @@ void add_run_command(CLI::App& app) {
   run->add_option("--out", options->output,
                   "HDF5 output file (default: the scene's name with .h5; resuming NAME.state.h5: NAME.h5)");
   run->add_flag("--json", options->json, "Print the summary as JSON");
+  run->add_option("--threads", options->threads,
+                  "Threads to run on (default: the cores this process may use); the result is the same to the bit "
+                  "for any number")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
   run->add_option("--save-state", options->save_state,
                   "Where a stopped run saves its exact state, a checkpoint (default: the output's name with "
                   ".state.h5)");

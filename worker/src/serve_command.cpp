@@ -28,6 +28,7 @@ constexpr auto kClaimTimeout = std::chrono::seconds(35);  // the server answers 
 struct ServeOptions {
   ConnectionOptions connection;
   int threads = 1;
+  int threads_per_job = 1;               // threads / threads_per_job jobs run at once
   std::optional<double> exit_when_idle;  // s
   std::optional<std::int64_t> max_jobs;
   double checkpoint_interval = 300;      // s
@@ -110,7 +111,7 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
   v1::ClaimRequest request;
   request.set_worker_id(id);
   request.set_code_version(std::string(code_identity()));
-  request.set_threads(1);
+  request.set_threads(options.threads_per_job);
   bool reported_unreachable = false;
   auto idle_since = std::chrono::steady_clock::now();
   const auto idle_limit = std::chrono::duration<double>(options.exit_when_idle.value_or(0));
@@ -141,7 +142,8 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
       pause = std::chrono::seconds(1);
       if (response.has_assignment()) {
         const auto interval = std::chrono::seconds(std::llround(options.checkpoint_interval));
-        if (!JobAttempt(connection, response.assignment(), work_dir, interval, std::cerr).execute()) {
+        if (!JobAttempt(connection, response.assignment(), work_dir, interval, options.threads_per_job, std::cerr)
+                 .execute()) {
           serving.stop();
           return;
         }
@@ -164,19 +166,24 @@ void serve(const ServeOptions& options) {
   }
   if (options.connection.address.empty())
     throw CLI::RequiredError("--server ADDRESS (or the environment variable PIPEFLOW_SERVER)");
+  if (options.threads % options.threads_per_job != 0)
+    throw CLI::ValidationError("--threads-per-job", std::to_string(options.threads_per_job) + " does not divide --threads " +
+                                                        std::to_string(options.threads));
   install_stop_signals();
   ServiceConnection connection(options.connection);
   const std::string id = worker_id();
   const std::filesystem::path temp_dir = std::filesystem::temp_directory_path();
   remove_dead_workers_directories(temp_dir);
   const std::filesystem::path work_dir = temp_dir / (std::string(kWorkDirPrefix) + std::to_string(getpid()));
+  const int jobs_at_once = options.threads / options.threads_per_job;
   std::cerr << "pipeflow-worker " << id << ": serving " << options.connection.address << " with " << options.threads
-            << (options.threads == 1 ? " thread" : " threads") << " (code " << code_identity() << ")" << std::endl;
+            << (options.threads == 1 ? " thread" : " threads") << ", " << jobs_at_once
+            << (jobs_at_once == 1 ? " job" : " jobs") << " at once (code " << code_identity() << ")" << std::endl;
   Serving serving(options);
   std::vector<std::thread> threads;
   std::exception_ptr refused;
   std::mutex refused_mutex;
-  for (int i = 0; i < options.threads; ++i) {
+  for (int i = 0; i < jobs_at_once; ++i) {
     threads.emplace_back([&] {
       try {
         run_jobs(connection, id, work_dir, options, serving);
@@ -210,7 +217,13 @@ void add_serve_command(CLI::App& app) {
                "exit at once)");
   serve_command->add_option("--server", options->connection.address, "The server's address, host:port")
       ->envname("PIPEFLOW_SERVER");
-  serve_command->add_option("--threads", options->threads, "Jobs to run at once, each on one thread")
+  serve_command->add_option("--threads", options->threads,
+                            "Threads to use: --threads / --threads-per-job jobs run at once")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  serve_command->add_option("--threads-per-job", options->threads_per_job,
+                            "Threads each job runs on (a divisor of --threads); the result is the same to the bit "
+                            "for any number")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   serve_command->add_option("--exit-when-idle", options->exit_when_idle,
