@@ -1,9 +1,10 @@
-// Particle-steps per second of the DEM core, single thread, through its own API (no worker, no I/O):
+// Particle-steps per second of the DEM core through its own API (no worker, no I/O), on one thread and
+// on each number of threads up to the cores it may use:
 // the benchmark scene of docs/physics.md and issue 2, Df = 3.5, Vf = 0.15 (N = 2297), L = 1 m, d = 1.2 mm,
 // without texture and with a helix of wavelength 25 mm, on the paper's model and on the stock
 // LIGGGHTS model that bench/compare_liggghts.sh compares against.
 //
-//   pipeflow_bench_core [--benchmark_filter=helix] [--benchmark_min_time=2]
+//   pipeflow_bench_core [--benchmark_filter=helix] [--benchmark_min_time=2] [--benchmark_repetitions=5]
 //
 // Each case starts from the random filling (v_z = 0), runs `kWarmup` steps untimed (the first
 // neighbour build and the start of the fall), then times blocks of `kBlock` steps. The flow is still
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/usable_cores.h"
 #include "dem/scene_spec.h"
 #include "dem/simulation.h"
 
@@ -57,8 +59,10 @@ dem::SceneSpec bench_scene(bool helix, Model model) {
   return s;
 }
 
+// state.range(0): the threads the run uses.
 void BM_Steps(benchmark::State& state, bool helix, Model model) {
   dem::Simulation sim(bench_scene(helix, model));
+  sim.set_threads(static_cast<int>(state.range(0)));
   sim.advance(kWarmup);
   const auto rebuilds_before = sim.neighbor_rebuilds();
   std::int64_t steps = 0;
@@ -74,10 +78,16 @@ void BM_Steps(benchmark::State& state, bool helix, Model model) {
       static_cast<double>(steps) / std::max<std::int64_t>(1, sim.neighbor_rebuilds() - rebuilds_before);
 }
 
-BENCHMARK_CAPTURE(BM_Steps, no_texture/liggghts_model, false, Model::liggghts)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Steps, helix/liggghts_model, true, Model::liggghts)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Steps, no_texture/paper_model, false, Model::paper)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Steps, helix/paper_model, true, Model::paper)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Steps, no_texture/liggghts_model, false, Model::liggghts)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Steps, helix/liggghts_model, true, Model::liggghts)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Steps, no_texture/paper_model, false, Model::paper)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Steps, helix/paper_model, true, Model::paper)->Arg(1)->Unit(benchmark::kMillisecond);
+// The paper's model on 1, 2, ... threads, up to the cores this process may use: rates over wall time,
+// so that each one's ratio to the first is the speed-up (`--benchmark_filter=threads`).
+BENCHMARK_CAPTURE(BM_Steps, threads/helix/paper_model, true, Model::paper)
+    ->DenseRange(1, pipeflow::usable_cores())
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
