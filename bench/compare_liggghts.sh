@@ -171,7 +171,7 @@ steady_state() {  # steady_state CASE SCENE: prints the path of the cached stead
   if [ "$fresh" -eq 1 ] || [ ! -s "$state" ]; then
     echo "  [$name] running $scene to its steady state (cached as $state) ..." >&2
     local t0=$SECONDS
-    if ! "$worker" run "$scene" --save-scene "$state.tmp" --out "$cache/$name.h5" --json \
+    if ! "$worker" run "$scene" --threads 1 --save-scene "$state.tmp" --out "$cache/$name.h5" --json \
         >"$cache/$name.summary.json" \
         2>"$cache/$name.log"; then
       echo "compare_liggghts.sh: the steady-state run failed; see $cache/$name.log" >&2
@@ -233,7 +233,7 @@ for name in "${cases[@]}"; do
   best_pf=0 best_lg=0 cpu_pf=0 cpu_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
   for ((r = 1; r <= repeat; r++)); do
     if [ "$pipeflow" -eq 1 ]; then
-      if ! { time "$worker" run "$work/$run.scene" --out "$work/$run.h5" --json \
+      if ! { time "$worker" run "$work/$run.scene" --threads 1 --out "$work/$run.h5" --json \
           >"$work/$run.pipeflow.json" 2>"$work/$run.pipeflow.log"; } 2>"$work/$run.pipeflow.cpu"; then
         echo "compare_liggghts.sh: pipeflow failed; see $work/$run.pipeflow.log" >&2
         tail -n 5 "$work/$run.pipeflow.log" >&2
