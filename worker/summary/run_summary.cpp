@@ -52,7 +52,7 @@ std::string to_text(const v1::RunSummary& s) {
   row("simulated time", format("%.6g s", s.simulated_time()));
   row("wall time", format("%.3f s", s.wall_time()));
   row("particle-steps per second", format("%.4g", s.particle_steps_per_second()));
-  row("threads", format("%u", s.threads()));
+  row("threads", std::to_string(s.threads()));
   row("timestep", format("%.4g s", s.timestep()) + " (" + s.timestep_rule() + ")");
   if (s.samples() > 0) {
     row("statistics", std::to_string(s.samples()) + " samples from t = " + format("%.4g s", s.settle_time()));
