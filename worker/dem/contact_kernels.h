@@ -35,66 +35,76 @@ struct ContactKernel {
     s.size_scratch();
     std::fill(s.f.begin(), s.f.end(), Eigen::Vector3d::Zero());
     std::fill(s.t.begin(), s.t.end(), Eigen::Vector3d::Zero());
-    accumulate_forces(s, history_dt);
+    accumulate_forces(s, history_dt, [](std::size_t) {});
+    record_largest_overlap(s);
   }
 
   // The contact forces at the current positions into s.f and s.t, which are zero (the time loop clears
-  // them in its drift pass), and the largest overlap: a sweep over
-  // the pairs, then over the bodies for their wall and bead contacts. Called by every thread of a team
-  // (dem/integration.h), or by one thread alone. A thread alone adds each pair's force to both bodies as
-  // it goes. A team keeps each pair's force with the pair; then each body sums its own in the order the
-  // sweep adds them (first the pairs listing it second, by their first body, then its own by their
-  // second), so that the result is the same to the bit for any number of threads.
-  static void accumulate_forces(SimulationState& s, double history_dt) {
-    if (omp_get_num_threads() == 1) {
-      sweep(s, history_dt);
-      return;
-    }
+  // them as it drifts), and each chunk's largest overlaps: a sweep over the pairs, then over the bodies
+  // for their wall and bead contacts. Called by every thread of a team (dem/integration.h), or by one
+  // thread alone. A thread alone adds each pair's force to both bodies as it goes. A team keeps each
+  // pair's force with the pair; then each body sums its own in the order the sweep adds them (first the
+  // pairs listing it second, by their first body, then its own by their second), so that the result is
+  // the same to the bit for any number of threads. `then(chunk)` runs as soon as the forces on a chunk's
+  // bodies are complete, on the thread that completed them: the time loop kicks and drifts them there,
+  // in the same pass over the bodies.
+  template <class Then>
+  static void accumulate_forces(SimulationState& s, double history_dt, Then then) {
     const Geometry g = s.geometry;
     const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
+    const bool team = omp_get_num_threads() > 1;
+    if (team) {
 #pragma omp for schedule(dynamic)
-    for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
-      LargestOverlap& largest = s.chunk_overlaps[chunk].pairs = {};
-      for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
-        const Eigen::Vector3d position = s.x[i];
-        for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k)
-          pair_contact(s, i, position, s.neighbors.entries()[k], g, pp, history_dt, largest, s.pair_forces[k]);
+      for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
+        LargestOverlap& largest = s.chunk_overlaps[chunk].pairs = {};
+        for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
+          const Eigen::Vector3d position = s.x[i];
+          for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k)
+            pair_contact(s, i, position, s.neighbors.entries()[k], g, pp, history_dt, largest, s.pair_forces[k]);
+        }
       }
+    } else {
+      for (ChunkOverlaps& c : s.chunk_overlaps) c.pairs = {};
+      sweep_pairs(s, g, pp, history_dt, s.chunk_overlaps[0].pairs);
     }
 #pragma omp for schedule(dynamic)
     for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
       LargestOverlap& largest = s.chunk_overlaps[chunk].fixed = {};
       for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
+        if (!team) {
+          fixed_contacts(s, i, g, pw, pb, history_dt, largest, s.f[i], s.t[i]);
+          continue;
+        }
         Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
         add_pair_forces(s, i, f, t);
         fixed_contacts(s, i, g, pw, pb, history_dt, largest, f, t);
         s.f[i] = f;
         s.t[i] = t;
       }
-    }
-#pragma omp single
-    {
-      // The first largest, pairs before the wall and the beads, as the sweep finds it.
-      LargestOverlap largest;
-      for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.pairs.body, c.pairs.xi);
-      for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.fixed.body, c.fixed.xi);
-      s.max_xi = largest.xi;
-      s.max_xi_body = largest.body;
+      then(chunk);
     }
   }
 
-  // What accumulate_forces does on one thread.
-  static void sweep(SimulationState& s, double history_dt) {
-    const Geometry g = s.geometry;
-    const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
-    LargestOverlap pairs, fixed;
+  // The first largest overlap of the evaluation into s.max_xi, pairs before the wall and the beads, as a
+  // sweep finds it: by one thread, once the team's forces are all in.
+  static void record_largest_overlap(SimulationState& s) {
+    LargestOverlap largest;
+    for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.pairs.body, c.pairs.xi);
+    for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.fixed.body, c.fixed.xi);
+    s.max_xi = largest.xi;
+    s.max_xi_body = largest.body;
+  }
+
+  // One thread's pair loop, each pair's force added to both bodies.
+  static void sweep_pairs(SimulationState& s, const Geometry& g, const ContactParams& pp, double history_dt,
+                          LargestOverlap& largest) {
     auto& entries = s.neighbors.entries();
     for (int i = 0, n = static_cast<int>(s.x.size()); i < n; ++i) {
       const Eigen::Vector3d position = s.x[i];
       for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
         NeighborList::Entry& e = entries[k];
         PairForce c;
-        if (!pair_contact(s, i, position, e, g, pp, history_dt, pairs, c)) continue;
+        if (!pair_contact(s, i, position, e, g, pp, history_dt, largest, c)) continue;
         s.f[i] += c.force;
         s.f[e.j] -= c.force;
         if constexpr (Tangential::enabled) {
@@ -103,11 +113,6 @@ struct ContactKernel {
         }
       }
     }
-    for (int i = 0, n = static_cast<int>(s.x.size()); i < n; ++i)
-      fixed_contacts(s, i, g, pw, pb, history_dt, fixed, s.f[i], s.t[i]);
-    if (fixed.xi > pairs.xi) pairs = fixed;
-    s.max_xi = pairs.xi;
-    s.max_xi_body = pairs.body;
   }
 
   // The contact of pair e of body i (at `position`) into `out` (the force on i, the torque on each), or

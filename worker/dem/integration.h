@@ -19,10 +19,10 @@ struct VelocityVerlet {
   static constexpr bool kRotation = M::Tangential::enabled;
 
   // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
-  // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
-  // evaluation, with the second half kick left to the next call (or to synchronise()).
-  // One team of s.threads threads runs the whole call: the loops below share their bodies out, and
-  // what is done once per step (the checks, a neighbour rebuild) one thread does while the rest wait.
+  // full kick, fused with the next drift and with the force evaluation's pass over the bodies. A call
+  // ends after a force evaluation, with the second half kick left to the next call (or to synchronise()).
+  // One team of s.threads threads runs the whole call: the loops share their bodies out by chunks,
+  // and what is done once per step (the checks, a neighbour rebuild) one thread does while the rest wait.
   static void advance(SimulationState& s, std::int64_t steps) {
     if (steps <= 0) return;
     s.size_scratch();
@@ -32,12 +32,27 @@ struct VelocityVerlet {
     std::exception_ptr failure;  // an exception may not leave its thread's part of the team
 #pragma omp parallel num_threads(s.threads)
     {
-      kick_and_drift(s, first_kick, failure);
-      for (std::int64_t step = 0; step < steps && !failure; ++step) {
-        Forces::accumulate_forces(s, s.dt);
+      {
+        const Kick k(s, first_kick);
+        const NeighborList::DriftCheck start = s.neighbors.start();
+#pragma omp for schedule(static)
+        for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) kick_and_drift(s, chunk, k, start);
+      }
 #pragma omp single
-        once(failure, [&] { check_overlap(s); });
-        if (!failure && step + 1 < steps) kick_and_drift(s, s.dt, failure);
+      once(failure, [&] { finish_drift(s); });
+      const Kick k(s, s.dt);
+      for (std::int64_t step = 0; step < steps && !failure; ++step) {
+        const bool last = step + 1 == steps;
+        const NeighborList::DriftCheck start = s.neighbors.start();
+        Forces::accumulate_forces(s, s.dt, [&](std::size_t chunk) {
+          if (!last) kick_and_drift(s, chunk, k, start);
+        });
+#pragma omp single
+        once(failure, [&] {
+          Forces::record_largest_overlap(s);
+          check_overlap(s);
+          if (!last) finish_drift(s);
+        });
       }
     }
     if (failure) std::rethrow_exception(failure);
@@ -54,7 +69,7 @@ struct VelocityVerlet {
     s.w_synchronised = s.w;
     if (s.half_step) {
       const Kick k(s, 0.5 * s.dt);
-      for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, k, s.v_synchronised[i], s.w_synchronised[i]);
+      for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(k, s.f[i], s.t[i], s.v_synchronised[i], s.w_synchronised[i]);
     }
     s.synchronised_valid = true;
   }
@@ -68,19 +83,16 @@ struct VelocityVerlet {
         : per_force(tau * s.inv_mass), per_torque(tau * s.inv_inertia), gravity(tau * s.gravity) {}
   };
 
-  [[gnu::always_inline]] static void kick_body(const SimulationState& s, std::size_t i, const Kick& k,
+  [[gnu::always_inline]] static void kick_body(const Kick& k, const Eigen::Vector3d& f, const Eigen::Vector3d& t,
                                                Eigen::Vector3d& v, Eigen::Vector3d& w) {
-    v += k.per_force * s.f[i];
+    v += k.per_force * f;
     if constexpr (M::gravity) v += k.gravity;
-    if constexpr (kRotation) w += k.per_torque * s.t[i];
-  }
-  [[gnu::always_inline]] static void kick_body(SimulationState& s, std::size_t i, const Kick& k) {
-    kick_body(s, i, k, s.v[i], s.w[i]);
+    if constexpr (kRotation) w += k.per_torque * t;
   }
 
   static void kick(SimulationState& s, double tau) {
     const Kick k(s, tau);
-    for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(s, i, k);
+    for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(k, s.f[i], s.t[i], s.v[i], s.w[i]);
   }
 
   // What one thread does for the team, with its exception kept for after the team's end.
@@ -93,51 +105,53 @@ struct VelocityVerlet {
     }
   }
 
-  // Kicks by tau, moves the bodies one step, clears the forces for the next evaluation and checks the
-  // neighbour list, in one pass over the bodies; then one thread sums the chunks' checks and rebuilds
-  // the list if it must.
-  static void kick_and_drift(SimulationState& s, double tau, std::exception_ptr& failure) {
-    const Kick k(s, tau);
+  // Kicks the chunk's bodies by k, moves them one step, clears their forces for the next evaluation and
+  // checks their displacements for the neighbour list.
+  static void kick_and_drift(SimulationState& s, std::size_t chunk, const Kick& k, const NeighborList::DriftCheck& start) {
     const double dt = s.dt, length = s.geometry.length;
-    const std::size_t n = s.x.size();
-    const NeighborList::DriftCheck start = s.neighbors.start();
-#pragma omp for schedule(static)
-    for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
-      NeighborList::DriftCheck drift_check = start;
-      Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
-      for (std::size_t i = chunk * kChunkBodies, end = std::min(n, i + kChunkBodies); i < end; ++i) {
-        kick_body(s, i, k);
-        Eigen::Vector3d& x = s.x[i];
-        x += dt * s.v[i];
-        if constexpr (M::gravity) sum_v += s.v[i];
-        if (x.z() >= length) {
-          x.z() -= length;
-          ++s.image[i];
-        } else if (x.z() < 0) {
-          x.z() += length;
-          if (x.z() >= length) x.z() = 0;  // -tiny + L rounds to L
-          --s.image[i];
-        }
-        s.f[i].setZero();
-        if constexpr (kRotation) s.t[i].setZero();
-        drift_check.add(s.neighbors.displacement(i, x, s.image[i]));
+    // Through pointers marked __restrict: else every store of an Eigen packet, which may alias
+    // anything, made GCC reload the arrays' addresses and keep the sums on the stack.
+    Eigen::Vector3d* __restrict x = s.x.data();
+    Eigen::Vector3d* __restrict v = s.v.data();
+    Eigen::Vector3d* __restrict w = s.w.data();
+    Eigen::Vector3d* __restrict f = s.f.data();
+    Eigen::Vector3d* __restrict t = s.t.data();
+    int* __restrict image = s.image.data();
+    NeighborList::DriftCheck drift_check = start;
+    Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
+    for (std::size_t i = chunk * kChunkBodies, end = std::min(s.x.size(), i + kChunkBodies); i < end; ++i) {
+      kick_body(k, f[i], t[i], v[i], w[i]);
+      x[i] += dt * v[i];
+      if constexpr (M::gravity) sum_v += v[i];
+      if (x[i].z() >= length) {
+        x[i].z() -= length;
+        ++image[i];
+      } else if (x[i].z() < 0) {
+        x[i].z() += length;
+        if (x[i].z() >= length) x[i].z() = 0;  // -tiny + L rounds to L
+        --image[i];
       }
-      s.chunk_drift[chunk] = drift_check;
-      if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
+      f[i].setZero();
+      if constexpr (kRotation) t[i].setZero();
+      drift_check.add(s.neighbors.displacement(i, x[i], image[i]));
     }
-#pragma omp single
-    once(failure, [&] {
-      NeighborList::DriftCheck drift_check = s.chunk_drift[0];
-      for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
-      if constexpr (M::gravity) {
-        Eigen::Vector3d sum_v = s.chunk_velocity[0];
-        for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_velocity[chunk];
-        s.gravity_displacement += s.gravity.dot(sum_v) * dt;
-      }
-      ++s.step;
-      check_positions(s, drift_check);
-      if (s.neighbors.needs_rebuild(drift_check)) s.build_neighbors();
-    });
+    s.chunk_drift[chunk] = drift_check;
+    if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
+  }
+
+  // After every chunk has drifted, on one thread: the chunks' checks summed in order, the step counted,
+  // and the neighbour list rebuilt if it must be.
+  static void finish_drift(SimulationState& s) {
+    NeighborList::DriftCheck drift_check = s.chunk_drift[0];
+    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
+    if constexpr (M::gravity) {
+      Eigen::Vector3d sum_v = s.chunk_velocity[0];
+      for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_velocity[chunk];
+      s.gravity_displacement += s.gravity.dot(sum_v) * s.dt;
+    }
+    ++s.step;
+    check_positions(s, drift_check);
+    if (s.neighbors.needs_rebuild(drift_check)) s.build_neighbors();
   }
 };
 

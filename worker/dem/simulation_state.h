@@ -2,6 +2,7 @@
 // The state of one run behind Simulation's pointer: bodies, contacts, the wall and the kernel in use.
 // Internal to the core; the kernels (dem/contact_kernels.h, dem/integration.h) work on it.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -86,7 +87,7 @@ struct SimulationState {
   long max_xi_body = -1;
 
   double time() const { return step * dt; }
-  std::size_t chunks() const { return (x.size() + kChunkBodies - 1) / kChunkBodies; }
+  std::size_t chunks() const { return std::max<std::size_t>(1, (x.size() + kChunkBodies - 1) / kChunkBodies); }
   // Rebuilds the neighbour list, and sizes what the loops keep per entry, chunk and thread.
   void build_neighbors();
   void size_scratch();
