@@ -27,3 +27,8 @@ target_link_libraries(pipeflow_bench_job_store PRIVATE pipeflow_job_store benchm
 # The service's throughput with no-op jobs: Claim and Upload over gRPC against an in-process server.
 add_executable(pipeflow_bench_service bench_service.cpp)
 target_link_libraries(pipeflow_bench_service PRIVATE pipeflow_service pipeflow_common benchmark::benchmark)
+
+# The core's cost per particle-step, set-up time and memory from 1e3 to 1e6 spheres, in long and in wide
+# pipes; it draws its figure with the client's PLplot figures (pipeflow_client).
+add_executable(pipeflow_bench_scaling bench_scaling.cpp)
+target_link_libraries(pipeflow_bench_scaling PRIVATE pipeflow_dem pipeflow_client CLI11::CLI11)
