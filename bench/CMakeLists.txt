@@ -32,3 +32,12 @@ target_link_libraries(pipeflow_bench_service PRIVATE pipeflow_service pipeflow_c
 # pipes; it draws its figure with the client's PLplot figures (pipeflow_client).
 add_executable(pipeflow_bench_scaling bench_scaling.cpp)
 target_link_libraries(pipeflow_bench_scaling PRIVATE pipeflow_dem pipeflow_client CLI11::CLI11)
+
+# ns per particle-step with each physical effect switched off in turn, from the same state.
+add_executable(pipeflow_bench_effects bench_effects.cpp)
+target_link_libraries(pipeflow_bench_effects PRIVATE pipeflow_dem CLI11::CLI11)
+
+# ns per particle-step from saved states (a jammed packing against a flowing one), with their contacts
+# per sphere and steps per rebuild; it reads scenes as pipeflow-worker does (pipeflow_scene).
+add_executable(pipeflow_bench_states bench_states.cpp)
+target_link_libraries(pipeflow_bench_states PRIVATE pipeflow_scene CLI11::CLI11)

@@ -11,10 +11,7 @@
 // compare_liggghts.sh times the steady state.
 #include <benchmark/benchmark.h>
 
-#include <cmath>
-#include <numbers>
-
-#include "dem/scene_spec.h"
+#include "bench_scene.h"
 #include "dem/simulation.h"
 
 namespace {
@@ -27,33 +24,13 @@ constexpr std::int64_t kBlock = 200;
 enum class Model { paper, liggghts };
 
 dem::SceneSpec bench_scene(bool helix, Model model) {
-  dem::SceneSpec s;
-  s.seed = 1;
-  s.particle_diameter = 1.2e-3;
-  const double d = s.particle_diameter;
-  s.pipe_diameter = 3.5 * d;
-  s.pipe_length = 1.0;
-  // N = Vf pipe volume / sphere volume = 1.5 Vf Df^2 L / d.
-  s.count = static_cast<std::size_t>(std::lround(1.5 * 0.15 * 3.5 * 3.5 * s.pipe_length / d));
-  s.material.density = 2650;
-  s.material.young_modulus = 1e8;
-  s.material.poisson_ratio = 0.24;
-  s.material.friction = 0.5;
-  s.material.restitution = 0.5;
+  dem::SceneSpec s = pipeflow::bench::benchmark_scene();
   if (model == Model::liggghts) {
     s.material.normal_damping = dem::NormalDamping::constant_restitution;
     s.material.friction_cap = dem::FrictionCap::spring;
     s.material.normal_force_clip = false;  // LIGGGHTS' default `limitForce off`, as bench/liggghts/pipe.in
   }
-  if (helix) {
-    s.texture.kind = dem::TextureKind::helix;
-    s.texture.wavelength = 0.025;
-    s.texture.beads_per_wavelength = 44;
-    s.texture.bead_diameter_ratio = 0.1;
-  }
-  s.timestep = 6e-7;
-  s.gravity = 9.81;
-  s.duration = 10.0;  // only bounds the run; the benchmark advances step by step
+  if (helix) pipeflow::bench::add_helix(s);
   return s;
 }
 

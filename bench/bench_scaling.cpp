@@ -1,5 +1,5 @@
 // How the DEM core's cost grows with the number of spheres, single thread, through its own API: the
-// benchmark scene of bench_core (d = 1.2 mm, Vf = 0.15, smooth wall, paper's model, dt = 6e-7 s) in
+// benchmark scene (bench/bench_scene.h: d = 1.2 mm, Vf = 0.15, smooth wall, dt = 6e-7 s) in
 // two series of N = 1e3 .. 1e6 spheres (N = 1.5 Vf Df^2 L / d):
 //   long: Df = 3.5, L growing with N (1e6 spheres: L = 435 m);
 //   wide: L = 0.54 m, Df growing with N (1e6 spheres: Df = 99).
@@ -33,8 +33,8 @@
 #include <string>
 #include <vector>
 
+#include "bench_scene.h"
 #include "dem/placement.h"
-#include "dem/scene_spec.h"
 #include "dem/simulation.h"
 #include "figures.h"
 
@@ -42,8 +42,7 @@ namespace {
 
 namespace dem = pipeflow::dem;
 
-constexpr double kDiameter = 1.2e-3;  // m
-constexpr double kFill = 0.15;
+using pipeflow::bench::kDiameter;
 constexpr double kLongPipeDiameter = 3.5;  // in sphere diameters
 constexpr double kWidePipeLength = 0.54;   // m
 
@@ -58,31 +57,17 @@ struct Case {
 Case make_case(const std::string& series, double spheres) {
   Case c{series, spheres, kLongPipeDiameter, 0};
   if (series == "long") {
-    c.length = spheres * kDiameter / (1.5 * kFill * c.pipe_diameter * c.pipe_diameter);
+    c.length = spheres / pipeflow::bench::spheres_for(c.pipe_diameter, 1.0);
   } else {
     c.length = kWidePipeLength;
-    c.pipe_diameter = std::sqrt(spheres * kDiameter / (1.5 * kFill * c.length));
+    c.pipe_diameter = std::sqrt(spheres / pipeflow::bench::spheres_for(1.0, c.length));
   }
   return c;
 }
 
 dem::SceneSpec scene_of(const Case& c, double radial_speed) {
-  dem::SceneSpec s;
-  s.seed = 1;
-  s.particle_diameter = kDiameter;
-  s.pipe_diameter = c.pipe_diameter * kDiameter;
-  s.pipe_length = c.length;
-  s.count = static_cast<std::size_t>(
-      std::lround(1.5 * kFill * c.pipe_diameter * c.pipe_diameter * c.length / kDiameter));
+  dem::SceneSpec s = pipeflow::bench::benchmark_scene(c.pipe_diameter, c.length);
   s.radial_speed = radial_speed;
-  s.material.density = 2650;
-  s.material.young_modulus = 1e8;
-  s.material.poisson_ratio = 0.24;
-  s.material.friction = 0.5;
-  s.material.restitution = 0.5;
-  s.timestep = 6e-7;
-  s.gravity = 9.81;
-  s.duration = 10.0;  // only bounds the run; the benchmark advances step by step
   return s;
 }
 

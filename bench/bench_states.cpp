@@ -1,0 +1,125 @@
+// ns per particle-step of the DEM core from given states, single thread, beside what the state holds
+// that the cost follows: contacts per sphere (with spheres, the wall and beads) and steps per
+// neighbour-list rebuild. For a jammed packing against a flowing one of the same scene: save each
+// state with `pipeflow-worker run SCENE --set run.duration=T --save-scene STATE` and compare
+//
+//   pipeflow_bench_states FLOWING.scene JAMMED.scene [--steps 20000] [--repeat 3]
+//
+// Each state runs `--steps` steps after 1000 untimed ones (which start the tangential histories that a
+// saved scene does not keep), --repeat rounds of all states taking turns; the figures are medians, in
+// CPU time of this process, which a shared machine's load disturbs less than the wall clock.
+#include <time.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "dem/neighbor_list.h"
+#include "dem/simulation.h"
+#include "scene/scene_file.h"
+#include "scene/scene_preparation.h"
+
+namespace {
+
+namespace dem = pipeflow::dem;
+
+constexpr std::int64_t kSettleSteps = 1000;
+
+// Contacts per sphere at the current positions: each sphere pair counts for both spheres.
+struct Contacts {
+  double spheres = 0, wall = 0, beads = 0;
+};
+
+Contacts count_contacts(const dem::Simulation& sim) {
+  const auto& x = sim.positions();
+  const double d = sim.scene().particle_diameter, r = 0.5 * d, length = sim.scene().pipe_length;
+  const dem::WallGeometry& wall = sim.wall();
+  const double bead_reach = r + 0.5 * wall.bead_diameter;
+  Contacts c;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      Eigen::Vector3d gap = x[i] - x[j];
+      gap.z() = dem::wrap_axial(gap.z(), length);
+      if (gap.squaredNorm() < d * d) c.spheres += 2;
+    }
+    if (x[i].head<2>().norm() > 0.5 * wall.diameter - r) c.wall += 1;
+    for (const Eigen::Vector3d& b : wall.beads) {
+      Eigen::Vector3d gap = x[i] - b;
+      gap.z() = dem::wrap_axial(gap.z(), length);
+      if (gap.squaredNorm() < bead_reach * bead_reach) c.beads += 1;
+    }
+  }
+  const double n = static_cast<double>(x.size());
+  return {c.spheres / n, c.wall / n, c.beads / n};
+}
+
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+struct State {
+  std::string file;
+  pipeflow::scene::PreparedScene prepared;
+  std::vector<double> ns_per_particle_step;
+  std::int64_t rebuilds = 0;
+  Contacts contacts;
+  double mean_speed = 0;  // m/s, of |v| at the start of the timed steps
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ns per particle-step from given states, with their contacts per sphere and steps per rebuild"};
+  std::vector<std::string> files;
+  std::int64_t steps = 20000;
+  int repeat = 3;
+  app.add_option("states", files, "scene files, e.g. states written by pipeflow-worker --save-scene")->required();
+  app.add_option("--steps", steps, "timed steps of each state per round")->check(CLI::PositiveNumber);
+  app.add_option("--repeat", repeat, "rounds of all states; each figure is their median")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<State> states;
+  for (const std::string& file : files)
+    states.push_back({file, pipeflow::scene::prepare_scene(pipeflow::scene::read_scene_file(file)), {}, 0, {}, 0});
+
+  for (int round = 0; round < repeat; ++round)
+    for (State& s : states) {
+      dem::Simulation sim(s.prepared.spec, s.prepared.derived);
+      sim.advance(kSettleSteps);
+      if (round == 0) {
+        s.contacts = count_contacts(sim);
+        for (const Eigen::Vector3d& v : sim.velocities()) s.mean_speed += v.norm() / static_cast<double>(sim.size());
+      }
+      const std::int64_t rebuilds = sim.neighbor_rebuilds();
+      const double start = cpu_seconds();
+      sim.advance(steps);
+      s.ns_per_particle_step.push_back(1e9 * (cpu_seconds() - start) /
+                                       (static_cast<double>(steps) * static_cast<double>(sim.size())));
+      s.rebuilds = sim.neighbor_rebuilds() - rebuilds;
+    }
+
+  std::printf("%lld steps x %d rounds (median CPU time)\n", static_cast<long long>(steps), repeat);
+  std::printf("%-40s %7s %7s %10s %9s %9s %9s %10s\n", "state", "spheres", "beads", "ns/p-step", "c/sphere",
+              "wall c/s", "bead c/s", "steps/reb");
+  for (const State& s : states) {
+    char per_rebuild[32];
+    if (s.rebuilds > 0)
+      std::snprintf(per_rebuild, sizeof per_rebuild, "%.0f", static_cast<double>(steps) / static_cast<double>(s.rebuilds));
+    else
+      std::snprintf(per_rebuild, sizeof per_rebuild, ">%lld", static_cast<long long>(steps));
+    std::printf("%-40s %7zu %7zu %10.3g %9.2f %9.2f %9.2f %10s   <|v|> = %.3g m/s\n", s.file.c_str(),
+                s.prepared.derived.particles, s.prepared.derived.wall.beads.size(), median(s.ns_per_particle_step),
+                s.contacts.spheres, s.contacts.wall, s.contacts.beads, per_rebuild, s.mean_speed);
+  }
+  return 0;
+}
