@@ -9,20 +9,22 @@
 // its bodies (positions and velocities; the tangential histories start again from zero) become the
 // scene's bodies. Each variant then runs 200 untimed steps and --steps timed ones. The variants take
 // turns, --repeat rounds of all of them, so that a shared machine's load falls on all alike; each
-// figure is the median of its rounds.
+// figure is the median of its rounds, in CPU time.
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "bench_scene.h"
+#include "bench_timing.h"
 #include "dem/simulation.h"
 
 namespace {
 
 namespace dem = pipeflow::dem;
+using pipeflow::bench::cpu_seconds;
+using pipeflow::bench::median;
 
 constexpr std::int64_t kSettleSteps = 200;
 
@@ -66,12 +68,6 @@ dem::SceneSpec warmed_up(const dem::SceneSpec& scene, double warmup_time) {
   return warm;
 }
 
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,14 +93,14 @@ int main(int argc, char** argv) {
       dem::Simulation sim(warm, derived, v.effects);
       sim.advance(kSettleSteps);
       const std::int64_t rebuilds = sim.neighbor_rebuilds();
-      const auto start = std::chrono::steady_clock::now();
+      const double start = cpu_seconds();
       sim.advance(steps);
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double elapsed = cpu_seconds() - start;
       v.ns_per_particle_step.push_back(1e9 * elapsed / (static_cast<double>(steps) * static_cast<double>(sim.size())));
       v.rebuilds.push_back(static_cast<double>(sim.neighbor_rebuilds() - rebuilds));
     }
 
-  std::printf("%zu spheres, %zu beads, from t = %g s, %lld steps x %d rounds (median)\n", derived.particles,
+  std::printf("%zu spheres, %zu beads, from t = %g s, %lld steps x %d rounds (median CPU time)\n", derived.particles,
               derived.wall.beads.size(), warmup_time, static_cast<long long>(steps), repeat);
   std::printf("%-22s %10s %10s %8s %10s\n", "effects", "ns/p-step", "vs all on", "ratio", "rebuilds");
   const double all_on = median(variants.front().ns_per_particle_step);

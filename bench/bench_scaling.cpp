@@ -7,7 +7,7 @@
 //   pipeflow_bench_scaling [--series long,wide] [--sizes 1e3,1e4,1e5,1e6] [--order placed,sorted]
 //                          [--repeat 3] [--csv FILE] [--plot STEM]
 //
-// Each case runs in a child process of its own, so that its memory is measured from a clean heap: the
+// Times are CPU time of the process. Each case runs in a child process of its own, so that its memory is measured from a clean heap: the
 // resident memory the construction and the run add, per sphere, and the peak. Set-up is the
 // construction of the Simulation (the random placement, the first neighbour build and force
 // evaluation); the placement alone is timed beside it. The spheres start with radial velocities up to
@@ -23,7 +23,6 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -34,6 +33,7 @@
 #include <vector>
 
 #include "bench_scene.h"
+#include "bench_timing.h"
 #include "dem/placement.h"
 #include "dem/simulation.h"
 #include "figures.h"
@@ -102,9 +102,8 @@ Memory memory() {
 // Starts the peak resident memory again from the current one (Linux >= 4.0).
 void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+using pipeflow::bench::cpu_seconds;
+using pipeflow::bench::median;
 
 struct Budget {
   double particle_steps;
@@ -129,10 +128,10 @@ Result run_case(const Case& c, const Budget& budget, double radial_speed, bool s
   const dem::Derived derived = dem::derive(scene);
   Result r{c.series + (sorted ? "-sorted" : ""), c.pipe_diameter, c.length, scene.count};
   {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = cpu_seconds();
     auto bodies = dem::place_randomly(scene.count, derived.particle_radius, derived.startup_wall,
                                       scene.pipe_length, scene.radial_speed, scene.seed);
-    r.placement_s = seconds_since(start);
+    r.placement_s = cpu_seconds() - start;
     if (sorted) {
       sort_spatially(bodies, scene.pipe_diameter);
       scene.bodies = std::move(bodies);
@@ -141,17 +140,17 @@ Result run_case(const Case& c, const Budget& budget, double radial_speed, bool s
   malloc_trim(0);
   reset_peak();
   const Memory before = memory();
-  const auto start = std::chrono::steady_clock::now();
+  const double start = cpu_seconds();
   dem::Simulation sim(scene, derived);
-  r.setup_s = seconds_since(start);
+  r.setup_s = cpu_seconds() - start;
 
   sim.advance(budget.warmup);
   r.steps = std::clamp(static_cast<std::int64_t>(budget.particle_steps / static_cast<double>(sim.size())),
                        budget.min_steps, budget.max_steps);
   const std::int64_t rebuilds_before = sim.neighbor_rebuilds();
-  const auto timed = std::chrono::steady_clock::now();
+  const double timed = cpu_seconds();
   sim.advance(r.steps);
-  const double elapsed = seconds_since(timed);
+  const double elapsed = cpu_seconds() - timed;
   r.rebuilds = sim.neighbor_rebuilds() - rebuilds_before;
   r.ns_per_particle_step = 1e9 * elapsed / (static_cast<double>(r.steps) * static_cast<double>(sim.size()));
 
@@ -223,12 +222,6 @@ Result run_in_child(const Case& c, const Budget& budget, double radial_speed, bo
     throw std::runtime_error("the case " + c.series + " N = " + std::to_string(c.target) + " failed");
   row.pop_back();
   return parse_row(row);
-}
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 // The case run `repeat` times, each figure the median of the runs (steps and rebuilds do not vary).

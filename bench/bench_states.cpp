@@ -8,14 +8,13 @@
 // Each state runs `--steps` steps after 1000 untimed ones (which start the tangential histories that a
 // saved scene does not keep), --repeat rounds of all states taking turns; the figures are medians, in
 // CPU time of this process, which a shared machine's load disturbs less than the wall clock.
-#include <time.h>
-
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "bench_timing.h"
 #include "dem/neighbor_list.h"
 #include "dem/simulation.h"
 #include "scene/scene_file.h"
@@ -24,6 +23,8 @@
 namespace {
 
 namespace dem = pipeflow::dem;
+using pipeflow::bench::cpu_seconds;
+using pipeflow::bench::median;
 
 constexpr std::int64_t kSettleSteps = 1000;
 
@@ -53,18 +54,6 @@ Contacts count_contacts(const dem::Simulation& sim) {
   }
   const double n = static_cast<double>(x.size());
   return {c.spheres / n, c.wall / n, c.beads / n};
-}
-
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 struct State {
