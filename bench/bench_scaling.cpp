@@ -7,16 +7,16 @@
 //   pipeflow_bench_scaling [--series long,wide] [--sizes 1e3,1e4,1e5,1e6] [--order placed,sorted]
 //                          [--repeat 3] [--csv FILE] [--plot STEM]
 //
-// Times are CPU time of the process. Each case runs in a child process of its own, so that its memory is measured from a clean heap: the
-// resident memory the construction and the run add, per sphere, and the peak. Set-up is the
-// construction of the Simulation (the random placement, the first neighbour build and force
-// evaluation); the placement alone is timed beside it. The spheres start with radial velocities up to
+// Times are CPU time of the process. Each case runs in a child process of its own, so that its memory
+// is measured from a clean heap: the resident memory the construction and the run add, per sphere, and
+// the peak. Set-up is the construction of the Simulation (the random placement, the first neighbour
+// build and force evaluation); the placement alone is timed beside it. The spheres start with radial velocities up to
 // --radial-speed (0.5 m/s by default rather than the paper's 0.01 m/s), so that the neighbour list is
 // rebuilt within the few hundred steps that a million spheres allow; the run is then a dilute
 // granular gas starting to fall, the same state at every N, not the steady flow. With --order sorted
-// the core gets the same bodies sorted by cell: the pair loop then finds a body's neighbours close in
-// memory, which in placement order (random in space) it does not once the bodies outgrow the caches.
-#include <sys/resource.h>
+// the core gets the same bodies sorted by cell as the scene's bodies (its set-up then places nothing):
+// the pair loop then finds a body's neighbours close in memory, which in placement order (random in
+// space) it does not once the bodies outgrow the caches.
 #include <sys/wait.h>
 #include <unistd.h>
 

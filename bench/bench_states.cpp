@@ -28,9 +28,11 @@ using pipeflow::bench::median;
 
 constexpr std::int64_t kSettleSteps = 1000;
 
-// Contacts per sphere at the current positions: each sphere pair counts for both spheres.
+// Contacts per sphere at the current positions: each sphere pair counts for both spheres. `listed`:
+// pairs within the neighbour list's cutoff (contact distance plus skin), each counted once, as the
+// list holds them.
 struct Contacts {
-  double spheres = 0, wall = 0, beads = 0;
+  double spheres = 0, wall = 0, beads = 0, listed = 0;
 };
 
 Contacts count_contacts(const dem::Simulation& sim) {
@@ -38,12 +40,14 @@ Contacts count_contacts(const dem::Simulation& sim) {
   const double d = sim.scene().particle_diameter, r = 0.5 * d, length = sim.scene().pipe_length;
   const dem::WallGeometry& wall = sim.wall();
   const double bead_reach = r + 0.5 * wall.bead_diameter;
+  const double cutoff = d + sim.scene().neighbor_skin * d;
   Contacts c;
   for (std::size_t i = 0; i < x.size(); ++i) {
     for (std::size_t j = i + 1; j < x.size(); ++j) {
       Eigen::Vector3d gap = x[i] - x[j];
       gap.z() = dem::wrap_axial(gap.z(), length);
       if (gap.squaredNorm() < d * d) c.spheres += 2;
+      if (gap.squaredNorm() < cutoff * cutoff) c.listed += 1;
     }
     if (x[i].head<2>().norm() > 0.5 * wall.diameter - r) c.wall += 1;
     for (const Eigen::Vector3d& b : wall.beads) {
@@ -53,7 +57,7 @@ Contacts count_contacts(const dem::Simulation& sim) {
     }
   }
   const double n = static_cast<double>(x.size());
-  return {c.spheres / n, c.wall / n, c.beads / n};
+  return {c.spheres / n, c.wall / n, c.beads / n, c.listed / n};
 }
 
 struct State {
@@ -98,17 +102,17 @@ int main(int argc, char** argv) {
     }
 
   std::printf("%lld steps x %d rounds (median CPU time)\n", static_cast<long long>(steps), repeat);
-  std::printf("%-40s %7s %7s %10s %9s %9s %9s %10s\n", "state", "spheres", "beads", "ns/p-step", "c/sphere",
-              "wall c/s", "bead c/s", "steps/reb");
+  std::printf("%-40s %7s %7s %10s %9s %9s %9s %9s %10s\n", "state", "spheres", "beads", "ns/p-step", "c/sphere",
+              "wall c/s", "bead c/s", "listed/s", "steps/reb");
   for (const State& s : states) {
     char per_rebuild[32];
     if (s.rebuilds > 0)
       std::snprintf(per_rebuild, sizeof per_rebuild, "%.0f", static_cast<double>(steps) / static_cast<double>(s.rebuilds));
     else
       std::snprintf(per_rebuild, sizeof per_rebuild, ">%lld", static_cast<long long>(steps));
-    std::printf("%-40s %7zu %7zu %10.3g %9.2f %9.2f %9.2f %10s   <|v|> = %.3g m/s\n", s.file.c_str(),
+    std::printf("%-40s %7zu %7zu %10.3g %9.2f %9.2f %9.2f %9.2f %10s   <|v|> = %.3g m/s\n", s.file.c_str(),
                 s.prepared.derived.particles, s.prepared.derived.wall.beads.size(), median(s.ns_per_particle_step),
-                s.contacts.spheres, s.contacts.wall, s.contacts.beads, per_rebuild, s.mean_speed);
+                s.contacts.spheres, s.contacts.wall, s.contacts.beads, s.contacts.listed, per_rebuild, s.mean_speed);
   }
   return 0;
 }
