@@ -30,32 +30,39 @@ struct VelocityVerlet {
     s.half_step = true;
     s.synchronised_valid = false;
     std::exception_ptr failure;  // an exception may not leave its thread's part of the team
+    if (s.threads == 1) {
+      run_steps(s, steps, first_kick, failure);  // its constructs then run as one thread's loops
+    } else {
 #pragma omp parallel num_threads(s.threads)
-    {
-      {
-        const Kick k(s, first_kick);
-        const NeighborList::DriftCheck start = s.neighbors.start();
-#pragma omp for schedule(static)
-        for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) kick_and_drift(s, chunk, k, start);
-      }
-#pragma omp single
-      once(failure, [&] { finish_drift(s); });
-      const Kick k(s, s.dt);
-      for (std::int64_t step = 0; step < steps && !failure; ++step) {
-        const bool last = step + 1 == steps;
-        const NeighborList::DriftCheck start = s.neighbors.start();
-        Forces::accumulate_forces(s, s.dt, [&](std::size_t chunk) {
-          if (!last) kick_and_drift(s, chunk, k, start);
-        });
-#pragma omp single
-        once(failure, [&] {
-          Forces::record_largest_overlap(s);
-          check_overlap(s);
-          if (!last) finish_drift(s);
-        });
-      }
+      run_steps(s, steps, first_kick, failure);
     }
     if (failure) std::rethrow_exception(failure);
+  }
+
+  // advance()'s steps, run by every thread of the team or by one thread alone.
+  static void run_steps(SimulationState& s, std::int64_t steps, double first_kick, std::exception_ptr& failure) {
+    {
+      const Kick k(s, first_kick);
+      const NeighborList::DriftCheck start = s.neighbors.start();
+#pragma omp for schedule(static)
+      for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) kick_and_drift(s, chunk, k, start);
+    }
+#pragma omp single
+    once(failure, [&] { finish_drift(s); });
+    const Kick k(s, s.dt);
+    for (std::int64_t step = 0; step < steps && !failure; ++step) {
+      const bool last = step + 1 == steps;
+      const NeighborList::DriftCheck start = s.neighbors.start();
+      Forces::accumulate_forces(s, s.dt, [&](std::size_t chunk) {
+        if (!last) kick_and_drift(s, chunk, k, start);
+      });
+#pragma omp single
+      once(failure, [&] {
+        Forces::record_largest_overlap(s);
+        check_overlap(s);
+        if (!last) finish_drift(s);
+      });
+    }
   }
 
   static void synchronise(SimulationState& s) {
