@@ -17,6 +17,7 @@ v1::RunSummary jammed_before_settling() {
   s.set_jammed(true);
   s.set_jam_time(0.322);
   s.set_stopped_early(true);
+  s.set_threads(3);
   s.add_effects("hertz");
   s.add_effects("wall");
   s.set_timestep_rule(R"(a "quoted" \ rule)");
@@ -87,6 +88,7 @@ TEST(RunSummary, TextSaysWhenThereAreNoStatistics) {
 
 TEST(RunSummary, TextRowsShareOneColumn) {
   EXPECT_NE(to_text(jammed_before_settling()).find("  particles                   108\n"), std::string::npos);
+  EXPECT_NE(to_text(jammed_before_settling()).find("  threads                     3\n"), std::string::npos);
   EXPECT_EQ(text_row("output", "run.h5"), "  output                      run.h5\n");
 }
 
