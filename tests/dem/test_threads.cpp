@@ -3,6 +3,7 @@
 // dem/integration.h). Run with more threads than the machine has cores, which changes nothing either.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "dem/errors.h"
@@ -88,6 +89,24 @@ TEST(Threads, AnInstabilityStopsTheRunAtTheSameStepAndBodyOnAnyNumberOfThreads) 
     const auto serial = failure(1);
     EXPECT_GE(serial.first, 0) << "the run must fail";
     EXPECT_EQ(failure(3), serial);
+  }
+}
+
+// A run stopped by an overlap keeps the state of the evaluation that found it, not one drift later: the
+// overlap of its bodies as they stand is the one reported.
+TEST(Threads, AnOverlapFailureLeavesTheStateThatFailed) {
+  const SceneSpec impact = testing::open_space(
+      {testing::body({0, 0, 0.01}), testing::body({-3e-3, 0, 0.01}, {150, 0, 0}),
+       testing::body({3e-3, 0, 0.01}, {-150, 0, 0})});
+  for (const int threads : {1, 3}) {
+    Simulation sim(impact);
+    sim.set_threads(threads);
+    EXPECT_THROW(sim.advance(1000), InstabilityError);
+    double largest = 0;
+    for (std::size_t i = 0; i < sim.size(); ++i)
+      for (std::size_t j = i + 1; j < sim.size(); ++j)
+        largest = std::max(largest, 2 * testing::kRadius - (sim.positions()[i] - sim.positions()[j]).norm());
+    EXPECT_NEAR(largest / testing::kRadius, sim.max_overlap(), 1e-9) << threads << " threads";
   }
 }
 

@@ -12,6 +12,7 @@
 #include "dem/neighbor_list.h"
 #include "dem/overlap.h"
 #include "dem/simulation_state.h"
+#include "dem/team.h"
 
 namespace pipeflow::dem {
 
@@ -35,54 +36,49 @@ struct ContactKernel {
     s.size_scratch();
     std::fill(s.f.begin(), s.f.end(), Eigen::Vector3d::Zero());
     std::fill(s.t.begin(), s.t.end(), Eigen::Vector3d::Zero());
-    accumulate_forces(s, history_dt, [](std::size_t) {});
+    accumulate_forces<false>(s, history_dt);
     record_largest_overlap(s);
   }
 
-  // The contact forces at the current positions into s.f and s.t, which are zero (the time loop clears
-  // them as it drifts), and each chunk's largest overlaps: a sweep over the pairs, then over the bodies
-  // for their wall and bead contacts. Called by every thread of a team (dem/integration.h), or by one
-  // thread alone. A thread alone adds each pair's force to both bodies as it goes. A team keeps each
-  // pair's force with the pair; then each body sums its own in the order the sweep adds them (first the
-  // pairs listing it second, by their first body, then its own by their second), so that the result is
-  // the same to the bit for any number of threads. `then(chunk)` runs as soon as the forces on a chunk's
-  // bodies are complete, on the thread that completed them: the time loop kicks and drifts them there,
-  // in the same pass over the bodies.
-  template <class Then>
-  static void accumulate_forces(SimulationState& s, double history_dt, Then then) {
+  // The contact forces at the current positions into s.f and s.t, and each chunk's largest overlaps: a
+  // sweep over the pairs, then over the bodies for their wall and bead contacts. Called by every thread
+  // of a team (Team, dem/integration.h) or by one thread alone. One thread adds each pair's force to
+  // both bodies as it goes, into forces that are zero (the time loop clears them as it drifts). A team
+  // keeps each pair's force with the pair; then each body sums its own in the order the sweep adds them
+  // (first the pairs listing it second, by their first body, then its own by their second), so that the
+  // result is the same to the bit for any number of threads.
+  template <bool Team>
+  static void accumulate_forces(SimulationState& s, double history_dt) {
     const Geometry g = s.geometry;
     const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
-    const bool team = omp_get_num_threads() > 1;
-    if (team) {
-#pragma omp for schedule(dynamic)
-      for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
+    if constexpr (Team) {
+      for_each_chunk<Team>(s.chunks(), [&](std::size_t chunk) {
         LargestOverlap& largest = s.chunk_overlaps[chunk].pairs = {};
-        for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
+        for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
           const Eigen::Vector3d position = s.x[i];
           for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k)
             pair_contact(s, i, position, s.neighbors.entries()[k], g, pp, history_dt, largest, s.pair_forces[k]);
         }
-      }
+      });
     } else {
       for (ChunkOverlaps& c : s.chunk_overlaps) c.pairs = {};
       sweep_pairs(s, g, pp, history_dt, s.chunk_overlaps[0].pairs);
     }
-#pragma omp for schedule(dynamic)
-    for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) {
+    for_each_chunk<Team>(s.chunks(), [&](std::size_t chunk) {
       LargestOverlap& largest = s.chunk_overlaps[chunk].fixed = {};
-      for (int i = chunk_begin(chunk), end = chunk_end(s, chunk); i < end; ++i) {
-        if (!team) {
-          fixed_contacts(s, i, g, pw, pb, history_dt, largest, s.f[i], s.t[i]);
-          continue;
+      std::vector<NeighborList::Entry>& scratch = s.bead_scratch[Team ? omp_get_thread_num() : 0];
+      for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
+        if constexpr (Team) {
+          Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+          add_pair_forces(s, i, f, t);
+          fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
+          s.f[i] = f;
+          s.t[i] = t;
+        } else {
+          fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, s.f[i], s.t[i]);
         }
-        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-        add_pair_forces(s, i, f, t);
-        fixed_contacts(s, i, g, pw, pb, history_dt, largest, f, t);
-        s.f[i] = f;
-        s.t[i] = t;
       }
-      then(chunk);
-    }
+    });
   }
 
   // The first largest overlap of the evaluation into s.max_xi, pairs before the wall and the beads, as a
@@ -116,8 +112,8 @@ struct ContactKernel {
   }
 
   // The contact of pair e of body i (at `position`) into `out` (the force on i, the torque on each), or
-  // false when they do not touch, and then its history goes. The caller's copies of the constants and
-  // the position, which writes to forces (doubles too) cannot make the compiler reload.
+  // false when they do not touch, and then its history goes. The position and the constants are the
+  // caller's copies, so that stores to forces (doubles too) do not make the compiler reload them.
   [[gnu::always_inline]] static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position,
                                                   NeighborList::Entry& e, const Geometry& g, const ContactParams& pp,
                                                   double history_dt, LargestOverlap& largest, PairForce& out) {
@@ -156,9 +152,11 @@ struct ContactKernel {
   }
 
   // Body i's contacts with the wall and the beads, added to f and t.
+  // `scratch` is the calling thread's, for a bead list being rebuilt.
   [[gnu::always_inline]] static void fixed_contacts(SimulationState& s, int i, const Geometry& g,
                                                     const ContactParams& pw, const ContactParams& pb, double history_dt,
-                                                    LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+                                                    std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest,
+                                                    Eigen::Vector3d& f, Eigen::Vector3d& t) {
     double xi;
     Eigen::Vector3d n;
     WallContact& wall = s.wall_contacts[i];
@@ -168,12 +166,7 @@ struct ContactKernel {
     } else if (wall.touching) {
       wall.touching = false;
     }
-    if constexpr (M::beads) bead_contacts(s, i, g, pb, history_dt, largest, f, t);
-  }
-
-  static int chunk_begin(std::size_t chunk) { return static_cast<int>(chunk * kChunkBodies); }
-  static int chunk_end(const SimulationState& s, std::size_t chunk) {
-    return static_cast<int>(std::min(s.x.size(), (chunk + 1) * kChunkBodies));
+    if constexpr (M::beads) bead_contacts(s, i, g, pb, history_dt, scratch, largest, f, t);
   }
 
   // The elastic energy of every contact at the current positions, J.
@@ -210,7 +203,8 @@ struct ContactKernel {
   }
 
   static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
-                            LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+                            std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest, Eigen::Vector3d& f,
+                            Eigen::Vector3d& t) {
     const Eigen::Vector3d p = s.x[i];
     BeadList& list = s.bead_lists[i];
     if (!near_beads(p, g)) {
@@ -220,7 +214,7 @@ struct ContactKernel {
     // Beads are fixed: the list holds every bead within reach until the body has moved a whole skin.
     Eigen::Vector3d moved = p - list.reference;
     moved.z() = wrap_axial(moved.z(), g.length);
-    if (!list.valid || moved.squaredNorm() > g.skin * g.skin) rebuild_bead_list(s, i, g);
+    if (!list.valid || moved.squaredNorm() > g.skin * g.skin) rebuild_bead_list(s, i, g, scratch);
     list.touching = false;
     for (NeighborList::Entry& e : list.entries) {
       double xi;
@@ -241,9 +235,8 @@ struct ContactKernel {
   }
 
   // The beads within contact distance plus the skin, keeping the history of those still listed.
-  static void rebuild_bead_list(SimulationState& s, int i, const Geometry& g) {
+  static void rebuild_bead_list(SimulationState& s, int i, const Geometry& g, std::vector<NeighborList::Entry>& scratch) {
     BeadList& list = s.bead_lists[i];
-    std::vector<NeighborList::Entry>& scratch = s.bead_scratch[omp_get_thread_num()];
     std::swap(list.entries, scratch);
     list.entries.clear();
     const Eigen::Vector3d p = s.x[i];

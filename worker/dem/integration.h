@@ -10,6 +10,7 @@
 #include "dem/guards.h"
 #include "dem/neighbor_list.h"
 #include "dem/simulation_state.h"
+#include "dem/team.h"
 
 namespace pipeflow::dem {
 
@@ -19,10 +20,10 @@ struct VelocityVerlet {
   static constexpr bool kRotation = M::Tangential::enabled;
 
   // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
-  // full kick, fused with the next drift and with the force evaluation's pass over the bodies. A call
-  // ends after a force evaluation, with the second half kick left to the next call (or to synchronise()).
-  // One team of s.threads threads runs the whole call: the loops share their bodies out by chunks,
-  // and what is done once per step (the checks, a neighbour rebuild) one thread does while the rest wait.
+  // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
+  // evaluation, with the second half kick left to the next call (or to synchronise()).
+  // With s.threads > 1 one team runs the whole call: the loops share their bodies out by chunks, and
+  // what is done once per step (the checks, a neighbour rebuild) one thread does while the rest wait.
   static void advance(SimulationState& s, std::int64_t steps) {
     if (steps <= 0) return;
     s.size_scratch();
@@ -31,37 +32,26 @@ struct VelocityVerlet {
     s.synchronised_valid = false;
     std::exception_ptr failure;  // an exception may not leave its thread's part of the team
     if (s.threads == 1) {
-      run_steps(s, steps, first_kick, failure);  // its constructs then run as one thread's loops
+      run_steps<false>(s, steps, first_kick, failure);
     } else {
 #pragma omp parallel num_threads(s.threads)
-      run_steps(s, steps, first_kick, failure);
+      run_steps<true>(s, steps, first_kick, failure);
     }
     if (failure) std::rethrow_exception(failure);
   }
 
-  // advance()'s steps, run by every thread of the team or by one thread alone.
+  // advance()'s steps, run by every thread of a team (Team) or by one thread alone. An overlap beyond
+  // the limit stops the run before the drift that would follow it.
+  template <bool Team>
   static void run_steps(SimulationState& s, std::int64_t steps, double first_kick, std::exception_ptr& failure) {
-    {
-      const Kick k(s, first_kick);
-      const NeighborList::DriftCheck start = s.neighbors.start();
-#pragma omp for schedule(static)
-      for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk) kick_and_drift(s, chunk, k, start);
-    }
-#pragma omp single
-    once(failure, [&] { finish_drift(s); });
-    const Kick k(s, s.dt);
+    drift<Team>(s, first_kick, failure);
     for (std::int64_t step = 0; step < steps && !failure; ++step) {
-      const bool last = step + 1 == steps;
-      const NeighborList::DriftCheck start = s.neighbors.start();
-      Forces::accumulate_forces(s, s.dt, [&](std::size_t chunk) {
-        if (!last) kick_and_drift(s, chunk, k, start);
-      });
-#pragma omp single
-      once(failure, [&] {
+      Forces::template accumulate_forces<Team>(s, s.dt);
+      once<Team>(failure, [&] {
         Forces::record_largest_overlap(s);
         check_overlap(s);
-        if (!last) finish_drift(s);
       });
+      if (!failure && step + 1 < steps) drift<Team>(s, s.dt, failure);
     }
   }
 
@@ -103,13 +93,25 @@ struct VelocityVerlet {
   }
 
   // What one thread does for the team, with its exception kept for after the team's end.
-  template <class Work>
+  template <bool Team, class Work>
   static void once(std::exception_ptr& failure, Work work) {
-    try {
-      work();
-    } catch (...) {
-      failure = std::current_exception();
-    }
+    on_one_thread<Team>([&] {
+      try {
+        work();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+  }
+
+  // Kicks every body by tau, moves it one step and clears its forces, chunk by chunk; then one thread
+  // sums the chunks' drift checks and rebuilds the neighbour list if it must.
+  template <bool Team>
+  static void drift(SimulationState& s, double tau, std::exception_ptr& failure) {
+    const Kick k(s, tau);
+    const NeighborList::DriftCheck start = s.neighbors.start();
+    for_each_chunk<Team>(s.chunks(), [&](std::size_t chunk) { kick_and_drift(s, chunk, k, start); });
+    once<Team>(failure, [&] { finish_drift(s); });
   }
 
   // Kicks the chunk's bodies by k, moves them one step, clears their forces for the next evaluation and
@@ -126,7 +128,7 @@ struct VelocityVerlet {
     int* __restrict image = s.image.data();
     NeighborList::DriftCheck drift_check = start;
     Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
-    for (std::size_t i = chunk * kChunkBodies, end = std::min(s.x.size(), i + kChunkBodies); i < end; ++i) {
+    for (std::size_t i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
       kick_body(k, f[i], t[i], v[i], w[i]);
       x[i] += dt * v[i];
       if constexpr (M::gravity) sum_v += v[i];
@@ -138,7 +140,7 @@ struct VelocityVerlet {
         if (x[i].z() >= length) x[i].z() = 0;  // -tiny + L rounds to L
         --image[i];
       }
-      f[i].setZero();
+      f[i].setZero();  // one thread's force evaluation adds to them; a team's sets them
       if constexpr (kRotation) t[i].setZero();
       drift_check.add(s.neighbors.displacement(i, x[i], image[i]));
     }

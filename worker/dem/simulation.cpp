@@ -80,8 +80,11 @@ bool Simulation::fits_scene(const SavedState& saved) const {
   if (offsets.front() != 0 || offsets.back() != static_cast<int>(saved.neighbors.entries.size()) ||
       !std::is_sorted(offsets.begin(), offsets.end()))
     return false;
-  for (const NeighborList::Entry& e : saved.neighbors.entries)
-    if (e.j < 0 || e.j >= static_cast<int>(n)) return false;
+  // Each pair listed under its first body: a team sums the pairs in that order.
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = offsets[i]; k < offsets[i + 1]; ++k)
+      if (saved.neighbors.entries[k].j <= static_cast<int>(i) || saved.neighbors.entries[k].j >= static_cast<int>(n))
+        return false;
   const std::size_t beads = (saved.final_wall ? derived_.wall : derived_.startup_wall).beads.size();
   for (const BeadList& list : saved.bead_lists)
     for (const NeighborList::Entry& e : list.entries)
@@ -153,11 +156,11 @@ void Simulation::set_wall(const WallGeometry& wall) {
 
 void SimulationState::build_neighbors() {
   neighbors.build(x, image);
-  pair_forces.resize(neighbors.entries().size());
+  pair_forces.resize(threads > 1 ? neighbors.entries().size() : 0);
 }
 
 void SimulationState::size_scratch() {
-  pair_forces.resize(neighbors.entries().size());
+  pair_forces.resize(threads > 1 ? neighbors.entries().size() : 0);
   chunk_overlaps.resize(chunks());
   chunk_drift.resize(chunks());
   chunk_velocity.resize(chunks());

@@ -75,7 +75,7 @@ struct SimulationState {
   // Per thread: the bead list being replaced, reused between rebuilds.
   std::vector<std::vector<NeighborList::Entry>> bead_scratch;
   int threads = 1;
-  std::vector<PairForce> pair_forces;  // one per neighbour-list entry
+  std::vector<PairForce> pair_forces;  // one per neighbour-list entry, for a team (none for one thread)
   std::vector<ChunkOverlaps> chunk_overlaps;
   std::vector<NeighborList::DriftCheck> chunk_drift;
   std::vector<Eigen::Vector3d> chunk_velocity;  // each chunk's sum of v, for gravity's work
@@ -88,7 +88,10 @@ struct SimulationState {
 
   double time() const { return step * dt; }
   std::size_t chunks() const { return std::max<std::size_t>(1, (x.size() + kChunkBodies - 1) / kChunkBodies); }
-  // Rebuilds the neighbour list, and sizes what the loops keep per entry, chunk and thread.
+  // The bodies of a chunk: chunk_begin(chunk) .. chunk_end(chunk) - 1.
+  int chunk_begin(std::size_t chunk) const { return static_cast<int>(chunk * kChunkBodies); }
+  int chunk_end(std::size_t chunk) const { return static_cast<int>(std::min(x.size(), (chunk + 1) * kChunkBodies)); }
+  // Rebuilds the neighbour list; size_scratch() sizes what the loops keep per entry, chunk and thread.
   void build_neighbors();
   void size_scratch();
 };

@@ -167,8 +167,8 @@ void serve(const ServeOptions& options) {
   if (options.connection.address.empty())
     throw CLI::RequiredError("--server ADDRESS (or the environment variable PIPEFLOW_SERVER)");
   if (options.threads % options.threads_per_job != 0)
-    throw CLI::ValidationError("--threads-per-job", std::to_string(options.threads_per_job) + " does not divide --threads " +
-                                                        std::to_string(options.threads));
+    throw CLI::ValidationError("--threads-per-job", std::to_string(options.threads_per_job) +
+                                                        " does not divide --threads " + std::to_string(options.threads));
   install_stop_signals();
   ServiceConnection connection(options.connection);
   const std::string id = worker_id();
