@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <set>
+#include <thread>
 
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
@@ -1039,20 +1040,26 @@ TEST(Service, WatchTellsWhichRowsTheServerHoldsNoLonger) {
   ASSERT_TRUE(wait_until([&] { return get_job(*stub, job).progress().simulated_time() > 0.1; },
                          std::chrono::seconds(60)));  // 500 rows made (one per 0.2 ms)
 
+  // The rows reach the server on the worker's upload stream, which may lag its heartbeats on a busy
+  // machine: watch again until the server holds more rows than its window.
   v1::WatchRequest request;
   request.set_id(job);
   request.set_field_rows(true);
-  grpc::ClientContext call;
-  call.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  auto stream = stub->Watch(&call, request);
-  v1::WatchEvent event;
   std::optional<v1::FieldRowsGone> gone;
   std::vector<v1::FieldRow> rows;
-  while (rows.empty() && stream->Read(&event)) {
-    if (event.has_field_rows_gone()) gone = event.field_rows_gone();
-    rows.insert(rows.end(), event.field_rows().begin(), event.field_rows().end());
+  for (int attempt = 0; attempt < 20 && !gone; ++attempt) {
+    if (attempt > 0) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    grpc::ClientContext call;
+    call.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    auto stream = stub->Watch(&call, request);
+    v1::WatchEvent event;
+    rows.clear();
+    while (rows.empty() && stream->Read(&event)) {
+      if (event.has_field_rows_gone()) gone = event.field_rows_gone();
+      rows.insert(rows.end(), event.field_rows().begin(), event.field_rows().end());
+    }
+    call.TryCancel();
   }
-  call.TryCancel();
   ASSERT_TRUE(gone.has_value()) << "the first rows are no longer held";
   EXPECT_EQ(gone->first(), 0u);
   EXPECT_GT(gone->count(), 0u);
