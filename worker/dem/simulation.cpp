@@ -156,7 +156,7 @@ void Simulation::set_wall(const WallGeometry& wall) {
 
 void SimulationState::build_neighbors() {
   neighbors.build(x, image);
-  pair_forces.resize(threads > 1 ? neighbors.entries().size() : 0);
+  size_scratch();  // the entries changed in number
 }
 
 void SimulationState::size_scratch() {
