@@ -1,5 +1,6 @@
 #include "job_attempt.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -100,10 +101,7 @@ bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, c
 }
 
 std::vector<v1::FieldRow> JobAttempt::unsent_rows(std::size_t most) {
-  std::vector<v1::FieldRow> rows;
-  for (auto row = rows_.begin(); row != rows_.end() && rows.size() < most; ++row)
-    if (row->sample() >= rows_acknowledged_) rows.push_back(*row);
-  return rows;
+  return {rows_.begin(), rows_.begin() + static_cast<std::ptrdiff_t>(std::min(most, rows_.size()))};
 }
 
 void JobAttempt::rows_taken(std::uint64_t next) {
@@ -281,7 +279,6 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
       *message.mutable_progress() = progress_;
       open = open && stream->Write(message);
       for (auto row = rows_.begin(); open && row != rows_.end(); ++row) {
-        if (row->sample() < rows_acknowledged_) continue;
         *message.mutable_field_row() = *row;
         open = stream->Write(message);
       }

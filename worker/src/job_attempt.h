@@ -49,7 +49,7 @@ class JobAttempt : public RunMonitor, public RunPauses {
   void report_until_done();
   void heartbeat();
   void send_rows();
-  // The rows from rows_acknowledged_ on, at most `most` of them.
+  // The oldest `most` rows not yet taken.
   std::vector<v1::FieldRow> unsent_rows(std::size_t most);
   // The server has taken every sample below `next`: the rows below it go.
   void rows_taken(std::uint64_t next);
@@ -67,7 +67,8 @@ class JobAttempt : public RunMonitor, public RunPauses {
   bool done_ = false;      // the attempt is over: the reporter stops
   bool run_over_ = false;  // the run is over: no more rows on their own, the outcome carries the rest
   v1::Progress progress_;
-  // The rows not yet taken by the server, oldest first; the run file holds every row. At most
+  // The rows not yet taken by the server, oldest first, all from rows_acknowledged_ on (rows_taken()
+  // drops those below it, on_sample() adds none); the run file holds every row. At most
   // kMaxUnsentRowBytes: while the server is unreachable the oldest go (it then skips them).
   std::deque<v1::FieldRow> rows_;
   std::size_t row_bytes_ = 0;
