@@ -2,6 +2,8 @@
 // wall, and while the packing falls as a whole.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <set>
 
 #include "dem/bead_grid.h"
@@ -261,6 +263,90 @@ TEST(NeighborList, TheSkinChangesTheWorkNotTheTrajectory) {
   EXPECT_GE(touching, 100);  // the comparisons see contacts (272 bodies in contact over the 40)
   EXPECT_GE(b.neighbor_rebuilds(), 1);
   EXPECT_GT(a.neighbor_rebuilds(), 5 * b.neighbor_rebuilds());
+}
+
+TEST(NeighborList, SortingTheBodiesInSpaceKeepsEachTouchingPairsHistory) {
+  std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 3));
+  const std::vector<int> images(x.size(), 0);
+  NeighborList list;
+  list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+  list.build(x, images);
+  // Every other pair touches, with a shear that names it.
+  std::map<std::pair<int, int>, Eigen::Vector3d> histories;
+  for (int i = 0; i < static_cast<int>(list.size()); ++i)
+    for (int k = list.begin(i); k < list.begin(i + 1); k += 2) {
+      NeighborList::Entry& e = list.entries()[k];
+      e.touching = true;
+      e.shear = Eigen::Vector3d(i, e.j, 1) * 1e-6;
+      histories[{i, e.j}] = e.shear;
+    }
+  // How far apart in memory a pair's bodies lie: the median, as pairs across the seam stay far apart.
+  auto median_spread = [](std::vector<int> spreads) {
+    std::nth_element(spreads.begin(), spreads.begin() + spreads.size() / 2, spreads.end());
+    return spreads[spreads.size() / 2];
+  };
+  std::vector<int> spreads;
+  for (auto [i, j] : listed_pairs(list)) spreads.push_back(j - i);
+  const int spread_before = median_spread(spreads);
+  spreads.clear();
+
+  const std::vector<int> order = list.spatial_order(x);
+  ASSERT_FALSE(std::is_sorted(order.begin(), order.end())) << "random bodies are not in the grid's order";
+  std::vector<Eigen::Vector3d> sorted;
+  for (int old : order) sorted.push_back(x[old]);
+  list.reorder(order);
+  list.build(sorted, images);
+
+  EXPECT_EQ(listed_pairs(list), brute_force_pairs(sorted, 2 * kRadius + kSkin));
+  std::size_t kept = 0;
+  for (int a = 0; a < static_cast<int>(list.size()); ++a)
+    for (int k = list.begin(a); k < list.begin(a + 1); ++k) {
+      const NeighborList::Entry& e = list.entries()[k];
+      spreads.push_back(e.j - a);
+      const int i = order[a], j = order[e.j];
+      const auto same = histories.find({i, j}), swapped = histories.find({j, i});
+      if (same != histories.end()) {
+        EXPECT_TRUE(e.touching);
+        EXPECT_EQ(e.shear, same->second) << "pair " << i << ", " << j;
+        ++kept;
+      } else if (swapped != histories.end()) {
+        EXPECT_TRUE(e.touching);
+        EXPECT_EQ(e.shear, -swapped->second) << "pair " << j << ", " << i << " seen from " << i;
+        ++kept;
+      } else {
+        EXPECT_FALSE(e.touching);
+      }
+    }
+  EXPECT_EQ(kept, histories.size());
+  // What the sorting is for: a pair's bodies lie near in memory.
+  EXPECT_LT(median_spread(spreads), 0.5 * spread_before) << "before: " << spread_before;
+}
+
+TEST(Simulation, ShowsTheBodiesInTheScenesOrderWhileKeepingThemSortedInSpace) {
+  // Bodies on the axis from the top of the pipe down, the grid's order reversed, moving up through
+  // the seam at one speed and sideways at two, so that the lists are rebuilt and the bodies re-sorted.
+  std::vector<BodyState> bodies;
+  for (int k = 0; k < 10; ++k)
+    bodies.push_back(testing::body({0, 0, 0.0195 - 1.9e-3 * k}, {k % 2 ? 0.1 : -0.1, 0, 1}));
+  const SceneSpec scene = testing::open_space(bodies);
+  Simulation sim(scene);
+  const std::vector<int> first_order = sim.save_state().id;
+  EXPECT_FALSE(std::is_sorted(first_order.begin(), first_order.end()));
+  for (std::size_t k = 0; k < bodies.size(); ++k) EXPECT_EQ(sim.positions()[k], bodies[k].position);
+
+  sim.advance(20000);
+  const double t = sim.time();
+  EXPECT_NE(sim.save_state().id, first_order) << "crossing the seam re-sorts them";
+  EXPECT_GT(sim.neighbor_rebuilds(), 2);
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    const Eigen::Vector3d unwrapped = bodies[k].position + t * bodies[k].velocity;
+    const int image = static_cast<int>(std::floor(unwrapped.z() / scene.pipe_length));
+    EXPECT_EQ(sim.images()[k], image) << "body " << k;
+    EXPECT_LT((sim.positions()[k] + Eigen::Vector3d(0, 0, image * scene.pipe_length) - unwrapped).norm(), 1e-12)
+        << "body " << k;
+    EXPECT_EQ(sim.velocities()[k], bodies[k].velocity) << "body " << k;
+    EXPECT_EQ(sim.forces()[k], Eigen::Vector3d::Zero()) << "body " << k;
+  }
 }
 
 // A few bodies in a pipe of Df = 5000 (the paper's widest is 4): the grids take cells by the bodies'

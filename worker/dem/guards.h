@@ -11,7 +11,7 @@ namespace pipeflow::dem {
 // After a force evaluation: an overlap beyond scene.max_overlap.
 [[gnu::always_inline]] inline void check_overlap(const SimulationState& s) {
   if (s.max_xi > s.overlap_limit)
-    throw InstabilityError(s.time(), s.max_xi_body,
+    throw InstabilityError(s.time(), s.scene_body(s.max_xi_body),
                            format_message("overlap of %.4g particle radii exceeds the limit (run.max_overlap); "
                                           "impacts are too fast for this timestep or the material too soft",
                                           s.max_xi / s.geometry.radius));
@@ -19,7 +19,7 @@ namespace pipeflow::dem {
 
 // After a drift: a NaN or Inf position, which the drift check's sum carries.
 [[gnu::always_inline]] inline void check_positions(const SimulationState& s, const NeighborList::DriftCheck& drift) {
-  if (!drift.finite()) throw InstabilityError(s.time(), first_non_finite(s.x), "position is NaN or infinite");
+  if (!drift.finite()) throw InstabilityError(s.time(), s.scene_body(first_non_finite(s.x)), "position is NaN or infinite");
 }
 
 }  // namespace pipeflow::dem

@@ -29,7 +29,7 @@ struct VelocityVerlet {
     s.size_scratch();
     const double first_kick = s.half_step ? s.dt : 0.5 * s.dt;
     s.half_step = true;
-    s.synchronised_valid = false;
+    s.changed();
     std::exception_ptr failure;  // an exception may not leave its thread's part of the team
     if (s.threads == 1) {
       run_steps<false>(s, steps, first_kick, failure);
@@ -61,12 +61,16 @@ struct VelocityVerlet {
     s.half_step = false;
   }
 
+  // In the scene's order of the bodies.
   static void synchronised_velocities(const SimulationState& s) {
-    s.v_synchronised = s.v;
-    s.w_synchronised = s.w;
-    if (s.half_step) {
-      const Kick k(s, 0.5 * s.dt);
-      for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(k, s.f[i], s.t[i], s.v_synchronised[i], s.w_synchronised[i]);
+    s.v_synchronised.resize(s.x.size());
+    s.w_synchronised.resize(s.x.size());
+    const Kick k(s, s.half_step ? 0.5 * s.dt : 0.0);
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      Eigen::Vector3d v = s.v[i], w = s.w[i];
+      if (s.half_step) kick_body(k, s.f[i], s.t[i], v, w);
+      s.v_synchronised[s.id[i]] = v;
+      s.w_synchronised[s.id[i]] = w;
     }
     s.synchronised_valid = true;
   }

@@ -79,6 +79,54 @@ bool NeighborList::needs_rebuild(const DriftCheck& check) {
   return check.max_deviation_sq_ > skin_half_sq_;
 }
 
+std::vector<int> NeighborList::spatial_order(const std::vector<Eigen::Vector3d>& x) {
+  const std::size_t n = x.size();
+  size_cells(n);
+  // A counting sort by cell: stable, so that the bodies of a cell keep their order.
+  std::vector<int> start(cells() + 1, 0);
+  std::vector<int> cell(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [cx, cy, cz] = cell_coordinates(x[i]);
+    cell[i] = static_cast<int>(cell_index(cx, cy, cz));
+    ++start[cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells(); ++c) start[c + 1] += start[c];
+  std::vector<int> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[start[cell[i]]++] = static_cast<int>(i);
+  return order;
+}
+
+void NeighborList::reorder(const std::vector<int>& order) {
+  const std::size_t n = order.size();
+  if (offsets_.size() != n + 1) return;  // never built: no history to keep
+  std::vector<int> renumbered(n);
+  for (std::size_t k = 0; k < n; ++k) renumbered[order[k]] = static_cast<int>(k);
+  // Each touching pair under its lower new number; only touching pairs carry a history, the others
+  // start from zero when they touch again. Seen from the other body, the shear points the other way.
+  auto renumber = [&](std::size_t i, const Entry& e) {
+    const int a = renumbered[i], b = renumbered[e.j];
+    return a < b ? std::pair{a, Entry{b, true, e.shear}} : std::pair{b, Entry{a, true, -e.shear}};
+  };
+  std::vector<int> new_offsets(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = offsets_[i]; k < offsets_[i + 1]; ++k)
+      if (entries_[k].touching) ++new_offsets[renumber(i, entries_[k]).first + 1];
+  for (std::size_t i = 0; i < n; ++i) new_offsets[i + 1] += new_offsets[i];
+  std::vector<Entry> new_entries(new_offsets[n]);
+  std::vector<int> next(new_offsets.begin(), new_offsets.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = offsets_[i]; k < offsets_[i + 1]; ++k)
+      if (entries_[k].touching) {
+        const auto [first, entry] = renumber(i, entries_[k]);
+        new_entries[next[first]++] = entry;
+      }
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(new_entries.begin() + new_offsets[i], new_entries.begin() + new_offsets[i + 1],
+              [](const Entry& p, const Entry& q) { return p.j < q.j; });
+  offsets_ = std::move(new_offsets);
+  entries_ = std::move(new_entries);
+}
+
 void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
   const std::size_t n = x.size();
   size_cells(n);

@@ -33,6 +33,14 @@ class NeighborList {
   Check check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
 
+  // The bodies in the order of the cells of the grid the next build() uses (z, then y, then x; in a
+  // cell by index): order[k] is the body that becomes body k. Bodies near in space then lie near in
+  // memory, so that a pair's two bodies share cache lines and a thread's chunk touches few others.
+  std::vector<int> spatial_order(const std::vector<Eigen::Vector3d>& x);
+  // Renumbers the listed pairs after the bodies were reordered by `order` (as spatial_order() gives
+  // it), so that the next build() keeps the histories of the touching ones.
+  void reorder(const std::vector<int>& order);
+
   // check() body by body, for a caller that visits every body anyway (the time loop folds it into
   // its drift pass): start(), add(displacement(i, x, image)) for every body, then needs_rebuild().
   class DriftCheck {

@@ -33,6 +33,9 @@ struct SavedState {
   bool half_step = false;
   std::vector<Eigen::Vector3d> x, v, w, f, t;
   std::vector<int> image;
+  // The scene's index of the body in each place of these arrays (the core keeps them sorted in space);
+  // empty: the scene's order.
+  std::vector<int> id;
   NeighborList::State neighbors;
   std::vector<WallContact> wall_contacts;
   std::vector<BeadList> bead_lists;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "dem/errors.h"
 #include "dem/kernel.h"
@@ -35,6 +36,8 @@ Simulation::Simulation(const SceneSpec& scene, Derived derived, std::optional<Ef
   s.f.assign(n, Vector3d::Zero());
   s.t.assign(n, Vector3d::Zero());
   s.image.assign(n, 0);
+  s.id.resize(n);
+  std::iota(s.id.begin(), s.id.end(), 0);
   s.wall_contacts.assign(n, WallContact{});
   s.bead_lists.assign(n, BeadList{});
   set_wall(d.startup_wall);
@@ -55,6 +58,11 @@ Simulation::Simulation(const SceneSpec& scene, Derived derived, SavedState saved
   s.f = std::move(saved.f);
   s.t = std::move(saved.t);
   s.image = std::move(saved.image);
+  s.id = std::move(saved.id);
+  if (s.id.empty()) {  // a state saved before the bodies were sorted: in the scene's order
+    s.id.resize(s.x.size());
+    std::iota(s.id.begin(), s.id.end(), 0);
+  }
   s.half_step = saved.half_step;
   s.neighbors.restore(std::move(saved.neighbors));
   s.wall_contacts = std::move(saved.wall_contacts);
@@ -67,13 +75,25 @@ Simulation::Simulation(const SceneSpec& scene, Derived derived, SavedState saved
 
 Simulation::~Simulation() = default;
 
+namespace {
+bool is_permutation_of_bodies(const std::vector<int>& id) {
+  std::vector<bool> seen(id.size(), false);
+  for (int k : id) {
+    if (k < 0 || static_cast<std::size_t>(k) >= id.size() || seen[k]) return false;
+    seen[k] = true;
+  }
+  return true;
+}
+}  // namespace
+
 bool Simulation::fits_scene(const SavedState& saved) const {
   const std::size_t n = saved.x.size();
   const auto fits = [n](std::size_t size) { return size == n; };
   if (n != derived_.particles || !fits(saved.v.size()) || !fits(saved.w.size()) || !fits(saved.f.size()) ||
       !fits(saved.t.size()) || !fits(saved.image.size()) || !fits(saved.wall_contacts.size()) ||
       !fits(saved.bead_lists.size()) || !fits(saved.neighbors.reference.size()) ||
-      saved.neighbors.offsets.size() != n + 1 || saved.step < 0 || saved.step > derived_.total_steps)
+      saved.neighbors.offsets.size() != n + 1 || saved.step < 0 || saved.step > derived_.total_steps ||
+      !(saved.id.empty() || (fits(saved.id.size()) && is_permutation_of_bodies(saved.id))))
     return false;
   // Indices that the loops follow without checks.
   const std::vector<int>& offsets = saved.neighbors.offsets;
@@ -104,6 +124,7 @@ SavedState Simulation::save_state() const {
   saved.f = s.f;
   saved.t = s.t;
   saved.image = s.image;
+  saved.id = s.id;
   saved.neighbors = s.neighbors.state();
   saved.wall_contacts = s.wall_contacts;
   saved.bead_lists = s.bead_lists;
@@ -132,7 +153,7 @@ void Simulation::set_constants() {
 
 void Simulation::install_wall(const WallGeometry& wall) {
   SimulationState& s = *state_;
-  s.synchronised_valid = false;
+  s.changed();
   s.wall = wall;
   Geometry& g = s.geometry;
   g.wall_radius = 0.5 * wall.diameter;
@@ -154,7 +175,36 @@ void Simulation::set_wall(const WallGeometry& wall) {
   s.kernel->compute_forces(s, 0.0);
 }
 
+namespace {
+// values[k] becomes values[order[k]], through `scratch` (same type, any content).
+template <class T>
+void permute(std::vector<T>& values, const std::vector<int>& order, std::vector<T>& scratch) {
+  scratch.resize(values.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = std::move(values[order[k]]);
+  values.swap(scratch);
+}
+}  // namespace
+
+void SimulationState::sort_bodies() {
+  const std::vector<int> order = neighbors.spatial_order(x);
+  bool sorted = true;
+  for (std::size_t k = 0; k < order.size() && sorted; ++k) sorted = order[k] == static_cast<int>(k);
+  if (sorted) return;
+  std::vector<Vector3d> vectors;
+  for (std::vector<Vector3d>* values : {&x, &v, &w, &f, &t}) permute(*values, order, vectors);
+  std::vector<int> ints;
+  permute(image, order, ints);
+  permute(id, order, ints);
+  std::vector<WallContact> walls;
+  permute(wall_contacts, order, walls);
+  std::vector<BeadList> lists;
+  permute(bead_lists, order, lists);
+  neighbors.reorder(order);
+  changed();
+}
+
 void SimulationState::build_neighbors() {
+  sort_bodies();
   neighbors.build(x, image);
   size_scratch();  // the entries changed in number
 }
@@ -178,7 +228,7 @@ const WallGeometry& Simulation::wall() const { return state_->wall; }
 std::size_t Simulation::size() const { return state_->x.size(); }
 std::int64_t Simulation::step() const { return state_->step; }
 double Simulation::time() const { return state_->time(); }
-const std::vector<Vector3d>& Simulation::positions() const { return state_->x; }
+const std::vector<Vector3d>& Simulation::positions() const { return state_->x_shown.of(state_->x, state_->id); }
 const std::vector<Vector3d>& Simulation::velocities() const {
   if (!state_->synchronised_valid) state_->kernel->synchronised_velocities(*state_);
   return state_->v_synchronised;
@@ -187,9 +237,9 @@ const std::vector<Vector3d>& Simulation::angular_velocities() const {
   if (!state_->synchronised_valid) state_->kernel->synchronised_velocities(*state_);
   return state_->w_synchronised;
 }
-const std::vector<int>& Simulation::images() const { return state_->image; }
-const std::vector<Vector3d>& Simulation::forces() const { return state_->f; }
-const std::vector<Vector3d>& Simulation::torques() const { return state_->t; }
+const std::vector<int>& Simulation::images() const { return state_->image_shown.of(state_->image, state_->id); }
+const std::vector<Vector3d>& Simulation::forces() const { return state_->f_shown.of(state_->f, state_->id); }
+const std::vector<Vector3d>& Simulation::torques() const { return state_->t_shown.of(state_->t, state_->id); }
 double Simulation::max_overlap() const { return state_->max_xi / state_->geometry.radius; }
 std::int64_t Simulation::neighbor_rebuilds() const { return state_->neighbors.builds(); }
 

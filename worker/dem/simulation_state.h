@@ -52,14 +52,40 @@ struct PairForce {
   Eigen::Vector3d force, torque;
 };
 
+// A copy of per-body values in the scene's order of the bodies, made when asked for and kept until the
+// state changes, for the accessors.
+template <class T>
+class InSceneOrder {
+ public:
+  const std::vector<T>& of(const std::vector<T>& values, const std::vector<int>& id) const {
+    if (!valid_) {
+      copy_.resize(values.size());
+      for (std::size_t k = 0; k < values.size(); ++k) copy_[id[k]] = values[k];
+      valid_ = true;
+    }
+    return copy_;
+  }
+  void invalidate() { valid_ = false; }
+
+ private:
+  mutable std::vector<T> copy_;
+  mutable bool valid_ = false;
+};
+
 struct SimulationState {
+  // The bodies are kept in the order of the neighbour grid's cells, sorted again at every list build
+  // (NeighborList::spatial_order): body k of these arrays is body id[k] of the scene, the order in
+  // which the Simulation shows them.
   std::vector<Eigen::Vector3d> x, v, w, f, t;
+  std::vector<int> id;
   // Between calls to advance() v and w are the leapfrog's half-step velocities and f, t the forces
   // not yet applied for the second half kick, so that where a run is cut into calls (the observers'
   // intervals) does not change its trajectory even by rounding. Observers see synchronised copies.
   bool half_step = false;
   mutable bool synchronised_valid = false;
-  mutable std::vector<Eigen::Vector3d> v_synchronised, w_synchronised;
+  mutable std::vector<Eigen::Vector3d> v_synchronised, w_synchronised;  // in the scene's order
+  InSceneOrder<Eigen::Vector3d> x_shown, f_shown, t_shown;
+  InSceneOrder<int> image_shown;
   std::vector<int> image;
   Geometry geometry;
   double inv_mass = 0, inv_inertia = 0, mass = 0, inertia = 0;
@@ -91,8 +117,20 @@ struct SimulationState {
   // The bodies of a chunk: chunk_begin(chunk) .. chunk_end(chunk) - 1.
   int chunk_begin(std::size_t chunk) const { return static_cast<int>(chunk * kChunkBodies); }
   int chunk_end(std::size_t chunk) const { return static_cast<int>(std::min(x.size(), (chunk + 1) * kChunkBodies)); }
-  // Rebuilds the neighbour list; size_scratch() sizes what the loops keep per entry, chunk and thread.
+  // Sorts the bodies in space and rebuilds the neighbour list; size_scratch() sizes what the loops keep
+  // per entry, chunk and thread.
   void build_neighbors();
+  void sort_bodies();
+  // The scene's number of the body in place k, or -1 for none (k < 0).
+  long scene_body(long k) const { return k < 0 ? -1 : id[k]; }
+  // After the bodies moved or were renumbered: the copies in the scene's order are stale.
+  void changed() {
+    synchronised_valid = false;
+    x_shown.invalidate();
+    f_shown.invalidate();
+    t_shown.invalidate();
+    image_shown.invalidate();
+  }
   void size_scratch();
 };
 

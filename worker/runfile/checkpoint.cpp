@@ -59,6 +59,7 @@ v1::RunState to_proto(const RunCheckpoint& c) {
   put(*p.mutable_force(), s.f);
   put(*p.mutable_torque(), s.t);
   p.mutable_image()->Add(s.image.begin(), s.image.end());
+  p.mutable_body_id()->Add(s.id.begin(), s.id.end());
   put(*p.mutable_pairs(), s.neighbors.offsets, s.neighbors.entries);
   put(*p.mutable_list_reference(), s.neighbors.reference);
   put(*p.mutable_list_drift(), s.neighbors.drift);
@@ -112,6 +113,7 @@ RunCheckpoint from_proto(const v1::RunState& p) {
   s.f = vectors(p.force(), n, "forces");
   s.t = vectors(p.torque(), n, "torques");
   s.image.assign(p.image().begin(), p.image().end());
+  s.id.assign(p.body_id().begin(), p.body_id().end());
   s.neighbors.offsets.assign(p.pairs().offsets().begin(), p.pairs().offsets().end());
   s.neighbors.entries = entries(p.pairs(), "neighbour");
   s.neighbors.reference = vectors(p.list_reference(), n, "neighbour-list reference");
