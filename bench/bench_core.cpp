@@ -12,6 +12,10 @@
 // compare_liggghts.sh times the steady state.
 #include <benchmark/benchmark.h>
 
+#include <memory>
+#include <thread>
+#include <vector>
+
 #include "bench_scene.h"
 #include "common/usable_cores.h"
 #include "dem/simulation.h"
@@ -55,6 +59,28 @@ void BM_Steps(benchmark::State& state, bool helix, Model model) {
       static_cast<double>(steps) / std::max<std::int64_t>(1, sim.neighbor_rebuilds() - rebuilds_before);
 }
 
+// The machine's ceiling for threads: state.range(0) runs of the same scene side by side, one thread
+// each and nothing shared, rates over wall time summed over the runs. A team of k threads cannot beat
+// k independent runs, so where these do not add up (cores that share one physical core, a host that
+// time-slices them) no thread count can pay either.
+void BM_IndependentRuns(benchmark::State& state) {
+  const auto runs = static_cast<std::size_t>(state.range(0));
+  std::vector<std::unique_ptr<dem::Simulation>> sims;
+  for (std::size_t k = 0; k < runs; ++k) {
+    sims.push_back(std::make_unique<dem::Simulation>(bench_scene(true, Model::paper)));
+    sims.back()->advance(kWarmup);
+  }
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    std::vector<std::jthread> threads;
+    for (auto& sim : sims) threads.emplace_back([&sim] { sim->advance(kBlock); });
+    threads.clear();  // joins
+    steps += kBlock;
+  }
+  const double particle_steps = static_cast<double>(runs * sims.front()->size()) * static_cast<double>(steps);
+  state.counters["particle_steps/s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+}
+
 BENCHMARK_CAPTURE(BM_Steps, no_texture/liggghts_model, false, Model::liggghts)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Steps, helix/liggghts_model, true, Model::liggghts)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Steps, no_texture/paper_model, false, Model::paper)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -62,6 +88,11 @@ BENCHMARK_CAPTURE(BM_Steps, helix/paper_model, true, Model::paper)->Arg(1)->Unit
 // The paper's model on 1, 2, ... threads, up to the cores this process may use: rates over wall time,
 // so that each one's ratio to the first is the speed-up (`--benchmark_filter=threads`).
 BENCHMARK_CAPTURE(BM_Steps, threads/helix/paper_model, true, Model::paper)
+    ->DenseRange(1, pipeflow::usable_cores())
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IndependentRuns)
+    ->Name("BM_IndependentRuns/threads/helix/paper_model")
     ->DenseRange(1, pipeflow::usable_cores())
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
