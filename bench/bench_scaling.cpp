@@ -4,8 +4,8 @@
 //   long: Df = 3.5, L growing with N (1e6 spheres: L = 435 m);
 //   wide: L = 0.54 m, Df growing with N (1e6 spheres: Df = 99).
 //
-//   pipeflow_bench_scaling [--series long,wide] [--sizes 1e3,1e4,1e5,1e6] [--order placed,sorted]
-//                          [--repeat 3] [--csv FILE] [--plot STEM]
+//   pipeflow_bench_scaling [--series long,wide] [--sizes 1e3,1e4,1e5,1e6] [--repeat 3] [--csv FILE]
+//                          [--plot STEM]
 //
 // Times are CPU time of the process. Each case runs in a child process of its own, so that its memory
 // is measured from a clean heap: the resident memory the construction and the run add, per sphere, and
@@ -13,16 +13,12 @@
 // build and force evaluation); the placement alone is timed beside it. The spheres start with radial velocities up to
 // --radial-speed (0.5 m/s by default rather than the paper's 0.01 m/s), so that the neighbour list is
 // rebuilt within the few hundred steps that a million spheres allow; the run is then a dilute
-// granular gas starting to fall, the same state at every N, not the steady flow. With --order sorted
-// the core gets the same bodies sorted by cell as the scene's bodies (its set-up then places nothing):
-// the pair loop then finds a body's neighbours close in memory, which in placement order (random in
-// space) it does not once the bodies outgrow the caches.
+// granular gas starting to fall, the same state at every N, not the steady flow.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -110,32 +106,15 @@ struct Budget {
   std::int64_t min_steps, max_steps, warmup;
 };
 
-// Bodies in the order of the neighbour grid's cells (z, then y, then x, cells one diameter wide), so
-// that bodies close in space are close in memory.
-void sort_spatially(std::vector<dem::BodyState>& bodies, double pipe_diameter) {
-  auto key = [pipe_diameter](const dem::BodyState& b) {
-    const Eigen::Vector3d& p = b.position;
-    return std::array<long, 3>{std::lround(std::floor(p.z() / kDiameter)),
-                               std::lround(std::floor((p.y() + pipe_diameter) / kDiameter)),
-                               std::lround(std::floor((p.x() + pipe_diameter) / kDiameter))};
-  };
-  std::stable_sort(bodies.begin(), bodies.end(),
-                   [&](const dem::BodyState& a, const dem::BodyState& b) { return key(a) < key(b); });
-}
-
-Result run_case(const Case& c, const Budget& budget, double radial_speed, bool sorted) {
-  dem::SceneSpec scene = scene_of(c, radial_speed);
+Result run_case(const Case& c, const Budget& budget, double radial_speed) {
+  const dem::SceneSpec scene = scene_of(c, radial_speed);
   const dem::Derived derived = dem::derive(scene);
-  Result r{c.series + (sorted ? "-sorted" : ""), c.pipe_diameter, c.length, scene.count};
+  Result r{c.series, c.pipe_diameter, c.length, scene.count};
   {
     const double start = cpu_seconds();
-    auto bodies = dem::place_randomly(scene.count, derived.particle_radius, derived.startup_wall,
-                                      scene.pipe_length, scene.radial_speed, scene.seed);
+    dem::place_randomly(scene.count, derived.particle_radius, derived.startup_wall, scene.pipe_length,
+                        scene.radial_speed, scene.seed);
     r.placement_s = cpu_seconds() - start;
-    if (sorted) {
-      sort_spatially(bodies, scene.pipe_diameter);
-      scene.bodies = std::move(bodies);
-    }
   }
   malloc_trim(0);
   reset_peak();
@@ -194,7 +173,7 @@ Result parse_row(const std::string& line) {
 }
 
 // Runs the case in a child process, which hands back its CSV row through a pipe.
-Result run_in_child(const Case& c, const Budget& budget, double radial_speed, bool sorted) {
+Result run_in_child(const Case& c, const Budget& budget, double radial_speed) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe() failed");
   const pid_t child = fork();
@@ -203,7 +182,7 @@ Result run_in_child(const Case& c, const Budget& budget, double radial_speed, bo
     close(fds[0]);
     int status = 0;
     try {
-      const std::string row = csv_row(run_case(c, budget, radial_speed, sorted)) + "\n";
+      const std::string row = csv_row(run_case(c, budget, radial_speed)) + "\n";
       if (write(fds[1], row.data(), row.size()) != static_cast<ssize_t>(row.size())) status = 1;
     } catch (const std::exception& e) {
       std::cerr << c.series << " " << c.target << ": " << e.what() << "\n";
@@ -225,9 +204,9 @@ Result run_in_child(const Case& c, const Budget& budget, double radial_speed, bo
 }
 
 // The case run `repeat` times, each figure the median of the runs (steps and rebuilds do not vary).
-Result median_of_runs(const Case& c, const Budget& budget, double radial_speed, bool sorted, int repeat) {
+Result median_of_runs(const Case& c, const Budget& budget, double radial_speed, int repeat) {
   std::vector<Result> runs;
-  for (int k = 0; k < repeat; ++k) runs.push_back(run_in_child(c, budget, radial_speed, sorted));
+  for (int k = 0; k < repeat; ++k) runs.push_back(run_in_child(c, budget, radial_speed));
   Result r = runs.front();
   auto median_by = [&](double Result::*field) {
     std::vector<double> values;
@@ -266,14 +245,13 @@ void plot(const std::vector<Result>& results, const std::string& stem) {
   figure.set_y_axis("ns per particle-step");
   figure.set_log_x(true);
   figure.set_log_y(true);
-  for (const std::string series : {"long", "wide", "long-sorted", "wide-sorted"}) {
+  for (const std::string series : {"long", "wide"}) {
     pipeflow::v1::FigureSeries* points = nullptr;
     for (const Result& r : results) {
       if (r.series != series) continue;
       if (!points) {
         points = figure.add_series();
-        points->set_label(series.starts_with("long") ? "long: Df 3.5, L grows" : "wide: L 0.54 m, Df grows");
-        if (series.ends_with("sorted")) points->set_label(points->label() + ", sorted");
+        points->set_label(series == "long" ? "long: Df 3.5, L grows" : "wide: L 0.54 m, Df grows");
         points->set_curve(true);
       }
       points->add_x(static_cast<double>(r.spheres));
@@ -291,7 +269,6 @@ int main(int argc, char** argv) {
   std::vector<double> sizes{1e3, 1e4, 1e5, 1e6};
   Budget budget{3e8, 300, 20000, 400};
   double radial_speed = 0.5;
-  std::vector<std::string> orders{"placed"};
   int repeat = 1;
   std::string csv, plot_stem;
   app.add_option("--series", series, "long (Df 3.5) and/or wide (L 0.54 m)")
@@ -303,12 +280,6 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", budget.max_steps, "most timed steps");
   app.add_option("--warmup", budget.warmup, "untimed steps before the timed ones");
   app.add_option("--radial-speed", radial_speed, "initial radial speeds up to this, m/s");
-  app.add_option("--order", orders,
-                 "placed: the bodies in the order of the random placement, as the core places them; sorted: "
-                 "the same bodies sorted by cell, handed to the core as the scene's bodies (series NAME-sorted; "
-                 "its memory then includes the scene's copy of the bodies)")
-      ->delimiter(',')
-      ->check(CLI::IsMember({"placed", "sorted"}));
   app.add_option("--repeat", repeat, "runs of each case; each figure is their median")->check(CLI::PositiveNumber);
   app.add_option("--csv", csv, "also write the table as CSV");
   app.add_option("--plot", plot_stem, "draw ns per particle-step against N into STEM.png and STEM.svg");
@@ -316,13 +287,12 @@ int main(int argc, char** argv) {
 
   std::vector<Result> results;
   print_header();
-  for (const std::string& order : orders)
-    for (const std::string& s : series)
-      for (double n : sizes) {
-        results.push_back(median_of_runs(make_case(s, n), budget, radial_speed, order == "sorted", repeat));
-        print_rows({results.back()});
-        std::fflush(stdout);
-      }
+  for (const std::string& s : series)
+    for (double n : sizes) {
+      results.push_back(median_of_runs(make_case(s, n), budget, radial_speed, repeat));
+      print_rows({results.back()});
+      std::fflush(stdout);
+    }
   if (!csv.empty()) {
     std::ofstream out(csv);
     out << csv_header() << "\n";
