@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # pipeflow against LIGGGHTS 3.8, side by side, single thread, same model, same state, same steps.
 #
-#   bench/compare_liggghts.sh [--steps N] [--repeat R] [--case smooth|helix|all] [--random] [--fresh]
+#   bench/compare_liggghts.sh [--steps N] [--repeat R] [--case smooth|helix|df2.5-helix|all] [--random] [--fresh]
 #                             [--liggghts-only] [--flux SECONDS] [--lammps [--tangential-damping X]]
 #
 # For each case (bench/scenes/pipe_df3.5.scene: Df = 3.5, Vf = 0.15, N = 2297, L = 1 m, smooth wall;
-# bench/scenes/pipe_df3.5_helix.scene: the same with a helix of wavelength 25 mm, 1760 beads):
+# bench/scenes/pipe_df3.5_helix.scene: the same with a helix of wavelength 25 mm, 1760 beads;
+# bench/scenes/pipe_df2.5_helix.scene, df2.5-helix: Df = 2.5, Vf = 0.175, N = 1352, L = 0.989 m, a helix
+# of wavelength 23 mm):
 #   1. pipeflow runs the scene to a steady state and saves it (--save-scene), cached under
 #      $BUILD_DIR/bench-state/ and reused while the scene file is unchanged (--fresh recomputes);
 #   2. pipeflow_state_to_liggghts turns that state into a LIGGGHTS data file and a pipeflow scene of
 #      exactly N steps from the same bodies;
 #   3. both codes run it, R times each, alternating; the best run of each counts. pipeflow's figure is
 #      the summary's particle_steps_per_second, LIGGGHTS' is grains x steps / its "Loop time"; the
-#      ratio is also given from each process's CPU time, which other load on the machine disturbs less.
+#      ratio is also given from each process's CPU time, which other load on the machine disturbs less,
+#      and from each process's whole wall time (start-up and output included, as a user waits for it).
 # --random starts from the scene's random initial state (pipeflow's placement, v_z = 0) instead of a
 # steady state;
 # --liggghts-only skips pipeflow (with --random it needs no pipeflow-worker at all).
@@ -24,8 +27,9 @@
 # CASE-flux.*; 1 s is 1.67e6 steps, about 1.3 + 3 min for the smooth case.
 # --lammps: LAMMPS (`lmp`, Debian's 29 Sep 2021) instead of LIGGGHTS, on the paper's model (pipeflow's
 # defaults: viscoelastic damping, friction_cap TOTAL; LAMMPS pair_style granular, bench/lammps/pipe.in),
-# smooth wall only: bench/scenes/pipe_df3.5_paper.scene to its steady state, then as above (files
-# lammps-CASE*). --tangential-damping X: LAMMPS' tangential damping multiplier (default 1, the paper's
+# smooth wall only: bench/scenes/pipe_df3.5_paper.scene (--case smooth) and the same at L = 0.1 m,
+# N = 230 (pipe_df3.5_paper_short.scene, --case short; --case all: both) to its steady state, then as
+# above (files lammps-CASE*). --tangential-damping X: LAMMPS' tangential damping multiplier (default 1, the paper's
 # gamma_t = gamma_n; 0 = none; files lammps-CASE-tdampX*); pipeflow has no such switch, so X != 1
 # needs --liggghts-only, which with --lammps skips pipeflow likewise.
 #
@@ -47,7 +51,7 @@ lammps=0
 tdamp=1
 case_given=
 
-usage() { sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,37p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -55,9 +59,10 @@ while [ $# -gt 0 ]; do
     --case)
       case_given="$2"
       case "$2" in
-        smooth|helix) cases=("$2") ;;
-        all) cases=(smooth helix) ;;
-        *) echo "compare_liggghts.sh: --case must be smooth, helix or all" >&2; exit 2 ;;
+        smooth|helix|df2.5-helix|short) cases=("$2") ;;
+        all) cases=(smooth helix df2.5-helix) ;;
+        *) echo "compare_liggghts.sh: --case must be smooth, helix, df2.5-helix, short (--lammps) or all" >&2
+          exit 2 ;;
       esac
       shift 2 ;;
     --random) random=1; shift ;;
@@ -90,7 +95,9 @@ if [ "$lammps" -eq 1 ]; then
   prefix=lammps-  # of the files of a run and of the steady state
   case "$case_given" in
     ''|smooth) cases=(smooth) ;;
-    *) echo "compare_liggghts.sh: --lammps runs the smooth case only" >&2; exit 2 ;;
+    short) cases=(short) ;;
+    all) cases=(smooth short) ;;
+    *) echo "compare_liggghts.sh: --lammps runs the smooth wall only: --case smooth, short or all" >&2; exit 2 ;;
   esac
   if [ "$pipeflow" -eq 1 ] && awk -v x="$tdamp" 'BEGIN { exit !(x != 1) }'; then
     echo "compare_liggghts.sh: pipeflow cannot switch tangential damping; use --liggghts-only with" \
@@ -129,10 +136,13 @@ work="$build/bench-run"
 cache="$build/bench-state"
 mkdir -p "$work" "$cache"
 
-# CPU time of the commands below, as "user sys" seconds (bash's `time`).
-TIMEFORMAT='%3U %3S'
+# CPU and wall time of the commands below, as "user sys real" seconds (bash's `time`).
+TIMEFORMAT='%3U %3S %3R'
 min_cpu() {  # min_cpu BEST FILE: the smaller of BEST (0 = none yet) and the user + sys time in FILE
   awk -v best="$1" '{ t = $1 + $2 } END { print (best == 0 || t < best ? t : best) }' "$2"
+}
+min_wall() {  # min_wall BEST FILE: the smaller of BEST (0 = none yet) and the wall time in FILE
+  awk -v best="$1" '{ t = $3 } END { print (best == 0 || t < best ? t : best) }' "$2"
 }
 
 json_number() {  # json_number FIELD FILE: the number after "FIELD": in a JSON summary, quoted or not
@@ -195,8 +205,8 @@ else
     "($(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
 fi
 flux_rows=()
-row='%-8s %7s %6s %16s %16s %6s %6s %9s %9s %8s %8s\n'
-printf "$row" case grains beads "pipeflow p-st/s" "$ref p-st/s" ratio cpu "pf <v_z>" "ref <v_z>" \
+row='%-11s %7s %6s %16s %16s %6s %6s %6s %9s %9s %8s %8s\n'
+printf "$row" case grains beads "pipeflow p-st/s" "$ref p-st/s" ratio cpu wall "pf <v_z>" "ref <v_z>" \
   "pf lists" "ref lists"
 
 for name in "${cases[@]}"; do
@@ -204,6 +214,8 @@ for name in "${cases[@]}"; do
     smooth) scene="$root/bench/scenes/pipe_df3.5.scene"
       [ "$lammps" -eq 1 ] && scene="$root/bench/scenes/pipe_df3.5_paper.scene" ;;
     helix) scene="$root/bench/scenes/pipe_df3.5_helix.scene" ;;
+    df2.5-helix) scene="$root/bench/scenes/pipe_df2.5_helix.scene" ;;
+    short) scene="$root/bench/scenes/pipe_df3.5_paper_short.scene" ;;
   esac
   run="$prefix$name"  # the files of this run: $work/$run.*
   [ "$tdamp" = 1 ] || run="$run-tdamp$tdamp"
@@ -230,7 +242,7 @@ for name in "${cases[@]}"; do
   grains="$(awk '$2 == "grains" { print $4 }' "$work/$run.vars")"
   beads="$(awk '$2 == "beads" { print $4 }' "$work/$run.vars")"
 
-  best_pf=0 best_lg=0 cpu_pf=0 cpu_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
+  best_pf=0 best_lg=0 cpu_pf=0 cpu_lg=0 wall_pf=0 wall_lg=0 vz_pf=- vz_lg=- lists_pf=- lists_lg=-
   for ((r = 1; r <= repeat; r++)); do
     if [ "$pipeflow" -eq 1 ]; then
       if ! { time "$worker" run "$work/$run.scene" --threads 1 --out "$work/$run.h5" --json \
@@ -249,6 +261,7 @@ for name in "${cases[@]}"; do
       vz_pf="$(printf '%.4g' "$(json_number mean_axial_velocity "$work/$run.pipeflow.json")")"
       lists_pf="$(json_number neighbor_rebuilds "$work/$run.pipeflow.json")"
       cpu_pf="$(min_cpu "$cpu_pf" "$work/$run.pipeflow.cpu")"
+      wall_pf="$(min_wall "$wall_pf" "$work/$run.pipeflow.cpu")"
     fi
 
     { time (cd "$work" && "$ref_bin" -in "$ref_in" -log none -echo none "${ref_args[@]}" \
@@ -272,16 +285,18 @@ for name in "${cases[@]}"; do
       "$work/$run.liggghts.log")"
     lists_lg="$(awk '/^Neighbor list builds/ { print $5 }' "$work/$run.liggghts.log")"
     cpu_lg="$(min_cpu "$cpu_lg" "$work/$run.liggghts.cpu")"
+    wall_lg="$(min_wall "$wall_lg" "$work/$run.liggghts.cpu")"
   done
 
   if [ "$pipeflow" -eq 1 ]; then
     ratio="$(awk -v a="$best_pf" -v b="$best_lg" 'BEGIN { printf "%.2f", a / b }')"
     cpu_ratio="$(awk -v a="$cpu_pf" -v b="$cpu_lg" 'BEGIN { printf "%.2f", b / a }')"
+    wall_ratio="$(awk -v a="$wall_pf" -v b="$wall_lg" 'BEGIN { printf "%.2f", b / a }')"
     pf_text="$(printf '%.4g' "$best_pf")"
   else
-    ratio=- cpu_ratio=- pf_text=-
+    ratio=- cpu_ratio=- wall_ratio=- pf_text=-
   fi
-  printf "$row" "$name" "$grains" "$beads" "$pf_text" "$(printf '%.4g' "$best_lg")" "$ratio" "$cpu_ratio" \
+  printf "$row" "$name" "$grains" "$beads" "$pf_text" "$(printf '%.4g' "$best_lg")" "$ratio" "$cpu_ratio" "$wall_ratio" \
     "$vz_pf" "$vz_lg" "$lists_pf" "$lists_lg"
 
   if [ -n "$flux" ]; then
@@ -311,7 +326,8 @@ for name in "${cases[@]}"; do
 done
 echo "p-st/s: particle-steps per second (grains x steps / the code's own wall time of its time loop);"
 echo "ratio: pipeflow / $ref of those; cpu: the same ratio from each process's CPU time (user + sys,"
-echo "start-up included), less disturbed by other load on the machine."
+echo "start-up included), less disturbed by other load on the machine; wall: the same ratio from each"
+echo "process's whole wall time (start-up and output included), as a user waits for it."
 echo "<v_z>: mean downward velocity, m/s (pipeflow: over the run; $ref: at its end)."
 echo "lists: neighbour list builds during the timed run (of the last repeat)."
 if [ -n "$flux" ]; then
