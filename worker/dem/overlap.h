@@ -19,7 +19,7 @@ inline bool sphere_overlap(const Eigen::Vector3d& a, const Eigen::Vector3d& b, d
   if (r2 >= contact * contact) return false;
   const double r = std::sqrt(r2);
   xi = contact - r;
-  n = d / r;
+  n = d * (1.0 / r);  // one division, not three
   return true;
 }
 
@@ -30,7 +30,8 @@ inline bool wall_overlap(const Eigen::Vector3d& p, const Geometry& g, double& xi
   if (r2 <= inner * inner) return false;
   const double r = std::sqrt(r2);
   xi = r - inner;
-  n = Eigen::Vector3d(-p.x() / r, -p.y() / r, 0);
+  const double inverse = -1.0 / r;
+  n = Eigen::Vector3d(p.x() * inverse, p.y() * inverse, 0);
   return true;
 }
 
