@@ -23,7 +23,10 @@ std::vector<BodyState> place_randomly(std::size_t count, double radius, const Wa
   const double cell = bounded_cell_size(2.0 * max_r, length, contact, count);
   const int nxy = std::max(1, static_cast<int>(std::ceil(2.0 * max_r / cell)));
   const int nz = std::max(1, static_cast<int>(std::floor(length / cell)));
-  std::vector<std::vector<int>> cells(static_cast<std::size_t>(nxy) * nxy * nz);
+  // Each cell's bodies as a linked list through two flat arrays (-1 ends it), not a vector per cell,
+  // which took an allocation per cell and a pointer chase per probe.
+  std::vector<int> cell_head(static_cast<std::size_t>(nxy) * nxy * nz, -1), next_in_cell;
+  next_in_cell.reserve(count);
   auto cell_xy = [&](double c) { return std::clamp(static_cast<int>((c + max_r) / cell), 0, nxy - 1); };
   auto cell_z = [&](double z) { return std::clamp(static_cast<int>(z / length * nz), 0, nz - 1); };
   auto cell_of = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * nxy + y) * nxy + x; };
@@ -37,7 +40,7 @@ std::vector<BodyState> place_randomly(std::size_t count, double radius, const Wa
     for (int dz = -1; dz <= 1; ++dz)
       for (int iy = std::max(0, cy - 1); iy <= std::min(nxy - 1, cy + 1); ++iy)
         for (int ix = std::max(0, cx - 1); ix <= std::min(nxy - 1, cx + 1); ++ix)
-          for (int other : cells[cell_of(ix, iy, (cz + dz + nz) % nz)]) {
+          for (int other = cell_head[cell_of(ix, iy, (cz + dz + nz) % nz)]; other >= 0; other = next_in_cell[other]) {
             Eigen::Vector3d d = p - bodies[other].position;
             d.z() = wrap_axial(d.z(), length);
             if (d.squaredNorm() < contact * contact) return true;
@@ -64,7 +67,9 @@ std::vector<BodyState> place_randomly(std::size_t count, double radius, const Wa
       const Eigen::Vector3d radial = r > 0 ? Eigen::Vector3d(std::cos(angle), std::sin(angle), 0)
                                            : Eigen::Vector3d::UnitX();
       body.velocity = random.uniform(-radial_speed, radial_speed) * radial;
-      cells[cell_of(cell_xy(p.x()), cell_xy(p.y()), cell_z(p.z()))].push_back(static_cast<int>(k));
+      int& head = cell_head[cell_of(cell_xy(p.x()), cell_xy(p.y()), cell_z(p.z()))];
+      next_in_cell.push_back(head);
+      head = static_cast<int>(k);
       bodies.push_back(body);
       placed = true;
     }
