@@ -86,6 +86,9 @@ TEST(Cli, RunsASceneAndPrintsTheJsonSummary) {
   EXPECT_EQ(summary.steps(), static_cast<std::uint64_t>(std::llround(0.002 / timestep)));
   EXPECT_NEAR(summary.simulated_time(), 0.002, timestep);
   EXPECT_GT(summary.wall_time(), 0);
+  // The samples and the HDF5 file take some of the time loop, the core's steps the rest.
+  EXPECT_GT(summary.wall_time_outside_core(), 0);
+  EXPECT_LT(summary.wall_time_outside_core(), summary.wall_time());
   EXPECT_GT(summary.particle_steps_per_second(), 0);
   // Nothing touches within 2 ms, so the packing falls freely, which velocity Verlet integrates exactly:
   // <v_z> is g times the mean time of the samples (every 0.2 ms and the last state), Q = N m <v_z> / L.
@@ -283,6 +286,7 @@ TEST(Cli, ASignalStopsTheRunWithItsStateAndResumeFinishesItBitwise) {
   v1::RunSummary a = parse_summary(whole.out), b = parse_summary(resumed.out);
   for (v1::RunSummary* s : {&a, &b}) {
     s->clear_wall_time();
+    s->clear_wall_time_outside_core();
     s->clear_particle_steps_per_second();
   }
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());

@@ -23,6 +23,7 @@ using testing::ScratchDir;
 // The summary without its wall times.
 std::string without_wall_times(v1::RunSummary summary) {
   summary.clear_wall_time();
+  summary.clear_wall_time_outside_core();
   summary.clear_particle_steps_per_second();
   return summary.SerializeAsString();
 }
@@ -139,6 +140,10 @@ TEST(Restart, AResumedPeriodicCheckpointIsBitwiseTheWholeRun) {
   const v1::RunSummary from_checkpoint = run_local(scene, resumed).value();
   expect_same_datasets(dir / "whole.h5", dir / "resumed.h5");
   EXPECT_EQ(without_wall_times(whole), without_wall_times(from_checkpoint));
+  // The time outside the core's steps, like the wall time, counts both parts: some (the samples were
+  // written), never more than the wall time.
+  EXPECT_GT(from_checkpoint.wall_time_outside_core(), 0);
+  EXPECT_LT(from_checkpoint.wall_time_outside_core(), from_checkpoint.wall_time());
 }
 
 TEST(Restart, ACheckpointOfAnotherSceneOrDamagedIsRefused) {

@@ -86,6 +86,13 @@ TEST(RunSummary, TextSaysWhenThereAreNoStatistics) {
   EXPECT_NE(text.find("particle_wall.a_n = 8.4e-06 s"), std::string::npos) << text;
 }
 
+TEST(RunSummary, TextGivesTheTimeOutsideTheCoreAsAShareOfTheWallTime) {
+  v1::RunSummary s = jammed_before_settling();
+  s.set_wall_time(10);
+  s.set_wall_time_outside_core(0.05);
+  EXPECT_NE(to_text(s).find("  outside the core's steps    0.050 s (0.50 % of it"), std::string::npos) << to_text(s);
+}
+
 TEST(RunSummary, TextRowsShareOneColumn) {
   EXPECT_NE(to_text(jammed_before_settling()).find("  particles                   108\n"), std::string::npos);
   EXPECT_NE(to_text(jammed_before_settling()).find("  threads                     3\n"), std::string::npos);

@@ -96,6 +96,7 @@ v1::RunState to_proto(const RunCheckpoint& c) {
   p.set_last_snapshot_step(c.writer.last_snapshot_step);
   p.set_samples(c.samples);
   p.set_wall_time(c.wall_time);
+  p.set_wall_time_outside_core(c.wall_time_outside_core);
   return p;
 }
 
@@ -155,6 +156,7 @@ RunCheckpoint from_proto(const v1::RunState& p) {
   c.writer.last_snapshot_step = p.last_snapshot_step();
   c.samples = p.samples();
   c.wall_time = p.wall_time();
+  c.wall_time_outside_core = p.wall_time_outside_core();
   return c;
 }
 

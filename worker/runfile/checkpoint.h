@@ -22,6 +22,7 @@ struct RunCheckpoint {
   H5mdWriter::State writer;
   std::uint64_t samples = 0;  // flow samples so far
   double wall_time = 0;       // s of the time loop so far, over every part of the run
+  double wall_time_outside_core = 0;  // s of it not in the core's steps
 };
 
 class CheckpointError : public std::runtime_error {

@@ -17,6 +17,48 @@
 namespace pipeflow::worker {
 
 namespace {
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point begun) { return std::chrono::duration<double>(Clock::now() - begun).count(); }
+
+// Adds the wall time of its scope to `total`.
+class ScopeTime {
+ public:
+  explicit ScopeTime(double& total) : total_(total) {}
+  ~ScopeTime() { total_ += seconds(); }
+  ScopeTime(const ScopeTime&) = delete;
+  ScopeTime& operator=(const ScopeTime&) = delete;
+  double seconds() const { return seconds_since(begun_); }
+
+ private:
+  double& total_;
+  const Clock::time_point begun_ = Clock::now();
+};
+
+// An observer whose calls add their wall time to `spent`: with the pause points, the run's time outside
+// the core's steps.
+class TimedObserver : public dem::Observer {
+ public:
+  TimedObserver(dem::Observer& observer, double& spent) : observer_(observer), spent_(spent) {}
+  std::int64_t interval() const override { return observer_.interval(); }
+  void start(const dem::Simulation& sim) override {
+    const ScopeTime timed(spent_);
+    observer_.start(sim);
+  }
+  bool observe(const dem::Simulation& sim) override {
+    const ScopeTime timed(spent_);
+    return observer_.observe(sim);
+  }
+  void finish(const dem::Simulation& sim) override {
+    const ScopeTime timed(spent_);
+    observer_.finish(sim);
+  }
+
+ private:
+  dem::Observer& observer_;
+  double& spent_;
+};
+
 // Steps between observations `interval` seconds apart (at least one); 0 stays 0 (start and end only).
 std::int64_t steps_between(double interval, double timestep) {
   return interval > 0 ? std::max<std::int64_t>(1, std::llround(interval / timestep)) : 0;
@@ -112,31 +154,33 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
     energy_guard.restore(resumed->energy_guard);
     sampler.restore(std::move(resumed->sampler));
   }
-  std::vector<dem::Observer*> observers{&sampler, &writer};
   std::optional<ProgressBar> progress;
-  if (options.log != nullptr) observers.push_back(&progress.emplace(*options.log, options.interactive, sim));
+  double outside_core = resumed ? resumed->wall_time_outside_core : 0;  // s, the observers' and pause points'
+  std::vector<TimedObserver> timed{{sampler, outside_core}, {writer, outside_core}};
+  if (options.log != nullptr) timed.emplace_back(progress.emplace(*options.log, options.interactive, sim), outside_core);
+  std::vector<dem::Observer*> observers;
+  for (TimedObserver& observer : timed) observers.push_back(&observer);
 
   const double earlier_wall_time = resumed ? resumed->wall_time : 0;
-  const auto started = std::chrono::steady_clock::now();
-  auto wall_time = [&] {
-    return earlier_wall_time + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
+  const Clock::time_point started = Clock::now();
+  auto wall_time = [&] { return earlier_wall_time + seconds_since(started); };
   dem::RunControl control;
   control.resumed = resumed.has_value();
   if (options.pauses != nullptr) {
     control.pause_every = kPauseEvery;
     control.at_pause_point = [&](const dem::Simulation& at) {
+      const ScopeTime pausing(outside_core);
       const RunPauses::Action action = options.pauses->at_pause_point(at);
       if (action == RunPauses::Action::go_on) return true;
-      const auto writing = std::chrono::steady_clock::now();
+      const Clock::time_point writing = Clock::now();
       writer.flush();
-      const runfile::RunCheckpoint state{at.save_state(), sampler.state(),  energy_guard.state(), statistics.state(),
-                                         writer.state(),  monitor.samples(), wall_time()};
+      const runfile::RunCheckpoint state{at.save_state(),  sampler.state(),  energy_guard.state(),
+                                         statistics.state(), writer.state(), monitor.samples(),
+                                         wall_time(),        outside_core + pausing.seconds()};
       const std::uintmax_t bytes =
           runfile::write_checkpoint(options.checkpoint, writer.partial_path(), state, std::string(code_identity()),
                                     at.time());
-      options.pauses->checkpoint_written(
-          at, {bytes, std::chrono::duration<double>(std::chrono::steady_clock::now() - writing).count()});
+      options.pauses->checkpoint_written(at, {bytes, seconds_since(writing)});
       return action == RunPauses::Action::checkpoint;
     };
   }
@@ -163,6 +207,7 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
   s.set_steps(sim.step());
   s.set_simulated_time(sim.time());
   s.set_wall_time(total_wall_time);
+  s.set_wall_time_outside_core(outside_core);
   s.set_threads(static_cast<std::uint32_t>(sim.threads()));
   s.set_particle_steps_per_second(total_wall_time > 0 ? static_cast<double>(s.particles()) *
                                                             static_cast<double>(s.steps()) / total_wall_time

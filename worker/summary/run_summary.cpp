@@ -51,6 +51,10 @@ std::string to_text(const v1::RunSummary& s) {
   row("steps", std::to_string(s.steps()));
   row("simulated time", format("%.6g s", s.simulated_time()));
   row("wall time", format("%.3f s", s.wall_time()));
+  if (s.wall_time() > 0)
+    row("outside the core's steps", format("%.3f s", s.wall_time_outside_core()) +
+                                        format(" (%.2f %% of it: sampling, output, service, checkpoints)",
+                                               100 * s.wall_time_outside_core() / s.wall_time()));
   row("particle-steps per second", format("%.4g", s.particle_steps_per_second()));
   row("threads", std::to_string(s.threads()));
   row("timestep", format("%.4g s", s.timestep()) + " (" + s.timestep_rule() + ")");
