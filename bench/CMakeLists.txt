@@ -20,6 +20,13 @@ foreach(part pipeflow liggghts lammps)
   set_tests_properties(bench_smoke_${part} PROPERTIES LABELS bench SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
 
+# What the service adds to a job's wall time (bench/service_overhead.sh), quickly: a 0.1 m scene for 0.02 s
+# standalone and through a local server and worker, and the script's table comes out whole (a few seconds).
+add_test(NAME bench_smoke_service
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/service_overhead.sh --smoke --bin $<TARGET_FILE_DIR:pipeflow-worker>
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/smoke-service)
+set_tests_properties(bench_smoke_service PROPERTIES LABELS bench TIMEOUT 60)
+
 # The job queue's claim-and-complete throughput on a database file (Google Benchmark).
 add_executable(pipeflow_bench_job_store bench_job_store.cpp)
 target_link_libraries(pipeflow_bench_job_store PRIVATE pipeflow_job_store benchmark::benchmark)
