@@ -171,7 +171,7 @@ for scene in "${scenes[@]}"; do
   b_cpu="$(median 4 "$work/$case.paired")"
   awk -v c="$case" -v aw="$a_wall" -v bw="$b_wall" -v bc="$b_client" -v an="$a_not_core" -v bn="$b_not_core" \
       -v acc="$accounted" -v ac="$a_cpu" -v bcpu="$b_cpu" 'BEGIN {
-    printf "| %s | %.2f | %.2f (%.2f) | %+.1f | %.3f / %.3f | %+.2f | %.2f / %.2f | %+.1f |\n",
+    printf "| %s | %.2f | %.2f (%.2f) | %+.1f | %.3f / %.3f | %+.3f | %.2f / %.2f | %+.1f |\n",
            c, aw, bw, bc, 100 * (bw - aw) / aw, an, bn, acc, ac, bcpu, 100 * (bcpu - ac) / ac }' >>"$work/table.md"
 done
 cat "$work/table.md"
