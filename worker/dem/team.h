@@ -7,10 +7,13 @@
 namespace pipeflow::dem {
 
 // body(chunk) for every chunk; a team shares the chunks out and waits for all of them at the end.
+// Static: each thread takes one contiguous run of chunks, bodies near in space since they are sorted,
+// with no shared counter to fight over (dynamic sharing, one atomic per chunk, ran two threads at
+// 0.58 times one; static at 1.24, bench_core's threads case).
 template <bool Team, class Body>
 void for_each_chunk(std::size_t chunks, Body body) {
   if constexpr (Team) {
-#pragma omp for schedule(dynamic)
+#pragma omp for schedule(static)
     for (std::size_t chunk = 0; chunk < chunks; ++chunk) body(chunk);
   } else {
     for (std::size_t chunk = 0; chunk < chunks; ++chunk) body(chunk);
