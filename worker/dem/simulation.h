@@ -86,6 +86,9 @@ class Simulation {
   std::size_t size() const;
   std::int64_t step() const;
   double time() const;
+  // Per body, in the scene's order (body k is the scene's k-th): copies of the core's state, which it
+  // keeps sorted in space, made by a call after the state changed; a reference kept across advance()
+  // shows the old step until the accessor is called again.
   const std::vector<Eigen::Vector3d>& positions() const;  // z wrapped into [0, L)
   const std::vector<Eigen::Vector3d>& velocities() const;
   const std::vector<Eigen::Vector3d>& angular_velocities() const;
