@@ -23,6 +23,8 @@ packages=(
   hdf5-tools jq           # h5diff: run files compared bit for bit; jq: the client's JSON, in the bash tests
   clang libclang-rt-14-dev libomp-14-dev  # tests/fuzz/: libFuzzer, clang's sanitizers and OpenMP (deploy/test.sh)
   slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)
+  python3-h5py python3-numpy python3-matplotlib  # examples/python/: run files in numpy, phi(t, z) in matplotlib
+  python3-grpcio python3-protobuf  # examples/python/submit_sweep.py (its stubs: protobuf-compiler-grpc)
 )
 
 for arg in "$@"; do

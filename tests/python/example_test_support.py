@@ -1,0 +1,36 @@
+"""What the tests of examples/python/ share: the skip rule, commands, failures."""
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
+
+
+def importable(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except ModuleNotFoundError:  # a dotted name whose parent is missing
+        return False
+
+
+def require_modules(*names: str) -> None:
+    """Exits as skipped unless every module can be imported by this interpreter."""
+    missing = [name for name in names if not importable(name)]
+    if missing:
+        print(f"SKIP: {sys.executable} has no {', '.join(missing)} (deploy/install-deps.sh installs them)")
+        sys.exit(SKIPPED)
+
+
+def check(condition: bool, message: str) -> None:
+    if not condition:
+        sys.exit(f"FAIL: {message}")
+
+
+def run(*command, timeout: float = 60, expect_success: bool = True) -> subprocess.CompletedProcess:
+    """Runs a command to its end, its output captured as text; a failure unless it exits 0 (as expected)."""
+    done = subprocess.run([str(part) for part in command], capture_output=True, text=True, timeout=timeout)
+    check((done.returncode == 0) == expect_success,
+          f"{' '.join(map(str, command))} exited {done.returncode}\n{done.stdout}{done.stderr}")
+    return done
