@@ -36,8 +36,9 @@ def main() -> None:
     # Each sample's column spans half an interval either side of its time.
     half = 0.5 * (run.time[-1] - run.time[0]) / max(len(run.time) - 1, 1)
 
+    # Antialiased: a long run's thousands of samples share each column of pixels.
     figure, axes = plt.subplots(figsize=(8, 4.5), layout="constrained")
-    image = axes.imshow(run.packing_fraction.T, origin="lower", aspect="auto", interpolation="nearest",
+    image = axes.imshow(run.packing_fraction.T, origin="lower", aspect="auto", interpolation="antialiased",
                         cmap="viridis", vmin=low, vmax=high,
                         extent=(run.time[0] - half, run.time[-1] + half, 0, run.length))
     axes.set_xlabel("t [s]")

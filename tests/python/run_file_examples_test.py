@@ -65,8 +65,11 @@ def test_plot_phi(run_file: Path, image_file: Path) -> None:
     import numpy as np
     pixels = matplotlib.image.imread(image_file)
     check(pixels.shape[:2] == (540, 960), f"{image_file} is {pixels.shape}, not 960 x 540 (8 x 4.5 in at 120 dpi)")
-    colours = np.unique(pixels.reshape(-1, pixels.shape[2]), axis=0)
-    check(len(colours) > 50, f"{image_file} has only {len(colours)} colours")
+    # Inside the axes (most of the figure): phi in several colours, not one fill. A slab's phi goes in
+    # steps of 0.054 (one grain), about five of them between the colour limits.
+    inside = pixels[100:440, 150:700]
+    colours = np.unique(inside.reshape(-1, inside.shape[2]), axis=0)
+    check(len(colours) >= 4, f"the plot of {image_file} has only {len(colours)} colours")
 
 
 def main() -> None:
