@@ -3,9 +3,9 @@ import importlib.util
 import subprocess
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 ROOT = Path(__file__).resolve().parents[2]
-SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 
 def importable(name: str) -> bool:
@@ -15,12 +15,16 @@ def importable(name: str) -> bool:
         return False
 
 
+def skip(reason: str) -> NoReturn:
+    print(f"SKIP: {reason}")
+    sys.exit(77)  # the tests' SKIP_RETURN_CODE
+
+
 def require_modules(*names: str) -> None:
     """Exits as skipped unless every module can be imported by this interpreter."""
     missing = [name for name in names if not importable(name)]
     if missing:
-        print(f"SKIP: {sys.executable} has no {', '.join(missing)} (deploy/install-deps.sh installs them)")
-        sys.exit(SKIPPED)
+        skip(f"{sys.executable} has no {', '.join(missing)} (deploy/install-deps.sh installs them)")
 
 
 def check(condition: bool, message: str) -> None:

@@ -41,12 +41,14 @@ def test_read_run(run_file: Path, summary: dict) -> None:
     check(rows["pipe"] == f"D' = {DIAMETER:g} m, L = {LENGTH:g} m, 83 slabs", rows["pipe"])
     check(rows["samples"].startswith("61, t = 0 to "), rows["samples"])  # one at the start, one per ms
     check(rows["statistics"].startswith(f"{summary['samples']} samples from t = 0.04 s"), rows["statistics"])
-    for name, key, unit in (("mean axial velocity", "mean_axial_velocity", "m/s"), ("mass flux", "mass_flux", "kg/s")):
+    for name, unit in (("mean axial velocity", "m/s"), ("mass flux", "kg/s")):
         value, printed_unit = rows[name].split()
-        check(printed_unit == unit and abs(float(value) / summary[key] - 1) < 1e-5,
-              f"{name}: read_run.py {rows[name]}, the worker {summary[key]}")
+        worker = summary[name.replace(" ", "_")]
+        check(printed_unit == unit and abs(float(value) / worker - 1) < 1e-5,
+              f"{name}: read_run.py {rows[name]}, the worker {worker}")
     # Falling from rest, the packing is slower than free fall.
-    check(0 < summary["mean_axial_velocity"] < GRAVITY * DURATION, f"<v_z> = {summary['mean_axial_velocity']} m/s")
+    velocity = summary["mean_axial_velocity"]
+    check(0 < velocity < GRAVITY * DURATION, f"<v_z> = {velocity} m/s")
     # The slabs' phi averages to N V_p / (pi D^2 L / 4), the fill fraction up to N's rounding (0.15021).
     check(abs(float(rows["mean packing fraction"]) - FILL_FRACTION) < 1e-3, rows["mean packing fraction"])
     count, snapshot_time = numbers(r"(\d+) at t = (\S+) s", rows["grains"])
@@ -61,10 +63,10 @@ def test_plot_phi(run_file: Path, image_file: Path) -> None:
     low, high = numbers(r".*, colours from φ = (\S+) to (\S+)\n", printed)
     check(0 <= low < high < 1, printed)
     check(image_file.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{image_file} is not a PNG")
-    import matplotlib.image
+    import matplotlib.image  # here, after main's check that they are installed
     import numpy as np
     pixels = matplotlib.image.imread(image_file)
-    check(pixels.shape[:2] == (540, 960), f"{image_file} is {pixels.shape}, not 960 x 540 (8 x 4.5 in at 120 dpi)")
+    check(pixels.shape[:2] == (540, 960), f"{image_file} is {pixels.shape}, not 960 x 540 (8 x 4.5 in, 120 dpi)")
     # Inside the axes (most of the figure): phi in several colours, not one fill. A slab's phi goes in
     # steps of 0.054 (one grain), about five of them between the colour limits.
     inside = pixels[100:440, 150:700]
