@@ -79,6 +79,7 @@ def build_sweep(contract: SimpleNamespace, scene_file: Path, axes: list[tuple[st
 
 
 def submit(stub, request, metadata, timeout: float):
+    """SubmitSweep, sent again after 1 s and after 2 more while unanswered, as the C++ client does."""
     for attempt in (1, 2, 3):
         try:
             return stub.SubmitSweep(request, timeout=timeout, metadata=metadata)
