@@ -1,5 +1,6 @@
 // The real pipeflow-worker binary: exit codes (0 done, 2 usage or a bad scene, 3 unstable), messages
-// that name the field, the JSON summary, --save-scene, and a run stopped by a signal and resumed.
+// that name the field, the JSON summary, --save-scene, the XDMF beside the run file, and a run stopped
+// by a signal and resumed.
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
@@ -131,6 +132,40 @@ TEST(Cli, PrintsAReadableSummaryAndTakesOverrides) {
       << run.out;  // no friction: no tangential or rotation work
   EXPECT_NE(run.out.find("output                      other.h5\n"), std::string::npos) << run.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "other.h5"));
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The XDMF for ParaView beside the run file (its content is held to what ParaView reads in
+// tests/runfile/xdmf_test.py), and the same again from `xdmf` for a run file without one.
+TEST(Cli, WritesAnXdmfBesideTheRunFileAndForRunFilesWithoutOne) {
+  ScratchDir dir;
+  dir.write("tiny.scene", testing::kTinyFlowScene);
+  std::filesystem::create_directory(dir / "runs");
+  const Outcome run = run_worker(dir, "run tiny.scene --out runs/tiny.h5");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("\n  output                      runs/tiny.h5\n  for ParaView                runs/tiny.xdmf2\n"),
+            std::string::npos)
+      << run.out;
+  const std::string xdmf = read_file(dir / "runs/tiny.xdmf2");
+  // The run file by its name alone, so that the pair can be moved together.
+  EXPECT_NE(xdmf.find(">tiny.h5:/particles/grains/position/value<"), std::string::npos) << xdmf;
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs/tiny.xdmf2.partial"));
+
+  std::filesystem::remove(dir / "runs/tiny.xdmf2");
+  const Outcome exported = run_worker(dir, "xdmf runs/tiny.h5");
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  EXPECT_EQ(exported.out, "runs/tiny.xdmf2\n");
+  EXPECT_EQ(read_file(dir / "runs/tiny.xdmf2"), xdmf);
+
+  const Outcome not_a_run_file = run_worker(dir, "xdmf tiny.scene");
+  EXPECT_EQ(not_a_run_file.exit_code, 2);
+  EXPECT_NE(not_a_run_file.err.find("bad run file: tiny.scene is not an HDF5 file"), std::string::npos)
+      << not_a_run_file.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "tiny.xdmf2"));
 }
 
 TEST(Cli, ReadsJsonScenes) {

@@ -14,7 +14,8 @@ add_executable(pipeflow-worker
   serve_command.cpp
   stop_signals.cpp
   service_connection.cpp
-  job_attempt.cpp)
+  job_attempt.cpp
+  xdmf_command.cpp)
 target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run pipeflow_h5md pipeflow_summary pipeflow_common
                                               pipeflow_code_identity CLI11::CLI11)
 set_target_properties(pipeflow-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

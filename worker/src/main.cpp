@@ -1,7 +1,7 @@
 // pipeflow-worker: runs DEM simulations of granular flow in vertical pipes. Each subcommand lives in
 // its own file; main maps errors to the exit codes the three programs share (common/exit_codes.h):
-// 0 done, 2 bad input (usage, a bad scene, a token or certificate file it cannot use), 3 numerically
-// unstable, 4 interrupted (run), 1 other.
+// 0 done, 2 bad input (usage, a bad scene, a token or certificate file it cannot use, a file that is not
+// a run file), 3 numerically unstable, 4 interrupted (run), 1 other.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -12,8 +12,10 @@
 #include "identity/code_identity.h"
 #include "run_command.h"
 #include "runfile/checkpoint.h"
+#include "runfile/run_file.h"
 #include "serve_command.h"
 #include "scene/scene_error.h"
+#include "xdmf_command.h"
 
 namespace {
 using pipeflow::ExitCode;
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", pipeflow::version_text("pipeflow-worker"));
   pipeflow::worker::add_run_command(app);
   pipeflow::worker::add_serve_command(app);
+  pipeflow::worker::add_xdmf_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
@@ -38,6 +41,9 @@ int main(int argc, char** argv) {
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::runfile::CheckpointError& e) {
     std::cerr << "bad state: " << e.what() << '\n';
+    return exit_status(ExitCode::bad_input);
+  } catch (const pipeflow::runfile::RunFileError& e) {
+    std::cerr << "bad run file: " << e.what() << '\n';  // xdmf of a file that is not a run file
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::ConfigError& e) {
     std::cerr << "bad scene: " << e.what() << '\n';

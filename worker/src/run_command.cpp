@@ -10,6 +10,7 @@
 #include "common/exit_codes.h"
 #include "local_run.h"
 #include "runfile/checkpoint.h"
+#include "runfile/xdmf_writer.h"
 #include "scene/scene_file.h"
 #include "stop_signals.h"
 #include "summary/run_summary.h"
@@ -89,6 +90,7 @@ int run_scene(const RunOptions& options) {
               << run.checkpoint.string() << (options.output.empty() ? "" : " --out " + options.output) << '\n';
     return exit_status(ExitCode::interrupted);
   }
+  const std::optional<std::filesystem::path> xdmf = runfile::write_xdmf_beside(run.output, std::cerr);
   // The files are facts of this run, not of its summary: the text names them after it; the JSON is the
   // summary alone, as the server stores it, and the caller knows the files (--out or the scene's name).
   if (options.json) {
@@ -98,6 +100,7 @@ int run_scene(const RunOptions& options) {
   std::cout << "pipeflow run summary\n" << summary::to_text(*summary);
   std::cout << summary::text_row("output", run.output.string());
   if (run.save_scene) std::cout << summary::text_row("saved scene", run.save_scene->string());
+  if (xdmf) std::cout << summary::text_row("for ParaView", xdmf->string());
   std::cout << std::flush;
   return exit_status(ExitCode::ok);
 }
@@ -106,8 +109,9 @@ int run_scene(const RunOptions& options) {
 void add_run_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* run = app.add_subcommand(
-      "run", "Run one scene on this machine and write its HDF5 (H5MD) file. SIGINT or SIGTERM stops it at the "
-             "next pause point with its exact state saved (exit 4), which --resume continues bit for bit");
+      "run", "Run one scene on this machine and write its HDF5 (H5MD) file, with an XDMF file beside it for "
+             "ParaView. SIGINT or SIGTERM stops it at the next pause point with its exact state saved "
+             "(exit 4), which --resume continues bit for bit");
   CLI::Option* scene = run->add_option("scene", options->scene, "Scene file: protobuf text format or JSON");
   CLI::Option* set = run->add_option("--set", options->overrides,
                                      "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)")
