@@ -239,6 +239,9 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   EXPECT_TRUE(read_text(downloaded) == stored) << "the downloaded file is the stored one";
   EXPECT_TRUE(contains(got.err, std::to_string(stored.size()) + " bytes")) << got.err;
   EXPECT_FALSE(std::filesystem::exists(downloaded.string() + ".partial"));
+  // With its XDMF for ParaView beside it, naming it by the name it was downloaded as.
+  EXPECT_TRUE(contains(read_text(dir / "out.xdmf2"), ">out.h5:/particles/grains/position/value<"));
+  EXPECT_TRUE(contains(got.err, "for ParaView: " + (dir / "out.xdmf2").string())) << got.err;
 
   // The same scene submitted alone is that job, unless forced.
   const std::string scene = dir.write("tiny.scene", kTinyFlowScene).string();
