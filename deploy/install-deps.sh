@@ -20,9 +20,12 @@ packages=(
   libbenchmark-dev
   libplplot-dev plplot-driver-cairo
   openssl                 # deploy/credentials.sh, the TLS tests
-  hdf5-tools jq           # h5diff: run files compared bit for bit; jq: the client's JSON, in the bash tests
+  hdf5-tools jq           # h5diff, h5dump: run files compared bit for bit; jq: the client's JSON, in the bash tests
   clang libclang-rt-14-dev libomp-14-dev  # tests/fuzz/: libFuzzer, clang's sanitizers and OpenMP (deploy/test.sh)
   slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)
+  # tests/runfile/xdmf_test.sh: ParaView's own XDMF readers, importable from python3. Debian 12's VTK 9.1
+  # (python3-vtk9) is built without them, and conflicts with this package.
+  python3-paraview
 )
 
 for arg in "$@"; do
