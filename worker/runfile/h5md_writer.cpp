@@ -18,6 +18,10 @@ static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "positions are writ
 
 // Chunks of about this size: small enough for one snapshot or a few hundred samples per chunk.
 constexpr std::size_t kChunkBytes = 64 * 1024;
+// Chunks are compressed: shuffle, then deflate at this level. The slab fields, most of a run file,
+// shrink to 25-85 % (packing fraction the most); levels above 4 gain under 1 % more, the shuffle 0.1 %
+// (examples/df3.5-helix25-short.scene, README "The HDF5 run file").
+constexpr unsigned kDeflateLevel = 4;
 // An open file is flushed at most this often, so that a crash loses little and writing stays cheap.
 constexpr auto kFlushEvery = std::chrono::seconds(2);
 
@@ -114,6 +118,8 @@ class GrowingDataset {
     const h5::Dataspace space(H5Screate_simple(rank(), dims_.data(), max_dims.data()), "create a dataspace");
     const h5::PropertyList properties(H5Pcreate(H5P_DATASET_CREATE), "create dataset properties");
     check(H5Pset_chunk(properties.get(), rank(), chunk.data()), "set the chunks of " + name);
+    check(H5Pset_shuffle(properties.get()), "set the shuffle filter of " + name);
+    check(H5Pset_deflate(properties.get(), kDeflateLevel), "set the deflate filter of " + name);
     dataset_ = {
         H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, properties.get(), H5P_DEFAULT),
         "create dataset " + name};

@@ -1,8 +1,8 @@
 #pragma once
 // Writes one run into an HDF5 file in the H5MD 1.1 layout, as observers on the time loop: particle
 // snapshots (a dem::Observer) and the flow samples (a dem::SampleSink fed by dem::FlowSampler). Every
-// time-dependent dataset is chunked and grows as data arrives, so a long run holds little in memory
-// and a run that fails leaves the data written so far.
+// time-dependent dataset is chunked, compressed and grows as data arrives, so a long run holds little
+// in memory and a run that fails leaves the data written so far.
 // The layout, and the name of every group and dataset, are in h5md_format.h.
 #include <filesystem>
 #include <memory>
