@@ -102,8 +102,8 @@ class XdmfText {
   int depth_ = 0;
 };
 
-// The grains' radius, the same for each, defined once and referred to from every time step: a paper-scale
-// run has thousands of grains and tens of snapshots.
+// The grains' radius, the same for each, defined once and referred to from every time step: a
+// paper-scale run has thousands of grains and tens of snapshots.
 constexpr const char* kGrainRadius = "grain_radius";
 
 void write_grains(XdmfText& xdmf, const RunFile& run) {
@@ -136,8 +136,8 @@ void write_grains(XdmfText& xdmf, const RunFile& run) {
   xdmf.close("Grid");
 }
 
-// The texture's beads, fixed. Those of a startup's texture (particles/startup_beads) are left out: drawn
-// at every time step, they would stand among the grains where the run has none.
+// The texture's beads, fixed. Those of a startup's texture (particles/startup_beads) are left out: a
+// static grid is drawn at every time step, and they were there only during the startup.
 void write_beads(XdmfText& xdmf, const RunFile& run) {
   const std::string position = path_in(kBeads, kPosition);
   if (!run.exists(position)) return;
@@ -185,7 +185,8 @@ std::filesystem::path write_xdmf(const std::filesystem::path& run_file) {
   const RunFile run(run_file);
   XdmfText xdmf(run_file.filename().string());
   xdmf.line("<?xml version=\"1.0\"?>");
-  xdmf.line("<!-- pipeflow: the run file beside this one, for ParaView (README \"Opening a run in ParaView\") -->");
+  xdmf.line("<!-- pipeflow: the run file beside this one, for ParaView"
+            " (README \"Opening a run in ParaView\") -->");
   xdmf.open("Xdmf Version=\"2.0\"");
   xdmf.open("Domain");
   write_grains(xdmf, run);
