@@ -20,11 +20,14 @@ packages=(
   libbenchmark-dev
   libplplot-dev plplot-driver-cairo
   openssl                 # deploy/credentials.sh, the TLS tests
-  hdf5-tools jq           # h5diff: run files compared bit for bit; jq: the client's JSON, in the bash tests
+  hdf5-tools jq           # h5diff, h5dump: run files compared bit for bit; jq: the client's JSON, in the bash tests
   clang libclang-rt-14-dev libomp-14-dev  # tests/fuzz/: libFuzzer, clang's sanitizers and OpenMP (deploy/test.sh)
   slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)
   python3-h5py python3-numpy python3-matplotlib  # examples/python/: run files in numpy, phi(t, z) in matplotlib
   python3-grpcio python3-protobuf  # examples/python/submit_sweep.py (its stubs: protobuf-compiler-grpc)
+  # tests/runfile/xdmf_test.sh: ParaView's own XDMF readers, importable from python3. Debian 12's VTK 9.1
+  # (python3-vtk9) is built without them, and conflicts with this package.
+  python3-paraview
 )
 
 for arg in "$@"; do
