@@ -157,6 +157,8 @@ TEST(Service, SweepOverTwoWorkersGivesItsStudyAndFilesAsLocalRuns) {
     EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.id() << ": " << job.failure().message();
     EXPECT_GT(job.summary().steps(), 0u);
     EXPECT_GT(job.summary().neighbor_rebuilds(), 0u);  // the whole summary went through the store
+    EXPECT_GT(job.summary().wall_time_outside_core(), 0);
+    EXPECT_LT(job.summary().wall_time_outside_core(), job.summary().wall_time());
     EXPECT_GT(job.summary().derived_size(), 0);
     workers.insert(job.worker_id());
   }
