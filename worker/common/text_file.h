@@ -40,6 +40,10 @@ std::optional<std::string> read_file(const std::filesystem::path& path);
 // The same for a file that must be there (a certificate, a key): throws InputFileError otherwise.
 std::string read_required_file(const std::filesystem::path& path);
 
+// Writes `text` to `path` under a temporary name first (PATH.partial), then renames it, so that a file
+// under the final name is always whole. Throws std::runtime_error when it cannot be written.
+void write_file_whole(const std::filesystem::path& path, std::string_view text);
+
 // s without leading and trailing white space.
 std::string_view trim(std::string_view s);
 

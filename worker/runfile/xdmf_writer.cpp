@@ -3,14 +3,13 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <numbers>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "common/text_file.h"
 #include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
 
@@ -195,15 +194,7 @@ std::filesystem::path write_xdmf(const std::filesystem::path& run_file) {
   xdmf.close("Domain");
   xdmf.close("Xdmf");
 
-  // Under a temporary name first, so that a file under the final name is always whole.
-  const std::filesystem::path partial = path.string() + ".partial";
-  {
-    std::ofstream out(partial, std::ios::trunc);
-    out << xdmf.str();
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, path);
+  write_file_whole(path, xdmf.str());
   return path;
 }
 

@@ -6,7 +6,7 @@ add_library(pipeflow_local_run
   progress_bar.cpp
   state_scene.cpp)
 target_include_directories(pipeflow_local_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md pipeflow_code_identity)
+target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md pipeflow_code_identity pipeflow_common)
 
 add_executable(pipeflow-worker
   main.cpp

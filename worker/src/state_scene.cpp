@@ -1,9 +1,8 @@
 #include "state_scene.h"
 
 #include <cstdio>
-#include <fstream>
-#include <stdexcept>
 
+#include "common/text_file.h"
 #include "scene/scene_file.h"
 
 namespace pipeflow::worker {
@@ -42,16 +41,10 @@ void save_state_scene(const std::filesystem::path& path, const v1::Scene& resolv
   std::snprintf(time, sizeof time, "%.17g", sim.time());
   const std::string header = "# pipeflow-worker state of " + origin + " at t = " + time + " s (step " +
                              std::to_string(sim.step()) + "), " + std::to_string(sim.size()) + " bodies.\n";
-  const std::filesystem::path partial = path.string() + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out << header
-        << "# Every default is written out; the startup is over and dropped. Contact spring history is not "
-           "kept.\n"
-        << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, path);
+  write_file_whole(path, header +
+                             "# Every default is written out; the startup is over and dropped. Contact spring history "
+                             "is not kept.\n" +
+                             text);
 }
 
 }  // namespace pipeflow::worker
