@@ -17,9 +17,7 @@ using AddressList = std::unique_ptr<addrinfo, decltype(&freeaddrinfo)>;
 
 // The addresses of HOST:PORT or [IPV6]:PORT to listen on; empty when the name does not resolve.
 AddressList resolve(const std::string& listen) {
-  const auto colon = listen.rfind(':');
-  std::string host = listen.substr(0, colon), port = colon == std::string::npos ? "" : listen.substr(colon + 1);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  const auto [host, port] = split_listen_address(listen);
   addrinfo hints{};
   hints.ai_socktype = SOCK_STREAM;
   hints.ai_flags = AI_PASSIVE;
@@ -43,6 +41,13 @@ bool same_secret(std::string_view given, const std::string& expected) {
 }
 
 }  // namespace
+
+HostAndPort split_listen_address(const std::string& listen) {
+  const auto colon = listen.rfind(':');
+  std::string host = listen.substr(0, colon), port = colon == std::string::npos ? "" : listen.substr(colon + 1);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  return {host, port};
+}
 
 bool is_loopback(const std::string& listen) {
   if (listen.starts_with("unix:")) return true;
@@ -71,13 +76,18 @@ AccessControl::AccessControl(std::string client_token, std::optional<std::string
     : client_token_(std::move(client_token)), worker_token_(std::move(worker_token)) {}
 
 grpc::Status AccessControl::check(const grpc::ServerContext& context, ServiceName service) const {
-  if (!client_token_) return grpc::Status::OK;
   const auto& metadata = context.client_metadata();
   const auto header = metadata.find("authorization");
+  if (header == metadata.end()) return check(std::nullopt, service);
+  return check(std::string_view(header->second.data(), header->second.size()), service);
+}
+
+grpc::Status AccessControl::check(std::optional<std::string_view> authorization, ServiceName service) const {
+  if (!client_token_) return grpc::Status::OK;
   constexpr std::string_view kBearer = "Bearer ";
-  if (header == metadata.end() || !std::string_view(header->second.data(), header->second.size()).starts_with(kBearer))
+  if (!authorization || !authorization->starts_with(kBearer))
     return unauthenticated("this server needs a token: authorization: Bearer TOKEN");
-  const std::string_view token(header->second.data() + kBearer.size(), header->second.size() - kBearer.size());
+  const std::string_view token = authorization->substr(kBearer.size());
   if (same_secret(token, *client_token_)) return grpc::Status::OK;
   if (worker_token_ && same_secret(token, *worker_token_)) {
     if (service == ServiceName::worker) return grpc::Status::OK;

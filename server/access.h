@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 namespace pipeflow::server {
@@ -16,6 +17,11 @@ enum class ServiceName { pipeflow, worker };
 // loopback (127.0.0.0/8, ::1): only those are served without TLS and a token. A name that does not
 // resolve is not loopback.
 bool is_loopback(const std::string& listen);
+// HOST:PORT or [IPV6]:PORT split into the host (without brackets) and the port; no colon: all host.
+struct HostAndPort {
+  std::string host, port;
+};
+HostAndPort split_listen_address(const std::string& listen);
 // Why `listen` cannot be bound: the system's error for the first of its addresses that fails to bind
 // (std::errc::address_in_use for a busy port, address_not_available for a name that does not resolve),
 // or none when each binds.
@@ -27,6 +33,9 @@ class AccessControl {
   AccessControl(std::string client_token, std::optional<std::string> worker_token);
 
   grpc::Status check(const grpc::ServerContext& context, ServiceName service) const;
+  // The same check of an "authorization" header's value as any transport carries it (the HTTP status
+  // page's requests too); none when the caller sent none.
+  grpc::Status check(std::optional<std::string_view> authorization, ServiceName service) const;
 
  private:
   std::optional<std::string> client_token_;

@@ -1,5 +1,6 @@
 // pipeflow-server: owns a data directory (the SQLite job queue and the result files) and serves the
-// Pipeflow and Worker services over gRPC, optionally with worker processes of its own.
+// Pipeflow and Worker services over gRPC, optionally with worker processes of its own and a read-only
+// status page over HTTP (--http, status_page.h).
 // Exit status (the list the three programs share, common/exit_codes.h): 0 after SIGINT/SIGTERM, 2 for
 // bad options or an unreadable token or certificate file, 1 when it cannot start.
 #include <CLI/CLI.hpp>
@@ -23,6 +24,7 @@
 #include "job_messages.h"
 #include "local_workers.h"
 #include "pipeflow_service.h"
+#include "status_page.h"
 #include "worker_service.h"
 
 namespace {
@@ -34,6 +36,7 @@ using pipeflow::exit_status;
 struct ServerOptions {
   std::string data_dir;
   std::string listen = "127.0.0.1:50051";
+  std::string http;  // the status page's address; none: no page
   int local_workers = 0;
   int worker_threads = 1;
   std::string worker_program;  // default: pipeflow-worker next to this program
@@ -69,12 +72,36 @@ std::filesystem::path default_worker_program() {
   return error ? std::filesystem::path("pipeflow-worker") : self.parent_path() / "pipeflow-worker";
 }
 
+// Says why `listen` cannot be served, with the exit status: a port in use is the caller's to change.
+int cannot_listen(const std::string& listen) {
+  const std::error_code reason = bind_error(listen);
+  if (reason == std::errc::address_in_use) {
+    std::cerr << "pipeflow-server: " << listen << " is in use (another pipeflow-server or program listens there)\n";
+    return exit_status(ExitCode::bad_input);
+  }
+  std::cerr << "pipeflow-server: cannot listen on " << listen << (reason ? ": " + reason.message() : "") << '\n';
+  return exit_status(ExitCode::other);
+}
+
+// DATA/NAME holds `address` (a port 0 given is the one picked), for scripts and tests.
+void write_address_file(const std::string& data_dir, const std::string& name, const std::string& address) {
+  const std::filesystem::path file = std::filesystem::path(data_dir) / name;
+  std::ofstream(file.string() + ".tmp") << address << '\n';
+  std::filesystem::rename(file.string() + ".tmp", file);
+}
+
 int serve(const ServerOptions& options) {
   const bool secure = !options.tls_cert.empty() || !options.tls_key.empty();
-  if (!is_loopback(options.listen) && (!secure || options.token_file.empty())) {
-    std::cerr << "pipeflow-server: " << options.listen
-              << " is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file\n";
+  if (options.http.starts_with("unix:")) {
+    std::cerr << "pipeflow-server: --http takes HOST:PORT, not a unix socket\n";
     return exit_status(ExitCode::bad_input);
+  }
+  for (const std::string& listen : {options.listen, options.http}) {
+    if (!listen.empty() && !is_loopback(listen) && (!secure || options.token_file.empty())) {
+      std::cerr << "pipeflow-server: " << listen
+                << " is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file\n";
+      return exit_status(ExitCode::bad_input);
+    }
   }
   if (!options.worker_token_file.empty() && options.token_file.empty()) {
     std::cerr << "pipeflow-server: --worker-token-file needs --token-file (without it every call is let in)\n";
@@ -124,6 +151,19 @@ int serve(const ServerOptions& options) {
   }
   report_jobs_of_other_code(**coordinator);
 
+  // Before the gRPC side, so that a status page that cannot start leaves no server half started.
+  std::unique_ptr<StatusPage> status_page;
+  if (!options.http.empty()) {
+    try {
+      status_page = StatusPage::start(**coordinator, access,
+                                      {.listen = options.http, .tls_cert = options.tls_cert, .tls_key = options.tls_key});
+    } catch (const std::exception& e) {
+      std::cerr << "pipeflow-server: " << e.what() << '\n';
+      return exit_status(ExitCode::bad_input);
+    }
+    if (!status_page) return cannot_listen(options.http);
+  }
+
   PipeflowService pipeflow_service(**coordinator, access);
   WorkerService worker_service(**coordinator, access);
   grpc::EnableDefaultHealthCheckService(true);
@@ -141,15 +181,7 @@ int serve(const ServerOptions& options) {
   quota.SetMaxThreads(options.max_threads);
   builder.SetResourceQuota(quota);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || (port == 0 && !options.listen.starts_with("unix:"))) {
-    const std::error_code reason = bind_error(options.listen);
-    if (reason == std::errc::address_in_use) {
-      std::cerr << "pipeflow-server: " << options.listen << " is in use (another pipeflow-server or program listens there)\n";
-      return exit_status(ExitCode::bad_input);
-    }
-    std::cerr << "pipeflow-server: cannot listen on " << options.listen << (reason ? ": " + reason.message() : "") << '\n';
-    return exit_status(ExitCode::other);
-  }
+  if (!server || (port == 0 && !options.listen.starts_with("unix:"))) return cannot_listen(options.listen);
   for (const char* service : {"", "pipeflow.v1.Pipeflow", "pipeflow.v1.Worker"})
     server->GetHealthCheckService()->SetServingStatus(service, true);
   // The address actually bound (port 0 picks a free one), for scripts and tests.
@@ -157,13 +189,15 @@ int serve(const ServerOptions& options) {
       options.listen.starts_with("unix:") ? options.listen
                                           : options.listen.substr(0, options.listen.rfind(':')) + ":" +
                                                 std::to_string(port);
-  {
-    const std::filesystem::path file = std::filesystem::path(options.data_dir) / "server.address";
-    std::ofstream(file.string() + ".tmp") << address << '\n';
-    std::filesystem::rename(file.string() + ".tmp", file);
-  }
+  write_address_file(options.data_dir, "server.address", address);
   std::cerr << "pipeflow-server: serving " << options.data_dir << " on " << address << " (pipeflow "
             << pipeflow::release_version() << ", code " << pipeflow::code_identity() << ")\n";
+  if (status_page) {
+    const std::string page = (secure ? "https://" : "http://") + options.http.substr(0, options.http.rfind(':')) +
+                             ":" + std::to_string(status_page->port());
+    write_address_file(options.data_dir, "http.address", page);
+    std::cerr << "pipeflow-server: status page on " << page << "/\n";
+  }
 
   std::optional<LocalWorkers> workers;
   if (options.local_workers > 0) {
@@ -188,6 +222,7 @@ int serve(const ServerOptions& options) {
   sigwait(&signals, &signal);
   std::cerr << "pipeflow-server: stopping (signal " << signal << ")\n";
   workers.reset();
+  status_page.reset();
   // Calls still running after 5 s are cancelled; a handler that ignores that (a long validation) would
   // hold the shutdown forever, so the process ends after 10 s regardless: every write is a committed
   // transaction or none, and a result file without its row is not a result.
@@ -218,6 +253,9 @@ int main(int argc, char** argv) {
   app.add_option("--data", options.data_dir, "Data directory: the database pipeflow.db and results/")->required();
   app.add_option("--listen", options.listen, "Address to serve; port 0 picks a free one (see DATA/server.address)")
       ->capture_default_str();
+  app.add_option("--http", options.http,
+                 "Address (HOST:PORT) of a read-only status page and its JSON, served over HTTP (HTTPS with "
+                 "--tls-cert); port 0 picks a free one (see DATA/http.address)");
   app.add_option("--local-workers", options.local_workers, "Worker processes to start and supervise here")
       ->check(CLI::Range(0, 256));
   app.add_option("--worker-threads", options.worker_threads, "Jobs each local worker runs at once")

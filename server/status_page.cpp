@@ -1,0 +1,268 @@
+#include "status_page.h"
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/time_util.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <initializer_list>
+#include <stdexcept>
+
+#include "field_rows.h"
+#include "pipeflow_service.h"
+#include "request_checks.h"
+#include "rpc_status.h"
+// After Eigen (through request_checks.h): httplib.h brings <resolv.h>, whose macro _res breaks Eigen's
+// parameters of that name.
+#include <httplib.h>
+
+namespace pipeflow::server {
+
+extern const char* const kStatusPageHtml;  // status_page.html, embedded by server/CMakeLists.txt
+
+namespace {
+
+using httplib::Request;
+using httplib::Response;
+
+// Every key present, as the client's -o json prints them, so that scripts and the page need no defaults.
+std::string json_of(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  if (const auto status = google::protobuf::util::MessageToJsonString(message, &json, options); !status.ok())
+    throw std::runtime_error("cannot print a " + message.GetTypeName() + " as JSON: " + std::string(status.message()));
+  return json;
+}
+
+int http_status(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::OK: return 200;
+    case grpc::StatusCode::INVALID_ARGUMENT:
+    case grpc::StatusCode::OUT_OF_RANGE: return 400;
+    case grpc::StatusCode::UNAUTHENTICATED: return 401;
+    case grpc::StatusCode::PERMISSION_DENIED: return 403;
+    case grpc::StatusCode::NOT_FOUND: return 404;
+    case grpc::StatusCode::FAILED_PRECONDITION: return 409;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+    case grpc::StatusCode::UNAVAILABLE: return 503;
+    default: return 500;
+  }
+}
+
+// {"error": MESSAGE} with the HTTP status; a refused call's message is the gRPC status's own.
+void refuse(Response& out, int status, const std::string& message) {
+  google::protobuf::Struct body;
+  (*body.mutable_fields())["error"].set_string_value(message);
+  out.status = status;
+  out.set_content(json_of(body), "application/json");
+}
+void refuse(Response& out, const grpc::Status& status) { refuse(out, http_status(status.error_code()), status.error_message()); }
+
+void answer(Response& out, const grpc::Status& status, const google::protobuf::Message& message) {
+  if (!status.ok()) return refuse(out, status);
+  out.set_content(json_of(message), "application/json");
+}
+
+// Refuses (400) a query with a parameter not among `allowed`, or one given twice; returns whether it did.
+bool refused_parameters(const Request& in, Response& out, std::initializer_list<std::string_view> allowed) {
+  for (const auto& [name, value] : in.params) {
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      std::string names;
+      for (std::string_view known : allowed) names += (names.empty() ? "" : ", ") + std::string(known);
+      refuse(out, 400, "unknown parameter '" + name + "'" + (allowed.size() ? " (allowed: " + names + ")" : ""));
+      return true;
+    }
+    if (in.get_param_value_count(name.c_str()) > 1) {
+      refuse(out, 400, "parameter '" + name + "' is given more than once");
+      return true;
+    }
+  }
+  return false;
+}
+
+template <class Number>
+bool parse_number(const Request& in, Response& out, const char* name, Number& value) {
+  if (!in.has_param(name)) return true;
+  const std::string text = in.get_param_value(name);
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error == std::errc() && end == text.data() + text.size()) return true;
+  refuse(out, 400, std::string(name) + ": '" + text + "' is not a whole number from 0 to " +
+                       std::to_string(std::numeric_limits<Number>::max()));
+  return false;
+}
+
+// An enum parameter by its value's name in any case ("running", "beverloo").
+template <class Enum>
+bool parse_name(const Request& in, Response& out, const char* name, Enum& value) {
+  if (!in.has_param(name)) return true;
+  const std::string text = in.get_param_value(name);
+  const auto lower = [](std::string word) {
+    std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
+    return word;
+  };
+  const google::protobuf::EnumDescriptor* names = google::protobuf::GetEnumDescriptor<Enum>();
+  std::string known;
+  for (int i = 0; i < names->value_count(); ++i) {
+    const std::string candidate = lower(names->value(i)->name());
+    if (candidate == lower(text)) {
+      value = static_cast<Enum>(names->value(i)->number());
+      return true;
+    }
+    known += (known.empty() ? "" : ", ") + candidate;
+  }
+  refuse(out, 400, std::string(name) + ": '" + text + "' is not one of " + known);
+  return false;
+}
+
+}  // namespace
+
+StatusPage::StatusPage(Coordinator& coordinator, const AccessControl& access, const StatusPageOptions& options)
+    : coordinator_(coordinator),
+      access_(access),
+      service_(std::make_unique<PipeflowService>(coordinator, open_)) {
+  if (options.tls_cert.empty()) {
+    http_ = std::make_unique<httplib::Server>();
+  } else {
+    auto https = std::make_unique<httplib::SSLServer>(options.tls_cert.c_str(), options.tls_key.c_str());
+    if (!https->is_valid())
+      throw std::runtime_error("the status page cannot use " + options.tls_cert + " and " + options.tls_key);
+    http_ = std::move(https);
+  }
+  // SO_REUSEADDR alone: httplib's default SO_REUSEPORT would let a second server share the port.
+  http_->set_socket_options([](socket_t socket) {
+    const int yes = 1;
+    ::setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
+  // A browser's idle connection holds a thread until it times out: short, so that a stop is quick.
+  http_->set_keep_alive_timeout(1);
+  route();
+}
+
+std::unique_ptr<StatusPage> StatusPage::start(Coordinator& coordinator, const AccessControl& access,
+                                              const StatusPageOptions& options) {
+  std::unique_ptr<StatusPage> page(new StatusPage(coordinator, access, options));
+  const HostAndPort address = split_listen_address(options.listen);
+  int port = 0;
+  if (!std::from_chars(address.port.data(), address.port.data() + address.port.size(), port).ptr ||
+      address.port.empty())
+    return nullptr;
+  page->port_ = port == 0 ? page->http_->bind_to_any_port(address.host) : port;
+  if (page->port_ <= 0 || (port != 0 && !page->http_->bind_to_port(address.host, port))) return nullptr;
+  page->listener_ = std::thread([http = page->http_.get()] { http->listen_after_bind(); });
+  // stop() only stops a server that is running: wait until it is, so that the destructor never waits forever.
+  while (!page->http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return page;
+}
+
+StatusPage::~StatusPage() {
+  if (listener_.joinable()) {
+    http_->stop();
+    listener_.join();
+  }
+}
+
+void StatusPage::route() {
+  // Read-only: GET (and HEAD, which httplib answers from the GET handlers); the token before any data.
+  http_->set_pre_routing_handler([this](const Request& in, Response& out) {
+    if (in.method != "GET" && in.method != "HEAD") {
+      out.set_header("Allow", "GET, HEAD");
+      refuse(out, 405, in.method + " is not served: the status page is read-only (GET)");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (in.path.starts_with("/api/")) {
+      const auto header = in.headers.find("Authorization");
+      const grpc::Status access = access_.check(
+          header == in.headers.end() ? std::nullopt : std::optional<std::string_view>(header->second),
+          ServiceName::pipeflow);
+      if (!access.ok()) {
+        refuse(out, access);
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      out.set_header("Cache-Control", "no-store");
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  http_->set_error_handler([](const Request& in, Response& out) {
+    if (out.status == 404 && out.body.empty()) refuse(out, 404, "no such page: " + in.path);
+  });
+  http_->set_exception_handler([](const Request&, Response& out, std::exception_ptr error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      refuse(out, 500, e.what());
+    }
+  });
+
+  http_->Get("/", [](const Request&, Response& out) {
+    out.set_content(kStatusPageHtml, "text/html; charset=utf-8");
+  });
+  http_->Get("/api/jobs", [this](const Request& in, Response& out) {
+    v1::ListJobsRequest request;
+    std::uint32_t page_size = 0;
+    v1::JobState state = v1::JOB_STATE_UNSPECIFIED;
+    if (refused_parameters(in, out, {"sweep_id", "state", "page_size", "page_token"}) ||
+        !parse_name(in, out, "state", state) || !parse_number(in, out, "page_size", page_size))
+      return;
+    request.set_sweep_id(in.get_param_value("sweep_id"));
+    request.set_state(state);
+    request.set_page_size(page_size);
+    request.set_page_token(in.get_param_value("page_token"));
+    grpc::ServerContext context;
+    v1::ListJobsResponse response;
+    answer(out, service_->ListJobs(&context, &request, &response), response);
+  });
+  http_->Get(R"(/api/jobs/([^/]+))", [this](const Request& in, Response& out) {
+    if (refused_parameters(in, out, {})) return;
+    v1::GetJobRequest request;
+    request.set_job_id(in.matches[1]);
+    grpc::ServerContext context;
+    v1::Job response;
+    answer(out, service_->GetJob(&context, &request, &response), response);
+  });
+  // {"job_id", "state", "finished", "next": the sample to ask for next, "rows": [FieldRow...],
+  //  "gone": [FieldRowsGone...]}: the rows from `from` on, about RowEvents::kBytes of them at a time.
+  http_->Get(R"(/api/jobs/([^/]+)/live)", [this](const Request& in, Response& out) {
+    std::uint64_t next = 0;
+    if (refused_parameters(in, out, {"from"}) || !parse_number(in, out, "from", next)) return;
+    v1::GetJobRequest request;
+    request.set_job_id(in.matches[1]);
+    const auto id = check_request(request);
+    if (const auto* error = std::get_if<grpc::Status>(&id)) return refuse(out, *error);
+    auto job = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.get(std::get<JobId>(id)); });
+    if (!job.ok()) return refuse(out, to_grpc(job.status(), request.job_id()));
+    std::string rows, gone;  // JSON arrays' elements
+    const auto append = [](std::string& list, const google::protobuf::Message& message) {
+      if (!list.empty()) list += ',';
+      list += json_of(message);
+    };
+    const auto take = [&](const v1::WatchEvent& event) {
+      for (const v1::FieldRow& row : event.field_rows()) append(rows, row);
+      if (event.has_field_rows_gone()) append(gone, event.field_rows_gone());
+      return false;  // one event's worth per answer
+    };
+    RowEvents events(take, google::protobuf::util::TimeUtil::GetCurrentTime());
+    if (send_field_rows(*job, coordinator_.live(), coordinator_.options().data_dir, next, events)) events.flush();
+    out.set_content("{\"job_id\":\"" + to_string(job->id) + "\",\"state\":\"" + std::string(to_string(job->state)) +
+                        "\",\"finished\":" + (is_finished(job->state) ? "true" : "false") +
+                        ",\"next\":" + std::to_string(next) + ",\"rows\":[" + rows + "],\"gone\":[" + gone + "]}",
+                    "application/json");
+  });
+  http_->Get("/api/study", [this](const Request& in, Response& out) {
+    v1::GetStudyRequest request;
+    v1::StudyFit fit = v1::NO_FIT;
+    if (refused_parameters(in, out, {"sweep_id", "fit"}) || !parse_name(in, out, "fit", fit))
+      return;
+    request.set_sweep_id(in.get_param_value("sweep_id"));
+    request.set_fit(fit);
+    grpc::ServerContext context;
+    v1::Study response;
+    answer(out, service_->GetStudy(&context, &request, &response), response);
+  });
+}
+
+}  // namespace pipeflow::server
