@@ -224,8 +224,9 @@ void StatusPage::route() {
     v1::Job response;
     answer(out, service_->GetJob(&context, &request, &response), response);
   });
-  // {"job_id", "state", "finished", "next": the sample to ask for next, "rows": [FieldRow...],
-  //  "gone": [FieldRowsGone...]}: the rows from `from` on, about RowEvents::kBytes of them at a time.
+  // {"job_id", "state", "finished", "more": whether rows held now were left out, "next": the sample to
+  //  ask for next, "rows": [FieldRow...], "gone": [FieldRowsGone...]}: the rows from `from` on, about
+  //  RowEvents::kBytes of them at a time.
   http_->Get(R"(/api/jobs/([^/]+)/live)", [this](const Request& in, Response& out) {
     std::uint64_t next = 0;
     if (refused_parameters(in, out, {"from"}) || !parse_number(in, out, "from", next)) return;
@@ -246,9 +247,11 @@ void StatusPage::route() {
       return false;  // one event's worth per answer
     };
     RowEvents events(take, google::protobuf::util::TimeUtil::GetCurrentTime());
-    if (send_field_rows(*job, coordinator_.live(), coordinator_.options().data_dir, next, events)) events.flush();
+    const bool more = !send_field_rows(*job, coordinator_.live(), coordinator_.options().data_dir, next, events);
+    if (!more) events.flush();
     out.set_content("{\"job_id\":\"" + to_string(job->id) + "\",\"state\":\"" + std::string(to_string(job->state)) +
                         "\",\"finished\":" + (is_finished(job->state) ? "true" : "false") +
+                        ",\"more\":" + (more ? "true" : "false") +
                         ",\"next\":" + std::to_string(next) + ",\"rows\":[" + rows + "],\"gone\":[" + gone + "]}",
                     "application/json");
   });
