@@ -38,3 +38,9 @@ add_test(NAME service_kill_loop
     $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow-worker> $<TARGET_FILE:pipeflow>)
 # Two workers and a server share the cores with the tests beside it.
 set_tests_properties(service_kill_loop PROPERTIES LABELS soak SKIP_RETURN_CODE 77 TIMEOUT 900 PROCESSORS 2)
+
+# pipeflow-server --http: the status page's JSON, its refusals and its token (bash, curl and jq; about
+# half a minute). Exit 77 without curl or jq.
+add_test(NAME service_status_page
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/status_page_test.sh $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow>)
+set_tests_properties(service_status_page PROPERTIES LABELS service SKIP_RETURN_CODE 77 TIMEOUT 180 PROCESSORS 2)
