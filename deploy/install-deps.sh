@@ -19,6 +19,8 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libplplot-dev plplot-driver-cairo
+  libcpp-httplib-dev      # pipeflow-server --http: the status page (a library, libcpp-httplib, with OpenSSL)
+  curl chromium           # tests/service/status_page*_test.sh: the page's JSON, and the page in a headless browser
   openssl                 # deploy/credentials.sh, the TLS tests
   hdf5-tools jq           # h5diff, h5dump: run files compared bit for bit; jq: the client's JSON, in the bash tests
   clang libclang-rt-14-dev libomp-14-dev  # tests/fuzz/: libFuzzer, clang's sanitizers and OpenMP (deploy/test.sh)
