@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <memory>
 
 #include "rpc_status.h"
@@ -47,6 +48,14 @@ HostAndPort split_listen_address(const std::string& listen) {
   std::string host = listen.substr(0, colon), port = colon == std::string::npos ? "" : listen.substr(colon + 1);
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
   return {host, port};
+}
+
+std::optional<int> port_number(const HostAndPort& address) {
+  const std::string& text = address.port;
+  int port = -1;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), port);
+  if (error != std::errc() || end != text.data() + text.size() || port < 0 || port > 65535) return std::nullopt;
+  return port;
 }
 
 bool is_loopback(const std::string& listen) {

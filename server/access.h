@@ -22,6 +22,8 @@ struct HostAndPort {
   std::string host, port;
 };
 HostAndPort split_listen_address(const std::string& listen);
+// The port as a number, when it is one from 0 to 65535.
+std::optional<int> port_number(const HostAndPort& address);
 // Why `listen` cannot be bound: the system's error for the first of its addresses that fails to bind
 // (std::errc::address_in_use for a busy port, address_not_available for a name that does not resolve),
 // or none when each binds.

@@ -92,8 +92,9 @@ void write_address_file(const std::string& data_dir, const std::string& name, co
 
 int serve(const ServerOptions& options) {
   const bool secure = !options.tls_cert.empty() || !options.tls_key.empty();
-  if (options.http.starts_with("unix:")) {
-    std::cerr << "pipeflow-server: --http takes HOST:PORT, not a unix socket\n";
+  if (!options.http.empty() &&
+      (options.http.starts_with("unix:") || !port_number(split_listen_address(options.http)))) {
+    std::cerr << "pipeflow-server: --http takes HOST:PORT (port 0 picks a free one), not " << options.http << '\n';
     return exit_status(ExitCode::bad_input);
   }
   for (const std::string& listen : {options.listen, options.http}) {

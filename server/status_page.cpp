@@ -147,12 +147,10 @@ std::unique_ptr<StatusPage> StatusPage::start(Coordinator& coordinator, const Ac
                                               const StatusPageOptions& options) {
   std::unique_ptr<StatusPage> page(new StatusPage(coordinator, access, options));
   const HostAndPort address = split_listen_address(options.listen);
-  int port = 0;
-  if (!std::from_chars(address.port.data(), address.port.data() + address.port.size(), port).ptr ||
-      address.port.empty())
-    return nullptr;
-  page->port_ = port == 0 ? page->http_->bind_to_any_port(address.host) : port;
-  if (page->port_ <= 0 || (port != 0 && !page->http_->bind_to_port(address.host, port))) return nullptr;
+  const std::optional<int> port = port_number(address);
+  if (!port) return nullptr;
+  page->port_ = *port == 0 ? page->http_->bind_to_any_port(address.host) : *port;
+  if (page->port_ <= 0 || (*port != 0 && !page->http_->bind_to_port(address.host, *port))) return nullptr;
   page->listener_ = std::thread([http = page->http_.get()] { http->listen_after_bind(); });
   // stop() only stops a server that is running: wait until it is, so that the destructor never waits forever.
   while (!page->http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));

@@ -31,8 +31,8 @@ class PipeflowService;
 
 class StatusPage {
  public:
-  // Serves at options.listen until destroyed. Empty when the address cannot be bound (bind_error says
-  // why); throws std::runtime_error when the TLS files do not load.
+  // Serves at options.listen until destroyed. Empty when the address has no port number or cannot be
+  // bound (bind_error says why); throws std::runtime_error when the TLS files do not load.
   static std::unique_ptr<StatusPage> start(Coordinator& coordinator, const AccessControl& access,
                                            const StatusPageOptions& options);
   // Stops taking requests and waits for those being served.

@@ -6,13 +6,14 @@
 #     every row (from its result file), one row per sample with a value per slab,
 #   - /api/study?sweep_id= is the sweep's study (one row of two runs),
 #   - other methods get 405, other paths 404, bad parameters 400 and unknown ids 404, each with a message,
-#   - off loopback --http is refused as --listen is (exit 2), and with a token configured /api/ needs it
-#     (401 without or wrong, 403 for the worker token) over HTTPS with the server's certificate,
+#   - off loopback --http is refused as --listen is (exit 2), as is an address without a port number,
+#   - with a token configured /api/ needs it (401 without or wrong, 403 for the worker token), over
+#     HTTPS with the server's certificate,
 #   - SIGTERM stops the server with its page (exit 0).
 #
 #   tests/service/status_page_test.sh PIPEFLOW_SERVER PIPEFLOW_CLIENT
 #
-# Exit 77 (skipped) without curl or jq (deploy/install-deps.sh).
+# Exit 77 (skipped) without curl, jq or openssl (deploy/install-deps.sh).
 set -euo pipefail
 
 [ $# -eq 2 ] || { echo "usage: $0 PIPEFLOW_SERVER PIPEFLOW_CLIENT" >&2; exit 2; }
@@ -61,9 +62,12 @@ status=0
 "$server_program" --data "$tmp/refused" --listen 127.0.0.1:0 --http 0.0.0.0:0 2>"$tmp/refused.log" || status=$?
 [ "$status" -eq 2 ] || fail "--http 0.0.0.0:0 without TLS: exit $status, not 2"
 grep -q "0.0.0.0:0 is not a loopback address" "$tmp/refused.log" || fail "no reason given: $(cat "$tmp/refused.log")"
-status=0
-"$server_program" --data "$tmp/refused" --http unix:/tmp/x 2>"$tmp/refused.log" || status=$?
-[ "$status" -eq 2 ] || fail "--http unix:/tmp/x: exit $status, not 2"
+for address in unix:/tmp/x 127.0.0.1 127.0.0.1:http 127.0.0.1:65536; do
+  status=0
+  "$server_program" --data "$tmp/refused" --http "$address" 2>"$tmp/refused.log" || status=$?
+  [ "$status" -eq 2 ] || fail "--http $address: exit $status, not 2"
+  grep -q "takes HOST:PORT" "$tmp/refused.log" || fail "--http $address: no reason given: $(cat "$tmp/refused.log")"
+done
 
 "$server_program" --data "$tmp/data" --listen 127.0.0.1:0 --http 127.0.0.1:0 --local-workers 1 2>"$tmp/server.log" &
 server_pid=$!
