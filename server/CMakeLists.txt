@@ -51,8 +51,8 @@ target_include_directories(pipeflow_status_page PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(pipeflow_status_page PUBLIC pipeflow_service PRIVATE PkgConfig::HTTPLIB)
 
 add_executable(pipeflow-server main.cpp)
-target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_status_page pipeflow_common pipeflow_code_identity
-                                              CLI11::CLI11)
+target_link_libraries(pipeflow-server
+  PRIVATE pipeflow_service pipeflow_status_page pipeflow_common pipeflow_code_identity CLI11::CLI11)
 set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The paper's laws fitted to a study's points (Eigen's Levenberg-Marquardt); numerics only.

@@ -156,8 +156,8 @@ int serve(const ServerOptions& options) {
   std::unique_ptr<StatusPage> status_page;
   if (!options.http.empty()) {
     try {
-      status_page = StatusPage::start(**coordinator, access,
-                                      {.listen = options.http, .tls_cert = options.tls_cert, .tls_key = options.tls_key});
+      const StatusPageOptions page{.listen = options.http, .tls_cert = options.tls_cert, .tls_key = options.tls_key};
+      status_page = StatusPage::start(**coordinator, access, page);
     } catch (const std::exception& e) {
       std::cerr << "pipeflow-server: " << e.what() << '\n';
       return exit_status(ExitCode::bad_input);

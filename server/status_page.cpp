@@ -61,7 +61,9 @@ void refuse(Response& out, int status, const std::string& message) {
   out.status = status;
   out.set_content(json_of(body), "application/json");
 }
-void refuse(Response& out, const grpc::Status& status) { refuse(out, http_status(status.error_code()), status.error_message()); }
+void refuse(Response& out, const grpc::Status& status) {
+  refuse(out, http_status(status.error_code()), status.error_message());
+}
 
 void answer(Response& out, const grpc::Status& status, const google::protobuf::Message& message) {
   if (!status.ok()) return refuse(out, status);

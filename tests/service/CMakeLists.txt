@@ -48,5 +48,6 @@ set_tests_properties(service_status_page PROPERTIES LABELS service SKIP_RETURN_C
 # The status page in headless Chromium: a running job's progress and diagrams in the dumped DOM, rising
 # between two dumps; the token from the URL's fragment (bash, about half a minute). Exit 77 without chromium.
 add_test(NAME service_status_page_browser
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/status_page_browser_test.sh $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow>)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/status_page_browser_test.sh
+    $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow>)
 set_tests_properties(service_status_page_browser PROPERTIES LABELS service SKIP_RETURN_CODE 77 TIMEOUT 180 PROCESSORS 2)

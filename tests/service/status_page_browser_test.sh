@@ -25,7 +25,9 @@ cleanup() {
   [ -z "$server_pid" ] || kill "$server_pid" 2>/dev/null || true
   wait 2>/dev/null || true
   if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then
-    for file in "$tmp"/*.log "$tmp"/data/logs/*.log; do [ -f "$file" ] && { echo "---- $file (end)"; tail -n 15 "$file"; }; done
+    for file in "$tmp"/*.log "$tmp"/data/logs/*.log; do
+      [ -f "$file" ] && { echo "---- $file (end)"; tail -n 15 "$file"; }
+    done
     echo "(kept $tmp)"
   else
     rm -rf "$tmp"
@@ -93,10 +95,13 @@ wait_for 40 "more rows of $job than $rows_first in a later dump" more_rows
 progress_second="$(attribute second "<tr class=\"selectable[^\"]*\" data-job=\"$job\"" data-progress)"
 awk -v a="$progress_first" -v b="$progress_second" 'BEGIN { exit !(b > a) }' ||
   fail "the progress of $job went from $progress_first to $progress_second"
-log "second dump: progress $progress_second, $(attribute second '<div id="live"' data-rows) rows: $(text second phi-scale)"
+rows_second="$(attribute second '<div id="live"' data-rows)"
+log "second dump: progress $progress_second, $rows_second rows: $(text second phi-scale)"
 
 # Without the token, the page shows the refusal instead of data.
 dump refused "$page/"
-[[ "$(text refused error)" == *"401"*"needs a token"* ]] || fail "without the token the page shows '$(text refused error)'"
+[[ "$(text refused error)" == *"401"*"needs a token"* ]] ||
+  fail "without the token the page shows '$(text refused error)'"
 [ "$(attribute refused '<div id="live"' data-rows)" = 0 ] || fail "without the token the page holds rows"
-echo "PASS: the status page in Chromium: $job's progress $progress_first then $progress_second, rows $rows_first then more"
+echo "PASS: the status page in Chromium: $job's progress $progress_first then $progress_second," \
+  "rows $rows_first then $rows_second"

@@ -32,7 +32,9 @@ cleanup() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   wait 2>/dev/null || true
   if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then
-    for file in "$tmp"/*.log "$tmp"/data/logs/*.log; do [ -f "$file" ] && { echo "---- $file (end)"; tail -n 15 "$file"; }; done
+    for file in "$tmp"/*.log "$tmp"/data/logs/*.log; do
+      [ -f "$file" ] && { echo "---- $file (end)"; tail -n 15 "$file"; }
+    done
     echo "(kept $tmp)"
   else
     rm -rf "$tmp"
@@ -53,7 +55,8 @@ expect_status() {
   local code="$1" path="$2"
   shift 2
   get "$path" "$@" >/dev/null
-  [ "$(cat "$tmp/status")" = "$code" ] || fail "GET $path: status $(cat "$tmp/status"), not $code: $(cat "$tmp/body.json")"
+  [ "$(cat "$tmp/status")" = "$code" ] ||
+    fail "GET $path: status $(cat "$tmp/status"), not $code: $(cat "$tmp/body.json")"
   jq -e '.error | length > 0' "$tmp/body.json" >/dev/null || fail "GET $path: no error message: $(cat "$tmp/body.json")"
 }
 
@@ -113,7 +116,8 @@ first_tiny="$(get "/api/jobs?sweep_id=$sweep" | jq -r '.jobs[0].id')"
 get "/api/jobs/$first_tiny/live?from=0" >"$tmp/tiny_rows.json"
 jq -e '.finished and .state == "succeeded" and .more == false and .next >= 10 and (.rows | length) == .next
        and ([.rows[].sample | tonumber] == [range(.next)])
-       and all(.rows[]; (.packing_fraction | length) > 0 and (.slab_mass_flux | length) == (.packing_fraction | length))' \
+       and all(.rows[]; (.packing_fraction | length) > 0
+                        and (.slab_mass_flux | length) == (.packing_fraction | length))' \
   "$tmp/tiny_rows.json" >/dev/null || fail "the rows of $first_tiny: $(head -c 600 "$tmp/tiny_rows.json")"
 samples="$(jq .next "$tmp/tiny_rows.json")"
 get "/api/jobs/$first_tiny/live?from=7" | jq -e --argjson samples "$samples" \
@@ -138,9 +142,12 @@ jq -e '.finished == false and .state == "running" and .rows[0].sample == "0"' "$
   fail "the live rows of $long: $(head -c 300 "$tmp/body.json")"
 get "/api/jobs?state=running" | jq -e --arg long "$long" '[.jobs[].id] == [$long]' >/dev/null ||
   fail "/api/jobs?state=running: $(cat "$tmp/body.json")"
-progressed() { [ "$(step_of)" -gt "$step" ] && [ "$(get "/api/jobs/$long/live?from=$next" | jq '.rows | length')" -gt 0 ]; }
+progressed() {
+  [ "$(step_of)" -gt "$step" ] && [ "$(get "/api/jobs/$long/live?from=$next" | jq '.rows | length')" -gt 0 ]
+}
 wait_for 30 "progress of $long past step $step and rows after sample $next" progressed
-get "/api/jobs/$long/live?from=$next" | jq -e --argjson next "$next" '(.rows[0].sample | tonumber) == $next' >/dev/null ||
+get "/api/jobs/$long/live?from=$next" |
+  jq -e --argjson next "$next" '(.rows[0].sample | tonumber) == $next' >/dev/null ||
   fail "rows from sample $next of $long: $(head -c 300 "$tmp/body.json")"
 log "$long running: step $step, then $(step_of); rows up to sample $next, then $(get "/api/jobs/$long/live" | jq .next)"
 
