@@ -3,6 +3,7 @@
 # client token, plain HTTP on loopback) whose local worker runs a long job, and its DOM is dumped twice,
 # a few seconds apart. It checks that the page
 #   - lists the job as running, with its progress, which rises from the first dump to the second,
+#   - shows the study of the sweep run before it (one row of two runs),
 #   - draws the job's phi(t, z) and mdot(t, z) (each diagram's scale names the slabs and the time shown),
 #     from more rows in the second dump than in the first,
 #   - with URL#token=TOKEN sends the token, and without it shows the server's refusal (401).
@@ -46,6 +47,17 @@ page="$(cat "$tmp/data/http.address")"
 export PIPEFLOW_SERVER="$(cat "$tmp/data/server.address")"
 client() { "$client_program" --token-file "$tmp/client.token" "$@"; }
 
+# A tiny sweep of two seeds first (one worker, oldest first), for the study table.
+cat >"$tmp/tiny.sweep" <<'EOF'
+base {
+  particles { fill_fraction: 0.15 }
+  pipe { diameter_ratio: 4 length: 0.01 }
+  run { duration: 0.002 }
+  measure { sample_interval: 0.0002 snapshot_interval: 0.001 }
+}
+axes { path: "seed" range { first: 1 count: 2 } }
+EOF
+sweep="$(client sweep "$tmp/tiny.sweep" 2>/dev/null)"
 # Long enough to be running through both dumps (about a minute on a free core); stopped with the server.
 cat >"$tmp/long.scene" <<'EOF'
 seed: 3
@@ -85,6 +97,11 @@ for diagram in phi-scale mdot-scale; do
   [[ "$(text first "$diagram")" == "t "*" s, "*" slabs, colour "* ]] || fail "$diagram reads '$(text first "$diagram")'"
 done
 [ "$(attribute first '<div id="updated"' data-updates)" -ge 1 ] || fail "the page did not update"
+[ "$(attribute first '<div id="study"' data-sweep)" = "$sweep" ] &&
+  [ "$(attribute first '<div id="study"' data-rows)" = 1 ] ||
+  fail "the study shown is not that of $sweep with one row: $(grep -o '<div id="study"[^>]*>' "$tmp/first.html")"
+grep -q '<td class="number">2</td><td class="number">2</td>' "$tmp/first.html" ||
+  fail "the study's row does not count 2 runs, 2 succeeded"
 log "first dump: $job at progress $progress_first, $rows_first rows: $(text first phi-scale)"
 
 more_rows() {
