@@ -28,6 +28,10 @@ namespace {
 using httplib::Request;
 using httplib::Response;
 
+// Not "application/json", which httplib compresses for a browser with brotli at its slowest quality
+// (half a minute for the 3 MB of a live answer): the JSON goes as it is.
+constexpr const char* kJson = "application/json; charset=utf-8";
+
 // Every key present, as the client's -o json prints them, so that scripts and the page need no defaults.
 std::string json_of(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
@@ -59,7 +63,7 @@ void refuse(Response& out, int status, const std::string& message) {
   google::protobuf::Struct body;
   (*body.mutable_fields())["error"].set_string_value(message);
   out.status = status;
-  out.set_content(json_of(body), "application/json");
+  out.set_content(json_of(body), kJson);
 }
 void refuse(Response& out, const grpc::Status& status) {
   refuse(out, http_status(status.error_code()), status.error_message());
@@ -67,7 +71,7 @@ void refuse(Response& out, const grpc::Status& status) {
 
 void answer(Response& out, const grpc::Status& status, const google::protobuf::Message& message) {
   if (!status.ok()) return refuse(out, status);
-  out.set_content(json_of(message), "application/json");
+  out.set_content(json_of(message), kJson);
 }
 
 // Refuses (400) a query with a parameter not among `allowed`, or one given twice; returns whether it did.
@@ -253,7 +257,7 @@ void StatusPage::route() {
                         "\",\"finished\":" + (is_finished(job->state) ? "true" : "false") +
                         ",\"more\":" + (more ? "true" : "false") +
                         ",\"next\":" + std::to_string(next) + ",\"rows\":[" + rows + "],\"gone\":[" + gone + "]}",
-                    "application/json");
+                    kJson);
   });
   http_->Get("/api/study", [this](const Request& in, Response& out) {
     v1::GetStudyRequest request;

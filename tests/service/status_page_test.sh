@@ -6,6 +6,7 @@
 #     every row (from its result file), one row per sample with a value per slab,
 #   - /api/study?sweep_id= is the sweep's study (one row of two runs),
 #   - other methods get 405, other paths 404, bad parameters 400 and unknown ids 404, each with a message,
+#   - the JSON is not compressed for a browser that accepts brotli,
 #   - off loopback --http is refused as --listen is (exit 2), as is an address without a port number,
 #   - with a token configured /api/ needs it (401 without or wrong, 403 for the worker token), over
 #     HTTPS with the server's certificate,
@@ -157,6 +158,9 @@ curl -sS -o "$tmp/body.json" -w '%{http_code}' -X POST "$page/api/jobs" >"$tmp/s
 curl -sS -D "$tmp/headers" -o /dev/null -X DELETE "$page/api/jobs/$long"
 grep -qi "^Allow: GET, HEAD" "$tmp/headers" || fail "DELETE: no Allow header: $(cat "$tmp/headers")"
 [ "$(get "/api/jobs/$long" | jq -r .state)" = RUNNING ] || fail "a DELETE changed $long"
+# JSON goes uncompressed: httplib's brotli, which a browser asks for, takes seconds a megabyte.
+curl -sS -D "$tmp/headers" -o /dev/null -H "Accept-Encoding: br, gzip" "$page/api/jobs/$long/live"
+if grep -qi "^Content-Encoding" "$tmp/headers"; then fail "a live answer was compressed: $(cat "$tmp/headers")"; fi
 expect_status 404 /nope
 expect_status 404 /api/jobs/
 expect_status 404 /api/jobs/j999
