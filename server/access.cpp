@@ -58,6 +58,16 @@ std::optional<int> port_number(const HostAndPort& address) {
   return port;
 }
 
+bool is_literal_loopback(const std::string& host) {
+  if (host == "localhost") return true;
+  addrinfo hints{};
+  hints.ai_flags = AI_NUMERICHOST;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(host.c_str(), nullptr, &hints, &found) != 0) return false;
+  const AddressList addresses(found, &freeaddrinfo);
+  return is_loopback(addresses->ai_addr);
+}
+
 bool is_loopback(const std::string& listen) {
   if (listen.starts_with("unix:")) return true;
   const AddressList addresses = resolve(listen);

@@ -17,6 +17,9 @@ enum class ServiceName { pipeflow, worker };
 // loopback (127.0.0.0/8, ::1): only those are served without TLS and a token. A name that does not
 // resolve is not loopback.
 bool is_loopback(const std::string& listen);
+// Whether `host` is a loopback address written out (127.0.0.0/8, ::1) or "localhost": loopback without
+// asking DNS, which a DNS-rebinding name (one that resolves to 127.0.0.1 for a while) would pass.
+bool is_literal_loopback(const std::string& host);
 // HOST:PORT or [IPV6]:PORT split into the host (without brackets) and the port; no colon: all host.
 struct HostAndPort {
   std::string host, port;
@@ -38,6 +41,7 @@ class AccessControl {
   // The same check of an "authorization" header's value as any transport carries it (the HTTP status
   // page's requests too); none when the caller sent none.
   grpc::Status check(std::optional<std::string_view> authorization, ServiceName service) const;
+  bool open() const { return !client_token_; }  // every call is let in
 
  private:
   std::optional<std::string> client_token_;

@@ -194,10 +194,8 @@ int serve(const ServerOptions& options) {
   std::cerr << "pipeflow-server: serving " << options.data_dir << " on " << address << " (pipeflow "
             << pipeflow::release_version() << ", code " << pipeflow::code_identity() << ")\n";
   if (status_page) {
-    const std::string page = (secure ? "https://" : "http://") + options.http.substr(0, options.http.rfind(':')) +
-                             ":" + std::to_string(status_page->port());
-    write_address_file(options.data_dir, "http.address", page);
-    std::cerr << "pipeflow-server: status page on " << page << "/\n";
+    write_address_file(options.data_dir, "http.address", status_page->url());
+    std::cerr << "pipeflow-server: status page on " << status_page->url() << "/\n";
   }
 
   std::optional<LocalWorkers> workers;

@@ -125,12 +125,21 @@ bool parse_name(const Request& in, Response& out, const char* name, Enum& value)
   return false;
 }
 
+// Whether a request's Host header (HOST, HOST:PORT, [IPV6]:PORT) names this machine's loopback literally
+// or as the server's --http names it.
+bool loopback_host(const std::string& header, const std::string& listen_host) {
+  const std::string host = header.starts_with('[') ? header.substr(1, header.find(']') - 1)
+                                                   : header.substr(0, header.find(':'));
+  return is_literal_loopback(host) || host == listen_host;
+}
+
 }  // namespace
 
 StatusPage::StatusPage(Coordinator& coordinator, const AccessControl& access, const StatusPageOptions& options)
     : coordinator_(coordinator),
       access_(access),
-      service_(std::make_unique<PipeflowService>(coordinator, open_)) {
+      service_(std::make_unique<PipeflowService>(coordinator, open_)),
+      listen_host_(split_listen_address(options.listen).host) {
   if (options.tls_cert.empty()) {
     http_ = std::make_unique<httplib::Server>();
   } else {
@@ -157,6 +166,8 @@ std::unique_ptr<StatusPage> StatusPage::start(Coordinator& coordinator, const Ac
   if (!port) return nullptr;
   page->port_ = *port == 0 ? page->http_->bind_to_any_port(address.host) : *port;
   if (page->port_ <= 0 || (*port != 0 && !page->http_->bind_to_port(address.host, *port))) return nullptr;
+  page->url_ = (options.tls_cert.empty() ? "http://" : "https://") +
+               options.listen.substr(0, options.listen.rfind(':')) + ":" + std::to_string(page->port_);
   page->listener_ = std::thread([http = page->http_.get()] { http->listen_after_bind(); });
   // stop() only stops a server that is running: wait until it is, so that the destructor never waits forever.
   while (!page->http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -179,6 +190,12 @@ void StatusPage::route() {
       return httplib::Server::HandlerResponse::Handled;
     }
     if (in.path.starts_with("/api/")) {
+      if (access_.open() && !loopback_host(in.get_header_value("Host"), listen_host_)) {
+        refuse(out, 403,
+               "Host '" + in.get_header_value("Host") + "' is not a loopback address: without a token the page "
+               "answers only requests that name it by one (against DNS rebinding); open " + url_ + "/");
+        return httplib::Server::HandlerResponse::Handled;
+      }
       const auto header = in.headers.find("Authorization");
       const grpc::Status access = access_.check(
           header == in.headers.end() ? std::nullopt : std::optional<std::string_view>(header->second),

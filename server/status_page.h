@@ -40,7 +40,8 @@ class StatusPage {
   StatusPage(const StatusPage&) = delete;
   StatusPage& operator=(const StatusPage&) = delete;
 
-  int port() const { return port_; }
+  // http://HOST:PORT or https://HOST:PORT, with the port bound.
+  const std::string& url() const { return url_; }
 
  private:
   StatusPage(Coordinator& coordinator, const AccessControl& access, const StatusPageOptions& options);
@@ -51,7 +52,9 @@ class StatusPage {
   AccessControl open_;  // the handlers' own check: the page checks the token before it calls them
   std::unique_ptr<PipeflowService> service_;
   std::unique_ptr<httplib::Server> http_;
+  const std::string listen_host_;  // as --http names it
   int port_ = 0;
+  std::string url_;
   std::thread listener_;
 };
 

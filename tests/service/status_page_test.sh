@@ -7,6 +7,7 @@
 #   - /api/study?sweep_id= is the sweep's study (one row of two runs),
 #   - other methods get 405, other paths 404, bad parameters 400 and unknown ids 404, each with a message,
 #   - the JSON is not compressed for a browser that accepts brotli,
+#   - without a token, /api/ answers only requests whose Host is a loopback address or localhost,
 #   - off loopback --http is refused as --listen is (exit 2), as is an address without a port number,
 #   - with a token configured /api/ needs it (401 without or wrong, 403 for the worker token), over
 #     HTTPS with the server's certificate,
@@ -161,6 +162,10 @@ grep -qi "^Allow: GET, HEAD" "$tmp/headers" || fail "DELETE: no Allow header: $(
 # JSON goes uncompressed: httplib's brotli, which a browser asks for, takes seconds a megabyte.
 curl -sS -D "$tmp/headers" -o /dev/null -H "Accept-Encoding: br, gzip" "$page/api/jobs/$long/live"
 if grep -qi "^Content-Encoding" "$tmp/headers"; then fail "a live answer was compressed: $(cat "$tmp/headers")"; fi
+# Without a token, only requests that name the server by a loopback address (no DNS rebinding).
+expect_status 403 /api/jobs -H "Host: rebound.example:${page##*:}"
+get /api/jobs -H "Host: localhost:${page##*:}" >/dev/null
+[ "$(cat "$tmp/status")" = 200 ] || fail "Host: localhost got status $(cat "$tmp/status")"
 expect_status 404 /nope
 expect_status 404 /api/jobs/
 expect_status 404 /api/jobs/j999
