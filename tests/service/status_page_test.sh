@@ -8,7 +8,8 @@
 #   - other methods get 405, other paths 404, bad parameters 400 and unknown ids 404, each with a message,
 #   - the JSON is not compressed for a browser that accepts brotli,
 #   - without a token, /api/ answers only requests whose Host is a loopback address or localhost,
-#   - off loopback --http is refused as --listen is (exit 2), as is an address without a port number,
+#   - off loopback --http is refused as --listen is (exit 2), as are an address without a port number
+#     and the port of another server's page,
 #   - with a token configured /api/ needs it (401 without or wrong, 403 for the worker token), over
 #     HTTPS with the server's certificate,
 #   - SIGTERM stops the server with its page (exit 0).
@@ -82,6 +83,12 @@ page="$(cat "$tmp/data/http.address")"
 export PIPEFLOW_SERVER="$(cat "$tmp/data/server.address")"
 [[ "$page" == http://127.0.0.1:* ]] || fail "http.address holds '$page'"
 log "pipeflow-server on $PIPEFLOW_SERVER, its page on $page"
+
+# A second server cannot take the page's port (no SO_REUSEPORT), and says so.
+status=0
+"$server_program" --data "$tmp/second" --listen 127.0.0.1:0 --http "${page#http://}" 2>"$tmp/second.log" || status=$?
+[ "$status" -eq 2 ] || fail "a second server on the page's port: exit $status, not 2"
+grep -q "${page#http://} is in use" "$tmp/second.log" || fail "no reason given: $(cat "$tmp/second.log")"
 
 cat >"$tmp/tiny.sweep" <<'EOF'
 base {
