@@ -36,6 +36,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(spdlog CONFIG REQUIRED)  # the log lines of server and worker (worker/logging/)
 # PLplot's CMake package refers to files Debian splits into other packages; its pkg-config file works.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)

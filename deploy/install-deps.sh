@@ -15,6 +15,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc
   libhdf5-dev
   libsqlite3-dev
+  libspdlog-dev           # the log lines of server and worker: time, level, rotation by size
   libcli11-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev

@@ -14,7 +14,7 @@ target_link_libraries(pipeflow_sweep PUBLIC pipeflow_scene pipeflow_proto pipefl
 # (functions of the request alone: tests/fuzz drives them).
 add_library(pipeflow_requests request_checks.cpp rpc_status.cpp)
 target_include_directories(pipeflow_requests PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipeflow_requests PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_proto)
+target_link_libraries(pipeflow_requests PUBLIC pipeflow_job_store pipeflow_sweep pipeflow_proto PRIVATE spdlog::spdlog)
 
 # The gRPC services over the job store, and the server program. The run-file reader is for studies
 # (the lognormal fit reads the stored result files); the server writes none.
@@ -31,10 +31,11 @@ add_library(pipeflow_service
   worker_service.cpp)
 target_include_directories(pipeflow_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_service PUBLIC pipeflow_requests pipeflow_job_store pipeflow_sweep pipeflow_fits pipeflow_proto
-                                       PRIVATE pipeflow_run_file pipeflow_common)
+                                       PRIVATE pipeflow_run_file pipeflow_common spdlog::spdlog)
 
 add_executable(pipeflow-server main.cpp)
-target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_common pipeflow_code_identity CLI11::CLI11)
+target_link_libraries(pipeflow-server PRIVATE pipeflow_service pipeflow_common pipeflow_logging pipeflow_code_identity
+                                              CLI11::CLI11)
 set_target_properties(pipeflow-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The paper's laws fitted to a study's points (Eigen's Levenberg-Marquardt); numerics only.

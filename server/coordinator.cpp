@@ -1,12 +1,12 @@
 #include "coordinator.h"
 
 #include <fcntl.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <iostream>
 #include <set>
 
 namespace pipeflow::server {
@@ -28,7 +28,7 @@ Status require_writable(const std::filesystem::path& path, const std::string& wh
 // ("results/NAME"), are not among `named`; removes nothing when the store could not say.
 void remove_unnamed_files(const std::filesystem::path& dir, const Result<std::vector<std::string>>& named) {
   if (!named.ok()) {
-    std::cerr << "pipeflow-server: " << dir.string() << " is not cleaned: " << named.status().message() << '\n';
+    spdlog::warn("{} is not cleaned: {}", dir.string(), named.status().message());
     return;
   }
   const std::set<std::string> kept(named->begin(), named->end());
@@ -39,7 +39,7 @@ void remove_unnamed_files(const std::filesystem::path& dir, const Result<std::ve
     removed += std::filesystem::remove(entry.path(), error) ? 1 : 0;
   }
   if (removed > 0)
-    std::cerr << "pipeflow-server: removed " << removed << " file(s) of " << dir.string() << " that no job names\n";
+    spdlog::info("removed {} file(s) of {} that no job names", removed, dir.string());
 }
 
 }  // namespace
@@ -135,14 +135,13 @@ Result<LostWorkers> Coordinator::requeue_lost() {
 Result<LostWorkers> Coordinator::requeue_lost_locked() {
   auto lost = store_.requeue_expired(now());
   if (!lost.ok()) {
-    std::cerr << "pipeflow-server: requeueing lost jobs failed: " << lost.status().message() << '\n';
+    spdlog::error("requeueing lost jobs failed: {}", lost.status().message());
     return lost;
   }
   for (const JobId job : lost->requeued)
-    std::cerr << "pipeflow-server: " << to_string(job) << " requeued: its worker stopped heartbeating\n";
+    spdlog::warn("{} requeued: its worker stopped heartbeating", to_string(job));
   for (const JobId job : lost->failed) {
-    std::cerr << "pipeflow-server: " << to_string(job) << " failed: its workers stopped heartbeating "
-              << store_.max_lost_workers() << " times\n";
+    spdlog::error("{} failed: its workers stopped heartbeating {} times", to_string(job), store_.max_lost_workers());
     live_.finish(job);
   }
   if (!lost->requeued.empty()) queued_.notify_all();

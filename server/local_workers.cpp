@@ -3,12 +3,12 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <iostream>
 
 extern char** environ;
 
@@ -49,18 +49,23 @@ LocalWorkers::~LocalWorkers() {
 // call async-signal-safe functions before exec.
 void LocalWorkers::start(int index) {
   Slot& slot = slots_[index];
+  const std::string name = "worker-" + std::to_string(index + 1);
+  const std::string log = (options_.log_dir / (name + ".log")).string();
+  const std::string stderr_file = (options_.log_dir / (name + ".stderr")).string();
   std::vector<std::string> arguments{options_.program.string(), "serve", "--server", options_.server_address,
                                      "--threads", std::to_string(options_.threads), "--parent",
-                                     std::to_string(::getpid())};
+                                     std::to_string(::getpid()), "--log-file", log, "--log-file-size",
+                                     std::to_string(options_.log_file_bytes), "--log-files",
+                                     std::to_string(options_.log_files), "--log-level", options_.log_level};
   arguments.insert(arguments.end(), options_.extra_arguments.begin(), options_.extra_arguments.end());
   std::vector<char*> argv;
   for (std::string& argument : arguments) argv.push_back(argument.data());
   argv.push_back(nullptr);
 
-  const std::string log = (options_.log_dir / ("worker-" + std::to_string(index + 1) + ".log")).string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stderr_file.c_str(), O_WRONLY | O_CREAT | O_APPEND,
+                                   0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   // The server blocks SIGINT and SIGTERM in all its threads (main waits for them); a worker must not
   // inherit that, or it could not be stopped, nor die with the server (--parent).
@@ -76,13 +81,13 @@ void LocalWorkers::start(int index) {
   posix_spawn_file_actions_destroy(&actions);
   slot.started = std::chrono::steady_clock::now();
   if (error != 0) {
-    std::cerr << "pipeflow-server: cannot start " << argv[0] << ": " << std::strerror(error) << '\n';
+    spdlog::error("cannot start {}: {}", argv[0], std::strerror(error));
     slot.pid = -1;
     slot.restart_at = slot.started + std::chrono::seconds(std::min(30, 1 << std::min(++slot.failures, 5)));
     return;
   }
   slot.pid = pid;
-  std::cerr << "pipeflow-server: local worker " << index + 1 << " is process " << pid << " (log " << log << ")\n";
+  spdlog::info("local worker {} is process {} (log {})", index + 1, pid, log);
 }
 
 void LocalWorkers::supervise() {
@@ -93,10 +98,9 @@ void LocalWorkers::supervise() {
       Slot& slot = slots_[i];
       int status = 0;
       if (slot.pid > 0 && ::waitpid(slot.pid, &status, WNOHANG) == slot.pid) {
-        std::cerr << "pipeflow-server: local worker " << i + 1 << " (process " << slot.pid << ") "
-                  << (WIFSIGNALED(status) ? "was killed by signal " + std::to_string(WTERMSIG(status))
-                                          : "exited with status " + std::to_string(WEXITSTATUS(status)))
-                  << "; restarting it\n";
+        spdlog::warn("local worker {} (process {}) {}; restarting it", i + 1, slot.pid,
+                     WIFSIGNALED(status) ? "was killed by signal " + std::to_string(WTERMSIG(status))
+                                         : "exited with status " + std::to_string(WEXITSTATUS(status)));
         slot.pid = -1;
         // A worker that keeps dying at once waits longer each time: 1, 2, 4 ... 30 s.
         slot.failures = now - slot.started < std::chrono::seconds(10) ? slot.failures + 1 : 0;

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstddef>
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
@@ -19,7 +20,12 @@ struct LocalWorkerOptions {
   std::string server_address;     // where the workers connect
   int count = 0;
   int threads = 1;                   // jobs each worker runs at once
-  std::filesystem::path log_dir;     // worker-N.log, appended to
+  // Each worker logs to log_dir/worker-N.log, rotated by size (pipeflow-worker serve --log-file), and
+  // writes what it prints outside its log (a crash's last words) to worker-N.stderr, appended to.
+  std::filesystem::path log_dir;
+  std::string log_level;
+  std::size_t log_file_bytes = 0;
+  std::size_t log_files = 0;
   std::vector<std::string> extra_arguments;  // e.g. the token file
 };
 

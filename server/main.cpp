@@ -6,11 +6,11 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
+#include <spdlog/spdlog.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <fstream>
-#include <iostream>
 #include <optional>
 #include <thread>
 
@@ -22,6 +22,7 @@
 #include "identity/code_identity.h"
 #include "job_messages.h"
 #include "local_workers.h"
+#include "logging/logging.h"
 #include "pipeflow_service.h"
 #include "worker_service.h"
 
@@ -46,6 +47,9 @@ struct ServerOptions {
   std::size_t live_rows_total_mib = LiveRowLimits().bytes_total >> 20;
   std::uint64_t max_result_size = pipeflow::v1::limits::kDefaultResultFileBytes;
   std::string synchronous = "full";
+  std::string log_level = pipeflow::logging::kDefaultLevel;  // of the server and its local workers
+  std::size_t worker_log_bytes = pipeflow::logging::RotatingFile().max_bytes;
+  std::size_t worker_log_files = pipeflow::logging::RotatingFile().max_files;
 };
 
 // Jobs queued under another code than this server's run only on workers of that code: say so once.
@@ -53,13 +57,12 @@ void report_jobs_of_other_code(Coordinator& coordinator) {
   const std::string& own = coordinator.options().code_version;
   const auto backlog = coordinator.with_store([](JobStore& store, Timestamp) { return store.backlog_by_code(); });
   if (!backlog.ok()) {
-    std::cerr << "pipeflow-server: cannot count the queued jobs by code: " << backlog.status().message() << '\n';
+    spdlog::error("cannot count the queued jobs by code: {}", backlog.status().message());
     return;
   }
   for (const CodeBacklog& code : *backlog) {
     if (code.code_version == own || code.queued == 0) continue;
-    std::cerr << "pipeflow-server: " << queued_jobs_text(code) << ", not this server's " << own
-              << ": only a pipeflow-worker of that code runs them\n";
+    spdlog::warn("{}, not this server's {}: only a pipeflow-worker of that code runs them", queued_jobs_text(code), own);
   }
 }
 
@@ -72,16 +75,16 @@ std::filesystem::path default_worker_program() {
 int serve(const ServerOptions& options) {
   const bool secure = !options.tls_cert.empty() || !options.tls_key.empty();
   if (!is_loopback(options.listen) && (!secure || options.token_file.empty())) {
-    std::cerr << "pipeflow-server: " << options.listen
-              << " is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file\n";
+    spdlog::error("{} is not a loopback address: serving it needs --tls-cert, --tls-key and --token-file",
+                  options.listen);
     return exit_status(ExitCode::bad_input);
   }
   if (!options.worker_token_file.empty() && options.token_file.empty()) {
-    std::cerr << "pipeflow-server: --worker-token-file needs --token-file (without it every call is let in)\n";
+    spdlog::error("--worker-token-file needs --token-file (without it every call is let in)");
     return exit_status(ExitCode::bad_input);
   }
   if (secure && (options.tls_cert.empty() || options.tls_key.empty())) {
-    std::cerr << "pipeflow-server: TLS needs both --tls-cert and --tls-key\n";
+    spdlog::error("TLS needs both --tls-cert and --tls-key");
     return exit_status(ExitCode::bad_input);
   }
   AccessControl access;
@@ -100,7 +103,7 @@ int serve(const ServerOptions& options) {
       credentials = grpc::SslServerCredentials(ssl);
     }
   } catch (const std::exception& e) {
-    std::cerr << "pipeflow-server: " << e.what() << '\n';
+    spdlog::error("{}", e.what());
     return exit_status(ExitCode::bad_input);
   }
 
@@ -119,7 +122,7 @@ int serve(const ServerOptions& options) {
   coordinator_options.store.upgrade_version1 = version1_upgrade();
   auto coordinator = Coordinator::open(coordinator_options);
   if (!coordinator.ok()) {
-    std::cerr << "pipeflow-server: " << coordinator.status().message() << '\n';
+    spdlog::error("{}", coordinator.status().message());
     return exit_status(ExitCode::other);
   }
   report_jobs_of_other_code(**coordinator);
@@ -144,10 +147,10 @@ int serve(const ServerOptions& options) {
   if (!server || (port == 0 && !options.listen.starts_with("unix:"))) {
     const std::error_code reason = bind_error(options.listen);
     if (reason == std::errc::address_in_use) {
-      std::cerr << "pipeflow-server: " << options.listen << " is in use (another pipeflow-server or program listens there)\n";
+      spdlog::error("{} is in use (another pipeflow-server or program listens there)", options.listen);
       return exit_status(ExitCode::bad_input);
     }
-    std::cerr << "pipeflow-server: cannot listen on " << options.listen << (reason ? ": " + reason.message() : "") << '\n';
+    spdlog::error("cannot listen on {}{}", options.listen, reason ? ": " + reason.message() : "");
     return exit_status(ExitCode::other);
   }
   for (const char* service : {"", "pipeflow.v1.Pipeflow", "pipeflow.v1.Worker"})
@@ -162,8 +165,8 @@ int serve(const ServerOptions& options) {
     std::ofstream(file.string() + ".tmp") << address << '\n';
     std::filesystem::rename(file.string() + ".tmp", file);
   }
-  std::cerr << "pipeflow-server: serving " << options.data_dir << " on " << address << " (pipeflow "
-            << pipeflow::release_version() << ", code " << pipeflow::code_identity() << ")\n";
+  spdlog::info("serving {} on {} (pipeflow {}, code {})", options.data_dir, address, pipeflow::release_version(),
+               pipeflow::code_identity());
 
   std::optional<LocalWorkers> workers;
   if (options.local_workers > 0) {
@@ -176,6 +179,9 @@ int serve(const ServerOptions& options) {
         .count = options.local_workers,
         .threads = options.worker_threads,
         .log_dir = std::filesystem::path(options.data_dir) / "logs",
+        .log_level = options.log_level,
+        .log_file_bytes = options.worker_log_bytes,
+        .log_files = options.worker_log_files,
         .extra_arguments = extra});
   }
 
@@ -186,14 +192,14 @@ int serve(const ServerOptions& options) {
   sigaddset(&signals, SIGTERM);
   int signal = 0;
   sigwait(&signals, &signal);
-  std::cerr << "pipeflow-server: stopping (signal " << signal << ")\n";
+  spdlog::info("stopping (signal {})", signal);
   workers.reset();
   // Calls still running after 5 s are cancelled; a handler that ignores that (a long validation) would
   // hold the shutdown forever, so the process ends after 10 s regardless: every write is a committed
   // transaction or none, and a result file without its row is not a result.
   std::thread watchdog([] {
     std::this_thread::sleep_for(std::chrono::seconds(10));
-    std::cerr << "pipeflow-server: calls still running after 10 s; exiting without them\n";
+    spdlog::warn("calls still running after 10 s; exiting without them");
     std::_Exit(exit_status(ExitCode::ok));
   });
   watchdog.detach();
@@ -259,15 +265,28 @@ int main(int argc, char** argv) {
                  "SQLite synchronous mode: full survives power loss, normal only process crashes")
       ->check(CLI::IsMember({"full", "normal"}))
       ->capture_default_str();
+  app.add_option("--log-level", options.log_level, "Lines to log, this level and above (local workers too)")
+      ->check(CLI::IsMember(pipeflow::logging::kLevelNames))
+      ->capture_default_str();
+  app.add_option("--worker-log-size", options.worker_log_bytes,
+                 "Bytes a local worker's log file may reach before it rotates (suffixes: KiB, MiB)")
+      ->transform(CLI::AsSizeValue(false))
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 40))
+      ->capture_default_str();
+  app.add_option("--worker-log-files", options.worker_log_files,
+                 "Files of each local worker's log kept, the current one among them")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? exit_status(ExitCode::ok) : exit_status(ExitCode::bad_input);
   }
+  pipeflow::logging::setup_logging("pipeflow-server", options.log_level);
   try {
     return serve(options);
   } catch (const std::exception& e) {
-    std::cerr << "pipeflow-server: " << e.what() << '\n';
+    spdlog::error("{}", e.what());
     return exit_status(ExitCode::other);
   }
 }

@@ -1,8 +1,9 @@
 #include "rpc_status.h"
 
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <iomanip>
-#include <iostream>
 #include <random>
 #include <sstream>
 
@@ -94,7 +95,7 @@ grpc::Status internal_error(const std::string& message) {
   static const std::uint32_t origin = std::random_device()();
   std::ostringstream id;
   id << 'E' << std::hex << std::setw(8) << std::setfill('0') << (origin + count++);
-  std::cerr << "pipeflow-server: internal error " << id.str() << ": " << message << '\n';
+  spdlog::error("internal error {}: {}", id.str(), message);
   return grpc::Status(grpc::StatusCode::INTERNAL,
                       "internal error " + id.str() + " (the server's log says what went wrong)");
 }

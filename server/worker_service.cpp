@@ -1,10 +1,10 @@
 #include "worker_service.h"
 
 #include <google/protobuf/util/time_util.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
-#include <iostream>
 
 #include "job_messages.h"
 #include "request_checks.h"
@@ -125,11 +125,10 @@ grpc::Status WorkerService::Claim(grpc::ServerContext* context, const v1::ClaimR
     const double lease = static_cast<double>(options.lease.count());
     assignment.set_lease_duration(lease);
     assignment.set_heartbeat_interval(lease / 4);
-    std::cerr << "pipeflow-server: " << job << " to " << request->worker_id()
-              << (assignment.checkpoint_size() > 0
-                      ? " from its checkpoint at step " + std::to_string(assignment.checkpoint_step())
-                      : std::string())
-              << '\n';
+    spdlog::info("{} to {}{}", job, request->worker_id(),
+                 assignment.checkpoint_size() > 0
+                     ? " from its checkpoint at step " + std::to_string(assignment.checkpoint_step())
+                     : std::string());
     return grpc::Status::OK;
   }
 }
@@ -209,7 +208,7 @@ grpc::Status WorkerService::Upload(grpc::ServerContext* context, grpc::ServerRea
         if (is_finished(stored->state)) coordinator_.live().finish(job);
         if (stored->state == JobState::queued) coordinator_.job_queued();
         response->set_committed(stored->state == JobState::succeeded);
-        std::cerr << "pipeflow-server: " << attempt.job_id << ' ' << to_string(stored->state) << '\n';
+        spdlog::info("{} {}", attempt.job_id, to_string(stored->state));
         return grpc::Status::OK;
       }
       default:
@@ -299,10 +298,9 @@ grpc::Status WorkerService::Release(grpc::ServerContext* context, const v1::Rele
   response->set_state(to_message(released->state));
   if (released->state == JobState::queued) {
     coordinator_.job_queued();
-    std::cerr << "pipeflow-server: " << request->job_id() << " handed back ("
-              << (released->checkpoint_step ? "checkpoint at step " + std::to_string(*released->checkpoint_step)
-                                            : std::string("no checkpoint"))
-              << "): queued\n";
+    spdlog::info("{} handed back ({}): queued", request->job_id(),
+                 released->checkpoint_step ? "checkpoint at step " + std::to_string(*released->checkpoint_step)
+                                           : std::string("no checkpoint"));
   }
   return grpc::Status::OK;
 }

@@ -1,4 +1,4 @@
-# The worker side: the DEM core, the parts that server and client share with the worker (text helpers,
+# The worker side: the DEM core, the parts that server and client share with the worker (text helpers, the log,
 # scenes, run files, the run summary, the code identity), and the worker program. Each part is a room
 # under worker/ whose headers are included by their room's name ("scene/scene_file.h").
 
@@ -17,6 +17,7 @@ endfunction()
 
 add_subdirectory(dem)
 add_subdirectory(common)
+add_subdirectory(logging)
 add_subdirectory(scene)
 add_subdirectory(runfile)
 add_subdirectory(summary)

@@ -17,5 +17,5 @@ add_executable(pipeflow-worker
   job_attempt.cpp
   xdmf_command.cpp)
 target_link_libraries(pipeflow-worker PRIVATE pipeflow_local_run pipeflow_h5md pipeflow_summary pipeflow_common
-                                              pipeflow_code_identity CLI11::CLI11)
+                                              pipeflow_logging pipeflow_code_identity CLI11::CLI11)
 set_target_properties(pipeflow-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

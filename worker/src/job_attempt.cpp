@@ -1,5 +1,7 @@
 #include "job_attempt.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -56,14 +58,12 @@ v1::UploadEnd failure(v1::FailureKind kind, const std::string& message) {
 }  // namespace
 
 JobAttempt::JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
-                       std::chrono::seconds checkpoint_interval, int threads, std::ostream& log)
-    : connection_(connection), assignment_(std::move(assignment)), work_dir_(std::move(work_dir)), log_(log),
+                       std::chrono::seconds checkpoint_interval, int threads)
+    : connection_(connection), assignment_(std::move(assignment)), work_dir_(std::move(work_dir)),
       checkpoint_interval_(checkpoint_interval), threads_(threads) {}
 
-void JobAttempt::log(const std::string& line) {
-  static std::mutex log_mutex;  // attempts on several threads share the log
-  std::lock_guard lock(log_mutex);
-  log_ << assignment_.job_id() << ": " << line << std::endl;
+void JobAttempt::log(spdlog::level::level_enum level, const std::string& line) {
+  spdlog::log(level, "{}: {}", assignment_.job_id(), line);
 }
 
 bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, const dem::FlowStatistics& statistics) {
@@ -92,7 +92,7 @@ bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, c
   row.mutable_slab_mass_flux()->Add(sample.slab_mass_flux.begin(), sample.slab_mass_flux.end());
   row_bytes_ += row.ByteSizeLong();
   while (row_bytes_ > kMaxUnsentRowBytes && rows_.size() > 1) {
-    if (!rows_dropped_) log("the server takes no rows: dropping the oldest unsent ones (the run file has them)");
+    if (!rows_dropped_) log(spdlog::level::warn, "the server takes no rows: dropping the oldest unsent ones (the run file has them)");
     rows_dropped_ = true;
     row_bytes_ -= rows_.front().ByteSizeLong();
     rows_.pop_front();
@@ -123,13 +123,14 @@ void JobAttempt::heartbeat() {
   v1::HeartbeatResponse response;
   const grpc::Status status = connection_.worker().Heartbeat(connection_.context(kCallTimeout).get(), request, &response);
   if (status.ok() && response.cancel()) {
-    log("cancelled: stopping");
+    log(spdlog::level::info, "cancelled: stopping");
     stop_ = Stop::cancelled;
   } else if (!status.ok() && !is_transient(status)) {
-    log("the server refused the heartbeat (" + status.error_message() + "): abandoning the attempt");
+    log(spdlog::level::err, "the server refused the heartbeat (" + status.error_message() + "): abandoning the attempt");
     stop_ = Stop::abandoned;
   } else if (!status.ok()) {
-    log("heartbeat failed (" + status.error_message() + "); running on and trying again");
+    log(spdlog::level::warn, "heartbeat failed (" + status.error_message() + "); running on and trying again");  } else {
+    log(spdlog::level::debug, "heartbeat at step " + std::to_string(request.progress().step()));
   }
 }
 
@@ -149,6 +150,7 @@ void JobAttempt::send_rows() {
     if (!stream->Write(message)) break;
   stream->WritesDone();
   if (stream->Finish().ok()) {
+    log(spdlog::level::debug, std::to_string(messages.size() - 1) + " rows sent");
     std::lock_guard lock(mutex_);
     rows_taken(response.rows_stored());
   }
@@ -181,7 +183,7 @@ void JobAttempt::checkpoint_written(const dem::Simulation& sim, const Written& w
   char note[120];
   std::snprintf(note, sizeof note, "checkpoint at step %lld written: %.3g MB in %.3g s",
                 static_cast<long long>(sim.step()), static_cast<double>(written.bytes) / 1e6, written.seconds);
-  log(note);
+  log(spdlog::level::info, note);
   v1::CheckpointEnd end;
   end.set_size(written.bytes);
   end.set_step(static_cast<std::uint64_t>(sim.step()));
@@ -208,7 +210,7 @@ bool JobAttempt::upload_checkpoint(const v1::CheckpointEnd& end, std::chrono::mi
   if (file.open && file.size != end.size()) {  // a short read must not store a truncated checkpoint
     context->TryCancel();
     stream->Finish();
-    log("cannot read all of " + checkpoint_file_.string() + "; the checkpoint is not uploaded");
+    log(spdlog::level::err, "cannot read all of " + checkpoint_file_.string() + "; the checkpoint is not uploaded");
     return false;
   }
   v1::CheckpointEnd sent = end;
@@ -219,10 +221,10 @@ bool JobAttempt::upload_checkpoint(const v1::CheckpointEnd& end, std::chrono::mi
   stream->WritesDone();
   const grpc::Status status = stream->Finish();
   if (!status.ok()) {
-    log("checkpoint at step " + std::to_string(end.step()) + " not stored (" + status.error_message() + ")");
+    log(spdlog::level::warn, "checkpoint at step " + std::to_string(end.step()) + " not stored (" + status.error_message() + ")");
     return false;
   }
-  log("checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(file.size) + " bytes)");
+  log(spdlog::level::info, "checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(file.size) + " bytes)");
   return true;
 }
 
@@ -243,11 +245,11 @@ bool JobAttempt::fetch_checkpoint(const std::filesystem::path& file) {
   const grpc::Status status = stream->Finish();
   out.close();
   if (!status.ok() || !out || received != assignment_.checkpoint_size()) {
-    log("cannot fetch the checkpoint (" + (status.ok() ? "it came incomplete" : status.error_message()) +
+    log(spdlog::level::warn, "cannot fetch the checkpoint (" + (status.ok() ? "it came incomplete" : status.error_message()) +
         "): starting from the beginning");
     return false;
   }
-  log("resuming from the checkpoint at step " + std::to_string(assignment_.checkpoint_step()));
+  log(spdlog::level::info, "resuming from the checkpoint at step " + std::to_string(assignment_.checkpoint_step()));
   return true;
 }
 
@@ -259,8 +261,8 @@ void JobAttempt::release(const std::string& reason) {
   v1::ReleaseResponse response;
   const grpc::Status status =
       connection_.worker().Release(connection_.context(kStoppingCallTimeout).get(), request, &response);
-  if (status.ok()) log("handed back to the queue");
-  else log("cannot hand the job back (" + status.error_message() + "): it is requeued when its lease ends");
+  if (status.ok()) log(spdlog::level::info, "handed back to the queue");
+  else log(spdlog::level::warn, "cannot hand the job back (" + status.error_message() + "): it is requeued when its lease ends");
 }
 
 void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem::path* file) {
@@ -294,7 +296,7 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
         // another attempt when this one's lease lapses.
         context->TryCancel();
         stream->Finish();
-        log("cannot read all of " + file->string() + "; the result is not uploaded");
+        log(spdlog::level::err, "cannot read all of " + file->string() + "; the result is not uploaded");
         return;
       }
       sent_end.set_result_size(sent.size);
@@ -306,20 +308,20 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
     stream->WritesDone();
     const grpc::Status status = stream->Finish();
     if (status.ok()) {
-      log(end.has_summary() ? "result uploaded" : "failure reported: " + end.failure().message());
+      log(spdlog::level::info, end.has_summary() ? "result uploaded" : "failure reported: " + end.failure().message());
       return;
     }
     if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED && file != nullptr) {
       // A file over the server's limit: the job fails rather than running again and again.
-      log("the server refused the result file (" + status.error_message() + "): reporting a failure");
+      log(spdlog::level::err, "the server refused the result file (" + status.error_message() + "): reporting a failure");
       upload_outcome(failure(v1::WORKER_ERROR, "the server refused the result file: " + status.error_message()), nullptr);
       return;
     }
     if (!is_transient(status) || std::chrono::steady_clock::now() > give_up_at) {
-      log("the server refused the result (" + status.error_message() + "): dropping it");
+      log(spdlog::level::err, "the server refused the result (" + status.error_message() + "): dropping it");
       return;
     }
-    log("upload failed (" + status.error_message() + "); trying again in " + std::to_string(pause.count()) + " s");
+    log(spdlog::level::warn, "upload failed (" + status.error_message() + "); trying again in " + std::to_string(pause.count()) + " s");
     std::this_thread::sleep_for(pause);
   }
 }
@@ -333,7 +335,7 @@ bool JobAttempt::execute() {
   try {
     finished = run_and_upload(files);
   } catch (const std::exception& e) {
-    log(std::string("the attempt failed on this machine: ") + e.what());
+    log(spdlog::level::err, std::string("the attempt failed on this machine: ") + e.what());
   }
   std::error_code ignored;
   for (const std::filesystem::path& file : {files.output, partial_output_path(files.output), files.resume,
@@ -373,7 +375,7 @@ bool JobAttempt::run_and_upload(const Files& files) {
   } join_reporter{*this, reporter};
 
   const bool resuming = assignment_.checkpoint_size() > 0 && fetch_checkpoint(files.resume);
-  log(std::string(resuming ? "running on: " : "running: ") + std::to_string(total_steps_) + " steps");
+  log(spdlog::level::info, std::string(resuming ? "running on: " : "running: ") + std::to_string(total_steps_) + " steps");
   LocalRunOptions options;
   options.output = files.output;
   options.monitor = this;
@@ -390,14 +392,14 @@ bool JobAttempt::run_and_upload(const Files& files) {
       summary = run_local(*prepared, options);
     } catch (const runfile::CheckpointError& e) {
       if (!options.resume) throw;
-      log(std::string("cannot resume (") + e.what() + "): starting from the beginning");
+      log(spdlog::level::warn, std::string("cannot resume (") + e.what() + "): starting from the beginning");
       options.resume.reset();
       summary = run_local(*prepared, options);
     }
     if (!summary) {
       // Stopped by a signal: the state goes to the server, the job back to the queue.
       if (!final_checkpoint_ || !upload_checkpoint(*final_checkpoint_, kStoppingCallTimeout))
-        log("the checkpoint did not reach the server: the next attempt starts from the last one it holds");
+        log(spdlog::level::warn, "the checkpoint did not reach the server: the next attempt starts from the last one it holds");
       release("the worker was stopped by a signal");
       return false;
     }
@@ -419,7 +421,7 @@ bool JobAttempt::run_and_upload(const Files& files) {
   if (stop_ == Stop::none) {
     upload_outcome(end, file ? &*file : nullptr);
   } else {
-    log(stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
+    log(spdlog::level::info, stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
   }
   return true;
 }

@@ -4,13 +4,14 @@
 // streams progress and the t x z field rows and uploads periodic checkpoints, and at the end the upload
 // of the summary or failure with the HDF5 file. Stopped by a signal, the attempt checkpoints at the next
 // pause point, uploads the checkpoint and hands the job back (Release).
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
 #include <mutex>
 #include <optional>
-#include <ostream>
 #include <vector>
 
 #include "local_run.h"
@@ -24,7 +25,7 @@ class JobAttempt : public RunMonitor, public RunPauses {
   // checkpoint_interval: wall time between periodic checkpoints (0: only when stopped by a signal);
   // threads: the core's for the run.
   JobAttempt(ServiceConnection& connection, v1::Assignment assignment, std::filesystem::path work_dir,
-             std::chrono::seconds checkpoint_interval, int threads, std::ostream& log);
+             std::chrono::seconds checkpoint_interval, int threads);
   // Runs the job and uploads its outcome, or hands it back when a stop signal came (returns false);
   // never throws (what goes wrong is the job's failure or logged).
   bool execute();
@@ -55,12 +56,12 @@ class JobAttempt : public RunMonitor, public RunPauses {
   void rows_taken(std::uint64_t next);
   // Streams the outcome and the file, trying again while the server is unreachable.
   void upload_outcome(const v1::UploadEnd& end, const std::filesystem::path* file);
-  void log(const std::string& line);
+  // A line of the worker's log about this job: "JOB: line".
+  void log(spdlog::level::level_enum level, const std::string& line);
 
   ServiceConnection& connection_;
   const v1::Assignment assignment_;
   const std::filesystem::path work_dir_;
-  std::ostream& log_;
 
   std::mutex mutex_;  // guards what the run thread and the reporter share
   std::condition_variable wake_reporter_;

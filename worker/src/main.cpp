@@ -3,6 +3,7 @@
 // 0 done, 2 bad input (usage, a bad scene, a token or certificate file it cannot use, a file that is not
 // a run file), 3 numerically unstable, 4 interrupted (run), 1 other.
 #include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
 
 #include <iostream>
 
@@ -10,6 +11,7 @@
 #include "common/text_file.h"
 #include "dem/errors.h"
 #include "identity/code_identity.h"
+#include "logging/logging.h"
 #include "run_command.h"
 #include "runfile/checkpoint.h"
 #include "runfile/run_file.h"
@@ -20,6 +22,12 @@
 namespace {
 using pipeflow::ExitCode;
 using pipeflow::exit_status;
+
+// The error that ends the program: a log line once serve set up its log (perhaps a file), else plain.
+void report(const std::string& message) {
+  if (pipeflow::logging::logging_is_set_up()) spdlog::error("{}", message);
+  else std::cerr << message << '\n';
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -37,25 +45,25 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? exit_status(ExitCode::ok)
                             : exit_status(ExitCode::bad_input);  // --help is a success, usage errors are not
   } catch (const pipeflow::scene::SceneError& e) {
-    std::cerr << e.what() << '\n';
+    report(e.what());
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::runfile::CheckpointError& e) {
-    std::cerr << "bad state: " << e.what() << '\n';
+    report("bad state: " + std::string(e.what()));
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::runfile::RunFileError& e) {
-    std::cerr << "bad run file: " << e.what() << '\n';  // xdmf of a file that is not a run file
+    report("bad run file: " + std::string(e.what()));  // xdmf of a file that is not a run file
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::ConfigError& e) {
-    std::cerr << "bad scene: " << e.what() << '\n';
+    report("bad scene: " + std::string(e.what()));
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::InputFileError& e) {
-    std::cerr << "error: " << e.what() << '\n';  // a token or certificate file it cannot use
+    report("error: " + std::string(e.what()));  // a token or certificate file it cannot use
     return exit_status(ExitCode::bad_input);
   } catch (const pipeflow::dem::InstabilityError& e) {
-    std::cerr << e.what() << '\n';  // names the time, the body and the reason
+    report(e.what());  // names the time, the body and the reason
     return exit_status(ExitCode::unstable);
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
+    report("error: " + std::string(e.what()));
     return exit_status(ExitCode::other);
   }
   return exit_status(ExitCode::ok);

@@ -1,5 +1,6 @@
 #include "serve_command.h"
 
+#include <spdlog/spdlog.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -9,7 +10,6 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <memory>
 #include <set>
 #include <thread>
@@ -17,6 +17,7 @@
 #include "identity/code_identity.h"
 #include "job_attempt.h"
 #include "local_run.h"
+#include "logging/logging.h"
 #include "service_connection.h"
 #include "stop_signals.h"
 
@@ -33,6 +34,9 @@ struct ServeOptions {
   std::optional<std::int64_t> max_jobs;
   double checkpoint_interval = 300;      // s
   pid_t parent = 0;  // exit with this process (a server's local worker)
+  std::string log_level = logging::kDefaultLevel;
+  std::optional<std::filesystem::path> log_file;  // default: stderr
+  logging::RotatingFile log_rotation;
 };
 
 constexpr std::string_view kWorkDirPrefix = "pipeflow-worker-";
@@ -131,19 +135,18 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
     if (!status.ok()) {
       if (!is_transient(status))
         throw std::runtime_error("the server refuses this worker: " + status.error_message());
-      if (!reported_unreachable) std::cerr << "cannot reach " << connection.address() << " (" << status.error_message()
-                                           << "); trying again until it answers" << std::endl;
+      if (!reported_unreachable)
+        spdlog::warn("cannot reach {} ({}); trying again until it answers", connection.address(), status.error_message());
       reported_unreachable = true;
       std::this_thread::sleep_for(pause);
       pause = std::min(pause * 2, std::chrono::seconds(10));
     } else {
-      if (reported_unreachable) std::cerr << "reached " << connection.address() << " again" << std::endl;
+      if (reported_unreachable) spdlog::info("reached {} again", connection.address());
       reported_unreachable = false;
       pause = std::chrono::seconds(1);
       if (response.has_assignment()) {
         const auto interval = std::chrono::seconds(std::llround(options.checkpoint_interval));
-        if (!JobAttempt(connection, response.assignment(), work_dir, interval, options.threads_per_job, std::cerr)
-                 .execute()) {
+        if (!JobAttempt(connection, response.assignment(), work_dir, interval, options.threads_per_job).execute()) {
           serving.stop();
           return;
         }
@@ -153,13 +156,20 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
     }
     serving.give_back_job();
     if (options.exit_when_idle && std::chrono::steady_clock::now() - idle_since >= idle_limit) {
-      std::cerr << "pipeflow-worker " << id << ": idle for " << *options.exit_when_idle << " s, exiting" << std::endl;
+      spdlog::info("idle for {} s, exiting", *options.exit_when_idle);
       return;
     }
   }
 }
 
 void serve(const ServeOptions& options) {
+  const std::string id = worker_id();
+  std::optional<logging::RotatingFile> log_file;
+  if (options.log_file) {
+    log_file = options.log_rotation;
+    log_file->path = *options.log_file;
+  }
+  logging::setup_logging("pipeflow-worker " + id, options.log_level, log_file);
   if (options.parent != 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != options.parent) return;  // the parent is already gone
@@ -171,14 +181,13 @@ void serve(const ServeOptions& options) {
                                                         " does not divide --threads " + std::to_string(options.threads));
   install_stop_signals();
   ServiceConnection connection(options.connection);
-  const std::string id = worker_id();
   const std::filesystem::path temp_dir = std::filesystem::temp_directory_path();
   remove_dead_workers_directories(temp_dir);
   const std::filesystem::path work_dir = temp_dir / (std::string(kWorkDirPrefix) + std::to_string(getpid()));
   const int jobs_at_once = options.threads / options.threads_per_job;
-  std::cerr << "pipeflow-worker " << id << ": serving " << options.connection.address << " with " << options.threads
-            << (options.threads == 1 ? " thread" : " threads") << ", " << jobs_at_once
-            << (jobs_at_once == 1 ? " job" : " jobs") << " at once (code " << code_identity() << ")" << std::endl;
+  spdlog::info("serving {} with {} {}, {} {} at once (code {})", options.connection.address, options.threads,
+               options.threads == 1 ? "thread" : "threads", jobs_at_once, jobs_at_once == 1 ? "job" : "jobs",
+               code_identity());
   Serving serving(options);
   std::vector<std::thread> threads;
   std::exception_ptr refused;
@@ -204,7 +213,7 @@ void serve(const ServeOptions& options) {
   stopper.join();
   std::filesystem::remove_all(work_dir);
   if (refused) std::rethrow_exception(refused);
-  if (stop_requested()) std::cerr << "pipeflow-worker " << id << ": stopped by a signal" << std::endl;
+  if (stop_requested()) spdlog::info("stopped by a signal");
 }
 
 }  // namespace
@@ -242,6 +251,21 @@ void add_serve_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   serve_command->add_option("--parent", options->parent, "Exit when this process does (set by pipeflow-server)")
       ->group("");
+  serve_command->add_option("--log-level", options->log_level, "Lines to log, this level and above")
+      ->check(CLI::IsMember(logging::kLevelNames))
+      ->capture_default_str();
+  serve_command->add_option("--log-file", options->log_file,
+                            "Log to this file, rotated by size, instead of stderr (a server's local worker)");
+  serve_command->add_option("--log-file-size", options->log_rotation.max_bytes,
+                            "Bytes the log file may reach before it rotates (suffixes: KiB, MiB)")
+      ->transform(CLI::AsSizeValue(false))
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 40))
+      ->capture_default_str();
+  serve_command->add_option("--log-files", options->log_rotation.max_files,
+                            "Files of the log kept, the current one among them: FILE, then FILE.1 ... (before "
+                            "the extension: worker-1.1.log)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
+      ->capture_default_str();
   serve_command->callback([options] { serve(*options); });
 }
 
