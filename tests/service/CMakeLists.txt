@@ -38,3 +38,14 @@ add_test(NAME service_kill_loop
     $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow-worker> $<TARGET_FILE:pipeflow>)
 # Two workers and a server share the cores with the tests beside it.
 set_tests_properties(service_kill_loop PROPERTIES LABELS soak SKIP_RETURN_CODE 77 TIMEOUT 900 PROCESSORS 2)
+
+# The log lines of the server and its local workers: time, level, component, --log-level, rotation.
+pipeflow_test(service_logs_test
+  SOURCES logs_test.cpp
+  LIBS pipeflow_proto
+  LABELS service)
+target_compile_definitions(service_logs_test PRIVATE
+  PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
+  PIPEFLOW_CLIENT="$<TARGET_FILE:pipeflow>")
+add_dependencies(service_logs_test pipeflow-server pipeflow-worker pipeflow)

@@ -139,9 +139,10 @@ for job in "${jobs[@]}"; do
   is_job[$job]=1
   # A server killed between the commit and its log line logs no success, a worker killed before its
   # log line no upload: at most one of each, and exactly one stored result.
-  successes="$(grep -cx "pipeflow-server: $job succeeded" "$tmp/server.log" || true)"
+  # A log line is "TIME LEVEL COMPONENT: MESSAGE" (worker/logging/logging.h).
+  successes="$(grep -c " pipeflow-server: $job succeeded\$" "$tmp/server.log" || true)"
   [ "$successes" -le 1 ] || problems+=("the server logged $job's success $successes times")
-  uploads="$(cat "$tmp"/worker-*.log | grep -cx "$job: result uploaded" || true)"
+  uploads="$(cat "$tmp"/worker-*.log | grep -c ": $job: result uploaded\$" || true)"
   [ "$uploads" -le 1 ] || problems+=("workers uploaded $job's result $uploads times")
   results=("$data/results/$job"-*.h5)
   if [ ! -e "${results[0]}" ] || [ "${#results[@]}" -ne 1 ]; then
@@ -170,9 +171,9 @@ jq -e --argjson seeds "$iterations" 'length == 2 and all(.[]; .runs == $seeds an
   "$tmp/study.json" >/dev/null || problems+=("the study is not 2 points of $iterations seeds: $(jq -c . "$tmp/study.json")")
 
 # Reconnects: a worker that was running when a server started again and claimed a job from that server.
-# The server log holds one "serving" line per start; a claim is "pipeflow-server: jN to HOST:PID".
+# The server log holds one "serving" line per start; a claim is "... pipeflow-server: jN to HOST:PID".
 reconnects="$(awk '
-  /^pipeflow-server: serving/ { start++; next }
+  / pipeflow-server: serving / { start++; next }
   / to [^ ]+:[0-9]+$/ { worker = $NF; if (!(worker in first)) first[worker] = start; else if (start > first[worker]) reconnected[worker] = 1 }
   END { n = 0; for (worker in reconnected) n++; print n }' "$tmp/server.log")"
 [ "$server_kills" -eq 0 ] || [ "$reconnects" -gt 0 ] || problems+=("no worker claimed a job from a restarted server")

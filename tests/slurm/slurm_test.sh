@@ -151,9 +151,10 @@ done
 releases="$(show "$long_job" | jq -r '.releases // 0')"
 [ "$releases" -eq 1 ] || fail "$long_job was handed back $releases times, not once"
 # Resumed, not run again from the start (which would give the same file too).
-grep -qx "$long_job: resuming from the checkpoint at step $checkpoint_step" "$tmp"/workers-*.log ||
-  fail "no worker says it resumed $long_job from step $checkpoint_step: $(grep -h "^$long_job:" "$tmp"/workers-*.log)"
-if grep -q "^$long_job: cannot resume" "$tmp"/workers-*.log; then fail "$long_job did not resume"; fi
+# A log line is "TIME LEVEL pipeflow-worker HOST:PID: JOB: MESSAGE" (worker/logging/logging.h).
+grep -q ": $long_job: resuming from the checkpoint at step $checkpoint_step\$" "$tmp"/workers-*.log ||
+  fail "no worker says it resumed $long_job from step $checkpoint_step: $(grep -h ": $long_job: " "$tmp"/workers-*.log)"
+if grep -q ": $long_job: cannot resume" "$tmp"/workers-*.log; then fail "$long_job did not resume"; fi
 
 # Its result, bit for bit that of the uninterrupted run (wall times are in none of these groups).
 pipeflow get "$long_job" -o "$tmp/slurm.h5" 2>/dev/null

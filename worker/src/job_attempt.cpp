@@ -84,6 +84,7 @@ bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, c
   if (const auto since = statistics.below_jam_speed_since()) progress_.set_below_jam_speed_since(*since);
   else progress_.clear_below_jam_speed_since();
 
+  spdlog::trace("{}: sample {} at t = {:.6g} s", assignment_.job_id(), index, sample.time);
   if (index < rows_acknowledged_) return stop_ == Stop::none;  // the server has it (an earlier attempt's)
   v1::FieldRow& row = rows_.emplace_back();
   row.set_sample(index);
