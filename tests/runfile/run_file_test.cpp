@@ -7,7 +7,11 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <map>
 #include <numeric>
+#include <regex>
+#include <set>
+#include <sstream>
 
 #include "identity/code_identity.h"
 #include "runfile/h5_handle.h"
@@ -106,8 +110,11 @@ TEST(RunFile, HasTheH5mdLayout) {
     EXPECT_EQ(shape_of(f, (std::string("observables/") + field + "/value").c_str()),
               (std::vector<hsize_t>{samples, slabs}))
         << field;
-  for (const char* parameter : {"parameters/scene_given", "parameters/scene", "parameters/effects",
-                                "parameters/derived/timestep", "parameters/derived/particle_particle/a_n"})
+  EXPECT_EQ(shape_of(f, "observables/slab_centres"), std::vector<hsize_t>{slabs});
+  EXPECT_EQ(shape_of(f, "observables/slab_edges"), std::vector<hsize_t>{slabs + 1});
+  for (const char* parameter : {"parameters/scene_given", "parameters/scene", "parameters/scene_json",
+                                "parameters/effects", "parameters/derived/timestep",
+                                "parameters/derived/particle_particle/a_n"})
     EXPECT_TRUE(has_link(f, parameter)) << parameter;
 }
 
@@ -166,6 +173,110 @@ TEST(RunFile, ValuesMatchTheSummary) {
     EXPECT_EQ(state.particles().bodies(i).position().x(), position.values[last + 3 * i]);
     EXPECT_EQ(state.particles().bodies(i).position().z(), position.values[last + 3 * i + 2]);
   }
+}
+
+// h5md/author: $PIPEFLOW_AUTHOR and $PIPEFLOW_AUTHOR_EMAIL where set; else the user the system knows,
+// and no email.
+TEST(RunFile, TheAuthorComesFromTheEnvironment) {
+  ScratchDir dir;
+  ::setenv("PIPEFLOW_AUTHOR", "Ada Lovelace", 1);
+  ::setenv("PIPEFLOW_AUTHOR_EMAIL", "ada@example.org", 1);
+  run_tiny(dir);
+  ::unsetenv("PIPEFLOW_AUTHOR");
+  ::unsetenv("PIPEFLOW_AUTHOR_EMAIL");
+  {
+    const h5::File file(H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open");
+    EXPECT_EQ(string_attribute(file.get(), "h5md/author", "name"), "Ada Lovelace");
+    EXPECT_EQ(string_attribute(file.get(), "h5md/author", "email"), "ada@example.org");
+  }
+  run_tiny(dir);
+  const h5::File file(H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open");
+  const std::string author = string_attribute(file.get(), "h5md/author", "name");
+  EXPECT_FALSE(author.empty());
+  EXPECT_NE(author, "unknown");
+  EXPECT_EQ(H5Aexists_by_name(file.get(), "h5md/author", "email", H5P_DEFAULT), 0);
+}
+
+// parameters/scene_json is parameters/scene in protobuf's JSON mapping: read back, the same scene.
+TEST(RunFile, HoldsTheSceneAsJson) {
+  ScratchDir dir;
+  run_tiny(dir);
+  const RunFile file(dir / "run.h5");
+  const std::string json = file.read_strings(parameter(kSceneJson)).at(0);
+  EXPECT_NE(json.find("\"fill_fraction\": 0.15"), std::string::npos) << json;  // the text format's names
+  const v1::Scene from_json = scene::parse_scene(json, "scene_json", true);
+  EXPECT_EQ(scene::print_scene(from_json), file.read_strings(parameter(kScene)).at(0));
+}
+
+// observables/slab_centres and slab_edges: the z of the slabs of phi(t, z), <-v_z>(t, z) and mdot(t, z),
+// equal slabs over [0, L).
+TEST(RunFile, HoldsTheSlabPositions) {
+  ScratchDir dir;
+  run_tiny(dir);
+  const RunFile file(dir / "run.h5");
+  const std::uint64_t slabs = file.shape(observable(kPackingFraction).value()).at(1);
+  const double length = 0.01;
+  const RunFile::Array centres = file.read(path_in(kObservables, kSlabCentres));
+  const RunFile::Array edges = file.read(path_in(kObservables, kSlabEdges));
+  ASSERT_EQ(centres.shape, std::vector<std::uint64_t>{slabs});
+  ASSERT_EQ(edges.shape, std::vector<std::uint64_t>{slabs + 1});
+  EXPECT_EQ(edges.values.front(), 0.0);
+  EXPECT_NEAR(edges.values.back(), length, 1e-15);
+  for (std::uint64_t k = 0; k < slabs; ++k) {
+    EXPECT_NEAR(centres.values[k], (edges.values[k] + edges.values[k + 1]) / 2, 1e-15) << k;
+    EXPECT_NEAR(edges.values[k + 1] - edges.values[k], length / slabs, 1e-15) << k;
+  }
+  const h5::File h5(H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open");
+  EXPECT_EQ(string_attribute(h5.get(), "observables/slab_centres", "unit"), "m");
+  EXPECT_EQ(string_attribute(h5.get(), "observables/slab_edges", "unit"), "m");
+}
+
+// Every unit attribute of the file, by path: every link is visited, so that a dataset that several
+// paths share (the time of the snapshots) is seen under each.
+std::map<std::string, std::string> units_of(hid_t file) {
+  std::map<std::string, std::string> units;
+  const auto visit = [](hid_t group, const char* name, const H5L_info_t*, void* data) -> herr_t {
+    if (H5Aexists_by_name(group, name, "unit", H5P_DEFAULT) > 0)
+      (*static_cast<std::map<std::string, std::string>*>(data))[name] = string_attribute(group, name, "unit");
+    return 0;
+  };
+  h5::check(H5Lvisit(file, H5_INDEX_NAME, H5_ITER_NATIVE, visit, &units), "visit the file");
+  return units;
+}
+
+// H5MD's unit strings: an optional number first, then unit symbols separated by spaces, each at most
+// once, with its power as a signed integer (or, for two derived values, a rational: "m-3/2").
+TEST(RunFile, UnitsAreInH5mdsSyntax) {
+  ScratchDir dir;
+  run_tiny(dir, {"texture.helix.wavelength=0.005"});
+  const h5::File file(H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open");
+  const std::map<std::string, std::string> units = units_of(file.get());
+  const std::regex factor(R"(([A-Za-z]+)([+-][1-9]\d*(/[1-9]\d*)?)?)");
+  for (const auto& [dataset, unit] : units) {
+    std::set<std::string> symbols;
+    std::istringstream in(unit);
+    for (std::string piece; in >> piece;) {
+      std::smatch match;
+      EXPECT_TRUE(std::regex_match(piece, match, factor)) << dataset << ": \"" << unit << "\"";
+      EXPECT_TRUE(symbols.insert(match[1]).second) << dataset << ": " << match[1] << " twice in \"" << unit << "\"";
+    }
+    EXPECT_FALSE(symbols.empty()) << dataset << ": an empty unit (a dimensionless dataset has none)";
+  }
+  const std::map<std::string, std::string> expected{
+      {"particles/grains/position/value", "m"},       {"particles/grains/position/time", "s"},
+      {"particles/grains/velocity/value", "m s-1"},   {"particles/grains/angular_velocity/value", "s-1"},
+      {"particles/grains/mass", "kg"},                {"particles/grains/diameter", "m"},
+      {"particles/grains/box/edges", "m"},            {"particles/beads/position", "m"},
+      {"observables/mass_flux/value", "kg s-1"},      {"observables/axial_velocity/value", "m s-1"},
+      {"observables/elastic_energy/value", "J"},      {"observables/slab_edges", "m"},
+      {"parameters/derived/particle_inertia", "kg m+2"}, {"parameters/derived/particle_particle/rho_el", "N m-3/2"},
+      {"parameters/derived/restitution_beta", "m-1/5 s+1/5"}};
+  for (const auto& [dataset, unit] : expected) {
+    ASSERT_TRUE(units.contains(dataset)) << dataset << " has no unit";
+    EXPECT_EQ(units.at(dataset), unit) << dataset;
+  }
+  for (const char* dimensionless : {"observables/packing_fraction/value", "particles/grains/image/value"})
+    EXPECT_FALSE(units.contains(dimensionless)) << dimensionless;
 }
 
 TEST(RunFile, RowsAreReadInPiecesAsInTheWhole) {

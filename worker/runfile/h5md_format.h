@@ -3,8 +3,8 @@
 // the version marks and the name of every group and dataset, each spelled here once.
 //
 //   /                        attributes pipeflow_format_version, pipeflow_code_identity
-//   h5md/                    version [1,1], author/name, creator/{name,version (the code identity)},
-//                            modules/units
+//   h5md/                    version [1,1], author/{name, email (when given)}, creator/{name,version
+//                            (the code identity)}, modules/units (system SI)
 //   particles/grains/        box (dimension 3, boundary none/none/periodic, edges [D', D', L]),
 //                            position, velocity, angular_velocity, image: {step, time, value[T,N,3]},
 //                            mass, diameter
@@ -13,13 +13,16 @@
 //   observables/             kinetic_energy_translational, kinetic_energy_rotational, elastic_energy,
 //                            gravity_work, mean_axial_velocity, mass_flux, mass_flux_z0, seam_flux:
 //                            {step, time, value[T]}; packing_fraction, axial_velocity, slab_mass_flux:
-//                            {step, time, value[T,slabs]}
-//   parameters/              scene_given, scene (text format), effects, startup_effects,
+//                            {step, time, value[T,slabs]}; slab_centres [slabs] and slab_edges
+//                            [slabs+1], the z of the slabs those fields are of
+//   parameters/              scene_given, scene (text format), scene_json (scene in protobuf's JSON
+//                            mapping), effects, startup_effects,
 //                            derived/<name> and derived/<contact type>/<name> (scalars, attribute unit)
 //   checkpoint/              only in a checkpoint (checkpoint.h): attributes version, code, step,
 //                            time; state, the bytes of a pipeflow.v1.RunState (proto/.../run_state.proto)
 //
-// Paths are relative to the root group.
+// Paths are relative to the root group. Every dataset with a physical dimension carries the attribute
+// unit in H5MD's syntax ("m s-1", "kg m+2"); the dimensionless have none.
 #include <string>
 #include <string_view>
 
@@ -43,11 +46,13 @@ inline std::string path_in(std::string_view group, std::string_view name) {
 // H5MD's metadata.
 inline constexpr const char* kH5md = "h5md";
 inline constexpr const char* kVersionAttribute = "version";  // of h5md and of each module
-inline constexpr const char* kH5mdAuthor = "h5md/author";
+inline constexpr const char* kH5mdAuthor = "h5md/author";  // attributes name and, when given, email
 inline constexpr const char* kH5mdCreator = "h5md/creator";
 inline constexpr const char* kH5mdModules = "h5md/modules";
 inline constexpr const char* kH5mdUnits = "h5md/modules/units";
-// The attribute of every dataset with a unit (SI).
+// The attribute of every dataset with a unit: SI, in H5MD's unit strings, unit symbols separated by
+// spaces, each with its power as a signed integer ("kg m+2", "m s-1"). Two derived values have rational
+// powers, which H5MD's integers cannot say; they are written the same way ("N m-3/2").
 inline constexpr const char* kUnitAttribute = "unit";
 
 // An H5MD time-dependent element: a group of the datasets step, time and value (one row per time).
@@ -96,11 +101,15 @@ inline constexpr const char* kSeamFlux = "seam_flux";
 inline constexpr const char* kPackingFraction = "packing_fraction";
 inline constexpr const char* kAxialVelocity = "axial_velocity";
 inline constexpr const char* kSlabMassFlux = "slab_mass_flux";
+// The z axis of those fields, time-independent: each slab's centre, and the slabs' edges from z = 0 to L.
+inline constexpr const char* kSlabCentres = "slab_centres";
+inline constexpr const char* kSlabEdges = "slab_edges";
 
 // What the run was asked and what it derived (parameters/NAME).
 inline constexpr const char* kParameters = "parameters";
 inline constexpr const char* kSceneGiven = "scene_given";  // text format, as read (after --set)
 inline constexpr const char* kScene = "scene";             // text format, every default applied
+inline constexpr const char* kSceneJson = "scene_json";    // the same scene, protobuf's JSON mapping
 inline constexpr const char* kEffects = "effects";
 inline constexpr const char* kStartupEffects = "startup_effects";
 inline std::string parameter(std::string_view name) { return path_in(kParameters, name); }

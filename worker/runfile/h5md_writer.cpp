@@ -97,6 +97,12 @@ void write_dataset(hid_t parent, const std::string& name, double value, const st
   if (!unit.empty()) write_attribute(dataset.get(), kUnitAttribute, unit);
 }
 
+void write_dataset(hid_t parent, const std::string& name, const std::vector<double>& values, const std::string& unit) {
+  const h5::Dataset dataset =
+      write_dataset(parent, name, H5T_NATIVE_DOUBLE, simple_space({values.size()}), values.data());
+  write_attribute(dataset.get(), kUnitAttribute, unit);
+}
+
 void write_dataset(hid_t parent, const std::string& name, const std::vector<Eigen::Vector3d>& vectors,
                    const std::string& unit) {
   const h5::Dataset dataset =
@@ -252,11 +258,22 @@ void write_beads(hid_t file, const char* bead_group, const dem::WallGeometry& wa
   write_dataset(file, path_in(bead_group, kDiameter), wall.bead_diameter, "m");
 }
 
+// The z of the slabs the fields are measured in (dem::measure_flow): `slabs` of equal height over [0, L).
+void write_slab_positions(hid_t observables, std::size_t slabs, double length) {
+  const double height = length / static_cast<double>(slabs);
+  std::vector<double> edges(slabs + 1), centres(slabs);
+  for (std::size_t k = 0; k <= slabs; ++k) edges[k] = static_cast<double>(k) * height;
+  for (std::size_t k = 0; k < slabs; ++k) centres[k] = (static_cast<double>(k) + 0.5) * height;
+  write_dataset(observables, kSlabCentres, centres, "m");
+  write_dataset(observables, kSlabEdges, edges, "m");
+}
+
 void write_h5md_metadata(hid_t file, const RunDescription& description) {
   const h5::Group h5md = create_group(file, kH5md);
   write_attribute(h5md.get(), kVersionAttribute, H5T_NATIVE_INT, simple_space({2}), kH5mdVersion);
   const h5::Group author = create_group(file, kH5mdAuthor);
   write_attribute(author.get(), "name", description.author);
+  if (!description.author_email.empty()) write_attribute(author.get(), "email", description.author_email);
   const h5::Group creator = create_group(file, kH5mdCreator);
   write_attribute(creator.get(), "name", "pipeflow-worker");
   write_attribute(creator.get(), kVersionAttribute, description.code_identity);
@@ -271,6 +288,7 @@ void write_parameters(hid_t file, const RunDescription& description) {
   create_group(file, kParameters);
   write_dataset(file, parameter(kSceneGiven), description.scene_given);
   write_dataset(file, parameter(kScene), description.scene_resolved);
+  write_dataset(file, parameter(kSceneJson), description.scene_json);
   write_dataset(file, parameter(kEffects), description.effects);
   write_dataset(file, parameter(kStartupEffects), description.startup_effects);
   create_group(file, kDerived);
@@ -329,6 +347,7 @@ struct H5mdWriter::File {
       scalar_values.push_back(&samples.add(series.name, H5T_NATIVE_DOUBLE, {}, series.unit));
     for (const FieldSeries& series : kFieldSeries)
       field_values.push_back(&samples.add(series.name, H5T_NATIVE_DOUBLE, {slabs}, series.unit));
+    write_slab_positions(observables.get(), slabs, length);
 
     write_parameters(file.get(), description);
   }

@@ -18,9 +18,11 @@ namespace pipeflow::runfile {
 
 struct RunDescription {
   std::string author;           // who ran it (h5md/author/name)
+  std::string author_email;     // h5md/author/email; empty: none
   std::string code_identity;    // of pipeflow-worker (h5md/creator/version and the root's attribute)
   std::string scene_given;      // text format, as read (after overrides)
   std::string scene_resolved;   // text format, with every default applied
+  std::string scene_json;       // scene_resolved in protobuf's JSON mapping
   std::vector<v1::DerivedValue> derived;
   std::vector<std::string> effects;          // after the startup (or throughout)
   std::vector<std::string> startup_effects;  // during the startup; empty without one

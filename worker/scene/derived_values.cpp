@@ -3,8 +3,9 @@
 namespace pipeflow::scene {
 
 namespace {
-// group: "" or the contact type ("particle_particle", "particle_wall", "particle_bead"); unit: SI, ""
-// when dimensionless or a count.
+// group: "" or the contact type ("particle_particle", "particle_wall", "particle_bead"); unit: SI in
+// H5MD's syntax, symbols each with its power ("kg m+2"; runfile/h5md_format.h), "" when dimensionless
+// or a count.
 v1::DerivedValue named(const std::string& group, const std::string& name, const std::string& unit) {
   v1::DerivedValue v;
   v.set_group(group);
@@ -32,8 +33,8 @@ v1::DerivedValue value(const std::string& group, const std::string& name, const 
 void add_contact(std::vector<v1::DerivedValue>& values, const std::string& type, const dem::ContactParams& p) {
   const std::vector<v1::DerivedValue> contact{
       value(type, "r_eff", p.r_eff, "m"),          value(type, "m_eff", p.m_eff, "kg"),
-      value(type, "rho_el", p.rho_el, "N m^-3/2"), value(type, "a_n", p.a_n, "s"),
-      value(type, "a_t", p.a_t, "Pa s"),           value(type, "kt_coeff", p.kt_coeff, "N m^-3/2"),
+      value(type, "rho_el", p.rho_el, "N m-3/2"), value(type, "a_n", p.a_n, "s"),
+      value(type, "a_t", p.a_t, "Pa s"),           value(type, "kt_coeff", p.kt_coeff, "N m-3/2"),
       value(type, "damp_n", p.damp_n, ""),         value(type, "damp_t", p.damp_t, ""),
       value(type, "friction", p.friction, ""),
   };
@@ -48,8 +49,8 @@ std::vector<v1::DerivedValue> derived_values(const dem::Derived& d) {
       value("", "particles", count(d.particles), ""),
       value("", "particle_radius", d.particle_radius, "m"),
       value("", "particle_mass", d.particle_mass, "kg"),
-      value("", "particle_inertia", d.particle_inertia, "kg m^2"),
-      value("", "restitution_beta", d.restitution_beta, "(m/s)^-1/5"),
+      value("", "particle_inertia", d.particle_inertia, "kg m+2"),
+      value("", "restitution_beta", d.restitution_beta, "m-1/5 s+1/5"),
       value("", "collision_time", d.collision_time, "s"),
       value("", "timestep", d.timestep, "s"),
       value("", "max_timestep", d.max_timestep, "s"),

@@ -250,6 +250,16 @@ std::string print_scene(const v1::Scene& scene) {
   return text;
 }
 
+std::string print_scene_json(const v1::Scene& scene) {
+  pb::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  if (const auto status = pb::util::MessageToJsonString(scene, &json, options); !status.ok())
+    throw std::runtime_error("cannot print the scene as JSON: " + status.ToString());
+  return json;
+}
+
 void apply_override(v1::Scene& scene, std::string_view assignment) {
   const auto equals = assignment.find('=');
   if (equals == std::string_view::npos) fail(std::string(assignment), "an override is written path=value");

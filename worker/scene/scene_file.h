@@ -29,6 +29,8 @@ std::string value_names(const google::protobuf::EnumDescriptor& type);
 
 // The scene in text format, each explicit body on one line.
 std::string print_scene(const v1::Scene& scene);
+// The scene in protobuf's JSON mapping, with the field names of the text format (parse_scene reads it).
+std::string print_scene_json(const v1::Scene& scene);
 
 // Applies one "path=value" override, e.g. "pipe.diameter_ratio=4", "texture.helix.wavelength=0.025"
 // (creates the sub-message, selecting that texture), "material.friction_cap=SPRING" (enum by name),

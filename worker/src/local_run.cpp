@@ -1,5 +1,8 @@
 #include "local_run.h"
 
+#include <pwd.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -64,13 +67,31 @@ std::int64_t steps_between(double interval, double timestep) {
   return interval > 0 ? std::max<std::int64_t>(1, std::llround(interval / timestep)) : 0;
 }
 
+// Who ran it, for h5md/author/name: $PIPEFLOW_AUTHOR, else the full name the system knows the user by
+// (passwd's GECOS), else the user name (passwd's, then $USER).
+std::string run_author() {
+  const auto variable = [](const char* name) -> std::string {
+    const char* value = std::getenv(name);
+    return value != nullptr ? value : "";
+  };
+  if (std::string author = variable("PIPEFLOW_AUTHOR"); !author.empty()) return author;
+  if (const passwd* user = ::getpwuid(::getuid()); user != nullptr) {
+    const std::string gecos = user->pw_gecos != nullptr ? user->pw_gecos : "";
+    if (std::string name = gecos.substr(0, gecos.find(',')); !name.empty()) return name;  // "Full Name,room,..."
+    if (user->pw_name != nullptr && *user->pw_name != '\0') return user->pw_name;
+  }
+  if (std::string user = variable("USER"); !user.empty()) return user;
+  return "unknown";
+}
+
 runfile::RunDescription describe(const scene::PreparedScene& scene) {
-  const char* user = std::getenv("USER");
   runfile::RunDescription d;
-  d.author = user != nullptr ? user : "unknown";
+  d.author = run_author();
+  if (const char* email = std::getenv("PIPEFLOW_AUTHOR_EMAIL"); email != nullptr) d.author_email = email;
   d.code_identity = code_identity();
   d.scene_given = scene::print_scene(scene.given);
   d.scene_resolved = scene::print_scene(scene.resolved);
+  d.scene_json = scene::print_scene_json(scene.resolved);
   d.derived = scene::derived_values(scene.derived);
   d.effects = dem::Effects::for_scene(scene.spec, scene.derived.wall).names();
   if (scene.derived.startup_steps > 0)
