@@ -18,10 +18,12 @@ import numpy as np
 @dataclass
 class Run:
     code_identity: str              # of the pipeflow-worker that wrote the file
+    author: str                     # who ran it (h5md/author/name)
     time: np.ndarray                # s, of each sample, [T]
     mean_axial_velocity: np.ndarray  # m/s, <-v_z> of each sample, [T]
     mass_flux: np.ndarray           # kg/s, Q = N m <-v_z> / L, [T]
     packing_fraction: np.ndarray    # phi(t, z), [T, slabs], slabs from z = 0 up
+    slab_centres: np.ndarray        # m, z of each slab's centre, [slabs]
     settle_time: float              # s: the summary's statistics start here
     length: float                   # m, L: the pipe is periodic in z over [0, L)
     wall_diameter: float            # m, D' (the nominal D widened for a texture's beads)
@@ -40,10 +42,12 @@ def read_run(path: Path) -> Run:
         grains = f["particles/grains"]
         return Run(
             code_identity=f.attrs["pipeflow_code_identity"].decode(),
+            author=f["h5md/author"].attrs["name"].decode(),
             time=observables["mean_axial_velocity/time"][:],
             mean_axial_velocity=observables["mean_axial_velocity/value"][:],
             mass_flux=observables["mass_flux/value"][:],
             packing_fraction=observables["packing_fraction/value"][:],
+            slab_centres=observables["slab_centres"][:],
             settle_time=float(f["parameters/derived/settle_time"][()]),
             length=float(grains["box/edges"][2]),
             wall_diameter=float(grains["box/edges"][0]),
@@ -59,8 +63,10 @@ def print_summary(path: Path, run: Run) -> None:
     z = run.positions[:, 2]
     rows = [
         ("file", f"{path} (code {run.code_identity})"),
+        ("author", run.author),
         ("pipe", f"D' = {run.wall_diameter:.6g} m, L = {run.length:.6g} m, "
-                 f"{run.packing_fraction.shape[1]} slabs"),
+                 f"{len(run.slab_centres)} slabs"),
+        ("slab centres", f"z = {run.slab_centres[0]:.6g} to {run.slab_centres[-1]:.6g} m"),
         ("samples", f"{len(run.time)}, t = {run.time[0]:.6g} to {run.time[-1]:.6g} s"),
         ("statistics", f"{steady.sum()} samples from t = {run.settle_time:.6g} s"),
     ]

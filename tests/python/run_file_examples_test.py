@@ -39,6 +39,10 @@ def numbers(pattern: str, text: str) -> list[float]:
 def test_read_run(run_file: Path, summary: dict) -> None:
     rows = summary_rows(run(sys.executable, EXAMPLES / "read_run.py", run_file).stdout)
     check(rows["pipe"] == f"D' = {DIAMETER:g} m, L = {LENGTH:g} m, 83 slabs", rows["pipe"])
+    check(rows["author"] != "" and rows["author"] != "unknown", rows["author"])
+    # 83 slabs of L / 83: the first centre half a slab above z = 0, the last half a slab below L.
+    low, high = numbers(r"z = (\S+) to (\S+) m", rows["slab centres"])
+    check(abs(low - LENGTH / 166) < 1e-8 and abs(high - LENGTH * 165 / 166) < 1e-8, rows["slab centres"])
     check(rows["samples"].startswith("61, t = 0 to "), rows["samples"])  # one at the start, one per ms
     check(rows["statistics"].startswith(f"{summary['samples']} samples from t = 0.04 s"), rows["statistics"])
     for name, unit in (("mean axial velocity", "m/s"), ("mass flux", "kg/s")):
