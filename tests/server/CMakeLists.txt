@@ -26,7 +26,7 @@ pipeflow_test(server_job_messages_test
 
 pipeflow_test(server_rpc_status_test
   SOURCES rpc_status_test.cpp
-  LIBS pipeflow_service)
+  LIBS pipeflow_service pipeflow_logging)
 
 pipeflow_test(server_coordinator_test
   SOURCES coordinator_test.cpp
