@@ -62,7 +62,8 @@ void report_jobs_of_other_code(Coordinator& coordinator) {
   }
   for (const CodeBacklog& code : *backlog) {
     if (code.code_version == own || code.queued == 0) continue;
-    spdlog::warn("{}, not this server's {}: only a pipeflow-worker of that code runs them", queued_jobs_text(code), own);
+    spdlog::warn("{}, not this server's {}: only a pipeflow-worker of that code runs them", queued_jobs_text(code),
+                 own);
   }
 }
 

@@ -47,16 +47,18 @@ std::string run_tiny_job(const ScratchDir& dir, const Server& server) {
 TEST(Logs, EveryLineIsTimedAndALocalWorkersLogRotates) {
   ScratchDir dir;
   Server server(dir / "data",
-                {"--local-workers", "1", "--log-level", "trace", "--worker-log-size", "300", "--worker-log-files", "3"});
+                {"--local-workers", "1", "--log-level", "trace", "--worker-log-size", "300", "--worker-log-files",
+                 "3"});
   const std::string job = run_tiny_job(dir, server);
   server.stop();
 
   const std::vector<std::string> server_lines = lines_of(server.log());
   ASSERT_FALSE(server_lines.empty());
   for (const std::string& line : server_lines) EXPECT_TRUE(is_log_line(line, "pipeflow-server")) << line;
-  EXPECT_TRUE(std::any_of(server_lines.begin(), server_lines.end(),
-                          [&](const std::string& line) { return line.ends_with(" pipeflow-server: " + job + " succeeded"); }))
-      << server.log();
+  const auto success = [&](const std::string& line) {
+    return line.ends_with(" pipeflow-server: " + job + " succeeded");
+  };
+  EXPECT_TRUE(std::any_of(server_lines.begin(), server_lines.end(), success)) << server.log();
 
   const std::filesystem::path logs = server.data_dir() / "logs";
   std::vector<std::string> log_files;

@@ -93,7 +93,8 @@ bool JobAttempt::on_sample(std::uint64_t index, const dem::FlowSample& sample, c
   row.mutable_slab_mass_flux()->Add(sample.slab_mass_flux.begin(), sample.slab_mass_flux.end());
   row_bytes_ += row.ByteSizeLong();
   while (row_bytes_ > kMaxUnsentRowBytes && rows_.size() > 1) {
-    if (!rows_dropped_) log(spdlog::level::warn, "the server takes no rows: dropping the oldest unsent ones (the run file has them)");
+    if (!rows_dropped_)
+      log(spdlog::level::warn, "the server takes no rows: dropping the oldest unsent ones (the run file has them)");
     rows_dropped_ = true;
     row_bytes_ -= rows_.front().ByteSizeLong();
     rows_.pop_front();
@@ -127,10 +128,12 @@ void JobAttempt::heartbeat() {
     log(spdlog::level::info, "cancelled: stopping");
     stop_ = Stop::cancelled;
   } else if (!status.ok() && !is_transient(status)) {
-    log(spdlog::level::err, "the server refused the heartbeat (" + status.error_message() + "): abandoning the attempt");
+    log(spdlog::level::err,
+        "the server refused the heartbeat (" + status.error_message() + "): abandoning the attempt");
     stop_ = Stop::abandoned;
   } else if (!status.ok()) {
-    log(spdlog::level::warn, "heartbeat failed (" + status.error_message() + "); running on and trying again");  } else {
+    log(spdlog::level::warn, "heartbeat failed (" + status.error_message() + "); running on and trying again");
+  } else {
     log(spdlog::level::debug, "heartbeat at step " + std::to_string(request.progress().step()));
   }
 }
@@ -222,10 +225,12 @@ bool JobAttempt::upload_checkpoint(const v1::CheckpointEnd& end, std::chrono::mi
   stream->WritesDone();
   const grpc::Status status = stream->Finish();
   if (!status.ok()) {
-    log(spdlog::level::warn, "checkpoint at step " + std::to_string(end.step()) + " not stored (" + status.error_message() + ")");
+    log(spdlog::level::warn,
+        "checkpoint at step " + std::to_string(end.step()) + " not stored (" + status.error_message() + ")");
     return false;
   }
-  log(spdlog::level::info, "checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(file.size) + " bytes)");
+  log(spdlog::level::info,
+      "checkpoint at step " + std::to_string(end.step()) + " stored (" + std::to_string(file.size) + " bytes)");
   return true;
 }
 
@@ -246,7 +251,8 @@ bool JobAttempt::fetch_checkpoint(const std::filesystem::path& file) {
   const grpc::Status status = stream->Finish();
   out.close();
   if (!status.ok() || !out || received != assignment_.checkpoint_size()) {
-    log(spdlog::level::warn, "cannot fetch the checkpoint (" + (status.ok() ? "it came incomplete" : status.error_message()) +
+    log(spdlog::level::warn,
+        "cannot fetch the checkpoint (" + (status.ok() ? "it came incomplete" : status.error_message()) +
         "): starting from the beginning");
     return false;
   }
@@ -262,8 +268,12 @@ void JobAttempt::release(const std::string& reason) {
   v1::ReleaseResponse response;
   const grpc::Status status =
       connection_.worker().Release(connection_.context(kStoppingCallTimeout).get(), request, &response);
-  if (status.ok()) log(spdlog::level::info, "handed back to the queue");
-  else log(spdlog::level::warn, "cannot hand the job back (" + status.error_message() + "): it is requeued when its lease ends");
+  if (status.ok()) {
+    log(spdlog::level::info, "handed back to the queue");
+  } else {
+    log(spdlog::level::warn,
+        "cannot hand the job back (" + status.error_message() + "): it is requeued when its lease ends");
+  }
 }
 
 void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem::path* file) {
@@ -314,7 +324,8 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
     }
     if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED && file != nullptr) {
       // A file over the server's limit: the job fails rather than running again and again.
-      log(spdlog::level::err, "the server refused the result file (" + status.error_message() + "): reporting a failure");
+      log(spdlog::level::err,
+          "the server refused the result file (" + status.error_message() + "): reporting a failure");
       upload_outcome(failure(v1::WORKER_ERROR, "the server refused the result file: " + status.error_message()), nullptr);
       return;
     }
@@ -322,7 +333,8 @@ void JobAttempt::upload_outcome(const v1::UploadEnd& end, const std::filesystem:
       log(spdlog::level::err, "the server refused the result (" + status.error_message() + "): dropping it");
       return;
     }
-    log(spdlog::level::warn, "upload failed (" + status.error_message() + "); trying again in " + std::to_string(pause.count()) + " s");
+    log(spdlog::level::warn,
+        "upload failed (" + status.error_message() + "); trying again in " + std::to_string(pause.count()) + " s");
     std::this_thread::sleep_for(pause);
   }
 }
@@ -376,7 +388,8 @@ bool JobAttempt::run_and_upload(const Files& files) {
   } join_reporter{*this, reporter};
 
   const bool resuming = assignment_.checkpoint_size() > 0 && fetch_checkpoint(files.resume);
-  log(spdlog::level::info, std::string(resuming ? "running on: " : "running: ") + std::to_string(total_steps_) + " steps");
+  log(spdlog::level::info,
+      std::string(resuming ? "running on: " : "running: ") + std::to_string(total_steps_) + " steps");
   LocalRunOptions options;
   options.output = files.output;
   options.monitor = this;
@@ -400,7 +413,8 @@ bool JobAttempt::run_and_upload(const Files& files) {
     if (!summary) {
       // Stopped by a signal: the state goes to the server, the job back to the queue.
       if (!final_checkpoint_ || !upload_checkpoint(*final_checkpoint_, kStoppingCallTimeout))
-        log(spdlog::level::warn, "the checkpoint did not reach the server: the next attempt starts from the last one it holds");
+        log(spdlog::level::warn,
+            "the checkpoint did not reach the server: the next attempt starts from the last one it holds");
       release("the worker was stopped by a signal");
       return false;
     }
@@ -422,7 +436,8 @@ bool JobAttempt::run_and_upload(const Files& files) {
   if (stop_ == Stop::none) {
     upload_outcome(end, file ? &*file : nullptr);
   } else {
-    log(spdlog::level::info, stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
+    log(spdlog::level::info,
+        stop_ == Stop::cancelled ? "stopped: the job was cancelled" : "stopped: the attempt was abandoned");
   }
   return true;
 }

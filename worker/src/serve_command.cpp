@@ -136,7 +136,8 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
       if (!is_transient(status))
         throw std::runtime_error("the server refuses this worker: " + status.error_message());
       if (!reported_unreachable)
-        spdlog::warn("cannot reach {} ({}); trying again until it answers", connection.address(), status.error_message());
+        spdlog::warn("cannot reach {} ({}); trying again until it answers", connection.address(),
+                     status.error_message());
       reported_unreachable = true;
       std::this_thread::sleep_for(pause);
       pause = std::min(pause * 2, std::chrono::seconds(10));
