@@ -51,3 +51,14 @@ add_test(NAME service_status_page_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/status_page_browser_test.sh
     $<TARGET_FILE:pipeflow-server> $<TARGET_FILE:pipeflow>)
 set_tests_properties(service_status_page_browser PROPERTIES LABELS service SKIP_RETURN_CODE 77 TIMEOUT 180 PROCESSORS 2)
+
+# The log lines of the server and its local workers: time, level, component, --log-level, rotation.
+pipeflow_test(service_logs_test
+  SOURCES logs_test.cpp
+  LIBS pipeflow_proto
+  LABELS service)
+target_compile_definitions(service_logs_test PRIVATE
+  PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
+  PIPEFLOW_CLIENT="$<TARGET_FILE:pipeflow>")
+add_dependencies(service_logs_test pipeflow-server pipeflow-worker pipeflow)
