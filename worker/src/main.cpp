@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   CLI::App app{"pipeflow-worker: DEM simulations of granular flow in vertical pipes"};
   app.require_subcommand(1);
   app.set_version_flag("--version", pipeflow::version_text("pipeflow-worker"));
+  app.fallthrough();  // --version also after a subcommand, as the client takes it
   pipeflow::worker::add_run_command(app);
   pipeflow::worker::add_serve_command(app);
   pipeflow::worker::add_xdmf_command(app);

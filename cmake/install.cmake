@@ -1,0 +1,45 @@
+# `cmake --install BUILD --prefix P`: the three programs in bin/, their man pages in share/man/man1/,
+# the contract's .proto files in share/pipeflow/proto/, and the DEM core (lib/libpipeflow_dem.a with
+# its public headers in include/pipeflow/dem/) with the CMake package pipeflow, whose imported target
+# pipeflow::dem a program outside this tree links (tests/install/consumer/). `cpack -G DEB` makes a
+# .deb of the same tree. The rules for the core live here, not in worker/dem/CMakeLists.txt, because
+# that file is part of the code identity (worker/identity/covered_sources.cmake) and an install rule
+# changes no trajectory.
+include(CMakePackageConfigHelpers)
+
+set(PIPEFLOW_CMAKE_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pipeflow)
+
+# The core's public headers (worker/dem/README.md, "Public"), included as "dem/..." from
+# include/pipeflow/, the root that pipeflow::dem exports.
+set_target_properties(pipeflow_dem PROPERTIES EXPORT_NAME dem)
+# Its headers are C++20: a program that links pipeflow::dem compiles as C++20 at least.
+target_compile_features(pipeflow_dem PUBLIC cxx_std_20)
+install(TARGETS pipeflow_dem EXPORT pipeflowTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pipeflow)
+set(dem_public_headers
+    scene_spec.h contact_params.h restitution.h limits.h simulation.h saved_state.h contact_laws.h
+    observer.h measurements.h texture.h placement.h neighbor_list.h bead_grid.h cell_grid.h errors.h
+    random.h)
+list(TRANSFORM dem_public_headers PREPEND ${PROJECT_SOURCE_DIR}/worker/dem/)
+install(FILES ${dem_public_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pipeflow/dem)
+
+install(EXPORT pipeflowTargets NAMESPACE pipeflow:: DESTINATION ${PIPEFLOW_CMAKE_PACKAGE_DIR})
+configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/pipeflowConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/pipeflowConfig.cmake
+                              INSTALL_DESTINATION ${PIPEFLOW_CMAKE_PACKAGE_DIR})
+# Before 1.0 a minor release may change the core's API.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/pipeflowConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/pipeflowConfig.cmake ${PROJECT_BINARY_DIR}/pipeflowConfigVersion.cmake
+        DESTINATION ${PIPEFLOW_CMAKE_PACKAGE_DIR})
+
+if(PIPEFLOW_SERVICE)
+  install(TARGETS pipeflow pipeflow-server pipeflow-worker RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The contract as sources, for clients in other languages (examples/python/ generates its stubs so).
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/proto/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipeflow/proto
+          FILES_MATCHING PATTERN "*.proto")
+endif()
+if(PIPEFLOW_MAN_PAGES)
+  include(${CMAKE_CURRENT_LIST_DIR}/man_pages.cmake)
+endif()
