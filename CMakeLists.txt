@@ -1,6 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-# C is among the languages because FindHDF5 needs it.
-project(pipeflow VERSION 0.1.0 LANGUAGES C CXX)
+project(pipeflow VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -36,6 +35,7 @@ endif()
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)  # GCC's libgomp; with clang (tests/fuzz) LLVM's libomp
 if(PIPEFLOW_SERVICE)
+  enable_language(C)  # FindHDF5 needs it
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)
   find_package(HDF5 REQUIRED COMPONENTS C)

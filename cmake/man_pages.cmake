@@ -21,6 +21,6 @@ foreach(program pipeflow pipeflow-server pipeflow-worker)
     COMMENT "Writing the man pages of ${program}"
     VERBATIM)
   list(APPEND stamps ${pages}.stamp)
-  install(DIRECTORY ${pages}/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  install(DIRECTORY ${pages}/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT programs)
 endforeach()
 add_custom_target(pipeflow_man_pages ALL DEPENDS ${stamps})

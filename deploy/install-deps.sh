@@ -20,6 +20,8 @@ packages=(
   libbenchmark-dev
   libplplot-dev plplot-driver-cairo
   openssl                 # deploy/credentials.sh, the TLS tests
+  help2man man-db         # the man pages (cmake/man_pages.cmake); man -l reads them in tests/install/
+  dpkg-dev                # dpkg-shlibdeps: the .deb's Depends (cpack -G DEB, tests/install/deb_test.sh)
   hdf5-tools jq           # h5diff, h5dump: run files compared bit for bit; jq: the client's JSON, in the bash tests
   clang libclang-rt-14-dev libomp-14-dev  # tests/fuzz/: libFuzzer, clang's sanitizers and OpenMP (deploy/test.sh)
   slurm-wlm munge         # tests/slurm/: a private single-node Slurm (deploy/slurm/)

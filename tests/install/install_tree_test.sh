@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# install_tree_test.sh CMAKE BUILD PREFIX SERVICE: installs BUILD into a fresh PREFIX and checks that the
-# parts README "Install" names are there (SERVICE: ON when the programs were built).
+# install_tree_test.sh CMAKE BUILD PREFIX SERVICE MAN_PAGES: installs BUILD into a fresh PREFIX and checks
+# that the parts README "Install" names are there (SERVICE, MAN_PAGES: ON when they were built).
 set -euo pipefail
-cmake="$1" build="$2" prefix="$3" service="$4"
+cmake="$1" build="$2" prefix="$3" service="$4" man_pages="$5"
 source "$(dirname "${BASH_SOURCE[0]}")/../support/test_helpers.sh"
 
 rm -rf "$prefix"
@@ -19,8 +19,10 @@ if [ "$service" = ON ]; then
     bin/pipeflow bin/pipeflow-server bin/pipeflow-worker
     share/pipeflow/proto/pipeflow/v1/service.proto share/pipeflow/proto/pipeflow/v1/scene.proto
     share/pipeflow/proto/google/rpc/status.proto
-    share/man/man1/pipeflow.1.gz share/man/man1/pipeflow-server.1.gz share/man/man1/pipeflow-worker.1.gz
   )
+fi
+if [ "$man_pages" = ON ]; then
+  expected+=(share/man/man1/pipeflow.1.gz share/man/man1/pipeflow-server.1.gz share/man/man1/pipeflow-worker.1.gz)
 fi
 for file in "${expected[@]}"; do
   [ -f "$prefix/$file" ] || fail "$file is not installed"

@@ -7,5 +7,13 @@ project(pipeflow_consumer LANGUAGES CXX)
 set(PIPEFLOW_VERSION_WANTED "" CACHE STRING "Version of pipeflow to ask find_package for")
 find_package(pipeflow ${PIPEFLOW_VERSION_WANTED} REQUIRED)
 
-add_executable(pipeflow_consumer main.cpp)
+# Every installed header, included once: they need no header that was left out (the core's internal ones).
+get_target_property(include_roots pipeflow::dem INTERFACE_INCLUDE_DIRECTORIES)
+list(GET include_roots 0 include_root)
+file(GLOB headers RELATIVE ${include_root} ${include_root}/dem/*.h)
+list(TRANSFORM headers REPLACE "(.+)" "#include \"\\1\"")
+list(JOIN headers "\n" includes)
+file(CONFIGURE OUTPUT all_headers.cpp CONTENT "${includes}\n")
+
+add_executable(pipeflow_consumer main.cpp ${CMAKE_CURRENT_BINARY_DIR}/all_headers.cpp)
 target_link_libraries(pipeflow_consumer PRIVATE pipeflow::dem)
