@@ -16,7 +16,9 @@ option(PIPEFLOW_BUILD_BENCH "Build the benchmarks" ON)
 # OFF: the DEM core alone (pipeflow_dem, its tests and its CMake package), which needs Eigen and the
 # compiler's OpenMP, none of the service's gRPC, protobuf, SQLite, HDF5, CLI11 or PLplot.
 option(PIPEFLOW_SERVICE "Build the service: pipeflow-server, pipeflow-worker and the pipeflow client" ON)
-option(PIPEFLOW_MAN_PAGES "Generate the programs' man pages from their --help with help2man" ${PIPEFLOW_SERVICE})
+include(CMakeDependentOption)
+cmake_dependent_option(PIPEFLOW_MAN_PAGES "Generate the programs' man pages from their --help with help2man" ON
+                       PIPEFLOW_SERVICE OFF)
 # Sanitized builds, each in a build directory of its own (deploy/test.sh --sanitize, --fuzz).
 option(PIPEFLOW_SANITIZE "Build every target with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PIPEFLOW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only), sanitized as PIPEFLOW_SANITIZE" OFF)
@@ -44,8 +46,8 @@ if(PIPEFLOW_SERVICE)
   # PLplot's CMake package refers to files Debian splits into other packages; its pkg-config file works.
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-elseif(PIPEFLOW_FUZZ OR PIPEFLOW_MAN_PAGES)
-  message(FATAL_ERROR "PIPEFLOW_FUZZ and PIPEFLOW_MAN_PAGES need PIPEFLOW_SERVICE=ON")
+elseif(PIPEFLOW_FUZZ)
+  message(FATAL_ERROR "PIPEFLOW_FUZZ needs PIPEFLOW_SERVICE=ON")
 endif()
 include(GNUInstallDirs)
 

@@ -65,6 +65,9 @@ pipeflow-server queues simulation jobs and stores their results, pipeflow-worker
 runs them (or one scene on this machine), and the pipeflow client submits scenes
 and sweeps and queries the studies.")
 set(CPACK_DEBIAN_PROGRAMS_PACKAGE_SHLIBDEPS ON)
+# PLplot opens its cairo driver (the client's PNG and SVG figures, client/figures.cpp) at run time, where
+# dpkg-shlibdeps does not see it.
+set(CPACK_DEBIAN_PROGRAMS_PACKAGE_DEPENDS plplot-driver-cairo)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME pipeflow-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_DESCRIPTION "DEM core of pipeflow: static library, headers, CMake package
 The DEM core of pipeflow (spheres in a periodic vertical pipe) for programs of

@@ -18,9 +18,9 @@ field() { dpkg-deb -f "$1" "$2"; }
 [ "$(field "$development" Package)" = pipeflow-dev ] || fail "the library's package is $(field "$development" Package)"
 [ "$(field "$programs" Version)" = "$version" ] || fail "the package version is $(field "$programs" Version)"
 [ -n "$(field "$programs" Maintainer)" ] || fail "no Maintainer"
-# The runtime packages of what the programs link, found by dpkg-shlibdeps.
+# The runtime packages of what the programs link, found by dpkg-shlibdeps, and PLplot's cairo driver.
 depends="$(field "$programs" Depends)"
-for library in libgrpc++ libprotobuf libhdf5 libsqlite3 libplplot libgomp1; do
+for library in libgrpc++ libprotobuf libhdf5 libsqlite3 libplplot libgomp1 plplot-driver-cairo; do
   grep -q "$library" <<< "$depends" || fail "Depends lacks $library: $depends"
 done
 grep -q libeigen3-dev <<< "$(field "$development" Depends)" || fail "pipeflow-dev does not depend on libeigen3-dev"
