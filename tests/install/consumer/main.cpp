@@ -1,5 +1,5 @@
 // A program built against the installed DEM core alone (pipeflow::dem): a sphere in free fall on the
-// pipe's axis, which touches nothing, and a random filling of a textured pipe settling under gravity.
+// pipe's axis, which touches nothing, and a random filling of a textured pipe falling under gravity.
 // Exits 0 when both come out as the physics says, 1 (with the reasons on stderr) otherwise.
 #include <cmath>
 #include <cstdio>
@@ -25,7 +25,7 @@ void expect(bool ok, const char* what) {
 }
 
 // Velocity Verlet is exact under a constant force, so after n steps the sphere's velocity is -g t and
-// its drop g t^2 / 2 up to rounding.
+// its drop g t^2 / 2 up to rounding (2e-12 of the 9 um drop here; the test allows 1e-9).
 void free_fall() {
   SceneSpec scene;
   scene.duration = 1;
@@ -41,7 +41,7 @@ void free_fall() {
   const double z = sim.positions()[0].z() + sim.images()[0] * scene.pipe_length;
   expect(t > 0 && std::abs(t - 2000 * sim.derived().timestep) <= 1e-12 * t, "time is 2000 timesteps");
   expect(std::abs(vz + g * t) <= 1e-9 * g * t, "free-fall velocity is -g t");
-  expect(std::abs((0.5 - z) - 0.5 * g * t * t) <= 1e-6 * 0.5 * g * t * t, "free-fall drop is g t^2 / 2");
+  expect(std::abs((0.5 - z) - 0.5 * g * t * t) <= 1e-9 * 0.5 * g * t * t, "free-fall drop is g t^2 / 2");
   expect(sim.positions()[0].head<2>().norm() == 0, "the sphere stays on the axis");
 }
 
