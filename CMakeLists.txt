@@ -59,7 +59,7 @@ if(PIPEFLOW_SERVICE)
   add_subdirectory(server)
   add_subdirectory(client)
 endif()
-# What `cmake --install` puts where, the CMake package pipeflow, the man pages and the .deb.
+# What `cmake --install` puts where, the CMake package pipeflow, the man pages and the .deb packages.
 include(cmake/install.cmake)
 
 if(PIPEFLOW_BUILD_TESTS)

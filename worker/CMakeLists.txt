@@ -17,7 +17,7 @@ endfunction()
 
 add_subdirectory(dem)
 if(NOT PIPEFLOW_SERVICE)
-  return()  # the core alone (PIPEFLOW_SERVICE=OFF): the other rooms need protobuf or HDF5
+  return()  # the core alone (PIPEFLOW_SERVICE=OFF): the other rooms are parts of the programs
 endif()
 add_subdirectory(common)
 add_subdirectory(scene)
