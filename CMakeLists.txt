@@ -1,6 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-# C is among the languages because FindHDF5 needs it.
-project(pipeflow VERSION 0.1.0 LANGUAGES C CXX)
+project(pipeflow VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +13,12 @@ add_compile_options(-Wall -Wextra)
 
 option(PIPEFLOW_BUILD_TESTS "Build the tests" ON)
 option(PIPEFLOW_BUILD_BENCH "Build the benchmarks" ON)
+# OFF: the DEM core alone (pipeflow_dem, its tests and its CMake package), which needs Eigen and the
+# compiler's OpenMP, none of the service's gRPC, protobuf, SQLite, HDF5, CLI11 or PLplot.
+option(PIPEFLOW_SERVICE "Build the service: pipeflow-server, pipeflow-worker and the pipeflow client" ON)
+include(CMakeDependentOption)
+cmake_dependent_option(PIPEFLOW_MAN_PAGES "Generate the programs' man pages from their --help with help2man" ON
+                       PIPEFLOW_SERVICE OFF)
 # Sanitized builds, each in a build directory of its own (deploy/test.sh --sanitize, --fuzz).
 option(PIPEFLOW_SANITIZE "Build every target with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PIPEFLOW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only), sanitized as PIPEFLOW_SANITIZE" OFF)
@@ -31,20 +36,32 @@ endif()
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)  # GCC's libgomp; with clang (tests/fuzz) LLVM's libomp
-find_package(Protobuf REQUIRED)
-find_package(gRPC CONFIG REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(CLI11 CONFIG REQUIRED)
-find_package(SQLite3 REQUIRED)
-find_package(spdlog CONFIG REQUIRED)  # the log lines of server and worker (worker/logging/)
-# PLplot's CMake package refers to files Debian splits into other packages; its pkg-config file works.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+if(PIPEFLOW_SERVICE)
+  enable_language(C)  # FindHDF5 needs it
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  find_package(CLI11 CONFIG REQUIRED)
+  find_package(SQLite3 REQUIRED)
+  find_package(spdlog CONFIG REQUIRED)  # the log lines of server and worker (worker/logging/)
+  # PLplot's CMake package refers to files Debian splits into other packages; its pkg-config file works.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+elseif(PIPEFLOW_FUZZ)
+  message(FATAL_ERROR "PIPEFLOW_FUZZ needs PIPEFLOW_SERVICE=ON")
+endif()
+include(GNUInstallDirs)
 
-add_subdirectory(proto)
+if(PIPEFLOW_SERVICE)
+  add_subdirectory(proto)
+endif()
 add_subdirectory(worker)
-add_subdirectory(server)
-add_subdirectory(client)
+if(PIPEFLOW_SERVICE)
+  add_subdirectory(server)
+  add_subdirectory(client)
+endif()
+# What `cmake --install` puts where, the CMake package pipeflow, the man pages and the .deb packages.
+include(cmake/install.cmake)
 
 if(PIPEFLOW_BUILD_TESTS)
   enable_testing()
@@ -53,6 +70,6 @@ endif()
 if(PIPEFLOW_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
-if(PIPEFLOW_BUILD_BENCH)
+if(PIPEFLOW_BUILD_BENCH AND PIPEFLOW_SERVICE)
   add_subdirectory(bench)
 endif()
