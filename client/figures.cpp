@@ -1,13 +1,21 @@
 #include "figures.h"
 
 #include <plplot/plplot.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <utility>
+
+#include "errors.h"
+#include "output.h"
 
 namespace pipeflow::client {
 namespace {
@@ -16,16 +24,49 @@ constexpr int kWidth = 1000, kHeight = 600;
 
 constexpr int kFirstSeriesColour = 2;  // cmap0: 0 is the background, 1 black, then kSeriesColours
 constexpr int kSeriesColourCount = std::size(kSeriesColours);
+constexpr int kNameColour = kFirstSeriesColour + kSeriesColourCount;  // grey, of the points' names
 
-// Black on white, the series' colours, and a blue -> white -> red colour map for the fields.
+// Black on white and the series' colours; the fields set their colour map themselves.
 void set_colours() {
   plscolbg(255, 255, 255);
   plscol0(1, 0, 0, 0);
   for (int i = 0; i < kSeriesColourCount; ++i)
     plscol0(kFirstSeriesColour + i, kSeriesColours[i][0], kSeriesColours[i][1], kSeriesColours[i][2]);
-  PLFLT position[] = {0.0, 0.5, 1.0};
-  PLFLT red[] = {0.0, 1.0, 0.8}, green[] = {0.2, 1.0, 0.0}, blue[] = {0.8, 1.0, 0.0};
-  plscmap1l(1, 3, position, red, green, blue, nullptr);
+  plscol0(kNameColour, 110, 110, 110);
+}
+
+// cmap1 from RGB control points evenly spaced over [0, 1].
+void set_colour_map(const std::vector<std::array<unsigned char, 3>>& points) {
+  std::vector<PLFLT> position, red, green, blue;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    position.push_back(static_cast<double>(i) / static_cast<double>(points.size() - 1));
+    red.push_back(points[i][0] / 255.0);
+    green.push_back(points[i][1] / 255.0);
+    blue.push_back(points[i][2] / 255.0);
+  }
+  plscmap1n(256);
+  plscmap1l(1, static_cast<PLINT>(points.size()), position.data(), red.data(), green.data(), blue.data(), nullptr);
+}
+
+// Viridis, dark to light and perceptually even, for values of one sign; for signed values blue, white
+// at 0, red.
+void set_colour_map(bool diverging) {
+  if (diverging)
+    set_colour_map({{kDivergingLow[0], kDivergingLow[1], kDivergingLow[2]},
+                    {103, 169, 207},
+                    {247, 247, 247},
+                    {239, 138, 98},
+                    {kDivergingHigh[0], kDivergingHigh[1], kDivergingHigh[2]}});
+  else
+    set_colour_map({{kSequentialLow[0], kSequentialLow[1], kSequentialLow[2]},
+                    {72, 40, 120},
+                    {62, 74, 137},
+                    {49, 104, 142},
+                    {38, 130, 142},
+                    {31, 158, 137},
+                    {53, 183, 121},
+                    {109, 205, 89},
+                    {kSequentialHigh[0], kSequentialHigh[1], kSequentialHigh[2]}});
 }
 
 // Starts the stream whose device and page the caller has set, runs draw, and closes it.
@@ -37,7 +78,7 @@ void draw_stream(const std::function<void()>& draw) {
   plend();
 }
 
-// Opens a PLplot stream on `device` (pngcairo, svgcairo), runs draw, and closes it.
+// Opens a PLplot stream on `device` (pngcairo, svgcairo, pdfcairo), runs draw, and closes it.
 void with_page(const char* device, const std::string& file, const std::function<void()>& draw) {
   plsdev(device);
   plsfnam(file.c_str());
@@ -45,16 +86,53 @@ void with_page(const char* device, const std::string& file, const std::function<
   draw_stream(draw);
 }
 
-std::vector<std::filesystem::path> both_formats(const std::filesystem::path& stem,
-                                                const std::function<void()>& draw) {
+std::filesystem::path with_extension(const std::filesystem::path& stem, const char* extension) {
+  std::filesystem::path file = stem;
+  file += extension;
+  return file;
+}
+
+// STEM.png, .svg and .pdf drawn by `draw`, and STEM.csv written by `write_csv`.
+std::vector<std::filesystem::path> every_format(const std::filesystem::path& stem, const std::function<void()>& draw,
+                                                const std::function<void(std::ostream&)>& write_csv) {
+  check_writable_directory(stem);
   std::vector<std::filesystem::path> written;
-  for (const auto& [device, extension] : {std::pair{"pngcairo", ".png"}, std::pair{"svgcairo", ".svg"}}) {
-    std::filesystem::path file = stem;
-    file += extension;
-    with_page(device, file.string(), draw);
-    written.push_back(file);
+  for (const auto& [device, extension] :
+       {std::pair{"pngcairo", ".png"}, std::pair{"svgcairo", ".svg"}, std::pair{"pdfcairo", ".pdf"}}) {
+    written.push_back(with_extension(stem, extension));
+    with_page(device, written.back().string(), draw);
   }
+  written.push_back(with_extension(stem, ".csv"));
+  std::ofstream csv(written.back());
+  write_csv(csv);
+  if (!csv.flush()) throw ClientError(ExitCode::other, "cannot write " + written.back().string());
   return written;
+}
+
+// The shortest text that reads back as the same double: a CSV loses nothing of the data.
+std::string exact(double value) {
+  char text[32];
+  return {text, std::to_chars(text, text + sizeof text, value).ptr};
+}
+
+std::string significant_digits(double value, int digits) {
+  char text[32];
+  return {text, std::to_chars(text, text + sizeof text, value, std::chars_format::general, digits).ptr};
+}
+// For titles: 1.2, 0.0126.
+std::string three_digits(double value) { return significant_digits(value, 3); }
+// For the slabs' heights in a CSV's header, apart for up to 10^5 slabs: 0.000602410.
+std::string six_digits(double value) { return significant_digits(value, 6); }
+
+// "phi", "mdot [kg/s]": a CSV column of a quantity.
+std::string column(const std::string& name, const std::string& unit) {
+  return unit.empty() ? name : name + " [" + unit + "]";
+}
+
+// The axis or colour bar title of a quantity shown in units of 10^exponent: "E#dkin#u [10#u-6#d J]".
+std::string axis_title(const std::string& symbol, const std::string& unit, int exponent) {
+  if (exponent == 0) return unit.empty() ? symbol : symbol + " [" + unit + "]";
+  return symbol + " [10#u" + std::to_string(exponent) + "#d" + (unit.empty() ? "" : " " + unit) + "]";
 }
 
 void check(const Field& field) {
@@ -63,37 +141,82 @@ void check(const Field& field) {
     throw std::invalid_argument("the field '" + field.title + "' is empty or not times x slabs");
 }
 
+// Tick labels of up to 5 characters (0.015) rather than a separate "(x10^-2)" beside the axis, which
+// falls off the page.
+void short_tick_labels() {
+  plsxax(5, 0);
+  plsyax(5, 0);
+}
+
+// A dashed vertical line at t across the plot, where the statistics start.
+void mark_steady_from(double t, double y_low, double y_high) {
+  const PLFLT x[] = {t, t}, y[] = {y_low, y_high};
+  pllsty(2);
+  plwidth(2);
+  plline(2, x, y);
+  pllsty(1);
+  plwidth(1);
+}
+
 void draw_field(const Field& field) {
   const std::size_t samples = field.times.size();
-  std::vector<PLFLT*> columns(samples);  // plimage takes [x][y]: time first, as the file
+  const ColourRange range = colour_range(field);
+  const int exponent = display_exponent(std::max(std::abs(range.low), std::abs(range.high)));
+  const double scale = std::pow(10.0, -exponent);
+  const double low = range.low * scale, high = range.high * scale;
+  const auto [least, most] = std::minmax_element(field.values.begin(), field.values.end());
+  // Values beyond the range take the colour of its end (plimagefr would leave them out).
   std::vector<double> values = field.values;
+  for (double& value : values) value = std::clamp(value * scale, low, high);
+  std::vector<PLFLT*> columns(samples);  // plimage takes [x][y]: time first, as the file
   for (std::size_t i = 0; i < samples; ++i) columns[i] = &values[i * field.slabs];
-  const auto [low, high] = std::minmax_element(values.begin(), values.end());
   const double t0 = field.times.front(), t1 = samples > 1 ? field.times.back() : t0 + 1e-9;
-  const double zmin = *low, zmax = *high > *low ? *high : *low + 1;
 
+  set_colour_map(range.diverging);
+  short_tick_labels();
   pladv(0);
   plvpor(kPlotArea.left, kPlotArea.right, kPlotArea.bottom, kPlotArea.top);
   plwind(t0, t1, 0, field.length);
-  plimage(columns.data(), static_cast<PLINT>(samples), static_cast<PLINT>(field.slabs), t0, t1, 0, field.length,
-          zmin, zmax, t0, t1, 0, field.length);
+  // plimagefr rather than plimage, whose colours span the data's own minimum and maximum.
+  plimagefr(columns.data(), static_cast<PLINT>(samples), static_cast<PLINT>(field.slabs), t0, t1, 0, field.length,
+            low, high, low, high, nullptr, nullptr);
+  // White stands out on every colour of the sequential map, black on the diverging one's.
+  plcol0(range.diverging ? 1 : 0);
+  if (field.steady_from > t0 && field.steady_from < t1) mark_steady_from(field.steady_from, 0, field.length);
   plcol0(1);
   plbox("bcnst", 0, 0, "bcnstv", 0, 0);
   pllab("t [s]", "z [m]", field.title.c_str());
 
-  // The colour bar, right of the plot.
+  // The colour bar right of the plot, with a triangle at each end beyond which values were cut off.
   PLFLT bar_width = 0, bar_height = 0;
-  const char* label = field.unit.c_str();
+  const std::string label = axis_title(field.symbol, field.unit, exponent) + ", colours: " + range.basis;
+  const char* labels[] = {label.c_str()};
   PLINT label_opts[] = {PL_COLORBAR_LABEL_RIGHT};
   const char* axis_opts[] = {"bcvtm"};
   PLINT sub_ticks[] = {0};
   PLFLT ticks[] = {0.0};
   PLINT n_values[] = {2};
-  PLFLT range[] = {zmin, zmax};
-  PLFLT* range_values[] = {range};
-  plcolorbar(&bar_width, &bar_height, PL_COLORBAR_IMAGE | PL_COLORBAR_SHADE_LABEL, PL_POSITION_RIGHT, 0.03, 0, 0.04,
-             kPlotArea.top - kPlotArea.bottom, 0, 1, 1, 0, 0, 0, 0, 1, &label_opts[0], &label, 1, axis_opts, ticks,
-             sub_ticks, n_values, range_values);
+  PLFLT limits[] = {low, high};
+  PLFLT* range_values[] = {limits};
+  const PLINT caps =
+      (*least < range.low ? PL_COLORBAR_CAP_LOW : 0) | (*most > range.high ? PL_COLORBAR_CAP_HIGH : 0);
+  plcolorbar(&bar_width, &bar_height, PL_COLORBAR_IMAGE | PL_COLORBAR_SHADE_LABEL | caps, PL_POSITION_RIGHT, 0.03, 0,
+             0.04, kPlotArea.top - kPlotArea.bottom - 0.1, 0, 1, 1, 0, 1, 0, 0, 1, label_opts, labels, 1, axis_opts,
+             ticks, sub_ticks, n_values, range_values);
+}
+
+void write_field_csv(const Field& field, std::ostream& out) {
+  out << "t [s]";
+  for (std::size_t k = 0; k < field.slabs; ++k)
+    out << ',' << csv_field(column(field.name, field.unit) + " at z = " +
+                            six_digits((static_cast<double>(k) + 0.5) * field.length / static_cast<double>(field.slabs)) +
+                            " m");
+  out << '\n';
+  for (std::size_t i = 0; i < field.times.size(); ++i) {
+    out << exact(field.times[i]);
+    for (std::size_t k = 0; k < field.slabs; ++k) out << ',' << exact(field.values[i * field.slabs + k]);
+    out << '\n';
+  }
 }
 
 void check(const Series& series) {
@@ -103,15 +226,32 @@ void check(const Series& series) {
 
 void draw_series(const Series& series) {
   const auto [low, high] = std::minmax_element(series.values.begin(), series.values.end());
-  const double margin = *high > *low ? 0.05 * (*high - *low) : 1;
+  const int exponent = display_exponent(std::max(std::abs(*low), std::abs(*high)));
+  const double scale = std::pow(10.0, -exponent);
+  std::vector<double> values = series.values;
+  for (double& value : values) value *= scale;
+  const double y_low = *low * scale, y_high = *high * scale;
+  const double margin = y_high > y_low ? 0.05 * (y_high - y_low) : 1;
+  const double t0 = series.times.front(), t1 = series.times.back() > t0 ? series.times.back() : t0 + 1;
+  short_tick_labels();
   pladv(0);
   plvpor(kPlotArea.left, kPlotArea.right + 0.1, kPlotArea.bottom, kPlotArea.top);
-  plwind(series.times.front(), series.times.back() > series.times.front() ? series.times.back() : series.times.front() + 1,
-         *low - margin, *high + margin);
+  plwind(t0, t1, y_low - margin, y_high + margin);
   plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-  pllab("t [s]", series.axis.c_str(), series.title.c_str());
-  plcol0(9);  // blue
-  plline(static_cast<PLINT>(series.times.size()), series.times.data(), series.values.data());
+  pllab("t [s]", axis_title(series.symbol, series.unit, exponent).c_str(), series.title.c_str());
+  if (series.steady_from > t0 && series.steady_from < t1) {
+    mark_steady_from(series.steady_from, y_low - margin, y_high + margin);
+    plptex(series.steady_from, y_high + 0.5 * margin, 1, 0, -0.02, "statistics from here →");
+  }
+  plcol0(kFirstSeriesColour);
+  plwidth(2);
+  plline(static_cast<PLINT>(series.times.size()), series.times.data(), values.data());
+  plwidth(1);
+}
+
+void write_series_csv(const Series& series, std::ostream& out) {
+  out << "t [s]," << csv_field(column(series.name, series.unit)) << '\n';
+  for (std::size_t i = 0; i < series.times.size(); ++i) out << exact(series.times[i]) << ',' << exact(series.values[i]) << '\n';
 }
 
 // A figure's series in the coordinates of its axes (log10 of the values on a log axis), without the
@@ -119,6 +259,7 @@ void draw_series(const Series& series) {
 struct FigureLayout {
   struct Series {
     std::vector<double> x, y, low, high;  // low, high: the error bar's ends; empty without errors
+    std::vector<std::string> names;       // of each point; empty without names
   };
   std::vector<Series> series;
   double x_min, x_max, y_min, y_max;
@@ -131,9 +272,10 @@ FigureLayout lay_out(const v1::Figure& figure) {
   double x_low = inf, x_high = -inf, y_low = inf, y_high = -inf;
   const auto on_axis = [](double v, bool log) { return log ? (v > 0 ? std::log10(v) : NAN) : v; };
   for (const v1::FigureSeries& given : figure.series()) {
-    if (given.x_size() != given.y_size() || (given.y_error_size() != 0 && given.y_error_size() != given.y_size()))
+    if (given.x_size() != given.y_size() || (given.y_error_size() != 0 && given.y_error_size() != given.y_size()) ||
+        (given.point_labels_size() != 0 && given.point_labels_size() != given.y_size()))
       throw std::invalid_argument("the series '" + given.label() + "' of '" + figure.title() +
-                                  "' is ragged: x, y and y_error differ in length");
+                                  "' is ragged: x, y, y_error and point_labels differ in length");
     FigureLayout::Series& drawn = layout.series.emplace_back();
     for (int i = 0; i < given.x_size(); ++i) {
       const double x = on_axis(given.x(i), figure.log_x()), y = on_axis(given.y(i), figure.log_y());
@@ -144,6 +286,7 @@ FigureLayout lay_out(const v1::Figure& figure) {
       x_high = std::max(x_high, x);
       y_low = std::min(y_low, y);
       y_high = std::max(y_high, y);
+      if (given.point_labels_size() != 0) drawn.names.push_back(given.point_labels(i));
       if (given.y_error_size() == 0) continue;
       // An error bar reaching 0 or below on a log axis is drawn to the window's bottom.
       const double low = on_axis(given.y(i) - given.y_error(i), figure.log_y());
@@ -195,19 +338,34 @@ std::size_t widest_tick_label(double low, double high, bool log) {
 // average character of a legend, and the gap between the axis and its tick labels.
 constexpr double kDigitWidth = 0.9, kLetterWidth = 0.8, kTickLabelGap = 0.6;
 
+// The points' names, each once for all the points that share it and their x (the settings of a
+// tradeoff, one x each, with a point per error): in grey, upright along that x from the plot's top, under
+// the points drawn after them.
+void draw_point_names(const FigureLayout& layout) {
+  std::map<std::pair<std::string, double>, bool> named;
+  plcol0(kNameColour);
+  plschr(0, 0.6);
+  const double below_top = 0.01 * (layout.y_max - layout.y_min);
+  for (const FigureLayout::Series& drawn : layout.series)
+    for (std::size_t i = 0; i < drawn.names.size(); ++i)
+      if (!drawn.names[i].empty() && !std::exchange(named[{drawn.names[i], drawn.x[i]}], true))
+        plptex(drawn.x[i], layout.y_max - below_top, 0, -1, 0, drawn.names[i].c_str());
+  plschr(0, 1);
+  plcol0(1);
+}
+
 void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
   pladv(0);
   plvpor(kFigureArea.left, kFigureArea.right, kFigureArea.bottom, kFigureArea.top);
   plwind(layout.x_min, layout.x_max, layout.y_min, layout.y_max);
   plcol0(1);
-  // Tick labels of up to 5 digits (0.015) rather than a separate "(x10^-2)" beside the axis.
-  plsxax(5, 0);
-  plsyax(5, 0);
+  short_tick_labels();
   plbox(figure.log_x() ? "bcnstl" : "bcnst", 0, 0, figure.log_y() ? "bcnstvl" : "bcnstv", 0, 0);
   pllab(figure.x_axis().c_str(), "", figure.title().c_str());
   // The y title clear of the tick labels, however wide they are.
   const double tick_labels = kDigitWidth * static_cast<double>(widest_tick_label(layout.y_min, layout.y_max, figure.log_y()));
   plmtex("l", kTickLabelGap + tick_labels + 1.0, 0.5, 0.5, figure.y_axis().c_str());
+  draw_point_names(layout);
 
   // Points as filled symbols, curves as lines of 2 px. Each group, and each series outside one, has the
   // next colour; each curve has the next line style of its group (or of the curves outside groups); the
@@ -276,6 +434,18 @@ void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
            widths.data(), colours.data(), scales.data(), symbol_numbers.data(), symbols.data());
 }
 
+// A row per point as given (also those a log axis leaves out): its series, x, y, y's standard error and
+// its name, the last two empty where it has none.
+void write_figure_csv(const v1::Figure& figure, std::ostream& out) {
+  out << "series," << csv_field(figure.x_axis()) << ',' << csv_field(figure.y_axis()) << ','
+      << csv_field("standard error of " + figure.y_axis()) << ",point\n";
+  for (const v1::FigureSeries& series : figure.series())
+    for (int i = 0; i < series.x_size(); ++i)
+      out << csv_field(series.label()) << ',' << exact(series.x(i)) << ',' << exact(series.y(i)) << ','
+          << (series.y_error_size() != 0 ? exact(series.y_error(i)) : "") << ','
+          << (series.point_labels_size() != 0 ? csv_field(series.point_labels(i)) : "") << '\n';
+}
+
 // Draws into memory as the PNG would show it: RGB from the top-left row by row.
 std::vector<unsigned char> render(int width, int height, const std::function<void()>& draw) {
   std::vector<unsigned char> pixels(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3, 255);
@@ -289,17 +459,70 @@ std::vector<unsigned char> render(int width, int height, const std::function<voi
 
 std::vector<std::filesystem::path> plot_field(const Field& field, const std::filesystem::path& stem) {
   check(field);
-  return both_formats(stem, [&] { draw_field(field); });
+  return every_format(stem, [&] { draw_field(field); }, [&](std::ostream& out) { write_field_csv(field, out); });
 }
 
 std::vector<std::filesystem::path> plot_series(const Series& series, const std::filesystem::path& stem) {
   check(series);  // before a page is opened: a drawing that throws would leave PLplot's stream open
-  return both_formats(stem, [&] { draw_series(series); });
+  return every_format(stem, [&] { draw_series(series); }, [&](std::ostream& out) { write_series_csv(series, out); });
 }
 
 std::vector<std::filesystem::path> plot_figure(const v1::Figure& figure, const std::filesystem::path& stem) {
   const FigureLayout layout = lay_out(figure);
-  return both_formats(stem, [&] { draw_figure(figure, layout); });
+  return every_format(stem, [&] { draw_figure(figure, layout); },
+                      [&](std::ostream& out) { write_figure_csv(figure, out); });
+}
+
+void check_writable_directory(const std::filesystem::path& stem) {
+  const std::filesystem::path directory = stem.has_parent_path() ? stem.parent_path() : ".";
+  std::error_code error;
+  if (!std::filesystem::is_directory(directory, error))
+    throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() + "*: " + directory.string() +
+                                               " is not a directory");
+  if (::access(directory.c_str(), W_OK | X_OK) != 0)
+    throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() + "*: no permission to create files in " +
+                                               directory.string());
+}
+
+double percentile(std::vector<double> values, double fraction) {
+  if (values.empty()) throw std::invalid_argument("a percentile of no values");
+  const double rank = std::clamp(fraction, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(rank));
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(below), values.end());
+  const double low = values[below];
+  const double high = above == below ? low : *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(above), values.end());
+  return low + (rank - static_cast<double>(below)) * (high - low);
+}
+
+ColourRange colour_range(const Field& field) {
+  constexpr double kLowest = 0.02, kHighest = 0.98;
+  std::vector<double> steady;
+  for (std::size_t i = 0; i < field.times.size(); ++i)
+    if (field.times[i] >= field.steady_from)
+      steady.insert(steady.end(), field.values.begin() + static_cast<std::ptrdiff_t>(i * field.slabs),
+                    field.values.begin() + static_cast<std::ptrdiff_t>((i + 1) * field.slabs));
+  const bool all = steady.empty() || field.steady_from <= field.times.front();
+  ColourRange range{percentile(all ? field.values : steady, kLowest), percentile(all ? field.values : steady, kHighest),
+                    all ? "2–98 % of all values" : "2–98 % of t ≥ " + three_digits(field.steady_from) + " s", false};
+  range.diverging = field.is_signed && range.low < 0 && range.high > 0;
+  if (range.diverging) {
+    range.high = std::max(std::abs(range.low), std::abs(range.high));
+    range.low = -range.high;
+  }
+  if (!(range.high > range.low)) {  // a uniform field: a range around its value
+    const double half_width = range.low != 0 ? 0.5 * std::abs(range.low) : 1;
+    range.low -= half_width;
+    range.high += half_width;
+  }
+  return range;
+}
+
+int display_exponent(double largest_magnitude) {
+  if (!(largest_magnitude > 0) || !std::isfinite(largest_magnitude) ||
+      (largest_magnitude >= 0.01 && largest_magnitude < 1000))
+    return 0;
+  return 3 * static_cast<int>(std::floor(std::log10(largest_magnitude) / 3));
 }
 
 std::vector<unsigned char> render_field(const Field& field, int width, int height) {

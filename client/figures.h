@@ -1,6 +1,7 @@
 #pragma once
 // Figures with PLplot: the spatio-temporal diagram of a t x z field (the paper's Figs. 1b and 1c), a
-// time series, and a figure of points and curves (a fit beside the rows), each written as PNG and SVG.
+// time series, and a figure of points and curves (a fit beside the rows). Each is written as PNG, SVG
+// and PDF, with its data as CSV beside them so that it can be drawn again elsewhere.
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -16,23 +17,59 @@ struct Field {
   std::vector<double> values;  // row-major, times.size() x slabs
   std::size_t slabs = 0;
   double length = 0;           // m
-  std::string title;           // "packing fraction phi(t, z)"
-  std::string unit;            // of the values, for the colour bar
+  std::string title;           // PLplot text: "packing fraction #gf(t, z)"
+  std::string symbol;          // PLplot text, for the colour bar: "#gf"
+  std::string name;            // plain text, for the CSV's header: "phi"
+  std::string unit;            // SI, for the colour bar and the CSV; empty for a pure number
+  // The statistics' start (measure.settle_time): the colours span the values from it on, so that the
+  // steady flow rather than the free fall after the startup sets them.
+  double steady_from = 0;  // s
+  // A quantity of either sign (a flux, downwards positive): where the colours' range holds values of
+  // both signs it is made symmetric about 0, in a diverging colour map; else, as for every other field, it
+  // is drawn in a sequential one.
+  bool is_signed = false;
 };
 
 struct Series {
   std::vector<double> times, values;
-  std::string title, axis;  // the value axis' label with its unit
+  std::string title;
+  std::string symbol, name, unit;  // as Field's
+  double steady_from = 0;          // s, marked by a dashed line; 0: not marked
 };
 
-// Writes `stem`.png and `stem`.svg; returns their paths. Throws std::invalid_argument for an empty or
-// ragged field.
+// Writes `stem`.png, .svg, .pdf and .csv; returns their paths in that order. The CSV of a field has a
+// row per sample, its time and then the value of each slab (a column per slab centre); that of a series
+// a row per sample; that of a figure a row per point: its series' label, x, y, y's standard error and
+// its name. Throws std::invalid_argument for an empty or ragged field, and ClientError (bad_input)
+// where the stem's directory is not a writable directory, before any file is opened.
 std::vector<std::filesystem::path> plot_field(const Field& field, const std::filesystem::path& stem);
 std::vector<std::filesystem::path> plot_series(const Series& series, const std::filesystem::path& stem);
 // Points with error bars and curves, each series in its own colour (the series of a group in one), each
-// curve in its own line style, with a legend right of the plot. On a log axis values <= 0 are left out. Throws
-// std::invalid_argument for a ragged series (x, y and y_error of different lengths) or nothing to draw.
+// curve in its own line style, with a legend right of the plot; points with names (point_labels) have
+// them written beside them. On a log axis values <= 0 are left out. Throws std::invalid_argument for a
+// ragged series (x, y, y_error and point_labels of different lengths) or nothing to draw.
 std::vector<std::filesystem::path> plot_figure(const v1::Figure& figure, const std::filesystem::path& stem);
+
+// Throws ClientError (bad_input) unless the directory of `stem` (".": the working directory) exists
+// and this process may create files in it: PLplot would otherwise abort the whole program.
+void check_writable_directory(const std::filesystem::path& stem);
+
+// The colours of a field: the 2nd and 98th percentiles of its values from steady_from on (of all of
+// them when no sample is that late), symmetric about 0 for a signed field whose range holds both signs.
+// Values beyond are drawn in the colours of the ends. `basis` says which values, for the colour bar:
+// "2–98 % of t ≥ 1.2 s".
+struct ColourRange {
+  double low, high;
+  std::string basis;
+  bool diverging;  // of both signs, centred on 0
+};
+ColourRange colour_range(const Field& field);
+// The value below which `fraction` of `values` lie, interpolated linearly between the sorted values
+// (numpy's default). Throws std::invalid_argument for no values.
+double percentile(std::vector<double> values, double fraction);
+// The power of ten an axis' values are shown in, so that its tick labels stay short: 0 for a largest
+// magnitude in [0.01, 1000), else a multiple of 3 that brings it into [1, 1000) (2.2e-5 J: -6).
+int display_exponent(double largest_magnitude);
 
 // The field drawn into memory, RGB, 3 bytes a pixel from the top-left row by row: what the PNG shows,
 // for tests to look at pixels. The plot area spans kPlotArea of the width and height.
@@ -50,5 +87,9 @@ inline constexpr PlotArea kFigureArea{0.12, 0.62, 0.12, 0.90};
 // The series' colours in order, RGB; then they repeat.
 inline constexpr unsigned char kSeriesColours[][3] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44}, {255, 127, 14},
                                                      {148, 103, 189}, {140, 86, 75}, {23, 190, 207}};
+// The ends of the colour maps, RGB: the sequential one (viridis) from low to high, and the diverging
+// one from its most negative through white at 0 to its most positive.
+inline constexpr unsigned char kSequentialLow[3] = {68, 1, 84}, kSequentialHigh[3] = {253, 231, 37};
+inline constexpr unsigned char kDivergingLow[3] = {33, 102, 172}, kDivergingHigh[3] = {178, 24, 43};
 
 }  // namespace pipeflow::client

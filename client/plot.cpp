@@ -26,16 +26,17 @@ struct PlotOptions {
 
 using Paths = std::vector<std::filesystem::path>;
 
-Field field(const runfile::RunFile& run, const char* name, const std::string& title, const std::string& unit) {
-  const runfile::TimeSeries series = runfile::observable(name);
+// The statistics' start, from which the colours of the fields are taken.
+double settle_time(const runfile::RunFile& run) { return run.read(runfile::derived_value("settle_time")).values.at(0); }
+
+Field field(const runfile::RunFile& run, const char* dataset, Field f) {
+  const runfile::TimeSeries series = runfile::observable(dataset);
   const auto values = run.read(series.value());
-  Field f;
   f.times = run.read(series.time()).values;
   f.values = values.values;
   f.slabs = values.shape.size() == 2 ? values.shape[1] : 0;
   f.length = run.read(runfile::box_edges(runfile::kGrains)).values.at(2);
-  f.title = title;
-  f.unit = unit;
+  f.steady_from = settle_time(run);
   return f;
 }
 
@@ -44,10 +45,18 @@ void append(Paths& written, const Paths& files) { written.insert(written.end(), 
 Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& stem) {
   const runfile::RunFile run(file);
   Paths written;
-  append(written, plot_field(field(run, runfile::kPackingFraction, "packing fraction #gf(t, z)", "#gf"),
-                             stem.string() + "-packing_fraction"));
-  append(written, plot_field(field(run, runfile::kSlabMassFlux, "mass flux #fiṁ#fn(t, z)", "kg/s"),
-                             stem.string() + "-mass_flux"));
+  Field packing_fraction;
+  packing_fraction.title = "packing fraction #gf(t, z)";
+  packing_fraction.symbol = "#gf";
+  packing_fraction.name = "phi";
+  append(written, plot_field(field(run, runfile::kPackingFraction, packing_fraction), stem.string() + "-packing_fraction"));
+  Field mass_flux;  // downwards positive; grains thrown up make it negative
+  mass_flux.title = "mass flux #fiṁ#fn(t, z)";
+  mass_flux.symbol = "#fiṁ#fn";
+  mass_flux.name = "mdot";
+  mass_flux.unit = "kg/s";
+  mass_flux.is_signed = true;
+  append(written, plot_field(field(run, runfile::kSlabMassFlux, mass_flux), stem.string() + "-mass_flux"));
   Series energy;
   const runfile::TimeSeries translational = runfile::observable(runfile::kKineticEnergyTranslational);
   energy.times = run.read(translational.time()).values;
@@ -55,7 +64,10 @@ Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& s
   const auto rotational = run.read(runfile::observable(runfile::kKineticEnergyRotational).value()).values;
   for (std::size_t i = 0; i < energy.values.size() && i < rotational.size(); ++i) energy.values[i] += rotational[i];
   energy.title = "kinetic energy (translational + rotational)";
-  energy.axis = "E#dkin#u [J]";
+  energy.symbol = "E#dkin#u";
+  energy.name = "E_kin";
+  energy.unit = "J";
+  energy.steady_from = settle_time(run);
   append(written, plot_series(energy, stem.string() + "-kinetic_energy"));
   return written;
 }
@@ -105,6 +117,7 @@ void run_plot(const ClientOptions& client, const PlotOptions& options) {
   const std::filesystem::path stem = !options.stem.empty() ? std::filesystem::path(options.stem)
                                      : run_file            ? source.stem()
                                                            : source;
+  check_writable_directory(stem);  // before any download or PLplot, which would abort the program
   Paths written;
   if (options.fit != v1::NO_FIT) {
     if (run_file) throw ClientError(ExitCode::bad_input, "--fit takes a sweep id (s3), not a run file");

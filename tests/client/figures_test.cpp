@@ -1,5 +1,6 @@
-// Figures: valid PNG and SVG files, and pixels that show a synthetic pattern where it was put (so that
-// time runs left to right and z bottom to top, neither transposed nor flipped).
+// Figures: valid PNG, SVG and PDF files with their data as CSV, pixels that show a synthetic pattern
+// where it was put (so that time runs left to right and z bottom to top, neither transposed nor
+// flipped), colours set by the steady window, and the numbers behind them.
 #include "figures.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,10 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <sstream>
+
+#include "errors.h"
+#include "support/test_support.h"
 
 namespace pipeflow::client {
 namespace {
@@ -20,7 +25,7 @@ Field pattern(const std::function<bool(double t, double z)>& on) {
   field.slabs = 50;
   field.length = 0.1;
   field.title = "pattern";
-  field.unit = "-";
+  field.symbol = field.name = "p";
   for (int i = 0; i < 200; ++i) {
     const double t = i / 199.0;
     field.times.push_back(t);
@@ -42,9 +47,12 @@ Rgb pixel_at(const std::vector<unsigned char>& pixels, double t, double z) {
   return {pixels[at], pixels[at + 1], pixels[at + 2]};
 }
 
-// The colour map runs from blue (lowest) through white to red (highest).
-bool is_high(Rgb c) { return c.r > 150 && c.b < 80; }
-bool is_low(Rgb c) { return c.b > 150 && c.r < 80; }
+bool near(Rgb c, const unsigned char (&rgb)[3]) {
+  return std::abs(c.r - rgb[0]) < 30 && std::abs(c.g - rgb[1]) < 30 && std::abs(c.b - rgb[2]) < 30;
+}
+// The sequential colour map runs from dark violet (lowest) to yellow (highest).
+bool is_high(Rgb c) { return near(c, kSequentialHigh); }
+bool is_low(Rgb c) { return near(c, kSequentialLow); }
 
 TEST(Figures, ABandInTimeIsWhereItWasPut) {
   const auto pixels = render_field(pattern([](double t, double) { return t > 0.4 && t < 0.6; }), kWidth, kHeight);
@@ -76,21 +84,74 @@ std::string read_file(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-TEST(Figures, WritesPngAndSvg) {
-  const std::filesystem::path stem = std::filesystem::temp_directory_path() / ("pipeflow-figure-" + std::to_string(getpid()));
-  const auto field_files = plot_field(pattern([](double t, double) { return t > 0.5; }), stem.string() + "-field");
-  Series series{{0, 0.5, 1}, {0, 2, 1}, "energy", "E [J]"};
-  const auto series_files = plot_series(series, stem.string() + "-series");
-  for (const auto* files : {&field_files, &series_files}) {
-    ASSERT_EQ(files->size(), 2u);
-    const std::string png = read_file(files->at(0)), svg = read_file(files->at(1));
-    EXPECT_EQ(files->at(0).extension(), ".png");
-    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-    EXPECT_GT(png.size(), 1000u);
-    EXPECT_NE(svg.find("<svg"), std::string::npos);
-    EXPECT_NE(svg.find("</svg>"), std::string::npos);
-    for (const auto& file : *files) std::filesystem::remove(file);
+// The rows of a CSV file, each split at its commas (the tests' fields hold no quoted commas).
+std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(read_file(path));
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string>& row = rows.emplace_back();
+    std::istringstream fields(line);
+    for (std::string field; std::getline(fields, field, ',');) row.push_back(field);
+    if (line.ends_with(',')) row.emplace_back();
   }
+  return rows;
+}
+
+void expect_png_svg_pdf_csv(const std::vector<std::filesystem::path>& files, const std::filesystem::path& stem) {
+  ASSERT_EQ(files.size(), 4u);
+  const std::vector<std::string> extensions{".png", ".svg", ".pdf", ".csv"};
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(files[i], stem.string() + extensions[i]);
+  const std::string png = read_file(files[0]), svg = read_file(files[1]), pdf = read_file(files[2]);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_GT(png.size(), 1000u);
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_EQ(pdf.substr(0, 5), "%PDF-");
+  EXPECT_NE(pdf.find("%%EOF"), std::string::npos);
+}
+
+TEST(Figures, AFieldAndASeriesWritePngSvgPdfAndTheirDataAsCsv) {
+  const testing::ScratchDir dir;
+  Field field = pattern([](double t, double) { return t > 0.5; });
+  field.values[7] = 0.1 + 0.2;  // a value that only the shortest exact text reads back as itself
+  field.unit = "kg/s";
+  const auto field_files = plot_field(field, dir / "field");
+  expect_png_svg_pdf_csv(field_files, dir / "field");
+  const auto rows = csv_rows(field_files[3]);
+  ASSERT_EQ(rows.size(), field.times.size() + 1);
+  ASSERT_EQ(rows[0].size(), field.slabs + 1);
+  EXPECT_EQ(rows[0][0], "t [s]");
+  EXPECT_EQ(rows[0][1], "p [kg/s] at z = 0.001 m");  // the first slab's centre
+  EXPECT_EQ(rows[0][50], "p [kg/s] at z = 0.099 m");
+  for (std::size_t i = 0; i < field.times.size(); ++i) {
+    ASSERT_EQ(rows[i + 1].size(), field.slabs + 1);
+    EXPECT_EQ(std::stod(rows[i + 1][0]), field.times[i]);
+    for (std::size_t k = 0; k < field.slabs; ++k)
+      ASSERT_EQ(std::stod(rows[i + 1][k + 1]), field.values[i * field.slabs + k]) << "row " << i << ", slab " << k;
+  }
+
+  Series series{{0, 0.5, 1}, {0, 2e-5, 1e-5}, "energy", "E#dkin#u", "E_kin", "J", 0.4};
+  const auto series_files = plot_series(series, dir / "series");
+  expect_png_svg_pdf_csv(series_files, dir / "series");
+  EXPECT_EQ(read_file(series_files[3]), "t [s],E_kin [J]\n0,0\n0.5,2e-05\n1,1e-05\n");
+}
+
+TEST(Figures, AnOutputDirectoryThatIsNotThereIsAClearErrorNotAnAbort) {
+  const testing::ScratchDir dir;
+  const Field field = pattern([](double t, double) { return t > 0.5; });
+  try {
+    plot_field(field, dir / "missing" / "x");
+    FAIL() << "plotted into a directory that is not there";
+  } catch (const ClientError& e) {
+    EXPECT_EQ(e.exit_code(), ExitCode::bad_input);
+    EXPECT_NE(std::string(e.what()).find((dir / "missing").string() + " is not a directory"), std::string::npos)
+        << e.what();
+  }
+  const auto file = dir.write("file", "");
+  EXPECT_THROW(check_writable_directory(file / "x"), ClientError);  // a file where the directory should be
+  EXPECT_NO_THROW(check_writable_directory(dir / "x"));
+  EXPECT_NO_THROW(check_writable_directory("x"));  // the working directory
+  EXPECT_FALSE(std::filesystem::exists(dir / "missing"));
 }
 
 TEST(Figures, RefuseAnEmptyOrRaggedField) {
@@ -99,7 +160,7 @@ TEST(Figures, RefuseAnEmptyOrRaggedField) {
   Field ragged = pattern([](double, double) { return false; });
   ragged.values.pop_back();
   EXPECT_THROW(plot_field(ragged, "unused"), std::invalid_argument);
-  EXPECT_THROW(plot_series(Series{{0, 1}, {0}, "ragged", "-"}, "unused"), std::invalid_argument);
+  EXPECT_THROW(plot_series(Series{{0, 1}, {0}, "ragged", "-", "-", "", 0}, "unused"), std::invalid_argument);
   EXPECT_FALSE(std::filesystem::exists("unused.png")) << "refused before any file is opened";
 }
 
@@ -126,7 +187,7 @@ v1::Figure law_and_points(bool log_y) {
     x.push_back(i / 50.0);
     y.push_back(std::pow(10, x.back()));
   }
-  *figure.add_series() = figure_series("fit: A = 1.09", true, x, y);
+  *figure.add_series() = figure_series("fit: A = 1.09, k = 0.59", true, x, y);
   *figure.add_series() = figure_series("observed", false, {0.5, 1.5}, {std::pow(10, 0.5), std::pow(10, 1.5)}, {0.5, 5});
   return figure;
 }
@@ -168,14 +229,20 @@ TEST(Figures, ACurveOnALogAxisIsALineThroughTheWindowsCentre) {
   EXPECT_FALSE(first_colour_near(linear, 0.5, 0.5));
 }
 
-TEST(Figures, AFigureWritesPngAndSvgAndRefusesRaggedSeries) {
-  const std::filesystem::path stem = std::filesystem::temp_directory_path() / ("pipeflow-fit-" + std::to_string(getpid()));
-  const auto files = plot_figure(law_and_points(false), stem);
-  ASSERT_EQ(files.size(), 2u);
-  EXPECT_EQ(read_file(files[0]).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-  const std::string svg = read_file(files[1]);
-  EXPECT_NE(svg.find("</svg>"), std::string::npos);
-  for (const auto& file : files) std::filesystem::remove(file);
+TEST(Figures, AFigureWritesPngSvgPdfAndItsPointsAsCsvAndRefusesRaggedSeries) {
+  const testing::ScratchDir dir;
+  v1::Figure figure = law_and_points(false);
+  figure.mutable_series(1)->add_point_labels("dt = T_col/30");
+  figure.mutable_series(1)->add_point_labels("skin 1 d");
+  const auto files = plot_figure(figure, dir / "fit");
+  expect_png_svg_pdf_csv(files, dir / "fit");
+  const std::string csv = read_file(files[3]);
+  // A row per point as given, its labels quoted where they hold a comma; the curve's 101 points first.
+  EXPECT_TRUE(csv.starts_with("series,D [mm],Q₀ [kg/s],standard error of Q₀ [kg/s],point\n\"fit: A = 1.09, k = 0.59\",0,1,,\n"))
+      << csv.substr(0, 200);
+  EXPECT_TRUE(csv.ends_with("observed,0.5,3.1622776601683795,0.5,dt = T_col/30\nobserved,1.5,31.622776601683793,5,skin 1 d\n"))
+      << csv.substr(csv.size() - 200);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 101 + 2);
 
   v1::Figure ragged = law_and_points(false);
   ragged.mutable_series(1)->add_x(3);
@@ -183,11 +250,96 @@ TEST(Figures, AFigureWritesPngAndSvgAndRefusesRaggedSeries) {
   ragged = law_and_points(false);
   ragged.mutable_series(1)->add_y_error(1);
   EXPECT_THROW(plot_figure(ragged, "unused"), std::invalid_argument);
+  ragged = law_and_points(false);
+  ragged.mutable_series(1)->add_point_labels("one name for two points");
+  EXPECT_THROW(plot_figure(ragged, "unused"), std::invalid_argument);
   v1::Figure nothing_to_draw;
   nothing_to_draw.set_log_y(true);
   *nothing_to_draw.add_series() = figure_series("zero", true, {1, 2}, {0, -1});
   EXPECT_THROW(render_figure(nothing_to_draw, kWidth, kHeight), std::invalid_argument);
   EXPECT_FALSE(std::filesystem::exists("unused.png")) << "refused before any file is opened";
+}
+
+TEST(Figures, PercentilesInterpolateBetweenTheSortedValues) {
+  std::vector<double> hundred_and_one;
+  for (int i = 100; i >= 0; --i) hundred_and_one.push_back(i);  // unsorted on purpose
+  EXPECT_DOUBLE_EQ(percentile(hundred_and_one, 0.02), 2);
+  EXPECT_DOUBLE_EQ(percentile(hundred_and_one, 0.98), 98);
+  EXPECT_DOUBLE_EQ(percentile({10, 0}, 0.25), 2.5);
+  EXPECT_DOUBLE_EQ(percentile({4}, 0.5), 4);
+  EXPECT_DOUBLE_EQ(percentile({3, 1, 2}, 0), 1);
+  EXPECT_DOUBLE_EQ(percentile({3, 1, 2}, 1), 3);
+  EXPECT_THROW(percentile({}, 0.5), std::invalid_argument);
+}
+
+// 100 samples over t in [0, 1) s: 1000 (a free fall's peak) before t = 0.3 s, then slab k holds k / 49.
+Field free_fall_then_steady() {
+  Field field;
+  field.slabs = 50;
+  field.length = 0.1;
+  field.symbol = field.name = "p";
+  field.steady_from = 0.3;
+  for (int i = 0; i < 100; ++i) {
+    field.times.push_back(i / 100.0);
+    for (std::size_t k = 0; k < field.slabs; ++k) field.values.push_back(i < 30 ? 1000 : static_cast<double>(k) / 49);
+  }
+  return field;
+}
+
+TEST(Figures, TheColoursSpanTheSteadyWindowNotTheFreeFall) {
+  const Field field = free_fall_then_steady();
+  const ColourRange range = colour_range(field);
+  // The 2nd and 98th percentiles of k / 49 over the slabs, as numpy gives them.
+  EXPECT_NEAR(range.low, 0.02, 1e-12);
+  EXPECT_NEAR(range.high, 0.98, 1e-12);
+  EXPECT_EQ(range.basis, "2–98 % of t ≥ 0.3 s");
+  // On the page the steady window runs from the map's low end at the bottom to its high end at the top;
+  // with the peak setting the scale, it would all be dark.
+  const auto pixels = render_field(field, kWidth, kHeight);
+  EXPECT_TRUE(is_low(pixel_at(pixels, 0.7, 0.001)));
+  EXPECT_TRUE(is_high(pixel_at(pixels, 0.7, 0.099)));
+  EXPECT_FALSE(is_low(pixel_at(pixels, 0.7, 0.07)));
+  EXPECT_TRUE(is_high(pixel_at(pixels, 0.1, 0.02))) << "the peak saturates at the high end";
+
+  Field no_steady_sample = field;
+  no_steady_sample.steady_from = 2;  // the run ended before its statistics began
+  EXPECT_EQ(colour_range(no_steady_sample).basis, "2–98 % of all values");
+  EXPECT_DOUBLE_EQ(colour_range(no_steady_sample).high, 1000);
+}
+
+TEST(Figures, ASignedFieldIsCentredOnZeroInADivergingMap) {
+  Field field = free_fall_then_steady();
+  for (double& value : field.values) value = value > 1 ? value : value - 0.25;  // -0.25 to 0.75 when steady
+  field.is_signed = true;
+  const ColourRange range = colour_range(field);
+  EXPECT_TRUE(range.diverging);
+  EXPECT_NEAR(range.high, 0.73, 1e-12);
+  EXPECT_NEAR(range.low, -0.73, 1e-12);
+  const auto pixels = render_field(field, kWidth, kHeight);
+  EXPECT_TRUE(near(pixel_at(pixels, 0.7, 0.099), kDivergingHigh));
+  const Rgb at_zero = pixel_at(pixels, 0.7, 0.025);  // slab 12: 12/49 - 0.25 = -0.005
+  EXPECT_GT(std::min({at_zero.r, at_zero.g, at_zero.b}), 220) << "white at 0";
+
+  // A signed quantity of one sign over its range (a flux that is downwards throughout) is sequential.
+  Field downwards = free_fall_then_steady();
+  downwards.is_signed = true;
+  EXPECT_FALSE(colour_range(downwards).diverging);
+  EXPECT_NEAR(colour_range(downwards).low, 0.02, 1e-12);
+  EXPECT_TRUE(is_low(pixel_at(render_field(downwards, kWidth, kHeight), 0.7, 0.001)));
+
+  Field uniform = field;
+  std::fill(uniform.values.begin(), uniform.values.end(), 0.0);
+  EXPECT_LT(colour_range(uniform).low, colour_range(uniform).high);
+}
+
+TEST(Figures, TickLabelsStayShortInAPowerOfTenThatIsAMultipleOfThree) {
+  EXPECT_EQ(display_exponent(0.6), 0);    // a packing fraction as it is
+  EXPECT_EQ(display_exponent(0.012), 0);  // kg/s: 0.002, 0.004, ...
+  EXPECT_EQ(display_exponent(999), 0);
+  EXPECT_EQ(display_exponent(2.2e-5), -6);
+  EXPECT_EQ(display_exponent(0.005), -3);
+  EXPECT_EQ(display_exponent(5e4), 3);
+  EXPECT_EQ(display_exponent(0), 0);
 }
 
 }  // namespace
