@@ -60,7 +60,8 @@ Table comparison_table(const Comparison& comparison) {
   return table;
 }
 
-// Error against cost, one series per measure, with the seed spread and the tolerance as lines.
+// Error against cost, one series per measure, each point named by its setting, with the seed spread and
+// the tolerance as lines.
 v1::Figure frontier(const Comparison& comparison, double tolerance) {
   v1::Figure figure;
   figure.set_title("what accuracy costs: each point a numerical setting");
@@ -76,12 +77,13 @@ v1::Figure frontier(const Comparison& comparison, double tolerance) {
       if (!c.cost || !(c.*error)) continue;
       series.add_x(*c.cost);
       series.add_y(*(c.*error));
+      series.add_point_labels(c.measured->setting.name);
       cheapest = cheapest > 0 ? std::min(cheapest, *c.cost) : *c.cost;
       dearest = std::max(dearest, *c.cost);
     }
   };
-  add("restitution at 1 m/s (largest over the pairs)", &Compared::restitution_error);
-  add("energy balance (elastic collisions)", &Compared::energy_error);
+  add("restitution at 1 m/s", &Compared::restitution_error);  // the largest error over the pairs
+  add("energy, elastic collisions", &Compared::energy_error);
   add("Q", &Compared::mass_flux_error);
   add("σ(ṁ0)", &Compared::sigma_error);
   const auto line = [&](const std::string& label, double level) {
@@ -144,6 +146,7 @@ class ProgressLine {
 };
 
 void run_tradeoff(const ClientOptions& client, const TradeoffOptions& options) {
+  if (!options.plot.empty()) check_writable_directory(options.plot);  // before the jobs, not after them
   v1::Scene reference = scene::read_scene_file(options.scene);
   for (const std::string& assignment : options.overrides) scene::apply_override(reference, assignment);
   Connection connection(client);
@@ -179,7 +182,7 @@ void add_tradeoff_command(CLI::App& app, const ClientOptions& client) {
   command->add_option("--tolerance", options->tolerance, "Largest relative error the cheapest setting may have")
       ->default_val(0.02)
       ->check(CLI::PositiveNumber);
-  command->add_option("--plot", options->plot, "Write the frontier, error against cost, to STEM.png and STEM.svg");
+  command->add_option("--plot", options->plot, "Write the frontier, error against cost, to STEM.png, .svg and .pdf, its points to STEM.csv");
   add_output_option(*command, options->format);
   command->callback([&client, options] { run_tradeoff(client, *options); });
 }
