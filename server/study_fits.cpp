@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <iterator>
 #include <limits>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "scene/scene_preparation.h"
 
@@ -121,11 +123,25 @@ std::string three_digits(double value) {
   return text.str();
 }
 
-// "fit: A = 1.09, k = 0.59".
-std::string with_values(const std::string& label, const std::vector<std::string>& names, const Eigen::VectorXd& values) {
+// A value with its standard error, both to the error's second significant digit: "1.45 ± 0.17",
+// "0.0126 ± 0.0013"; to three digits where it has none (a value of the paper) or where that would
+// take more than 6 decimals.
+std::string with_error(double value, double error) {
+  if (!(error > 0) || !std::isfinite(error)) return three_digits(value);
+  const int decimals = std::max(0, 1 - static_cast<int>(std::floor(std::log10(error))));
+  if (decimals > 6) return three_digits(value) + " ± " + three_digits(error);
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f ± %.*f", decimals, value, decimals, error);
+  return text;
+}
+
+// "fit: A = 1.45 ± 0.17, k = 1.05 ± 0.25", "paper: A = 1.09, k = 0.59" (no errors: empty).
+std::string with_values(const std::string& label, const std::vector<std::string>& names, const Eigen::VectorXd& values,
+                        const Eigen::VectorXd& errors) {
   std::string text = label;
   for (Eigen::Index i = 0; i < values.size(); ++i)
-    text += (i == 0 ? ": " : ", ") + names[static_cast<std::size_t>(i)] + " = " + three_digits(values[i]);
+    text += (i == 0 ? ": " : ", ") + names[static_cast<std::size_t>(i)] + " = " +
+            with_error(values[i], i < errors.size() ? errors[i] : 0);
   return text;
 }
 
@@ -147,8 +163,10 @@ void add_points_and_laws(v1::Figure& figure, std::span<const Observation> points
     observed.add_y(point.y);
     if (point.sigma > 0) observed.add_y_error(point.sigma);  // every point has one or none (drop_partial_errors)
   }
-  for (const auto& [label, parameters] : {std::pair{"fit", &fit.parameters}, std::pair{"paper", &paper}}) {
-    v1::FigureSeries& drawn = *figure.add_series() = curve(with_values(label, fit.names, *parameters), low, high,
+  const Eigen::VectorXd no_errors;
+  for (const auto& [label, parameters, errors] : {std::tuple{"fit", &fit.parameters, &fit.standard_errors},
+                                                  std::tuple{"paper", &paper, &no_errors}}) {
+    v1::FigureSeries& drawn = *figure.add_series() = curve(with_values(label, fit.names, *parameters, *errors), low, high,
                                                            figure.log_x(), [&](double x) { return law(x, *parameters); });
     drawn.set_group(group);
   }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <regex>
 #include <tuple>
 
 #include "scene/scene_file.h"
@@ -114,6 +115,17 @@ TEST(StudyFits, BeverlooFigureShowsTheRowsAgainstDInMillimetresWithTheFittedAndT
   expect_curve_on(series(figure, "fit"), observed, law(A, k));
   expect_curve_on(series(figure, "paper"), observed, law(1.09, 0.59));
   EXPECT_EQ(series(figure, "paper").label(), "paper: A = 1.09, k = 0.59");
+  // The fit's legend gives each value with its standard error, both to the error's second digit: off by
+  // at most half a unit of it, 5 % of the error.
+  const std::string label = series(figure, "fit").label();
+  std::smatch read;
+  ASSERT_TRUE(std::regex_match(label, read, std::regex("fit: A = (\\S+) ± (\\S+), k = (\\S+) ± (\\S+)"))) << label;
+  const double A_error = parameter(fit, "A").standard_error(), k_error = parameter(fit, "k").standard_error();
+  ASSERT_GT(A_error, 0);
+  EXPECT_NEAR(std::stod(read[1]), A, 0.06 * A_error);
+  EXPECT_NEAR(std::stod(read[2]), A_error, 0.06 * A_error);
+  EXPECT_NEAR(std::stod(read[3]), k, 0.06 * k_error);
+  EXPECT_NEAR(std::stod(read[4]), k_error, 0.06 * k_error);
 }
 
 TEST(StudyFits, HelixLawDividesByTheSmoothRowOfTheSameDiameter) {
