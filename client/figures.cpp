@@ -48,8 +48,8 @@ void set_colour_map(const std::vector<std::array<unsigned char, 3>>& points) {
   plscmap1l(1, static_cast<PLINT>(points.size()), position.data(), red.data(), green.data(), blue.data(), nullptr);
 }
 
-// Viridis, dark to light and perceptually even, for values of one sign; for signed values blue, white
-// at 0, red.
+// Viridis, dark to light and perceptually even, for values of one sign; for a range of both signs blue,
+// white at 0, red.
 void set_colour_map(bool diverging) {
   if (diverging)
     set_colour_map({{kDivergingLow[0], kDivergingLow[1], kDivergingLow[2]},
@@ -337,21 +337,52 @@ std::size_t widest_tick_label(double low, double high, bool log) {
 // Widths in PLplot's character heights, measured on the pages cairo draws: a digit of a tick label, an
 // average character of a legend, and the gap between the axis and its tick labels.
 constexpr double kDigitWidth = 0.9, kLetterWidth = 0.8, kTickLabelGap = 0.6;
+// Where PLplot puts a log axis' labels, in character heights from the axis.
+constexpr double kLogLabelGap = 1.6;
 
 // The points' names, each once for all the points that share it and their x (the settings of a
-// tradeoff, one x each, with a point per error): in grey, upright along that x from the plot's top, under
-// the points drawn after them.
+// tradeoff, one x each, with a point per error): in grey, upright along that x, centred in the widest
+// gap between the points there (or the window's edges), so that the points hide as little of it as they
+// can.
 void draw_point_names(const FigureLayout& layout) {
-  std::map<std::pair<std::string, double>, bool> named;
-  plcol0(kNameColour);
-  plschr(0, 0.6);
-  const double below_top = 0.01 * (layout.y_max - layout.y_min);
+  std::map<double, std::vector<double>> heights;  // the points' y at each x
+  std::map<std::pair<double, std::string>, bool> named;
   for (const FigureLayout::Series& drawn : layout.series)
-    for (std::size_t i = 0; i < drawn.names.size(); ++i)
-      if (!drawn.names[i].empty() && !std::exchange(named[{drawn.names[i], drawn.x[i]}], true))
-        plptex(drawn.x[i], layout.y_max - below_top, 0, -1, 0, drawn.names[i].c_str());
+    for (std::size_t i = 0; i < drawn.x.size(); ++i) {
+      heights[drawn.x[i]].push_back(drawn.y[i]);
+      if (i < drawn.names.size() && !drawn.names[i].empty()) named[{drawn.x[i], drawn.names[i]}] = true;
+    }
+  plcol0(kNameColour);
+  plschr(0, 0.55);
+  for (const auto& [at, unused] : named) {
+    const auto& [x, name] = at;
+    std::vector<double> edges = heights[x];
+    edges.push_back(layout.y_min);
+    edges.push_back(layout.y_max);
+    std::sort(edges.begin(), edges.end());
+    std::size_t widest = 0;
+    for (std::size_t i = 1; i + 1 < edges.size(); ++i)
+      if (edges[i + 1] - edges[i] > edges[widest + 1] - edges[widest]) widest = i;
+    plptex(x, 0.5 * (edges[widest] + edges[widest + 1]), 0, 1, 0.5, name.c_str());
+  }
   plschr(0, 1);
   plcol0(1);
+}
+
+// PLplot labels a log axis at its powers of ten alone: one that spans less than two decades gets 2 and
+// 5 times them labelled too, "2", "50", "0.5", as PLplot writes its labels beside them.
+void label_short_log_axis(double low, double high, bool x_axis) {
+  if (high - low >= 2) return;
+  for (int decade = static_cast<int>(std::floor(low)); decade <= static_cast<int>(std::ceil(high)); ++decade)
+    for (const double multiple : {2.0, 5.0}) {
+      const double at = decade + std::log10(multiple);
+      if (at <= low || at >= high) continue;
+      const std::string text = three_digits(multiple * std::pow(10.0, decade));
+      if (x_axis)
+        plmtex("b", kLogLabelGap, (at - low) / (high - low), 0.5, text.c_str());
+      else
+        plmtex("lv", kLogLabelGap, (at - low) / (high - low), 1.0, text.c_str());
+    }
 }
 
 void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
@@ -361,6 +392,8 @@ void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
   plcol0(1);
   short_tick_labels();
   plbox(figure.log_x() ? "bcnstl" : "bcnst", 0, 0, figure.log_y() ? "bcnstvl" : "bcnstv", 0, 0);
+  if (figure.log_x()) label_short_log_axis(layout.x_min, layout.x_max, true);
+  if (figure.log_y()) label_short_log_axis(layout.y_min, layout.y_max, false);
   pllab(figure.x_axis().c_str(), "", figure.title().c_str());
   // The y title clear of the tick labels, however wide they are.
   const double tick_labels = kDigitWidth * static_cast<double>(widest_tick_label(layout.y_min, layout.y_max, figure.log_y()));
