@@ -12,3 +12,14 @@ pipeflow_test(client_figures_test
 pipeflow_test(client_tradeoff_test
   SOURCES tradeoff_study_test.cpp
   LIBS pipeflow_tradeoff pipeflow_scene)
+
+# pipeflow plot on a run file of pipeflow-worker run, as a user runs them (no server; the service tests'
+# harness, which runs the programs, names it all the same).
+pipeflow_test(client_plot_test
+  SOURCES plot_command_test.cpp
+  LIBS pipeflow_run_file pipeflow_proto gRPC::grpc++)
+target_compile_definitions(client_plot_test PRIVATE
+  PIPEFLOW_SERVER="$<TARGET_FILE:pipeflow-server>"
+  PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
+  PIPEFLOW_CLIENT="$<TARGET_FILE:pipeflow>")
+add_dependencies(client_plot_test pipeflow-worker pipeflow)

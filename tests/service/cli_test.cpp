@@ -211,7 +211,8 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   const std::string stem = (dir / "study").string();
   const CommandResult plotted = pipeflow({"plot", sweep, "--fit", "lognormal", "-o", stem});
   ASSERT_EQ(plotted.exit_code, 0) << plotted.err;
-  EXPECT_EQ(plotted.out, stem + "-lognormal.png\n" + stem + "-lognormal.svg\n");
+  EXPECT_EQ(plotted.out, stem + "-lognormal.png\n" + stem + "-lognormal.svg\n" + stem + "-lognormal.pdf\n" + stem +
+                             "-lognormal.csv\n");
   EXPECT_EQ(read_text(stem + "-lognormal.png").substr(0, 8), "\x89PNG\r\n\x1a\n");
   EXPECT_TRUE(contains(read_text(stem + "-lognormal.svg"), "<svg"));
   EXPECT_EQ(pipeflow({"plot", sweep, "--fit", "beverloo", "-o", stem}).exit_code, 4);
@@ -508,6 +509,12 @@ measure { sample_interval: 0.0005 }
   EXPECT_TRUE(contains(result.err, "Cheapest within 0.02: ")) << result.err;
   EXPECT_EQ(read_text(frontier.string() + ".png").substr(0, 8), "\x89PNG\r\n\x1a\n");
   EXPECT_TRUE(contains(read_text(frontier.string() + ".svg"), "<svg"));
+  EXPECT_EQ(read_text(frontier.string() + ".pdf").substr(0, 5), "%PDF-");
+  // The frontier's points as CSV, each named by its setting (quoted where the name holds a comma).
+  const std::string points = read_text(frontier.string() + ".csv");
+  EXPECT_TRUE(points.starts_with("series,wall-clock s per simulated s,relative error against the reference,")) << points;
+  EXPECT_TRUE(contains(points, ",dt = T_col/30\n")) << points;
+  EXPECT_TRUE(contains(points, ",\"Y / 100, dt = T_col(Y)/84\"\n")) << points;
 
   // Run again: every scene has a stored result, nothing is queued.
   const CommandResult again = pipeflow({"tradeoff", scene, "--seeds", "2", "-o", "csv"});
