@@ -1,5 +1,6 @@
 // pipeflow plot JOB|RUN.h5 [-o STEM]: the pictures users look at first, from a job's run file: the
-// spatio-temporal diagrams of phi(t, z) and mdot(t, z) (Figs. 1b and 1c) and the kinetic energy over time.
+// spatio-temporal diagrams of phi(t, z) and mdot(t, z) (Figs. 1b and 1c) and the kinetic energy over time,
+// their colours set by the steady window (figures.h colour_range).
 // pipeflow plot SWEEP --fit LAW [-o STEM]: the figures of a fit of the paper's laws to a sweep's study.
 
 #include <filesystem>
@@ -90,7 +91,7 @@ std::vector<std::string> figure_names(v1::StudyFit fit) {
   }
 }
 
-// STEM-LAW.png and .svg, or STEM-LAW-NAME.* for each of several results with a figure.
+// STEM-LAW.png, .svg, .pdf and .csv, or STEM-LAW-NAME.* for each of several results with a figure.
 Paths plot_fit(const ClientOptions& client, const std::string& sweep, v1::StudyFit fit, const std::string& stem) {
   v1::GetStudyRequest request;
   request.set_sweep_id(sweep);
@@ -136,12 +137,13 @@ void add_plot_command(CLI::App& app, const ClientOptions& client) {
   auto options = std::make_shared<PlotOptions>();
   CLI::App* plot = app.add_subcommand(
       "plot",
-      "Figures as PNG and SVG: of one run (JOB or RUN.h5), phi(t, z), mdot(t, z) and the kinetic energy over time; "
-      "of a sweep's fit (SWEEP --fit LAW), its rows beside the fitted law and the paper's");
+      "Figures as PNG, SVG and PDF, each with its data as CSV: of one run (JOB or RUN.h5), phi(t, z), mdot(t, z) "
+      "and the kinetic energy over time; of a sweep's fit (SWEEP --fit LAW), its rows beside the fitted law and "
+      "the paper's");
   plot->add_option("source", options->source, "A job id (j42), a run file RUN.h5 on this machine, or with --fit a sweep id (s3)")
       ->required();
   plot->add_option("-o,--output", options->stem,
-                   "Stem of the files: STEM-packing_fraction.png and .svg, ..., or with --fit STEM-LAW.png, "
+                   "Stem of the files: STEM-packing_fraction.png, .svg, .pdf and .csv, ..., or with --fit STEM-LAW.png, "
                    "STEM-helix-flux.png, ... (default: the job or sweep id, or the file name)");
   add_study_fit_option(*plot, options->fit,
                        "Plot this fit of the sweep's rows: beverloo (Q0 against D), helix (Q/Q0 and sigma/sigma0 "

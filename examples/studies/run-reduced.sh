@@ -7,7 +7,7 @@
 # OUT defaults to BUILD_DIR/studies (BUILD_DIR: ./build, built by deploy/quickstart.sh or
 # deploy/test.sh). A server with one local worker per core keeps its data in OUT/data; run again, every
 # stored run is reused, so an interrupted run continues where it stopped. OUT/NAME.txt holds the study
-# and its fits, OUT/figures/NAME-*.png and .svg the figures.
+# and its fits, OUT/figures/NAME-*.png, .svg and .pdf the figures and NAME-*.csv their points.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
