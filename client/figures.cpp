@@ -337,13 +337,15 @@ std::size_t widest_tick_label(double low, double high, bool log) {
 // Widths in PLplot's character heights, measured on the pages cairo draws: a digit of a tick label, an
 // average character of a legend, and the gap between the axis and its tick labels.
 constexpr double kDigitWidth = 0.9, kLetterWidth = 0.8, kTickLabelGap = 0.6;
+// A character of a point's name, upright, generously: a name that runs past the window is cut off.
+constexpr double kNameLetterWidth = 1.1;
 // Where PLplot puts a log axis' labels, in character heights from the axis.
 constexpr double kLogLabelGap = 1.6;
 
 // The points' names, each once for all the points that share it and their x (the settings of a
 // tradeoff, one x each, with a point per error): in grey, upright along that x, centred in the widest
 // gap between the points there (or the window's edges), so that the points hide as little of it as they
-// can.
+// can, and inside the window.
 void draw_point_names(const FigureLayout& layout) {
   std::map<double, std::vector<double>> heights;  // the points' y at each x
   std::map<std::pair<double, std::string>, bool> named;
@@ -354,6 +356,14 @@ void draw_point_names(const FigureLayout& layout) {
     }
   plcol0(kNameColour);
   plschr(0, 0.55);
+  // A character's width along y in the window's units, to keep each name inside it.
+  PLFLT default_height = 0, character_height = 0, page_left = 0, page_right = 0, page_bottom = 0, page_top = 0;
+  PLFLT port_left = 0, port_right = 0, port_bottom = 0, port_top = 0;
+  plgchr(&default_height, &character_height);
+  plgspa(&page_left, &page_right, &page_bottom, &page_top);
+  plgvpd(&port_left, &port_right, &port_bottom, &port_top);
+  const double character = kNameLetterWidth * character_height /
+                           ((port_top - port_bottom) * (page_top - page_bottom)) * (layout.y_max - layout.y_min);
   for (const auto& [at, unused] : named) {
     const auto& [x, name] = at;
     std::vector<double> edges = heights[x];
@@ -363,7 +373,11 @@ void draw_point_names(const FigureLayout& layout) {
     std::size_t widest = 0;
     for (std::size_t i = 1; i + 1 < edges.size(); ++i)
       if (edges[i + 1] - edges[i] > edges[widest + 1] - edges[widest]) widest = i;
-    plptex(x, 0.5 * (edges[widest] + edges[widest + 1]), 0, 1, 0.5, name.c_str());
+    const double half_length = std::min(0.5 * character * static_cast<double>(characters(name)),
+                                        0.5 * (layout.y_max - layout.y_min));
+    const double middle = std::clamp(0.5 * (edges[widest] + edges[widest + 1]), layout.y_min + half_length,
+                                     layout.y_max - half_length);
+    plptex(x, middle, 0, 1, 0.5, name.c_str());
   }
   plschr(0, 1);
   plcol0(1);
@@ -383,6 +397,25 @@ void label_short_log_axis(double low, double high, bool x_axis) {
       else
         plmtex("lv", kLogLabelGap, (at - low) / (high - low), 1.0, text.c_str());
     }
+}
+
+// A legend's label in lines of up to kLegendLine characters, broken after its commas; a part without
+// one stays whole however long.
+constexpr std::size_t kLegendLine = 30;
+std::vector<std::string> legend_lines(const std::string& label) {
+  std::vector<std::string> lines{""};
+  std::size_t start = 0;
+  while (start < label.size()) {
+    const std::size_t comma = label.find(", ", start);
+    const std::size_t end = comma == std::string::npos ? label.size() : comma + 1;
+    const std::string part = label.substr(start, end - start);
+    if (!lines.back().empty() && characters(lines.back()) + 1 + characters(part) > kLegendLine)
+      lines.push_back(part);
+    else
+      lines.back() += (lines.back().empty() ? "" : " ") + part;
+    start = comma == std::string::npos ? label.size() : comma + 2;
+  }
+  return lines;
 }
 
 void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
@@ -445,15 +478,36 @@ void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
       plschr(0, 1);
     }
   }
+  // Long labels ("fit: A = 0.0953 ± 0.0011, k = -1.23 ± 0.03") wrapped at their commas onto lines of
+  // their own below the sample, so that the text stays legible beside the plot.
+  std::vector<std::string> lines;
+  std::vector<PLINT> entry_options, entry_colours, entry_styles, entry_symbol_numbers;
+  std::vector<PLFLT> entry_widths, entry_scales;
+  std::vector<const char*> entry_symbols;
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::vector<std::string> wrapped = legend_lines(labels[i]);
+    for (std::size_t j = 0; j < wrapped.size(); ++j) {
+      lines.push_back(wrapped[j]);
+      entry_options.push_back(j == 0 ? options[i] : PL_LEGEND_NONE);
+      entry_colours.push_back(colours[i]);
+      entry_styles.push_back(styles[i]);
+      entry_symbol_numbers.push_back(symbol_numbers[i]);
+      entry_widths.push_back(widths[i]);
+      entry_scales.push_back(scales[i]);
+      entry_symbols.push_back(symbols[i]);
+    }
+  }
+  std::vector<const char*> entry_labels;
+  for (const std::string& line : lines) entry_labels.push_back(line.c_str());
   // The legend's top-left corner just right of the plot area's top-right one, in the page's fractions;
-  // its text smaller where the longest label would not fit beside the plot at 3/4 of the tick labels'.
+  // its text smaller where the longest line would not fit beside the plot at 3/4 of the tick labels'.
   constexpr double kLegendGap = 0.02, kSampleWidth = 0.06, kTextOffset = 0.6;
   PLFLT default_height = 0, character_height = 0, page_left = 0, page_right = 0, page_bottom = 0, page_top = 0;
   plgchr(&default_height, &character_height);
   plgspa(&page_left, &page_right, &page_bottom, &page_top);
   const double character = character_height / (page_right - page_left);  // a character height across the page
   std::size_t longest = 0;
-  for (const v1::FigureSeries& given : figure.series()) longest = std::max(longest, characters(given.label()));
+  for (const std::string& line : lines) longest = std::max(longest, characters(line));
   const double room = 1 - kFigureArea.right - 2 * kLegendGap - kSampleWidth * (kFigureArea.right - kFigureArea.left);
   const double text_scale =
       std::min(0.75, room / (character * (kTextOffset + 1 + kLetterWidth * static_cast<double>(longest))));
@@ -461,10 +515,10 @@ void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
   PLFLT legend_width = 0, legend_height = 0;
   pllegend(&legend_width, &legend_height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
            PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE | PL_POSITION_SUBPAGE, kFigureArea.right + kLegendGap,
-           1 - kFigureArea.top, kSampleWidth, 0, 1, 1, 0, 0, static_cast<PLINT>(count), options.data(), kTextOffset,
-           text_scale, 2.0, 0,
-           colours.data(), labels.data(), nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(),
-           widths.data(), colours.data(), scales.data(), symbol_numbers.data(), symbols.data());
+           1 - kFigureArea.top, kSampleWidth, 0, 1, 1, 0, 0, static_cast<PLINT>(lines.size()), entry_options.data(),
+           kTextOffset, text_scale, 2.0, 0, entry_colours.data(), entry_labels.data(), nullptr, nullptr, nullptr, nullptr,
+           entry_colours.data(), entry_styles.data(), entry_widths.data(), entry_colours.data(), entry_scales.data(),
+           entry_symbol_numbers.data(), entry_symbols.data());
 }
 
 // A row per point as given (also those a log axis leaves out): its series, x, y, y's standard error and
