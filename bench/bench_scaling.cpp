@@ -282,7 +282,8 @@ int main(int argc, char** argv) {
   app.add_option("--radial-speed", radial_speed, "initial radial speeds up to this, m/s");
   app.add_option("--repeat", repeat, "runs of each case; each figure is their median")->check(CLI::PositiveNumber);
   app.add_option("--csv", csv, "also write the table as CSV");
-  app.add_option("--plot", plot_stem, "draw ns per particle-step against N into STEM.png, .svg and .pdf, the points into STEM.csv");
+  app.add_option("--plot", plot_stem,
+                 "draw ns per particle-step against N into STEM.png, .svg and .pdf, the points into STEM.csv");
   CLI11_PARSE(app, argc, argv);
   try {
     if (!plot_stem.empty()) pipeflow::client::check_writable_directory(plot_stem);  // before the cases, not after

@@ -207,10 +207,10 @@ void draw_field(const Field& field) {
 
 void write_field_csv(const Field& field, std::ostream& out) {
   out << "t [s]";
+  const double slab_height = field.length / static_cast<double>(field.slabs);
   for (std::size_t k = 0; k < field.slabs; ++k)
     out << ',' << csv_field(column(field.name, field.unit) + " at z = " +
-                            six_digits((static_cast<double>(k) + 0.5) * field.length / static_cast<double>(field.slabs)) +
-                            " m");
+                            six_digits((static_cast<double>(k) + 0.5) * slab_height) + " m");
   out << '\n';
   for (std::size_t i = 0; i < field.times.size(); ++i) {
     out << exact(field.times[i]);
@@ -251,7 +251,8 @@ void draw_series(const Series& series) {
 
 void write_series_csv(const Series& series, std::ostream& out) {
   out << "t [s]," << csv_field(column(series.name, series.unit)) << '\n';
-  for (std::size_t i = 0; i < series.times.size(); ++i) out << exact(series.times[i]) << ',' << exact(series.values[i]) << '\n';
+  for (std::size_t i = 0; i < series.times.size(); ++i)
+    out << exact(series.times[i]) << ',' << exact(series.values[i]) << '\n';
 }
 
 // A figure's series in the coordinates of its axes (log10 of the values on a log axis), without the
@@ -567,8 +568,8 @@ void check_writable_directory(const std::filesystem::path& stem) {
     throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() + "*: " + directory.string() +
                                                " is not a directory");
   if (::access(directory.c_str(), W_OK | X_OK) != 0)
-    throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() + "*: no permission to create files in " +
-                                               directory.string());
+    throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() +
+                                               "*: no permission to create files in " + directory.string());
 }
 
 double percentile(std::vector<double> values, double fraction) {
@@ -578,7 +579,9 @@ double percentile(std::vector<double> values, double fraction) {
   const std::size_t above = std::min(below + 1, values.size() - 1);
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(below), values.end());
   const double low = values[below];
-  const double high = above == below ? low : *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(above), values.end());
+  // nth_element leaves the values above `below` after it, unsorted: the next one is their least.
+  const double high =
+      above == below ? low : *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(above), values.end());
   return low + (rank - static_cast<double>(below)) * (high - low);
 }
 
@@ -590,7 +593,8 @@ ColourRange colour_range(const Field& field) {
       steady.insert(steady.end(), field.values.begin() + static_cast<std::ptrdiff_t>(i * field.slabs),
                     field.values.begin() + static_cast<std::ptrdiff_t>((i + 1) * field.slabs));
   const bool all = steady.empty() || field.steady_from <= field.times.front();
-  ColourRange range{percentile(all ? field.values : steady, kLowest), percentile(all ? field.values : steady, kHighest),
+  const std::vector<double>& basis = all ? field.values : steady;
+  ColourRange range{percentile(basis, kLowest), percentile(basis, kHighest),
                     all ? "2–98 % of all values" : "2–98 % of t ≥ " + three_digits(field.steady_from) + " s", false};
   range.diverging = field.is_signed && range.low < 0 && range.high > 0;
   if (range.diverging) {
