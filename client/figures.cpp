@@ -24,7 +24,7 @@ constexpr int kWidth = 1000, kHeight = 600;
 
 constexpr int kFirstSeriesColour = 2;  // cmap0: 0 is the background, 1 black, then kSeriesColours
 constexpr int kSeriesColourCount = std::size(kSeriesColours);
-constexpr int kNameColour = kFirstSeriesColour + kSeriesColourCount;  // grey, of the points' names
+constexpr int kNameColour = kFirstSeriesColour + kSeriesColourCount;
 
 // Black on white and the series' colours; the fields set their colour map themselves.
 void set_colours() {
@@ -32,7 +32,7 @@ void set_colours() {
   plscol0(1, 0, 0, 0);
   for (int i = 0; i < kSeriesColourCount; ++i)
     plscol0(kFirstSeriesColour + i, kSeriesColours[i][0], kSeriesColours[i][1], kSeriesColours[i][2]);
-  plscol0(kNameColour, 110, 110, 110);
+  plscol0(kNameColour, kNameGrey[0], kNameGrey[1], kNameGrey[2]);
 }
 
 // cmap1 from RGB control points evenly spaced over [0, 1].
@@ -400,24 +400,6 @@ void label_short_log_axis(double low, double high, bool x_axis) {
     }
 }
 
-// A legend's label in lines of up to kLegendLine characters, broken after its commas; a part without
-// one stays whole however long.
-constexpr std::size_t kLegendLine = 30;
-std::vector<std::string> legend_lines(const std::string& label) {
-  std::vector<std::string> lines{""};
-  std::size_t start = 0;
-  while (start < label.size()) {
-    const std::size_t comma = label.find(", ", start);
-    const std::size_t end = comma == std::string::npos ? label.size() : comma + 1;
-    const std::string part = label.substr(start, end - start);
-    if (!lines.back().empty() && characters(lines.back()) + 1 + characters(part) > kLegendLine)
-      lines.push_back(part);
-    else
-      lines.back() += (lines.back().empty() ? "" : " ") + part;
-    start = comma == std::string::npos ? label.size() : comma + 2;
-  }
-  return lines;
-}
 
 void draw_figure(const v1::Figure& figure, const FigureLayout& layout) {
   pladv(0);
@@ -614,6 +596,22 @@ int display_exponent(double largest_magnitude) {
       (largest_magnitude >= 0.01 && largest_magnitude < 1000))
     return 0;
   return 3 * static_cast<int>(std::floor(std::log10(largest_magnitude) / 3));
+}
+
+std::vector<std::string> legend_lines(const std::string& label) {
+  std::vector<std::string> lines{""};
+  std::size_t start = 0;
+  while (start < label.size()) {
+    const std::size_t comma = label.find(", ", start);
+    const std::size_t end = comma == std::string::npos ? label.size() : comma + 1;
+    const std::string part = label.substr(start, end - start);
+    if (!lines.back().empty() && characters(lines.back()) + 1 + characters(part) > kLegendLine)
+      lines.push_back(part);
+    else
+      lines.back() += (lines.back().empty() ? "" : " ") + part;
+    start = comma == std::string::npos ? label.size() : comma + 2;
+  }
+  return lines;
 }
 
 std::vector<unsigned char> render_field(const Field& field, int width, int height) {

@@ -87,6 +87,12 @@ inline constexpr PlotArea kFigureArea{0.12, 0.62, 0.12, 0.90};
 // The series' colours in order, RGB; then they repeat.
 inline constexpr unsigned char kSeriesColours[][3] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44}, {255, 127, 14},
                                                      {148, 103, 189}, {140, 86, 75}, {23, 190, 207}};
+// The colour of the points' names, RGB.
+inline constexpr unsigned char kNameGrey[3] = {110, 110, 110};
+// A legend's label in lines of up to kLegendLine characters, broken after its commas ("fit: A = 1.45 ±
+// 0.17," and "k = 1.05 ± 0.25"); a part without a comma stays whole however long.
+inline constexpr std::size_t kLegendLine = 30;
+std::vector<std::string> legend_lines(const std::string& label);
 // The ends of the colour maps, RGB: the sequential one (viridis) from low to high, and the diverging
 // one from its most negative through white at 0 to its most positive.
 inline constexpr unsigned char kSequentialLow[3] = {68, 1, 84}, kSequentialHigh[3] = {253, 231, 37};

@@ -260,6 +260,48 @@ TEST(Figures, AFigureWritesPngSvgPdfAndItsPointsAsCsvAndRefusesRaggedSeries) {
   EXPECT_FALSE(std::filesystem::exists("unused.png")) << "refused before any file is opened";
 }
 
+TEST(Figures, LongLegendLabelsWrapAtTheirCommas) {
+  EXPECT_EQ(legend_lines("observed"), std::vector<std::string>{"observed"});
+  EXPECT_EQ(legend_lines("fit: A = 0.09533 ± 0.00011, k = -1.2327 ± 0.0030"),
+            (std::vector<std::string>{"fit: A = 0.09533 ± 0.00011,", "k = -1.2327 ± 0.0030"}));
+  // Parts are joined while the line stays within kLegendLine characters (± counts as one).
+  EXPECT_EQ(legend_lines("paper: A = 4.2, k = 1.13, B = 1.05"),
+            (std::vector<std::string>{"paper: A = 4.2, k = 1.13,", "B = 1.05"}));
+  const std::string no_comma(40, 'x');
+  EXPECT_EQ(legend_lines(no_comma), std::vector<std::string>{no_comma});
+}
+
+// Pixels of the points' grey in the figure's column at fraction u of its plot area's width.
+int grey_pixels_at(const std::vector<unsigned char>& pixels, double u) {
+  int count = 0;
+  for (int dx = -4; dx <= 4; ++dx)
+    for (double v = 0; v < 1; v += 0.002) {
+      const Rgb c = figure_pixel(pixels, u + dx / (kWidth * (kFigureArea.right - kFigureArea.left)), v);
+      count += near(c, kNameGrey) ? 1 : 0;
+    }
+  return count;
+}
+
+TEST(Figures, NamedPointsHaveTheirNameAlongTheirX) {
+  v1::Figure figure;
+  figure.set_log_x(true);
+  figure.set_log_y(true);
+  *figure.add_series() = figure_series("error of a", false, {1, 10}, {1e-3, 1e-5});
+  *figure.add_series() = figure_series("error of b", false, {1, 10}, {1e-1, 1e-4});
+  const auto unnamed = render_figure(figure, kWidth, kHeight);
+  for (auto& series : *figure.mutable_series()) {
+    series.add_point_labels("cheap setting");
+    series.add_point_labels("dear setting");
+  }
+  const auto named = render_figure(figure, kWidth, kHeight);
+  // x = 1 and 10 lie 5 % of the window in from each end.
+  const double cheap = 0.05 / 1.1, dear = 1.05 / 1.1;
+  // (Anti-aliased edges of the black ticks are grey too: the names are what the two pages differ in.)
+  EXPECT_GT(grey_pixels_at(named, cheap), grey_pixels_at(unnamed, cheap) + 20);
+  EXPECT_GT(grey_pixels_at(named, dear), grey_pixels_at(unnamed, dear) + 20);
+  EXPECT_EQ(grey_pixels_at(named, 0.5), grey_pixels_at(unnamed, 0.5)) << "nothing named between them";
+}
+
 TEST(Figures, PercentilesInterpolateBetweenTheSortedValues) {
   std::vector<double> hundred_and_one;
   for (int i = 100; i >= 0; --i) hundred_and_one.push_back(i);  // unsorted on purpose
