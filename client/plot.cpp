@@ -30,6 +30,7 @@ using Paths = std::vector<std::filesystem::path>;
 // The statistics' start, from which the colours of the fields are taken.
 double settle_time(const runfile::RunFile& run) { return run.read(runfile::derived_value("settle_time")).values.at(0); }
 
+// The run's t x z field `dataset`, with the titles and names that `f` gives it.
 Field field(const runfile::RunFile& run, const char* dataset, Field f) {
   const runfile::TimeSeries series = runfile::observable(dataset);
   const auto values = run.read(series.value());
@@ -50,8 +51,9 @@ Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& s
   packing_fraction.title = "packing fraction #gf(t, z)";
   packing_fraction.symbol = "#gf";
   packing_fraction.name = "phi";
-  append(written, plot_field(field(run, runfile::kPackingFraction, packing_fraction), stem.string() + "-packing_fraction"));
-  Field mass_flux;  // downwards positive; grains thrown up make it negative
+  append(written,
+         plot_field(field(run, runfile::kPackingFraction, packing_fraction), stem.string() + "-packing_fraction"));
+  Field mass_flux;  // downwards positive, negative in a slab whose grains move up
   mass_flux.title = "mass flux #fiṁ#fn(t, z)";
   mass_flux.symbol = "#fiṁ#fn";
   mass_flux.name = "mdot";
