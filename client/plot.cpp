@@ -1,5 +1,6 @@
 // pipeflow plot JOB|RUN.h5 [-o STEM]: the pictures users look at first, from a job's run file: the
-// spatio-temporal diagrams of phi(t, z) and mdot(t, z) (Figs. 1b and 1c) and the kinetic energy over time.
+// spatio-temporal diagrams of phi(t, z) and mdot(t, z) (Figs. 1b and 1c) and the kinetic energy over time,
+// their colours set by the steady window (figures.h colour_range).
 // pipeflow plot SWEEP --fit LAW [-o STEM]: the figures of a fit of the paper's laws to a sweep's study.
 
 #include <filesystem>
@@ -26,16 +27,18 @@ struct PlotOptions {
 
 using Paths = std::vector<std::filesystem::path>;
 
-Field field(const runfile::RunFile& run, const char* name, const std::string& title, const std::string& unit) {
-  const runfile::TimeSeries series = runfile::observable(name);
+// The statistics' start, from which the colours of the fields are taken.
+double settle_time(const runfile::RunFile& run) { return run.read(runfile::derived_value("settle_time")).values.at(0); }
+
+// The run's t x z field `dataset`, with the titles and names that `f` gives it.
+Field field(const runfile::RunFile& run, const char* dataset, Field f) {
+  const runfile::TimeSeries series = runfile::observable(dataset);
   const auto values = run.read(series.value());
-  Field f;
   f.times = run.read(series.time()).values;
   f.values = values.values;
   f.slabs = values.shape.size() == 2 ? values.shape[1] : 0;
   f.length = run.read(runfile::box_edges(runfile::kGrains)).values.at(2);
-  f.title = title;
-  f.unit = unit;
+  f.steady_from = settle_time(run);
   return f;
 }
 
@@ -44,10 +47,19 @@ void append(Paths& written, const Paths& files) { written.insert(written.end(), 
 Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& stem) {
   const runfile::RunFile run(file);
   Paths written;
-  append(written, plot_field(field(run, runfile::kPackingFraction, "packing fraction #gf(t, z)", "#gf"),
-                             stem.string() + "-packing_fraction"));
-  append(written, plot_field(field(run, runfile::kSlabMassFlux, "mass flux #fiṁ#fn(t, z)", "kg/s"),
-                             stem.string() + "-mass_flux"));
+  Field packing_fraction;
+  packing_fraction.title = "packing fraction #gf(t, z)";
+  packing_fraction.symbol = "#gf";
+  packing_fraction.name = "phi";
+  append(written,
+         plot_field(field(run, runfile::kPackingFraction, packing_fraction), stem.string() + "-packing_fraction"));
+  Field mass_flux;  // downwards positive, negative in a slab whose grains move up
+  mass_flux.title = "mass flux #fiṁ#fn(t, z)";
+  mass_flux.symbol = "#fiṁ#fn";
+  mass_flux.name = "mdot";
+  mass_flux.unit = "kg/s";
+  mass_flux.is_signed = true;
+  append(written, plot_field(field(run, runfile::kSlabMassFlux, mass_flux), stem.string() + "-mass_flux"));
   Series energy;
   const runfile::TimeSeries translational = runfile::observable(runfile::kKineticEnergyTranslational);
   energy.times = run.read(translational.time()).values;
@@ -55,7 +67,10 @@ Paths plot_run(const std::filesystem::path& file, const std::filesystem::path& s
   const auto rotational = run.read(runfile::observable(runfile::kKineticEnergyRotational).value()).values;
   for (std::size_t i = 0; i < energy.values.size() && i < rotational.size(); ++i) energy.values[i] += rotational[i];
   energy.title = "kinetic energy (translational + rotational)";
-  energy.axis = "E#dkin#u [J]";
+  energy.symbol = "E#dkin#u";
+  energy.name = "E_kin";
+  energy.unit = "J";
+  energy.steady_from = settle_time(run);
   append(written, plot_series(energy, stem.string() + "-kinetic_energy"));
   return written;
 }
@@ -78,7 +93,7 @@ std::vector<std::string> figure_names(v1::StudyFit fit) {
   }
 }
 
-// STEM-LAW.png and .svg, or STEM-LAW-NAME.* for each of several results with a figure.
+// STEM-LAW.png, .svg, .pdf and .csv, or STEM-LAW-NAME.* for each of several results with a figure.
 Paths plot_fit(const ClientOptions& client, const std::string& sweep, v1::StudyFit fit, const std::string& stem) {
   v1::GetStudyRequest request;
   request.set_sweep_id(sweep);
@@ -105,6 +120,7 @@ void run_plot(const ClientOptions& client, const PlotOptions& options) {
   const std::filesystem::path stem = !options.stem.empty() ? std::filesystem::path(options.stem)
                                      : run_file            ? source.stem()
                                                            : source;
+  check_writable_directory(stem);  // before any download or PLplot, which would abort the program
   Paths written;
   if (options.fit != v1::NO_FIT) {
     if (run_file) throw ClientError(ExitCode::bad_input, "--fit takes a sweep id (s3), not a run file");
@@ -123,12 +139,13 @@ void add_plot_command(CLI::App& app, const ClientOptions& client) {
   auto options = std::make_shared<PlotOptions>();
   CLI::App* plot = app.add_subcommand(
       "plot",
-      "Figures as PNG and SVG: of one run (JOB or RUN.h5), phi(t, z), mdot(t, z) and the kinetic energy over time; "
-      "of a sweep's fit (SWEEP --fit LAW), its rows beside the fitted law and the paper's");
+      "Figures as PNG, SVG and PDF, each with its data as CSV: of one run (JOB or RUN.h5), phi(t, z), mdot(t, z) "
+      "and the kinetic energy over time; of a sweep's fit (SWEEP --fit LAW), its rows beside the fitted law and "
+      "the paper's");
   plot->add_option("source", options->source, "A job id (j42), a run file RUN.h5 on this machine, or with --fit a sweep id (s3)")
       ->required();
   plot->add_option("-o,--output", options->stem,
-                   "Stem of the files: STEM-packing_fraction.png and .svg, ..., or with --fit STEM-LAW.png, "
+                   "Stem of the files: STEM-packing_fraction.png, .svg, .pdf and .csv, ..., or with --fit STEM-LAW.png, "
                    "STEM-helix-flux.png, ... (default: the job or sweep id, or the file name)");
   add_study_fit_option(*plot, options->fit,
                        "Plot this fit of the sweep's rows: beverloo (Q0 against D), helix (Q/Q0 and sigma/sigma0 "
