@@ -38,19 +38,46 @@ CREATE TABLE submit_requests (
 );
 )sql";
 
-// The schema is kTables, attempts_table("attempts") and kIndexes, which sets JobStore::kSchemaVersion.
-// Times are milliseconds since the epoch. A job's latest_attempt stays set after the attempt ends, so
-// that a late heartbeat or upload with its token finds out what became of it. point_values holds the caller's serialized axis values, scene_hash the hash's 64 bits,
-// code_version the code identity that the hash covers and that claims take the queue by, checkpoint_* the
-// newest checkpoint its attempts uploaded (a path under the data directory) until the job finishes.
-const std::string kTables = R"sql(
-CREATE TABLE sweeps (
-  id INTEGER PRIMARY KEY,
+// Labels of jobs and of sweeps (a sweep's jobs carry its labels too, so that one filter finds them).
+constexpr std::string_view kLabelTables = R"sql(
+CREATE TABLE job_labels (
+  job_id INTEGER NOT NULL REFERENCES jobs(id),
+  key TEXT NOT NULL,
+  value TEXT NOT NULL,
+  PRIMARY KEY (job_id, key)
+) WITHOUT ROWID;
+CREATE TABLE sweep_labels (
+  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
+  key TEXT NOT NULL,
+  value TEXT NOT NULL,
+  PRIMARY KEY (sweep_id, key)
+) WITHOUT ROWID;
+CREATE INDEX job_labels_by_value ON job_labels(key, value);
+CREATE UNIQUE INDEX sweeps_by_name ON sweeps(name) WHERE name IS NOT NULL;
+CREATE INDEX jobs_by_name ON jobs(name) WHERE name IS NOT NULL;
+)sql";
+
+// The sweeps and jobs tables under a name: the upgrade to version 5 builds them anew. Their ids are
+// AUTOINCREMENT, so that an erased job's or sweep's id is never given to another.
+std::string sweeps_table(std::string_view name) {
+  return "CREATE TABLE " + std::string(name) + R"sql( (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
   spec_text TEXT NOT NULL,
-  created_at INTEGER NOT NULL
+  created_at INTEGER NOT NULL,
+  name TEXT
 );
-CREATE TABLE jobs (
-  id INTEGER PRIMARY KEY,
+)sql";
+}
+
+// The columns of jobs that version 4 has too.
+constexpr std::string_view kVersion4JobColumns =
+    "id, sweep_id, sweep_point, point_values, state, scene_text, resolved_text, code_version, scene_hash, "
+    "failed_attempts, failure_reason, result_path, summary_json, result_of, latest_attempt, created_at, updated_at, "
+    "checkpoint_path, checkpoint_step, checkpoint_time, releases, lost_workers";
+
+std::string jobs_table(std::string_view name) {
+  return "CREATE TABLE " + std::string(name) + R"sql( (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
   sweep_id INTEGER REFERENCES sweeps(id),
   sweep_point INTEGER NOT NULL DEFAULT 0,
   point_values BLOB NOT NULL DEFAULT x'',
@@ -71,16 +98,28 @@ CREATE TABLE jobs (
   checkpoint_step INTEGER,
   checkpoint_time REAL,
   releases INTEGER NOT NULL DEFAULT 0,
-  lost_workers INTEGER NOT NULL DEFAULT 0
+  lost_workers INTEGER NOT NULL DEFAULT 0,
+  name TEXT
 );
-)sql" + std::string(kSubmitRequestsTable);
-constexpr const char* kIndexes = R"sql(
+)sql";
+}
+
+// The schema is sweeps_table, jobs_table, kSubmitRequestsTable, attempts_table, kLabelTables,
+// kJobIndexes and kIndexes, which sets JobStore::kSchemaVersion. Times are milliseconds since the
+// epoch. A job's latest_attempt stays set after the attempt ends, so that a late heartbeat or upload
+// with its token finds out what became of it. point_values holds the caller's serialized axis values,
+// scene_hash the hash's 64 bits, code_version the code identity that the hash covers and that claims
+// take the queue by, checkpoint_* the newest checkpoint its attempts uploaded (a path under the data
+// directory) until the job finishes; name is NULL when the client gave none.
+constexpr std::string_view kJobIndexes = R"sql(
 CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
 CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
 CREATE INDEX jobs_with_checkpoint ON jobs(id) WHERE checkpoint_path IS NOT NULL;
+)sql";
+constexpr std::string_view kIndexes = R"sql(
 CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
-PRAGMA user_version = 4;
+PRAGMA user_version = 5;
 )sql";
 
 constexpr std::array<std::string_view, kJobStateCount> kStateNames = {"queued", "running", "succeeded", "failed",
@@ -196,12 +235,85 @@ Status upgrade_from_version3(sqlite::Database& db) {
                     "PRAGMA user_version = 4;");
 }
 
-constexpr std::string_view kSelectJob = R"sql(
+// Version 5 names jobs and sweeps and labels them, and erases them: their tables are built anew for
+// AUTOINCREMENT ids (SQLite cannot alter a key), with the foreign keys off (JobStore::open) and checked
+// before the commit.
+Status upgrade_from_version4(sqlite::Database& db) {
+  const std::string columns(kVersion4JobColumns);
+  PIPEFLOW_RETURN_IF_ERROR(db.execute(
+      sweeps_table("sweeps_v5") + "INSERT INTO sweeps_v5 (id, spec_text, created_at) SELECT id, spec_text, created_at "
+      "FROM sweeps; DROP TABLE sweeps; ALTER TABLE sweeps_v5 RENAME TO sweeps;" + jobs_table("jobs_v5") +
+      "INSERT INTO jobs_v5 (" + columns + ") SELECT " + columns + " FROM jobs; DROP TABLE jobs; "
+      "ALTER TABLE jobs_v5 RENAME TO jobs;" + std::string(kJobIndexes) + std::string(kLabelTables) +
+      "PRAGMA user_version = 5;"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto violations, db.prepare("PRAGMA foreign_key_check"));
+  PIPEFLOW_ASSIGN_OR_RETURN(const bool any, violations.step());
+  if (any) return Status(StatusCode::internal, "the upgrade to schema version 5 broke a foreign key");
+  return Status();
+}
+
+// Labels travel out of SQLite as one text, each label "key US value", separated by RS; neither
+// character is allowed in a label.
+constexpr char kUnitSeparator = '\x1f';
+constexpr char kRecordSeparator = '\x1e';
+
+std::string labels_query(std::string_view table, std::string_view owner_column, std::string_view owner) {
+  return "(SELECT group_concat(key || char(31) || value, char(30)) FROM " + std::string(table) + " WHERE " +
+         std::string(owner_column) + " = " + std::string(owner) + ")";
+}
+
+Labels parse_labels(const std::optional<std::string>& text) {
+  Labels labels;
+  if (!text) return labels;
+  std::string_view rest = *text;
+  for (;;) {
+    const std::string_view label = rest.substr(0, rest.find(kRecordSeparator));
+    const auto separator = label.find(kUnitSeparator);
+    if (separator != std::string_view::npos)
+      labels.emplace_back(std::string(label.substr(0, separator)), std::string(label.substr(separator + 1)));
+    if (label.size() == rest.size()) break;
+    rest.remove_prefix(label.size() + 1);
+  }
+  std::sort(labels.begin(), labels.end());
+  return labels;
+}
+
+// A filter's labels as SQL: one condition per label, on the labels of the row named by `owner`, bound by
+// bind_label_filter.
+std::string label_filter(const Labels& labels, std::string_view table, std::string_view owner_column,
+                         std::string_view owner) {
+  std::string sql;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::string n = std::to_string(i);
+    sql += " AND EXISTS (SELECT 1 FROM " + std::string(table) + " WHERE " + std::string(owner_column) + " = " +
+           std::string(owner) + " AND key = :key" + n + " AND value = :value" + n + ")";
+  }
+  return sql;
+}
+
+void bind_label_filter(Statement& query, const Labels& labels) {
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::string n = std::to_string(i);
+    query.bind(":key" + n, labels[i].first).bind(":value" + n, labels[i].second);
+  }
+}
+
+// Gives the job or sweep `owner` of `table` its labels.
+Status insert_labels(Statement& insert, std::int64_t owner, const Labels& labels) {
+  for (const auto& [key, value] : labels) {
+    insert.reset();
+    PIPEFLOW_RETURN_IF_ERROR(insert.bind(":owner", owner).bind(":key", key).bind(":value", value).run());
+  }
+  return Status();
+}
+
+const std::string kSelectJob = R"sql(
 SELECT j.id, j.sweep_id, j.state, j.scene_text, j.scene_hash, j.failed_attempts, j.failure_reason,
        j.result_path, j.summary_json, j.result_of, a.worker_id,
        CASE WHEN a.outcome IS NULL THEN a.lease_expires_at END, j.created_at, j.updated_at,
        j.sweep_point, j.point_values, a.started_at, j.resolved_text, j.code_version, j.checkpoint_path,
-       j.checkpoint_step, j.checkpoint_time, j.releases, j.lost_workers
+       j.checkpoint_step, j.checkpoint_time, j.releases, j.lost_workers, j.name, )sql" +
+                               labels_query("job_labels", "job_id", "j.id") + R"sql(
 FROM jobs j LEFT JOIN attempts a ON a.id = j.latest_attempt
 )sql";
 
@@ -236,6 +348,8 @@ Result<Job> read_job(const Statement& row) {
   job.checkpoint_time = row.column<std::optional<double>>(21).value_or(0);
   job.releases = row.column<int>(22);
   job.lost_workers = row.column<int>(23);
+  job.name = row.column<std::optional<std::string>>(24);
+  job.labels = parse_labels(row.column<std::optional<std::string>>(25));
   return job;
 }
 
@@ -255,10 +369,12 @@ class JobInserter {
         ORDER BY id LIMIT 1)sql"));
     PIPEFLOW_ASSIGN_OR_RETURN(auto insert, db.prepare(R"sql(
         INSERT INTO jobs (sweep_id, sweep_point, point_values, state, scene_text, resolved_text, code_version,
-                          scene_hash, result_path, summary_json, result_of, created_at, updated_at)
+                          scene_hash, result_path, summary_json, result_of, created_at, updated_at, name)
         VALUES (:sweep, :point, :values, :state, :text, :resolved, :code, :hash, :result_path, :summary_json,
-                :result_of, :now, :now))sql"));
-    return JobInserter(db, std::move(find), std::move(insert));
+                :result_of, :now, :now, :name))sql"));
+    PIPEFLOW_ASSIGN_OR_RETURN(auto label, db.prepare(
+        "INSERT INTO job_labels (job_id, key, value) VALUES (:owner, :key, :value)"));
+    return JobInserter(db, std::move(find), std::move(insert), std::move(label));
   }
 
   Result<std::optional<StoredResult>> find_result(std::uint64_t scene_hash) {
@@ -271,7 +387,7 @@ class JobInserter {
 
   // A queued job, or with a stored result a succeeded one that refers to it.
   Result<JobId> insert(const SceneToRun& scene, std::optional<SweepId> sweep, const std::optional<StoredResult>& stored,
-                       Timestamp now) {
+                       Timestamp now, const Naming& naming) {
     if (scene.resolved_text.empty()) return invalid_argument("the resolved scene is empty");
     if (scene.code_version.empty()) return invalid_argument("the code version is empty");
     insert_.reset();
@@ -283,22 +399,26 @@ class JobInserter {
         .bind(":resolved", scene.resolved_text)
         .bind(":code", scene.code_version)
         .bind(":hash", scene.hash)
-        .bind(":now", millis(now));
+        .bind(":now", millis(now))
+        .bind(":name", naming.name);
     if (stored) {
       insert_.bind(":result_path", stored->result_path)
           .bind(":summary_json", stored->summary_json)
           .bind(":result_of", stored->job.value);
     }
     PIPEFLOW_RETURN_IF_ERROR(insert_.run());
-    return JobId{db_->last_insert_rowid()};
+    const JobId job{db_->last_insert_rowid()};
+    PIPEFLOW_RETURN_IF_ERROR(insert_labels(label_, job.value, naming.labels));
+    return job;
   }
 
  private:
-  JobInserter(sqlite::Database& db, Statement find, Statement insert)
-      : db_(&db), find_(std::move(find)), insert_(std::move(insert)) {}
+  JobInserter(sqlite::Database& db, Statement find, Statement insert, Statement label)
+      : db_(&db), find_(std::move(find)), insert_(std::move(insert)), label_(std::move(label)) {}
   sqlite::Database* db_;
   Statement find_;
   Statement insert_;
+  Statement label_;
 };
 
 // An attempt of a job, found by its token.
@@ -367,6 +487,62 @@ Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::
   PIPEFLOW_RETURN_IF_ERROR(
       retry.bind(":now", millis(now)).bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep)).run());
   return db.changes();
+}
+
+// erase(): removes one job or every job of one sweep, selected as cancel_selected() selects them, with
+// their attempts, labels and request ids; returns them with the files that no remaining job names.
+Result<Erased> erase_selected(sqlite::Database& db, std::optional<JobId> job, std::optional<SweepId> sweep, bool force,
+                              Timestamp now) {
+  const std::string selected = "SELECT id FROM jobs WHERE id = :job OR sweep_id = :sweep";
+  const auto prepare = [&](const std::string& sql) -> Result<Statement> {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto statement, db.prepare(sql));
+    statement.bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep));
+    return statement;
+  };
+  PIPEFLOW_ASSIGN_OR_RETURN(auto unfinished,
+                            prepare("SELECT count(*) FROM jobs WHERE id IN (" + selected +
+                                    ") AND state IN ('queued', 'running')"));
+  PIPEFLOW_RETURN_IF_ERROR(unfinished.step());
+  if (const auto count = unfinished.column<std::int64_t>(0); count > 0) {
+    if (!force) {
+      const std::string what = job ? job_name(*job) + " is queued or running"
+                                   : sweep_name(*sweep) + " has " + std::to_string(count) + " queued or running jobs";
+      return failed_precondition(what + ": cancel it first, or force the removal, which cancels it");
+    }
+    PIPEFLOW_RETURN_IF_ERROR(cancel_selected(db, job, sweep, now));
+  }
+
+  Erased erased;
+  std::vector<std::string> results;
+  PIPEFLOW_ASSIGN_OR_RETURN(auto files, prepare("SELECT id, result_path, checkpoint_path FROM jobs WHERE id IN (" +
+                                                selected + ") ORDER BY id"));
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, files.step());
+    if (!has_row) break;
+    erased.jobs.push_back(JobId{files.column<std::int64_t>(0)});
+    if (auto result = files.column<std::optional<std::string>>(1)) results.push_back(std::move(*result));
+    if (auto checkpoint = files.column<std::optional<std::string>>(2)) erased.files.push_back(std::move(*checkpoint));
+  }
+  // Jobs and attempts name each other: the jobs let go of their attempts before the attempts go.
+  for (const std::string& sql : {"UPDATE jobs SET result_of = NULL WHERE result_of IN (" + selected + ")",
+                                 "UPDATE jobs SET latest_attempt = NULL WHERE id IN (" + selected + ")",
+                                 "DELETE FROM attempts WHERE job_id IN (" + selected + ")",
+                                 "DELETE FROM job_labels WHERE job_id IN (" + selected + ")",
+                                 "DELETE FROM submit_requests WHERE job_id IN (" + selected + ")",
+                                 "DELETE FROM jobs WHERE id IN (" + selected + ")"}) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto statement, prepare(sql));
+    PIPEFLOW_RETURN_IF_ERROR(statement.run());
+  }
+  // A result file goes with the last job that names it (reused results are named by several).
+  std::sort(results.begin(), results.end());
+  results.erase(std::unique(results.begin(), results.end()), results.end());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto still_named, db.prepare("SELECT 1 FROM jobs WHERE result_path = :path LIMIT 1"));
+  for (std::string& result : results) {
+    still_named.reset();
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool named, still_named.bind(":path", result).step());
+    if (!named) erased.files.push_back(std::move(result));
+  }
+  return erased;
 }
 
 // The text of every row of a query of one column.
@@ -455,16 +631,14 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
     if (tables.column<int>(0) != 0) {
       return failed_precondition(path.string() + " is not a pipeflow database: it has tables but no schema version");
     }
-    PIPEFLOW_RETURN_IF_ERROR(db.execute(kTables + attempts_table("attempts") + kIndexes));
-  } else if (version == 1 && options.upgrade_version1) {
-    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
-    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
-    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
-  } else if (version == 2) {
-    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
-    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
-  } else if (version == 3) {
-    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
+    PIPEFLOW_RETURN_IF_ERROR(db.execute(sweeps_table("sweeps") + jobs_table("jobs") + std::string(kSubmitRequestsTable) +
+                                        attempts_table("attempts") + std::string(kLabelTables) +
+                                        std::string(kJobIndexes) + std::string(kIndexes)));
+  } else if (version >= 1 && version < kSchemaVersion && (version > 1 || options.upgrade_version1)) {
+    if (version == 1) PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
+    if (version <= 2) PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
+    if (version <= 3) PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version3(db));
+    PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version4(db));
   } else if (version != kSchemaVersion) {
     return failed_precondition(path.string() + " has schema version " + std::to_string(version) +
                                "; this build reads version " + std::to_string(kSchemaVersion) +
@@ -476,7 +650,7 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
 }
 
 Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now,
-                                   std::string_view request_id) {
+                                   std::string_view request_id, const Naming& naming) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
   if (!request_id.empty()) {
     PIPEFLOW_ASSIGN_OR_RETURN(const auto earlier, find_request(db_, request_id, now));
@@ -496,7 +670,7 @@ Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepI
   if (stored) {
     id = stored->job;
   } else {
-    PIPEFLOW_ASSIGN_OR_RETURN(id, inserter.insert(scene, sweep, std::nullopt, now));
+    PIPEFLOW_ASSIGN_OR_RETURN(id, inserter.insert(scene, sweep, std::nullopt, now, naming));
   }
   if (!request_id.empty()) {
     PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, {.job = id, .reused = stored.has_value()}, now));
@@ -507,7 +681,7 @@ Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepI
 }
 
 Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force,
-                                     Timestamp now, std::string_view request_id) {
+                                     Timestamp now, std::string_view request_id, const Naming& naming) {
   if (scenes.empty()) return invalid_argument("a sweep needs at least one scene");
   PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
   if (!request_id.empty()) {
@@ -515,17 +689,30 @@ Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const
     if (earlier && earlier->sweep) return get(*earlier->sweep);
     if (earlier) return invalid_argument("request_id " + std::string(request_id) + " was that of a job");
   }
+  if (naming.name) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto same_name, db_.prepare("SELECT id FROM sweeps WHERE name = :name"));
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool taken, same_name.bind(":name", *naming.name).step());
+    if (taken) {
+      return failed_precondition("the name " + *naming.name + " is that of " +
+                                 sweep_name(SweepId{same_name.column<std::int64_t>(0)}) +
+                                 ": a sweep's name is unique");
+    }
+  }
   PIPEFLOW_ASSIGN_OR_RETURN(auto insert_sweep,
-                            db_.prepare("INSERT INTO sweeps (spec_text, created_at) VALUES (:spec, :now)"));
-  PIPEFLOW_RETURN_IF_ERROR(insert_sweep.bind(":spec", spec_text).bind(":now", millis(now)).run());
+                            db_.prepare("INSERT INTO sweeps (spec_text, created_at, name) VALUES (:spec, :now, :name)"));
+  PIPEFLOW_RETURN_IF_ERROR(insert_sweep.bind(":spec", spec_text).bind(":now", millis(now)).bind(":name", naming.name).run());
   const SweepId sweep{db_.last_insert_rowid()};
+  PIPEFLOW_ASSIGN_OR_RETURN(auto insert_label, db_.prepare(
+      "INSERT INTO sweep_labels (sweep_id, key, value) VALUES (:owner, :key, :value)"));
+  PIPEFLOW_RETURN_IF_ERROR(insert_labels(insert_label, sweep.value, naming.labels));
   PIPEFLOW_ASSIGN_OR_RETURN(auto inserter, JobInserter::prepare(db_));
+  const Naming job_naming{.labels = naming.labels};
   for (const SceneToRun& scene : scenes) {
     std::optional<StoredResult> stored;
     if (!force) {
       PIPEFLOW_ASSIGN_OR_RETURN(stored, inserter.find_result(scene.hash));
     }
-    PIPEFLOW_RETURN_IF_ERROR(inserter.insert(scene, sweep, stored, now));
+    PIPEFLOW_RETURN_IF_ERROR(inserter.insert(scene, sweep, stored, now, job_naming));
   }
   if (!request_id.empty()) PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, {.sweep = sweep}, now));
   PIPEFLOW_ASSIGN_OR_RETURN(auto created, get(sweep));
@@ -787,10 +974,16 @@ Result<Job> JobStore::get(JobId job) {
 }
 
 Result<Sweep> JobStore::get(SweepId sweep) {
-  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT spec_text, created_at FROM sweeps WHERE id = :sweep"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT spec_text, created_at, name, " +
+                                                     labels_query("sweep_labels", "sweep_id", "id") +
+                                                     " FROM sweeps WHERE id = :sweep"));
   PIPEFLOW_ASSIGN_OR_RETURN(const bool found, query.bind(":sweep", sweep.value).step());
   if (!found) return Status(StatusCode::not_found, "no " + sweep_name(sweep));
-  Sweep result{sweep, query.column<std::string>(0), timestamp(query.column<std::int64_t>(1))};
+  Sweep result{.id = sweep,
+               .spec_text = query.column<std::string>(0),
+               .created_at = timestamp(query.column<std::int64_t>(1)),
+               .name = query.column<std::optional<std::string>>(2),
+               .labels = parse_labels(query.column<std::optional<std::string>>(3))};
 
   PIPEFLOW_ASSIGN_OR_RETURN(auto counts,
                             db_.prepare("SELECT state, count(*) FROM jobs WHERE sweep_id = :sweep GROUP BY state"));
@@ -808,11 +1001,14 @@ Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
   if (filter.limit < 0 || filter.offset < 0) return invalid_argument("limit and offset must not be negative");
   PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare(std::string(kSelectJob) + R"sql(
       WHERE (:sweep IS NULL OR j.sweep_id = :sweep) AND (:state IS NULL OR j.state = :state)
-      ORDER BY j.id LIMIT :limit OFFSET :offset)sql"));
+            AND (:name IS NULL OR j.name = :name))sql" + label_filter(filter.labels, "job_labels", "job_id", "j.id") +
+                                                     " ORDER BY j.id LIMIT :limit OFFSET :offset"));
   query.bind(":sweep", id_or_null(filter.sweep))
       .bind(":state", filter.state ? std::optional(to_string(*filter.state)) : std::nullopt)
+      .bind(":name", filter.name)
       .bind(":limit", filter.limit)
       .bind(":offset", filter.offset);
+  bind_label_filter(query, filter.labels);
   std::vector<Job> jobs;
   for (;;) {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
@@ -820,6 +1016,52 @@ Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
     PIPEFLOW_ASSIGN_OR_RETURN(auto job, read_job(query));
     jobs.push_back(std::move(job));
   }
+}
+
+Result<std::vector<Sweep>> JobStore::list_sweeps(const SweepFilter& filter) {
+  if (filter.limit < 0 || filter.offset < 0) return invalid_argument("limit and offset must not be negative");
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT s.id FROM sweeps s WHERE (:name IS NULL OR s.name = :name)" +
+                                                     label_filter(filter.labels, "sweep_labels", "sweep_id", "s.id") +
+                                                     " ORDER BY s.id LIMIT :limit OFFSET :offset"));
+  query.bind(":name", filter.name).bind(":limit", filter.limit).bind(":offset", filter.offset);
+  bind_label_filter(query, filter.labels);
+  std::vector<SweepId> ids;
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
+    if (!has_row) break;
+    ids.push_back(SweepId{query.column<std::int64_t>(0)});
+  }
+  std::vector<Sweep> sweeps;
+  for (const SweepId id : ids) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto sweep, get(id));
+    sweeps.push_back(std::move(sweep));
+  }
+  return sweeps;
+}
+
+Result<Erased> JobStore::erase(JobId job, bool force, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_ASSIGN_OR_RETURN(const Job found, get(job));
+  if (found.sweep) {
+    return failed_precondition(job_name(job) + " is point " + std::to_string(found.sweep_point) + " of " +
+                               sweep_name(*found.sweep) + ": it goes only with its sweep");
+  }
+  PIPEFLOW_ASSIGN_OR_RETURN(auto erased, erase_selected(db_, job, std::nullopt, force, now));
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return erased;
+}
+
+Result<Erased> JobStore::erase(SweepId sweep, bool force, Timestamp now) {
+  PIPEFLOW_ASSIGN_OR_RETURN(auto transaction, Transaction::begin_immediate(db_));
+  PIPEFLOW_RETURN_IF_ERROR(get(sweep));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto erased, erase_selected(db_, std::nullopt, sweep, force, now));
+  for (const char* sql : {"DELETE FROM sweep_labels WHERE sweep_id = :sweep",
+                          "DELETE FROM submit_requests WHERE sweep_id = :sweep", "DELETE FROM sweeps WHERE id = :sweep"}) {
+    PIPEFLOW_ASSIGN_OR_RETURN(auto remove, db_.prepare(sql));
+    PIPEFLOW_RETURN_IF_ERROR(remove.bind(":sweep", sweep.value).run());
+  }
+  PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
+  return erased;
 }
 
 Result<std::vector<CodeBacklog>> JobStore::backlog_by_code() {

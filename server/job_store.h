@@ -55,6 +55,16 @@ std::string to_string(SweepId sweep);
 std::optional<JobId> parse_job_id(std::string_view text);
 std::optional<SweepId> parse_sweep_id(std::string_view text);
 
+// Labels, key and value, ordered by key with each key once. Keys and values hold no control characters
+// (the store keeps them apart by two).
+using Labels = std::vector<std::pair<std::string, std::string>>;
+
+// What a client calls a job or a sweep: a name (a sweep's is unique among the sweeps) and labels.
+struct Naming {
+  std::optional<std::string> name{};
+  Labels labels{};
+};
+
 // A scene to run: as submitted and as resolved at submission (what a worker runs), the code identity it
 // is submitted under, and the canonical hash of the resolved scene and that identity, which identifies
 // runs that would give the same result.
@@ -91,6 +101,8 @@ struct Job {
   double checkpoint_time = 0;  // s of simulated time
   int releases = 0;            // attempts handed back by their workers (release())
   int lost_workers = 0;        // attempts whose lease lapsed (requeue_expired())
+  std::optional<std::string> name;
+  Labels labels;               // its own, or its sweep's
   Timestamp created_at;
   Timestamp updated_at;
 };
@@ -99,6 +111,8 @@ struct Sweep {
   SweepId id;
   std::string spec_text;  // the sweep file as submitted
   Timestamp created_at;
+  std::optional<std::string> name;
+  Labels labels;
   std::array<std::int64_t, kJobStateCount> job_counts{};  // indexed by JobState
 
   std::int64_t jobs_in(JobState state) const { return job_counts[static_cast<int>(state)]; }
@@ -142,13 +156,29 @@ struct CodeBacklog {
 struct JobFilter {
   std::optional<SweepId> sweep = std::nullopt;   // empty: jobs of any sweep or of none
   std::optional<JobState> state = std::nullopt;  // all states
+  std::optional<std::string> name = std::nullopt;  // any name, or none
+  Labels labels = {};  // jobs with every one of these
   std::int64_t limit = 100;
   std::int64_t offset = 0;
 };
 
+struct SweepFilter {
+  std::optional<std::string> name = std::nullopt;
+  Labels labels = {};
+  std::int64_t limit = 100;
+  std::int64_t offset = 0;
+};
+
+// What erase() removed: the jobs, and the files that no job names any more (paths under the data
+// directory), which the caller removes once erase() has returned.
+struct Erased {
+  std::vector<JobId> jobs;
+  std::vector<std::string> files;
+};
+
 class JobStore {
  public:
-  inline static constexpr int kSchemaVersion = 4;
+  inline static constexpr int kSchemaVersion = 5;
   // The code version of every job that schema versions 1 and 2 stored (they kept none): all were
   // submitted under pipeflow 0.1.0, the release before code identities, whose version their hash covers.
   inline static constexpr std::string_view kLegacyCodeVersion = "0.1.0";
@@ -175,22 +205,24 @@ class JobStore {
     Upgrade upgrade_version1{};
   };
 
-  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1, 2 or
-  // 3 in one transaction (1 to 2 to 3 to 4). A database of another schema version, or one that is not a
+  // Opens the database, creating the schema in an empty one and upgrading one of schema version 1 to 4
+  // in one transaction (1 to 2 to 3 to 4 to 5). A database of another schema version, or one that is not a
   // pipeflow database, is refused (FAILED_PRECONDITION).
   static Result<JobStore> open(const std::filesystem::path& path, const Options& options);
 
   // Queues a scene, alone or into an existing sweep. Unless force, a scene whose hash has already
   // succeeded is not queued again: that job is returned, with reused set. A request_id (the client's,
   // the same for its retries) seen within the last 24 hours returns what its first submission returned.
+  // A new job gets `naming`; a reused one keeps its own.
   Result<Submitted> submit(const SceneToRun& scene, std::optional<SweepId> sweep, bool force, Timestamp now,
-                           std::string_view request_id = {});
+                           std::string_view request_id = {}, const Naming& naming = {});
   // Creates a sweep with one job per scene, in one transaction. Unless force, a scene whose hash
   // has already succeeded becomes a job that is succeeded from the start, with that job's result
   // (result_of), so that the sweep still lists every point.
-  // A request_id seen before returns that sweep, as for submit().
+  // A request_id seen before returns that sweep, as for submit(). The sweep gets `naming`, and each of
+  // its jobs the labels; FAILED_PRECONDITION when another sweep has the name.
   Result<Sweep> create_sweep(std::string_view spec_text, std::span<const SceneToRun> scenes, bool force, Timestamp now,
-                             std::string_view request_id = {});
+                             std::string_view request_id = {}, const Naming& naming = {});
 
   // The oldest queued job (by submission) of code_version, the worker's code identity, now running for
   // worker_id under a lease of lease_duration; empty when no job of that code is queued. Jobs of lost
@@ -247,10 +279,21 @@ class JobStore {
   // Retries every failed and cancelled job of the sweep; FAILED_PRECONDITION when there is none.
   Result<Sweep> retry(SweepId sweep, Timestamp now);
 
+  // Removes a job that is not part of a sweep, or a sweep with all its jobs, in one transaction:
+  // their rows, attempts, labels and remembered request ids. With force its queued and running jobs are
+  // cancelled first (their workers' next call finds no job and gives up); without, they are refused
+  // (FAILED_PRECONDITION). A job that reused a removed job's result keeps the file but no longer names it
+  // in result_of. The files come back for the caller to remove after the commit: a crash between leaves
+  // files that no row names, which the server's start removes, never a row naming a missing file.
+  Result<Erased> erase(JobId job, bool force, Timestamp now);
+  Result<Erased> erase(SweepId sweep, bool force, Timestamp now);
+
   Result<Job> get(JobId job);
   Result<Sweep> get(SweepId sweep);
   // At most limit jobs, skipping offset, in submission (id) order.
   Result<std::vector<Job>> list(const JobFilter& filter);
+  // At most limit sweeps, skipping offset, in id order, with their job counts.
+  Result<std::vector<Sweep>> list_sweeps(const SweepFilter& filter);
   // The queued and running jobs of each code identity that has any, ordered by code_version.
   Result<std::vector<CodeBacklog>> backlog_by_code();
 

@@ -548,6 +548,130 @@ TEST_P(JobStoreTest, ListFiltersBySweepAndState) {
   EXPECT_TRUE(value_of(store().list({.state = JobState::failed})).empty());
 }
 
+TEST_P(JobStoreTest, NamesAndLabelsAreKeptAndFilterJobsAndSweeps) {
+  const Labels flow{{"campaign", "helix"}, {"owner", "ana"}};
+  const Naming smoke{.name = "smoke", .labels = {{"owner", "ana"}}};
+  const JobId named = value_of(store().submit(scene(1), std::nullopt, false, kStart, {}, smoke)).job.id;
+  const JobId unnamed = submit(2);
+  const Sweep sweep = value_of(store().create_sweep("spec", std::vector{scene(3), scene(4)}, false, kStart, "request-1",
+                                                    {.name = "helix-study", .labels = flow}));
+  EXPECT_EQ(sweep.name, "helix-study");
+  EXPECT_EQ(sweep.labels, flow);
+
+  const Job stored = job(named);
+  EXPECT_EQ(stored.name, "smoke");
+  EXPECT_EQ(stored.labels, smoke.labels);
+  EXPECT_FALSE(job(unnamed).name);
+  EXPECT_TRUE(job(unnamed).labels.empty());
+  // A sweep's jobs carry its labels (by key), not its name.
+  const auto sweep_jobs = value_of(store().list({.sweep = sweep.id}));
+  ASSERT_EQ(sweep_jobs.size(), 2u);
+  for (const Job& j : sweep_jobs) {
+    EXPECT_EQ(j.labels, flow);
+    EXPECT_FALSE(j.name);
+  }
+
+  const auto ids = [](const std::vector<Job>& jobs) {
+    std::vector<JobId> result;
+    for (const Job& j : jobs) result.push_back(j.id);
+    return result;
+  };
+  EXPECT_EQ(ids(value_of(store().list({.name = "smoke"}))), std::vector{named});
+  EXPECT_TRUE(value_of(store().list({.name = "helix-study"})).empty()) << "a sweep's name is not its jobs'";
+  EXPECT_EQ(value_of(store().list({.labels = {{"owner", "ana"}}})).size(), 3u);
+  EXPECT_EQ(ids(value_of(store().list({.labels = flow}))), ids(sweep_jobs)) << "every label must match";
+  EXPECT_TRUE(value_of(store().list({.labels = {{"owner", "bob"}}})).empty());
+  EXPECT_TRUE(value_of(store().list({.name = "smoke", .labels = {{"campaign", "helix"}}})).empty());
+
+  const Sweep other = value_of(store().create_sweep("spec", std::vector{scene(5)}, false, kStart, {},
+                                                    {.labels = {{"owner", "bob"}}}));
+  EXPECT_EQ(value_of(store().list_sweeps({})).size(), 2u);
+  const auto by_name = value_of(store().list_sweeps({.name = "helix-study"}));
+  ASSERT_EQ(by_name.size(), 1u);
+  EXPECT_EQ(by_name[0].id, sweep.id);
+  EXPECT_EQ(by_name[0].jobs_in(JobState::queued), 2);
+  const auto by_label = value_of(store().list_sweeps({.labels = {{"owner", "bob"}}}));
+  ASSERT_EQ(by_label.size(), 1u);
+  EXPECT_EQ(by_label[0].id, other.id);
+  EXPECT_FALSE(by_label[0].name);
+
+  // A sweep's name is unique; a repeated request is still answered with its sweep.
+  const Status taken = store().create_sweep("spec", std::vector{scene(6)}, false, kStart, {}, {.name = "helix-study"}).status();
+  expect_code(taken, StatusCode::failed_precondition);
+  EXPECT_NE(taken.message().find(to_string(sweep.id)), std::string::npos) << taken.message();
+  EXPECT_EQ(value_of(store().create_sweep("spec", std::vector{scene(3)}, false, kStart, "request-1",
+                                          {.name = "helix-study"})).id,
+            sweep.id);
+  // A job's name need not be unique.
+  EXPECT_NE(value_of(store().submit(scene(7), std::nullopt, false, kStart, {}, smoke)).job.id, named);
+}
+
+TEST_P(JobStoreTest, EraseRemovesAJobAndReturnsItsFiles) {
+  const JobId done = run_to_success(1);
+  const Erased erased = value_of(store().erase(done, false, kStart + 2s));
+  EXPECT_EQ(erased.jobs, std::vector{done});
+  EXPECT_EQ(erased.files, std::vector<std::string>{"results/1.h5"});
+  expect_code(store().get(done).status(), StatusCode::not_found);
+  expect_code(store().erase(done, false, kStart + 3s).status(), StatusCode::not_found);
+  EXPECT_TRUE(value_of(store().result_paths()).empty());
+  // Its scene is no stored result any more: submitted again, it is queued.
+  EXPECT_FALSE(value_of(store().submit(scene(1), std::nullopt, false, kStart + 4s)).reused);
+}
+
+TEST_P(JobStoreTest, EraseRefusesUnfinishedJobsUnlessForcedAndJobsOfASweep) {
+  const JobId queued = submit(1);
+  const Status refused = store().erase(queued, false, kStart).status();
+  expect_code(refused, StatusCode::failed_precondition);
+  EXPECT_NE(refused.message().find("queued or running"), std::string::npos) << refused.message();
+  EXPECT_EQ(job(queued).state, JobState::queued) << "a refused erase changes nothing";
+  EXPECT_EQ(value_of(store().erase(queued, true, kStart)).jobs, std::vector{queued});
+  EXPECT_FALSE(value_of(store().claim("worker-a", kCode, kLease, kStart))) << "nothing is left to claim";
+
+  // A running job with a checkpoint: forced, its checkpoint goes too, and its worker's next call finds no job.
+  const JobId running = submit(2);
+  const Claim claimed = claim();
+  value_of(store().record_checkpoint(running, claimed.token, "checkpoints/2.ckpt", 10, 0.1, kStart + 1s));
+  expect_code(store().erase(running, false, kStart + 2s).status(), StatusCode::failed_precondition);
+  EXPECT_EQ(value_of(store().erase(running, true, kStart + 2s)).files, std::vector<std::string>{"checkpoints/2.ckpt"});
+  expect_code(store().heartbeat(running, claimed.token, kStart + 3s).status(), StatusCode::not_found);
+  EXPECT_TRUE(value_of(store().checkpoint_paths()).empty());
+
+  const Sweep sweep = value_of(store().create_sweep("spec", std::vector{scene(3)}, false, kStart));
+  const JobId point = value_of(store().list({.sweep = sweep.id}))[0].id;
+  value_of(store().cancel(point, kStart));
+  const Status of_sweep = store().erase(point, true, kStart).status();
+  expect_code(of_sweep, StatusCode::failed_precondition);
+  EXPECT_NE(of_sweep.message().find("only with its sweep"), std::string::npos) << of_sweep.message();
+}
+
+TEST_P(JobStoreTest, EraseKeepsAResultFileThatAnotherJobStillNames) {
+  const JobId original = run_to_success(1);
+  const Sweep sweep = value_of(store().create_sweep("spec", std::vector{scene(1), scene(2)}, false, kStart + 2s,
+                                                    "request-1", {.name = "study", .labels = {{"k", "v"}}}));
+  const auto points = value_of(store().list({.sweep = sweep.id}));
+  ASSERT_EQ(points[0].result_of, original);
+
+  // The original goes; the sweep's job that reused it keeps the file, naming no job as its origin.
+  EXPECT_TRUE(value_of(store().erase(original, false, kStart + 3s)).files.empty());
+  const Job reuser = job(points[0].id);
+  EXPECT_EQ(reuser.result_path, "results/1.h5");
+  EXPECT_FALSE(reuser.result_of);
+
+  // The sweep goes with its jobs (the queued one forced), the file, its name and its request id.
+  expect_code(store().erase(sweep.id, false, kStart + 4s).status(), StatusCode::failed_precondition);
+  const Erased erased = value_of(store().erase(sweep.id, true, kStart + 4s));
+  EXPECT_EQ(erased.jobs, (std::vector{points[0].id, points[1].id}));
+  EXPECT_EQ(erased.files, std::vector<std::string>{"results/1.h5"});
+  expect_code(store().get(sweep.id).status(), StatusCode::not_found);
+  EXPECT_TRUE(value_of(store().list({})).empty());
+  EXPECT_TRUE(value_of(store().list_sweeps({})).empty());
+  EXPECT_TRUE(value_of(store().list({.labels = {{"k", "v"}}})).empty());
+  const Sweep again = value_of(store().create_sweep("spec", std::vector{scene(2)}, false, kStart + 5s, "request-1",
+                                                    {.name = "study"}));
+  EXPECT_NE(again.id, sweep.id) << "the name and the request id are free again";
+  expect_code(store().erase(SweepId{999}, true, kStart).status(), StatusCode::not_found);
+}
+
 TEST_P(JobStoreTest, MalformedRequestsAreRefused) {
   submit(1);
   expect_code(store().claim("", kCode, kLease, kStart).status(), StatusCode::invalid_argument);
@@ -617,11 +741,11 @@ TEST_F(JobStoreFileTest, ANewerSchemaVersionIsRefused) {
   open_store();
   {
     auto db = value_of(sqlite::Database::open(path_, {}));
-    ASSERT_TRUE(db.execute("PRAGMA user_version = 5").ok());
+    ASSERT_TRUE(db.execute("PRAGMA user_version = 6").ok());
   }
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
-  EXPECT_NE(refused.message().find("schema version 5"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("schema version 6"), std::string::npos) << refused.message();
   EXPECT_NE(refused.message().find("newer"), std::string::npos) << refused.message();
 }
 
@@ -797,6 +921,88 @@ TEST_F(JobStoreFileTest, AnUpgradeThatFailsLeavesVersion1Untouched) {
   expect_code(refused, StatusCode::failed_precondition);
   EXPECT_NE(refused.message().find("job j1"), std::string::npos) << refused.message();
   EXPECT_EQ(schema_version(path_), 1);
+}
+
+// The tables as schema version 4 kept them, with a sweep of one succeeded job, a job running under an
+// attempt, and a remembered request id.
+constexpr const char* kVersion4Database = R"sql(
+CREATE TABLE sweeps (id INTEGER PRIMARY KEY, spec_text TEXT NOT NULL, created_at INTEGER NOT NULL);
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY, sweep_id INTEGER REFERENCES sweeps(id), sweep_point INTEGER NOT NULL DEFAULT 0,
+  point_values BLOB NOT NULL DEFAULT x'',
+  state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  scene_text TEXT NOT NULL, resolved_text TEXT NOT NULL, code_version TEXT NOT NULL, scene_hash INTEGER NOT NULL,
+  failed_attempts INTEGER NOT NULL DEFAULT 0, failure_reason TEXT, result_path TEXT, summary_json TEXT,
+  result_of INTEGER REFERENCES jobs(id), latest_attempt INTEGER REFERENCES attempts(id),
+  created_at INTEGER NOT NULL, updated_at INTEGER NOT NULL, checkpoint_path TEXT, checkpoint_step INTEGER,
+  checkpoint_time REAL, releases INTEGER NOT NULL DEFAULT 0, lost_workers INTEGER NOT NULL DEFAULT 0);
+CREATE TABLE submit_requests (
+  request_id TEXT PRIMARY KEY, job_id INTEGER REFERENCES jobs(id), sweep_id INTEGER REFERENCES sweeps(id),
+  reused INTEGER NOT NULL, created_at INTEGER NOT NULL);
+CREATE TABLE attempts (
+  id INTEGER PRIMARY KEY, job_id INTEGER NOT NULL REFERENCES jobs(id), token TEXT NOT NULL UNIQUE,
+  worker_id TEXT NOT NULL, lease_ms INTEGER NOT NULL, started_at INTEGER NOT NULL,
+  lease_expires_at INTEGER NOT NULL, ended_at INTEGER,
+  outcome TEXT CHECK (outcome IN ('succeeded', 'failed', 'lost', 'cancelled', 'released')), failure_reason TEXT);
+CREATE INDEX jobs_queued ON jobs(code_version, id) WHERE state = 'queued';
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+CREATE INDEX jobs_succeeded_by_hash ON jobs(scene_hash) WHERE state = 'succeeded';
+CREATE INDEX jobs_with_checkpoint ON jobs(id) WHERE checkpoint_path IS NOT NULL;
+CREATE INDEX attempts_running_by_lease ON attempts(lease_expires_at) WHERE outcome IS NULL;
+INSERT INTO sweeps VALUES (1, 'spec', 1800000000000);
+INSERT INTO jobs (id, sweep_id, state, scene_text, resolved_text, code_version, scene_hash, result_path,
+                  summary_json, created_at, updated_at)
+  VALUES (1, 1, 'succeeded', 'seed: 1', 'seed: 1 resolved', 'code-a', 1001, 'results/1.h5', '{}', 1800000000000,
+          1800000001000);
+INSERT INTO jobs (id, state, scene_text, resolved_text, code_version, scene_hash, checkpoint_path,
+                  checkpoint_step, checkpoint_time, created_at, updated_at)
+  VALUES (2, 'running', 'seed: 2', 'seed: 2 resolved', 'code-a', 1002, 'checkpoints/2.ckpt', 10, 0.1,
+          1800000000000, 1800000000000);
+INSERT INTO attempts (id, job_id, token, worker_id, lease_ms, started_at, lease_expires_at)
+  VALUES (1, 2, 'token-2', 'worker-a', 30000, 1800000000000, 1800000030000);
+UPDATE jobs SET latest_attempt = 1 WHERE id = 2;
+INSERT INTO submit_requests VALUES ('request-1', 2, NULL, 0, 1800000000000);
+PRAGMA user_version = 4;
+)sql";
+
+TEST_F(JobStoreFileTest, AVersion4DatabaseIsUpgradedInPlaceToNamesAndLabels) {
+  {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    const Status created = db.execute(kVersion4Database);
+    ASSERT_TRUE(created.ok()) << created.message();
+  }
+  {
+    JobStore store = open_store();
+    const auto jobs = value_of(store.list({}));
+    ASSERT_EQ(jobs.size(), 2u);
+    for (const Job& old : jobs) {
+      EXPECT_FALSE(old.name);
+      EXPECT_TRUE(old.labels.empty());
+    }
+    const Sweep old_sweep = value_of(store.get(SweepId{1}));
+    EXPECT_FALSE(old_sweep.name);
+    EXPECT_EQ(old_sweep.jobs_in(JobState::succeeded), 1);
+    // The running attempt goes on; new jobs and sweeps take names and labels beside the old ones.
+    EXPECT_FALSE(value_of(store.heartbeat(JobId{2}, "token-2", kStart + 1s)).cancelled);
+    const Job named = value_of(store.submit(scene(3), std::nullopt, false, kStart, {}, {.name = "new", .labels = {{"k", "v"}}})).job;
+    EXPECT_EQ(value_of(store.list({.labels = {{"k", "v"}}})).size(), 1u);
+    EXPECT_EQ(named.name, "new");
+    value_of(store.create_sweep("spec", std::vector{scene(4)}, false, kStart, {}, {.name = "named-sweep"}));
+    EXPECT_EQ(value_of(store.list_sweeps({.name = "named-sweep"})).size(), 1u);
+    // The old rows erase with their files, attempts and request ids.
+    EXPECT_EQ(value_of(store.erase(JobId{2}, true, kStart + 2s)).files, std::vector<std::string>{"checkpoints/2.ckpt"});
+    EXPECT_EQ(value_of(store.erase(SweepId{1}, false, kStart + 2s)).files, std::vector<std::string>{"results/1.h5"});
+    // The rebuilt tables never give an erased id again, not even the newest one.
+    value_of(store.erase(named.id, true, kStart + 3s));
+    value_of(store.erase(SweepId{2}, true, kStart + 3s));
+    EXPECT_EQ(value_of(store.submit(scene(5), std::nullopt, false, kStart + 4s)).job.id, JobId{5});
+    EXPECT_EQ(value_of(store.create_sweep("spec", std::vector{scene(6)}, false, kStart + 4s)).id, SweepId{3});
+    expect_code(store.check_integrity(), StatusCode::ok);
+  }
+  auto db = value_of(sqlite::Database::open(path_, {}));
+  auto violations = value_of(db.prepare("PRAGMA foreign_key_check"));
+  EXPECT_FALSE(value_of(violations.step())) << "no foreign key dangles after the erases";
+  EXPECT_EQ(schema_version(path_), JobStore::kSchemaVersion);
 }
 
 TEST_F(JobStoreFileTest, ADatabaseOfSomethingElseIsRefused) {

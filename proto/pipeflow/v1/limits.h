@@ -15,6 +15,9 @@ inline constexpr std::size_t kReleaseReasonBytes = 1000;  // ReleaseRequest.reas
 inline constexpr std::size_t kRequestIdBytes = 128;     // SubmitRequest and SubmitSweepRequest.request_id
 inline constexpr std::size_t kAxisPathBytes = 256;      // SweepAxis.path
 inline constexpr std::size_t kAxisTextValueBytes = 4 << 10;  // each of SweepAxis.text_values
+inline constexpr std::size_t kNameBytes = 64;           // a job's or a sweep's name, a label's key
+inline constexpr std::size_t kLabelValueBytes = 256;    // Label.value
+inline constexpr std::size_t kMaxLabels = 32;           // labels on one job or sweep, or in one filter
 inline constexpr std::uint64_t kDefaultResultFileBytes = std::uint64_t{1} << 30;  // --max-result-size
 
 }  // namespace pipeflow::v1::limits
