@@ -19,6 +19,14 @@ google::protobuf::Timestamp to_message(Timestamp time) {
   return TimeUtil::MillisecondsToTimestamp(time.time_since_epoch().count());
 }
 
+void add_labels(const Labels& labels, google::protobuf::RepeatedPtrField<v1::Label>& out) {
+  for (const auto& [key, value] : labels) {
+    v1::Label& label = *out.Add();
+    label.set_key(key);
+    label.set_value(value);
+  }
+}
+
 }  // namespace
 
 v1::JobState to_message(JobState state) {
@@ -67,11 +75,35 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
   message.set_releases(static_cast<std::uint32_t>(job.releases));
   message.set_lost_workers(static_cast<std::uint32_t>(job.lost_workers));
   message.set_max_lost_workers(static_cast<std::uint32_t>(options.max_lost_workers));
+  if (job.name) message.set_name(*job.name);
+  add_labels(job.labels, *message.mutable_labels());
   if (job.result_path) {
     std::error_code error;
     const auto size = std::filesystem::file_size(options.data_dir / *job.result_path, error);
     if (!error) message.set_result_size(size);
   }
+  return message;
+}
+
+v1::SweepCounts counts_message(const std::array<std::int64_t, kJobStateCount>& jobs_in) {
+  const auto in = [&](JobState state) { return static_cast<std::uint64_t>(jobs_in[static_cast<int>(state)]); };
+  v1::SweepCounts counts;
+  counts.set_queued(in(JobState::queued));
+  counts.set_running(in(JobState::running));
+  counts.set_succeeded(in(JobState::succeeded));
+  counts.set_failed(in(JobState::failed));
+  counts.set_cancelled(in(JobState::cancelled));
+  return counts;
+}
+
+v1::SweepSummary to_message(const Sweep& sweep) {
+  v1::SweepSummary message;
+  message.set_id(to_string(sweep.id));
+  if (sweep.name) message.set_name(*sweep.name);
+  add_labels(sweep.labels, *message.mutable_labels());
+  message.set_points(static_cast<std::uint64_t>(sweep.job_count()));
+  *message.mutable_counts() = counts_message(sweep.job_counts);
+  *message.mutable_created_at() = to_message(sweep.created_at);
   return message;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // The store's rows as the contract's messages, and back: jobs, summaries, failures and sweep points.
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -20,6 +21,9 @@ struct JobMessageOptions {
 
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options);
 v1::JobState to_message(JobState state);
+v1::SweepSummary to_message(const Sweep& sweep);
+// How many jobs are in each state (indexed by JobState).
+v1::SweepCounts counts_message(const std::array<std::int64_t, kJobStateCount>& jobs_in);
 
 // Summaries and failures are stored as the JSON of their messages.
 std::string to_json(const google::protobuf::Message& message);

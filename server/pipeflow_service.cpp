@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <optional>
@@ -44,15 +45,9 @@ Result<std::vector<Job>> sweep_jobs(Coordinator& coordinator, SweepId sweep) {
 }
 
 v1::SweepCounts counts(const std::vector<Job>& jobs) {
-  std::array<std::uint64_t, kJobStateCount> in{};
+  std::array<std::int64_t, kJobStateCount> in{};
   for (const Job& job : jobs) ++in[static_cast<int>(job.state)];
-  v1::SweepCounts counts;
-  counts.set_queued(in[static_cast<int>(JobState::queued)]);
-  counts.set_running(in[static_cast<int>(JobState::running)]);
-  counts.set_succeeded(in[static_cast<int>(JobState::succeeded)]);
-  counts.set_failed(in[static_cast<int>(JobState::failed)]);
-  counts.set_cancelled(in[static_cast<int>(JobState::cancelled)]);
-  return counts;
+  return counts_message(in);
 }
 
 // Writes field rows to a Watch in events of about kWatchEventBytes, below gRPC's default message limit
@@ -178,8 +173,9 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
   if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
   const scene::PreparedScene& prepared = std::get<scene::PreparedScene>(checked);
   const SceneToRun scene = scene_to_run(request->scene(), prepared.resolved, coordinator_.options().code_version);
+  const Naming naming = std::get<Naming>(check_naming(request->name(), request->labels()));
   auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
-    return store.submit(scene, std::nullopt, request->force(), now, request->request_id());
+    return store.submit(scene, std::nullopt, request->force(), now, request->request_id(), naming);
   });
   if (!submitted.ok()) return to_grpc(submitted.status(), "scene");
   if (!submitted->reused) coordinator_.job_queued();
@@ -203,8 +199,9 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
   }
   std::string spec_text;
   google::protobuf::TextFormat::PrintToString(request->sweep(), &spec_text);
+  const Naming naming = std::get<Naming>(check_naming(request->name(), request->labels()));
   auto created = coordinator_.with_store([&](JobStore& store, Timestamp now) {
-    return store.create_sweep(spec_text, scenes, request->force(), now, request->request_id());
+    return store.create_sweep(spec_text, scenes, request->force(), now, request->request_id(), naming);
   });
   if (!created.ok()) return to_grpc(created.status(), "sweep");
   coordinator_.job_queued();
@@ -228,6 +225,48 @@ grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::L
   for (const Job& job : *jobs) *response->add_jobs() = message(job, false);
   if (static_cast<std::int64_t>(jobs->size()) == filter.limit)
     response->set_next_page_token(std::to_string(filter.offset + filter.limit));
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::ListSweeps(grpc::ServerContext* context, const v1::ListSweepsRequest* request,
+                                         v1::ListSweepsResponse* response) {
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
+  auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  const SweepFilter& filter = std::get<SweepFilter>(checked);
+  auto sweeps = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.list_sweeps(filter); });
+  if (!sweeps.ok()) return to_grpc(sweeps.status(), "sweeps");
+  for (const Sweep& sweep : *sweeps) *response->add_sweeps() = to_message(sweep);
+  if (static_cast<std::int64_t>(sweeps->size()) == filter.limit)
+    response->set_next_page_token(std::to_string(filter.offset + filter.limit));
+  return grpc::Status::OK;
+}
+
+grpc::Status PipeflowService::Delete(grpc::ServerContext* context, const v1::DeleteRequest* request,
+                                     v1::DeleteResponse* response) {
+  PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
+  const auto checked = check_request(*request);
+  if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
+  const JobOrSweep& target = std::get<JobOrSweep>(checked);
+  const std::filesystem::path& data_dir = coordinator_.options().data_dir;
+  // The files go after the rows' commit, still under the store's lock: no upload names them meanwhile.
+  auto removed = coordinator_.with_store([&](JobStore& store, Timestamp now) -> Result<std::uint64_t> {
+    PIPEFLOW_ASSIGN_OR_RETURN(const Erased erased,
+                              std::visit([&](auto id) { return store.erase(id, request->force(), now); }, target));
+    for (const JobId job : erased.jobs) coordinator_.live().finish(job);
+    std::uint64_t files = 0;
+    for (const std::string& file : erased.files) {
+      std::error_code error;
+      if (std::filesystem::remove(data_dir / file, error)) ++files;
+      if (error) std::cerr << "pipeflow-server: " << file << " is not removed: " << error.message() << '\n';
+    }
+    response->set_jobs(erased.jobs.size());
+    return files;
+  });
+  if (!removed.ok()) return to_grpc(removed.status(), request->id());
+  response->set_files(*removed);
+  std::cerr << "pipeflow-server: " << request->id() << " deleted: " << response->jobs() << " job(s), "
+            << response->files() << " file(s)\n";
   return grpc::Status::OK;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The client's service (pipeflow.v1.Pipeflow): submitting, listing, cancelling, retrying, downloading,
+// The client's service (pipeflow.v1.Pipeflow): submitting, listing, cancelling, retrying, deleting, downloading,
 // studies and watching. Every call checks its token and its input before it touches the store.
 #include <variant>
 
@@ -20,6 +20,10 @@ class PipeflowService final : public v1::Pipeflow::Service {
                            v1::SubmitSweepResponse* response) override;
   grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,
                         v1::ListJobsResponse* response) override;
+  grpc::Status ListSweeps(grpc::ServerContext* context, const v1::ListSweepsRequest* request,
+                          v1::ListSweepsResponse* response) override;
+  grpc::Status Delete(grpc::ServerContext* context, const v1::DeleteRequest* request,
+                      v1::DeleteResponse* response) override;
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request, v1::Job* response) override;
   grpc::Status Cancel(grpc::ServerContext* context, const v1::CancelRequest* request,
                       v1::CancelResponse* response) override;

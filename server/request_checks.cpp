@@ -19,6 +19,40 @@ grpc::Status check_request_id(const std::string& request_id) {
   return grpc::Status::OK;
 }
 
+// A name's or a label key's characters: A-Z a-z 0-9 . _ -, the first a letter or a digit.
+bool is_name(const std::string& text) {
+  const auto letter_or_digit = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+  };
+  const auto allowed = [&](char c) { return letter_or_digit(c) || c == '.' || c == '_' || c == '-'; };
+  return !text.empty() && letter_or_digit(text[0]) && std::all_of(text.begin(), text.end(), allowed);
+}
+
+grpc::Status check_name(const std::string& text, const std::string& field) {
+  if (auto refused = size_limit(field, text.size(), v1::limits::kNameBytes); !refused.ok()) return refused;
+  if (!is_name(text))
+    return invalid_argument(field, "is " + quoted_value(text) +
+                                       ": use 1 to 64 of A-Z a-z 0-9 . _ -, starting with a letter or a digit");
+  return grpc::Status::OK;
+}
+
+// The page size and token of a listing, into the filter's limit and offset.
+template <class Filter>
+grpc::Status check_page(std::uint32_t page_size, const std::string& page_token, Filter& filter) {
+  if (page_size > kMaxPageSize)
+    return invalid_argument("page_size", "is " + std::to_string(page_size) + "; at most " + std::to_string(kMaxPageSize));
+  filter.limit = page_size == 0 ? kDefaultPageSize : page_size;
+  if (!page_token.empty()) {
+    // A page token is the offset this server gave as text: digits only, no sign, no spaces.
+    const bool digits = page_token.size() <= 18 && std::all_of(page_token.begin(), page_token.end(), [](char c) {
+      return c >= '0' && c <= '9';
+    });
+    if (!digits) return invalid_argument("page_token", "is not one this server gave");
+    filter.offset = std::stoll(page_token);
+  }
+  return grpc::Status::OK;
+}
+
 // The axes' paths and text values over their limits, named by their place in the request.
 void oversized_axes(const google::protobuf::RepeatedPtrField<v1::SweepAxis>& axes, const std::string& prefix,
                     std::vector<scene::SceneProblem>& problems) {
@@ -48,9 +82,43 @@ Checked<JobId> attempt_job(const std::string& job_id, const std::string& token, 
 
 }  // namespace
 
+Checked<Naming> check_naming(const std::string& name, const google::protobuf::RepeatedPtrField<v1::Label>& labels,
+                             const std::string& prefix) {
+  Naming naming;
+  if (!name.empty()) {
+    if (auto refused = check_name(name, prefix + "name"); !refused.ok()) return refused;
+    // A name of an id's form would be taken for that id where a client accepts either.
+    if (parse_job_id(name) || parse_sweep_id(name))
+      return invalid_argument(prefix + "name", "is " + quoted_value(name) + ", which reads as an id");
+    naming.name = name;
+  }
+  if (labels.size() > static_cast<int>(v1::limits::kMaxLabels))
+    return invalid_argument(prefix + "labels", "are " + std::to_string(labels.size()) + "; at most " +
+                                                   std::to_string(v1::limits::kMaxLabels));
+  for (int i = 0; i < labels.size(); ++i) {
+    const std::string at = prefix + "labels[" + std::to_string(i) + "]";
+    const v1::Label& label = labels[i];
+    if (auto refused = check_name(label.key(), at + ".key"); !refused.ok()) return refused;
+    if (auto refused = size_limit(at + ".value", label.value().size(), v1::limits::kLabelValueBytes); !refused.ok())
+      return refused;
+    if (std::any_of(label.value().begin(), label.value().end(),
+                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
+      return invalid_argument(at + ".value", "holds a control character");
+    naming.labels.emplace_back(label.key(), label.value());
+  }
+  std::sort(naming.labels.begin(), naming.labels.end());
+  const auto repeated = std::adjacent_find(naming.labels.begin(), naming.labels.end(),
+                                           [](const auto& a, const auto& b) { return a.first == b.first; });
+  if (repeated != naming.labels.end())
+    return invalid_argument(prefix + "labels", "give the key " + quoted_value(repeated->first) + " twice");
+  return naming;
+}
+
 Checked<scene::PreparedScene> check_request(const v1::SubmitRequest& request) {
   if (!request.has_scene()) return invalid_argument("scene", "is missing");
   if (auto refused = check_request_id(request.request_id()); !refused.ok()) return refused;
+  if (auto naming = check_naming(request.name(), request.labels()); std::holds_alternative<grpc::Status>(naming))
+    return std::get<grpc::Status>(naming);
   try {
     return scene::prepare_scene(request.scene());
   } catch (const scene::SceneError& e) {
@@ -61,6 +129,8 @@ Checked<scene::PreparedScene> check_request(const v1::SubmitRequest& request) {
 Checked<std::vector<SweepPoint>> check_request(const v1::SubmitSweepRequest& request, std::size_t max_points) {
   if (!request.has_sweep()) return invalid_argument("sweep", "is missing");
   if (auto refused = check_request_id(request.request_id()); !refused.ok()) return refused;
+  if (auto naming = check_naming(request.name(), request.labels()); std::holds_alternative<grpc::Status>(naming))
+    return std::get<grpc::Status>(naming);
   std::vector<scene::SceneProblem> oversized;
   oversized_axes(request.sweep().axes(), "sweep.", oversized);
   if (!oversized.empty()) return invalid_argument(oversized);
@@ -89,21 +159,25 @@ Checked<JobFilter> check_request(const v1::ListJobsRequest& request) {
     case v1::CANCELLED: filter.state = JobState::cancelled; break;
     default: return invalid_argument("state", "is " + std::to_string(request.state()) + ": no such state");
   }
-  if (request.page_size() > kMaxPageSize)
-    return invalid_argument("page_size", "is " + std::to_string(request.page_size()) + "; at most " +
-                                             std::to_string(kMaxPageSize));
-  filter.limit = request.page_size() == 0 ? kDefaultPageSize : request.page_size();
-  if (!request.page_token().empty()) {
-    // A page token is the offset this server gave as text: digits only, no sign, no spaces.
-    const std::string& token = request.page_token();
-    const bool digits = token.size() <= 18 && std::all_of(token.begin(), token.end(), [](char c) {
-      return c >= '0' && c <= '9';
-    });
-    if (!digits) return invalid_argument("page_token", "is not one this server gave");
-    filter.offset = std::stoll(token);
-  }
+  auto naming = check_naming(request.name(), request.labels());
+  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
+  filter.name = std::get<Naming>(naming).name;
+  filter.labels = std::get<Naming>(naming).labels;
+  if (auto refused = check_page(request.page_size(), request.page_token(), filter); !refused.ok()) return refused;
   return filter;
 }
+
+Checked<SweepFilter> check_request(const v1::ListSweepsRequest& request) {
+  SweepFilter filter;
+  auto naming = check_naming(request.name(), request.labels());
+  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
+  filter.name = std::get<Naming>(naming).name;
+  filter.labels = std::get<Naming>(naming).labels;
+  if (auto refused = check_page(request.page_size(), request.page_token(), filter); !refused.ok()) return refused;
+  return filter;
+}
+
+Checked<JobOrSweep> check_request(const v1::DeleteRequest& request) { return job_or_sweep_id_field(request.id(), "id"); }
 
 Checked<JobId> check_request(const v1::GetJobRequest& request) { return job_id_field(request.job_id(), "job_id"); }
 Checked<JobId> check_request(const v1::GetResultRequest& request) { return job_id_field(request.job_id(), "job_id"); }

@@ -24,11 +24,19 @@ using JobOrSweep = std::variant<JobId, SweepId>;
 inline constexpr std::uint32_t kDefaultPageSize = 1000;
 inline constexpr std::uint32_t kMaxPageSize = 10000;
 
-// The client's calls.
+// A name and labels (service.proto's Names and Label), of a submission or of a filter, with the labels
+// ordered by key; `prefix` is where the fields sit in the request. INVALID_ARGUMENT names the field.
+Checked<Naming> check_naming(const std::string& name, const google::protobuf::RepeatedPtrField<v1::Label>& labels,
+                             const std::string& prefix = "");
+
+// The client's calls. Submissions check their name and labels too (the handler takes them by
+// check_naming).
 Checked<scene::PreparedScene> check_request(const v1::SubmitRequest& request);
 Checked<std::vector<SweepPoint>> check_request(const v1::SubmitSweepRequest& request,
                                                std::size_t max_points = kDefaultMaxSweepPoints);
 Checked<JobFilter> check_request(const v1::ListJobsRequest& request);
+Checked<SweepFilter> check_request(const v1::ListSweepsRequest& request);
+Checked<JobOrSweep> check_request(const v1::DeleteRequest& request);
 Checked<JobId> check_request(const v1::GetJobRequest& request);
 Checked<JobId> check_request(const v1::GetResultRequest& request);
 Checked<JobOrSweep> check_request(const v1::CancelRequest& request);

@@ -101,5 +101,69 @@ TEST(RequestChecks, ARequestIdIsPrintableAsciiWithinItsLimit) {
   }
 }
 
+TEST(RequestChecks, NamesAndLabelKeysAreShortWordsThatCannotReadAsIds) {
+  v1::SubmitRequest request;
+  set_tiny_scene(*request.mutable_scene());
+  for (const std::string& name : std::vector<std::string>{"smoke", "helix-D4.5_run2", "4mm", std::string(64, 'x'), "j", "job1", "s1a"}) {
+    request.set_name(name);
+    EXPECT_EQ(refused_field(check_request(request)), "(accepted)") << name;
+  }
+  for (const std::string& name : {std::string(65, 'x'), std::string("-lead"), std::string(".x"), std::string("a b"),
+                                  std::string("a/b"), std::string("caf\xc3\xa9"), std::string("j42"), std::string("s7")}) {
+    request.set_name(name);
+    EXPECT_EQ(refused_field(check_request(request)), "name") << name;
+  }
+  request.clear_name();
+  v1::SubmitSweepRequest sweep;
+  sweep.set_name("j3");
+  set_tiny_scene(*sweep.mutable_sweep()->mutable_base());
+  EXPECT_EQ(refused_field(check_request(sweep)), "name");
+}
+
+TEST(RequestChecks, LabelsAreCheckedOrderedByKeyAndEachKeyOnce) {
+  google::protobuf::RepeatedPtrField<v1::Label> labels;
+  const auto add = [&](const std::string& key, const std::string& value) {
+    v1::Label& label = *labels.Add();
+    label.set_key(key);
+    label.set_value(value);
+  };
+  add("owner", "ana");
+  add("campaign", "helix, D = 4.5 mm \xc3\x98");
+  const auto naming = check_naming("", labels);
+  ASSERT_TRUE(std::holds_alternative<Naming>(naming));
+  EXPECT_FALSE(std::get<Naming>(naming).name);
+  EXPECT_EQ(std::get<Naming>(naming).labels,
+            (Labels{{"campaign", "helix, D = 4.5 mm \xc3\x98"}, {"owner", "ana"}}));
+
+  add("owner", "bob");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels");
+  labels.RemoveLast();
+  add("bad key", "x");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].key");
+  labels.Mutable(2)->set_key("note");
+  labels.Mutable(2)->set_value("two\nlines");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].value");
+  labels.Mutable(2)->set_value(std::string(257, 'v'));
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].value");
+  labels.Mutable(2)->set_value(std::string(256, 'v'));
+  EXPECT_EQ(refused_field(check_naming("", labels)), "(accepted)");
+  for (int i = 0; i < 30; ++i) add("k" + std::to_string(i), "");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels") << "33 labels";
+
+  // The same checks in a filter.
+  v1::ListSweepsRequest list;
+  *list.mutable_labels() = labels;
+  EXPECT_EQ(refused_field(check_request(list)), "labels");
+  list.clear_labels();
+  list.set_name("a b");
+  EXPECT_EQ(refused_field(check_request(list)), "name");
+  list.set_name("study");
+  list.set_page_token("x");
+  EXPECT_EQ(refused_field(check_request(list)), "page_token");
+  v1::DeleteRequest erase;
+  erase.set_id("study");
+  EXPECT_EQ(refused_field(check_request(erase)), "id");
+}
+
 }  // namespace
 }  // namespace pipeflow::server
