@@ -6,6 +6,7 @@ add_library(pipeflow_client
   exit_codes.cpp
   figures.cpp
   job_table.cpp
+  naming.cpp
   output.cpp
   result_download.cpp
   status_display.cpp)
@@ -18,7 +19,9 @@ add_executable(pipeflow
   submit.cpp
   sweep.cpp
   jobs.cpp
+  sweeps.cpp
   show.cpp
+  delete.cpp
   cancel.cpp
   retry.cpp
   get.cpp

@@ -9,9 +9,11 @@ namespace pipeflow::client {
 void add_submit_command(CLI::App& app, const ClientOptions& client);
 void add_sweep_command(CLI::App& app, const ClientOptions& client);
 void add_jobs_command(CLI::App& app, const ClientOptions& client);
+void add_sweeps_command(CLI::App& app, const ClientOptions& client);
 void add_show_command(CLI::App& app, const ClientOptions& client);
 void add_cancel_command(CLI::App& app, const ClientOptions& client);
 void add_retry_command(CLI::App& app, const ClientOptions& client);
+void add_delete_command(CLI::App& app, const ClientOptions& client);
 void add_get_command(CLI::App& app, const ClientOptions& client);
 void add_study_command(CLI::App& app, const ClientOptions& client);
 void add_watch_command(CLI::App& app, const ClientOptions& client);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "naming.h"
+
 namespace pipeflow::client {
 
 std::vector<v1::Job> list_jobs(Connection& connection, v1::ListJobsRequest request) {
@@ -69,6 +71,7 @@ void print_jobs(std::ostream& out, const std::vector<v1::Job>& jobs, OutputForma
     return;
   }
   Table table{{{"id"},
+               {"name"},
                {"sweep"},
                {"point"},
                {"state"},
@@ -76,7 +79,8 @@ void print_jobs(std::ostream& out, const std::vector<v1::Job>& jobs, OutputForma
                {"Q", "Q [kg/s]"},
                {"jammed"},
                {"attempts"},
-               {"worker"}},
+               {"worker"},
+               {"labels"}},
               {}};
   for (const v1::Job& job : jobs) {
     Cell progress, flux, jammed;
@@ -85,8 +89,9 @@ void print_jobs(std::ostream& out, const std::vector<v1::Job>& jobs, OutputForma
     if (const auto q = mass_flux(job)) flux = *q;
     if (job.state() == v1::SUCCEEDED) jammed = job.summary().jammed();
     if (job.state() == v1::RUNNING) jammed = job.progress().jammed();
-    table.rows.push_back({job.id(), job.sweep_id(), point_text(job.point_values()), state_name(job.state()),
-                          progress, flux, jammed, std::uint64_t{job.attempts()}, job.worker_id()});
+    table.rows.push_back({job.id(), job.name(), job.sweep_id(), point_text(job.point_values()),
+                          state_name(job.state()), progress, flux, jammed, std::uint64_t{job.attempts()},
+                          job.worker_id(), labels_text(job.labels())});
   }
   print_table(out, table, format);
 }

@@ -30,8 +30,8 @@ std::string progress_text(const v1::Progress& progress);
 // The mean mass flux of a succeeded job; none before that, or when it ended before its settle time.
 std::optional<double> mass_flux(const v1::Job& job);
 
-// Table and CSV: id, sweep, point, state, progress, Q, jammed, attempts, worker. JSON: an array of the
-// Job messages.
+// Table and CSV: id, name, sweep, point, state, progress, Q, jammed, attempts, worker, labels. JSON: an
+// array of the Job messages.
 void print_jobs(std::ostream& out, const std::vector<v1::Job>& jobs, OutputFormat format);
 
 }  // namespace pipeflow::client

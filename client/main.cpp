@@ -37,9 +37,11 @@ int main(int argc, char** argv) {
   add_submit_command(app, options);
   add_sweep_command(app, options);
   add_jobs_command(app, options);
+  add_sweeps_command(app, options);
   add_show_command(app, options);
   add_cancel_command(app, options);
   add_retry_command(app, options);
+  add_delete_command(app, options);
   add_get_command(app, options);
   add_study_command(app, options);
   add_plot_command(app, options);

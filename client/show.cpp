@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "connection.h"
 #include "job_table.h"
+#include "naming.h"
 #include "output.h"
 #include "scene/scene_file.h"
 #include "summary/run_summary.h"
@@ -35,6 +36,8 @@ void print_for_people(std::ostream& out, const v1::Job& job) {
     return t.seconds() == 0 && t.nanos() == 0 ? std::string() : google::protobuf::util::TimeUtil::ToString(t);
   };
   row("id", job.id());
+  row("name", job.name());
+  row("labels", labels_text(job.labels()));
   row("state", state_name(job.state()));
   if (!job.sweep_id().empty())
     row("sweep", job.sweep_id() + ", point " + std::to_string(job.sweep_point()) + ": " +

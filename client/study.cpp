@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "connection.h"
+#include "naming.h"
 #include "output.h"
 #include "study_fit_option.h"
 
@@ -66,9 +67,9 @@ Table fits_table(const v1::Study& study) {
 
 void run_study(const ClientOptions& client, const StudyOptions& options) {
   v1::GetStudyRequest request;
-  request.set_sweep_id(options.sweep);
-  request.set_fit(options.fit);
   Connection connection(client);
+  request.set_sweep_id(id_or_sweep_name(connection, options.sweep));
+  request.set_fit(options.fit);
   const v1::Study study = connection.call(&v1::Pipeflow::StubInterface::GetStudy, request);
   // With a fit, the machine-readable formats carry the fit alone; a table shows both.
   if (options.fit == v1::NO_FIT || options.format == OutputFormat::table)
@@ -86,7 +87,7 @@ void add_study_command(CLI::App& app, const ClientOptions& client) {
   auto options = std::make_shared<StudyOptions>();
   CLI::App* study = app.add_subcommand(
       "study", "A sweep's results: one row per point of its non-seed axes, mean ± standard error over seeds");
-  study->add_option("sweep", options->sweep, "Sweep id, e.g. s3")->required();
+  study->add_option("sweep", options->sweep, "Sweep id, e.g. s3, or name")->required();
   add_output_option(*study, options->format);
   add_study_fit_option(*study, options->fit,
                        "Fit a law of the paper to the rows, beside its values: beverloo (Q0 over D), "

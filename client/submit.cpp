@@ -1,10 +1,11 @@
-// pipeflow submit SCENE [--set path=value]... [--force]: queues one scene.
+// pipeflow submit SCENE [--set path=value]... [--force] [--name NAME] [--label key=value]...: queues one scene.
 #include <iostream>
 #include <memory>
 
 #include "commands.h"
 #include "connection.h"
 #include "job_table.h"
+#include "naming.h"
 #include "output.h"
 #include "scene/scene_file.h"
 
@@ -15,6 +16,7 @@ struct SubmitOptions {
   std::string scene;
   std::vector<std::string> overrides;
   bool force = false;
+  NamingOptions naming;
   OutputFormat format = OutputFormat::table;
 };
 
@@ -24,6 +26,8 @@ void run_submit(const ClientOptions& client, const SubmitOptions& options) {
   scene = scene::read_scene_file(options.scene);
   for (const std::string& assignment : options.overrides) scene::apply_override(scene, assignment);
   request.set_force(options.force);
+  request.set_name(options.naming.name);
+  set_labels(options.naming.labels, *request.mutable_labels());
   request.set_request_id(new_request_id());
 
   Connection connection(client);
@@ -48,6 +52,8 @@ void add_submit_command(CLI::App& app, const ClientOptions& client) {
                    "Override a field: path=value, e.g. pipe.diameter_ratio=4 (repeatable)")
       ->allow_extra_args(false);  // one path=value per --set, so that a scene after it stays the scene
   submit->add_flag("--force", options->force, "Run it even when an identical scene has a stored result");
+  add_naming_options(*submit, options->naming, "Name the job (need not be unique): A-Z a-z 0-9 . _ -",
+                     "Label the job, key=value");
   add_output_option(*submit, options->format);
   submit->callback([&client, options] { run_submit(client, *options); });
 }

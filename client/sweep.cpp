@@ -1,9 +1,10 @@
-// pipeflow sweep SWEEP [--force]: queues every point of a parameter study.
+// pipeflow sweep SWEEP [--force] [--name NAME] [--label key=value]...: queues every point of a parameter study.
 #include <iostream>
 #include <memory>
 
 #include "commands.h"
 #include "connection.h"
+#include "naming.h"
 #include "output.h"
 #include "scene/scene_file.h"
 
@@ -13,6 +14,7 @@ namespace {
 struct SweepOptions {
   std::string sweep;
   bool force = false;
+  NamingOptions naming;
   OutputFormat format = OutputFormat::table;
 };
 
@@ -20,6 +22,8 @@ void run_sweep(const ClientOptions& client, const SweepOptions& options) {
   v1::SubmitSweepRequest request;
   scene::read_message_file(options.sweep, "sweep", *request.mutable_sweep());
   request.set_force(options.force);
+  request.set_name(options.naming.name);
+  set_labels(options.naming.labels, *request.mutable_labels());
   request.set_request_id(new_request_id());
 
   Connection connection(client);
@@ -41,6 +45,9 @@ void add_sweep_command(CLI::App& app, const ClientOptions& client) {
   sweep->add_option("sweep", options->sweep, "Sweep file (pipeflow.v1.Sweep): protobuf text format or JSON")
       ->required();
   sweep->add_flag("--force", options->force, "Run points even when an identical scene has a stored result");
+  add_naming_options(*sweep, options->naming,
+                     "Name the sweep, unique among the sweeps, to use instead of its id: A-Z a-z 0-9 . _ -",
+                     "Label the sweep and each of its jobs, key=value");
   add_output_option(*sweep, options->format);
   sweep->callback([&client, options] { run_sweep(client, *options); });
 }

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "connection.h"
+#include "naming.h"
 #include "job_table.h"
 #include "output.h"
 #include "status_display.h"
@@ -85,7 +86,7 @@ void run_watch(const ClientOptions& client, const WatchOptions& options) {
     until = Clock::now() +
             std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.seconds));
 
-  const bool finished = follow(connection, options.id, until, watched, display);
+  const bool finished = follow(connection, id_or_sweep_name(connection, options.id), until, watched, display);
   display.finish();
   print_jobs(std::cout, watched.jobs(), options.format);
   if (!finished)
@@ -100,7 +101,7 @@ void add_watch_command(CLI::App& app, const ClientOptions& client) {
   CLI::App* watch = app.add_subcommand(
       "watch",
       "Follow a job or a sweep until it is finished, then print its jobs (exit 8 unless all succeeded)");
-  watch->add_option("id", options->id, "Job or sweep id, e.g. j42 or s3")->required();
+  watch->add_option("id", options->id, "Job or sweep id, e.g. j42 or s3, or a sweep's name")->required();
   watch->add_option("--for", options->seconds, "Stop watching after this many seconds (exit 5)")
       ->check(CLI::PositiveNumber);
   add_output_option(*watch, options->format);

@@ -631,9 +631,10 @@ Result<JobStore> JobStore::open(const std::filesystem::path& path, const Options
     if (tables.column<int>(0) != 0) {
       return failed_precondition(path.string() + " is not a pipeflow database: it has tables but no schema version");
     }
-    PIPEFLOW_RETURN_IF_ERROR(db.execute(sweeps_table("sweeps") + jobs_table("jobs") + std::string(kSubmitRequestsTable) +
-                                        attempts_table("attempts") + std::string(kLabelTables) +
-                                        std::string(kJobIndexes) + std::string(kIndexes)));
+    PIPEFLOW_RETURN_IF_ERROR(db.execute(sweeps_table("sweeps") + jobs_table("jobs") +
+                                        std::string(kSubmitRequestsTable) + attempts_table("attempts") +
+                                        std::string(kLabelTables) + std::string(kJobIndexes) +
+                                        std::string(kIndexes)));
   } else if (version >= 1 && version < kSchemaVersion && (version > 1 || options.upgrade_version1)) {
     if (version == 1) PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version1(db, options.upgrade_version1));
     if (version <= 2) PIPEFLOW_RETURN_IF_ERROR(upgrade_from_version2(db));
@@ -698,9 +699,10 @@ Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const
                                  ": a sweep's name is unique");
     }
   }
-  PIPEFLOW_ASSIGN_OR_RETURN(auto insert_sweep,
-                            db_.prepare("INSERT INTO sweeps (spec_text, created_at, name) VALUES (:spec, :now, :name)"));
-  PIPEFLOW_RETURN_IF_ERROR(insert_sweep.bind(":spec", spec_text).bind(":now", millis(now)).bind(":name", naming.name).run());
+  PIPEFLOW_ASSIGN_OR_RETURN(auto insert_sweep, db_.prepare(
+      "INSERT INTO sweeps (spec_text, created_at, name) VALUES (:spec, :now, :name)"));
+  PIPEFLOW_RETURN_IF_ERROR(
+      insert_sweep.bind(":spec", spec_text).bind(":now", millis(now)).bind(":name", naming.name).run());
   const SweepId sweep{db_.last_insert_rowid()};
   PIPEFLOW_ASSIGN_OR_RETURN(auto insert_label, db_.prepare(
       "INSERT INTO sweep_labels (sweep_id, key, value) VALUES (:owner, :key, :value)"));
@@ -1020,9 +1022,10 @@ Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
 
 Result<std::vector<Sweep>> JobStore::list_sweeps(const SweepFilter& filter) {
   if (filter.limit < 0 || filter.offset < 0) return invalid_argument("limit and offset must not be negative");
-  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT s.id FROM sweeps s WHERE (:name IS NULL OR s.name = :name)" +
-                                                     label_filter(filter.labels, "sweep_labels", "sweep_id", "s.id") +
-                                                     " ORDER BY s.id LIMIT :limit OFFSET :offset"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query,
+                            db_.prepare("SELECT s.id FROM sweeps s WHERE (:name IS NULL OR s.name = :name)" +
+                                        label_filter(filter.labels, "sweep_labels", "sweep_id", "s.id") +
+                                        " ORDER BY s.id LIMIT :limit OFFSET :offset"));
   query.bind(":name", filter.name).bind(":limit", filter.limit).bind(":offset", filter.offset);
   bind_label_filter(query, filter.labels);
   std::vector<SweepId> ids;
@@ -1056,7 +1059,8 @@ Result<Erased> JobStore::erase(SweepId sweep, bool force, Timestamp now) {
   PIPEFLOW_RETURN_IF_ERROR(get(sweep));
   PIPEFLOW_ASSIGN_OR_RETURN(auto erased, erase_selected(db_, std::nullopt, sweep, force, now));
   for (const char* sql : {"DELETE FROM sweep_labels WHERE sweep_id = :sweep",
-                          "DELETE FROM submit_requests WHERE sweep_id = :sweep", "DELETE FROM sweeps WHERE id = :sweep"}) {
+                          "DELETE FROM submit_requests WHERE sweep_id = :sweep",
+                          "DELETE FROM sweeps WHERE id = :sweep"}) {
     PIPEFLOW_ASSIGN_OR_RETURN(auto remove, db_.prepare(sql));
     PIPEFLOW_RETURN_IF_ERROR(remove.bind(":sweep", sweep.value).run());
   }

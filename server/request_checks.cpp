@@ -40,7 +40,8 @@ grpc::Status check_name(const std::string& text, const std::string& field) {
 template <class Filter>
 grpc::Status check_page(std::uint32_t page_size, const std::string& page_token, Filter& filter) {
   if (page_size > kMaxPageSize)
-    return invalid_argument("page_size", "is " + std::to_string(page_size) + "; at most " + std::to_string(kMaxPageSize));
+    return invalid_argument("page_size",
+                            "is " + std::to_string(page_size) + "; at most " + std::to_string(kMaxPageSize));
   filter.limit = page_size == 0 ? kDefaultPageSize : page_size;
   if (!page_token.empty()) {
     // A page token is the offset this server gave as text: digits only, no sign, no spaces.
@@ -177,7 +178,9 @@ Checked<SweepFilter> check_request(const v1::ListSweepsRequest& request) {
   return filter;
 }
 
-Checked<JobOrSweep> check_request(const v1::DeleteRequest& request) { return job_or_sweep_id_field(request.id(), "id"); }
+Checked<JobOrSweep> check_request(const v1::DeleteRequest& request) {
+  return job_or_sweep_id_field(request.id(), "id");
+}
 
 Checked<JobId> check_request(const v1::GetJobRequest& request) { return job_id_field(request.job_id(), "job_id"); }
 Checked<JobId> check_request(const v1::GetResultRequest& request) { return job_id_field(request.job_id(), "job_id"); }

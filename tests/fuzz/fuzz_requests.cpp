@@ -83,7 +83,8 @@ void check_checkpoint_upload(const std::uint8_t* data, std::size_t size) {
   if (message.has_chunk()) expect_fair(server::check_chunk(message.chunk(), "chunk"));
 }
 
-// In the order of service.proto's calls: the first byte of an input, modulo their count, picks one.
+// In the order of service.proto's calls (those added later at the end, so that the corpus keeps its
+// meaning): the first byte of an input, modulo their count, picks one.
 const std::function<void(const std::uint8_t*, std::size_t)> kChecks[] = {
     check_parsed<v1::SubmitRequest>,        check_parsed<v1::SubmitSweepRequest>,
     check_parsed<v1::ListJobsRequest>,      check_parsed<v1::GetJobRequest>,
@@ -92,7 +93,8 @@ const std::function<void(const std::uint8_t*, std::size_t)> kChecks[] = {
     check_parsed<v1::WatchRequest>,         check_parsed<v1::ClaimRequest>,
     check_parsed<v1::HeartbeatRequest>,     check_upload,
     check_checkpoint_upload,                check_parsed<v1::GetCheckpointRequest>,
-    check_parsed<v1::ReleaseRequest>,
+    check_parsed<v1::ReleaseRequest>,       check_parsed<v1::ListSweepsRequest>,
+    check_parsed<v1::DeleteRequest>,
 };
 
 }  // namespace

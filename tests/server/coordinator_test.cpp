@@ -140,5 +140,34 @@ TEST_F(CoordinatorTest, AStartRemovesResultFilesThatNoJobNames) {
   EXPECT_FALSE(std::filesystem::exists(results / "cut-off.h5.partial"));
 }
 
+// A crash in a delete after the rows' commit and before the files' removal: the files that the erased
+// rows named are no job's, and the next start removes them; a file that a remaining job names stays.
+TEST_F(CoordinatorTest, AStartRemovesTheFilesOfADeleteThatACrashCutShort) {
+  const std::filesystem::path data = scratch_ / "data";
+  JobId kept;
+  {
+    auto coordinator = open();
+    const auto run = [&](int n) {
+      submit(*coordinator, n);
+      const Claim claimed = claim(*coordinator);
+      const std::string path = "results/" + std::to_string(n) + ".h5";
+      std::ofstream(data / path) << "result";
+      return value_of(coordinator->with_store([&](JobStore& store, Timestamp now) {
+               return store.complete(claimed.job.id, claimed.token, path, "{}", now);
+             })).id;
+    };
+    const JobId erased = run(1);
+    kept = run(2);
+    const Erased rows = value_of(coordinator->with_store([&](JobStore& store, Timestamp now) {
+      return store.erase(erased, false, now);
+    }));
+    EXPECT_EQ(rows.files, std::vector<std::string>{"results/1.h5"});  // left in place: the crash
+  }
+  auto coordinator = open();
+  EXPECT_FALSE(std::filesystem::exists(data / "results" / "1.h5"));
+  EXPECT_TRUE(std::filesystem::exists(data / "results" / "2.h5"));
+  EXPECT_EQ(state(*coordinator, kept), JobState::succeeded);
+}
+
 }  // namespace
 }  // namespace pipeflow::server

@@ -596,7 +596,8 @@ TEST_P(JobStoreTest, NamesAndLabelsAreKeptAndFilterJobsAndSweeps) {
   EXPECT_FALSE(by_label[0].name);
 
   // A sweep's name is unique; a repeated request is still answered with its sweep.
-  const Status taken = store().create_sweep("spec", std::vector{scene(6)}, false, kStart, {}, {.name = "helix-study"}).status();
+  const Status taken =
+      store().create_sweep("spec", std::vector{scene(6)}, false, kStart, {}, {.name = "helix-study"}).status();
   expect_code(taken, StatusCode::failed_precondition);
   EXPECT_NE(taken.message().find(to_string(sweep.id)), std::string::npos) << taken.message();
   EXPECT_EQ(value_of(store().create_sweep("spec", std::vector{scene(3)}, false, kStart, "request-1",
@@ -984,7 +985,8 @@ TEST_F(JobStoreFileTest, AVersion4DatabaseIsUpgradedInPlaceToNamesAndLabels) {
     EXPECT_EQ(old_sweep.jobs_in(JobState::succeeded), 1);
     // The running attempt goes on; new jobs and sweeps take names and labels beside the old ones.
     EXPECT_FALSE(value_of(store.heartbeat(JobId{2}, "token-2", kStart + 1s)).cancelled);
-    const Job named = value_of(store.submit(scene(3), std::nullopt, false, kStart, {}, {.name = "new", .labels = {{"k", "v"}}})).job;
+    const Naming naming{.name = "new", .labels = {{"k", "v"}}};
+    const Job named = value_of(store.submit(scene(3), std::nullopt, false, kStart, {}, naming)).job;
     EXPECT_EQ(value_of(store.list({.labels = {{"k", "v"}}})).size(), 1u);
     EXPECT_EQ(named.name, "new");
     value_of(store.create_sweep("spec", std::vector{scene(4)}, false, kStart, {}, {.name = "named-sweep"}));

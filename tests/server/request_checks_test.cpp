@@ -104,12 +104,13 @@ TEST(RequestChecks, ARequestIdIsPrintableAsciiWithinItsLimit) {
 TEST(RequestChecks, NamesAndLabelKeysAreShortWordsThatCannotReadAsIds) {
   v1::SubmitRequest request;
   set_tiny_scene(*request.mutable_scene());
-  for (const std::string& name : std::vector<std::string>{"smoke", "helix-D4.5_run2", "4mm", std::string(64, 'x'), "j", "job1", "s1a"}) {
+  const std::vector<std::string> accepted{"smoke", "helix-D4.5_run2", "4mm", std::string(64, 'x'), "j", "job1", "s1a"};
+  for (const std::string& name : accepted) {
     request.set_name(name);
     EXPECT_EQ(refused_field(check_request(request)), "(accepted)") << name;
   }
-  for (const std::string& name : {std::string(65, 'x'), std::string("-lead"), std::string(".x"), std::string("a b"),
-                                  std::string("a/b"), std::string("caf\xc3\xa9"), std::string("j42"), std::string("s7")}) {
+  const std::vector<std::string> refused{std::string(65, 'x'), "-lead", ".x", "a b", "a/b", "caf\xc3\xa9", "j42", "s7"};
+  for (const std::string& name : refused) {
     request.set_name(name);
     EXPECT_EQ(refused_field(check_request(request)), "name") << name;
   }
@@ -147,7 +148,7 @@ TEST(RequestChecks, LabelsAreCheckedOrderedByKeyAndEachKeyOnce) {
   EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].value");
   labels.Mutable(2)->set_value(std::string(256, 'v'));
   EXPECT_EQ(refused_field(check_naming("", labels)), "(accepted)");
-  for (int i = 0; i < 30; ++i) add("k" + std::to_string(i), "");
+  for (int i = 0; i < 30; ++i) add(std::to_string(i).insert(0, 1, 'k'), "");  // insert: GCC 12 misreads operator+
   EXPECT_EQ(refused_field(check_naming("", labels)), "labels") << "33 labels";
 
   // The same checks in a filter.

@@ -337,6 +337,130 @@ TEST(ServiceCli, RetryingOrCancellingAFinishedJobExitsWith4) {
   }
 }
 
+// `pipeflow sweeps -o json`: an array of SweepSummary messages in protobuf's JSON mapping.
+std::vector<v1::SweepSummary> parse_sweeps_json(const std::string& json) {
+  v1::ListSweepsResponse response;
+  const auto status = google::protobuf::util::JsonStringToMessage("{\"sweeps\": " + json + "}", &response);
+  EXPECT_TRUE(status.ok()) << status.ToString() << '\n' << json;
+  return {response.sweeps().begin(), response.sweeps().end()};
+}
+
+// The files of the server's results/ and checkpoints/.
+std::vector<std::string> stored_files(const std::filesystem::path& data_dir) {
+  std::vector<std::string> files;
+  for (const char* dir : {"results", "checkpoints"})
+    for (const auto& entry : std::filesystem::directory_iterator(data_dir / dir))
+      files.push_back(std::string(dir) + "/" + entry.path().filename().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(ServiceCli, NamedAndLabelledJobsAndSweepsAreListedFilteredAndDeletedWithTheirFiles) {
+  ScratchDir dir;
+  Server server(dir / "data", {"--local-workers", "1"});
+  Cli pipeflow(dir, server.address());
+  const std::string scene = dir.write("tiny.scene", kTinyFlowScene).string();
+  const std::string two_seeds = "}\naxes { path: \"seed\" range { first: 11 count: 2 } }\n";
+  const std::string sweep_file = dir.write("tiny.sweep", "base {\n" + std::string(kTinyFlowScene) + two_seeds).string();
+
+  const CommandResult submitted =
+      pipeflow({"submit", scene, "--name", "smoke", "--label", "owner=ana", "--label", "note=first try"});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = trimmed(submitted.out);
+  const CommandResult swept =
+      pipeflow({"sweep", sweep_file, "--name", "tiny-study", "--label", "owner=ana", "--label", "campaign=seeds"});
+  ASSERT_EQ(swept.exit_code, 0) << swept.err;
+  const std::string sweep = trimmed(swept.out);
+  ASSERT_EQ(pipeflow({"watch", job}).exit_code, 0) << server.log();
+  ASSERT_EQ(pipeflow({"watch", "tiny-study"}).exit_code, 0) << "a sweep by its name\n" << server.log();
+
+  // Names and labels are shown and filter: a sweep's jobs carry its labels.
+  const CommandResult shown = pipeflow({"show", job});
+  EXPECT_TRUE(contains(shown.out, "name: smoke\n")) << shown.out;
+  EXPECT_TRUE(contains(shown.out, "labels: note=first try, owner=ana\n")) << shown.out;
+  const auto by_name = parse_jobs_json(pipeflow({"jobs", "--name", "smoke", "-o", "json"}).out);
+  ASSERT_EQ(by_name.size(), 1u);
+  EXPECT_EQ(by_name[0].id(), job);
+  ASSERT_EQ(by_name[0].labels_size(), 2);
+  EXPECT_EQ(by_name[0].labels(1).key(), "owner");
+  EXPECT_EQ(parse_jobs_json(pipeflow({"jobs", "--label", "owner=ana", "-o", "json"}).out).size(), 3u);
+  const auto campaign = parse_jobs_json(pipeflow({"jobs", "--label", "campaign=seeds", "-o", "json"}).out);
+  ASSERT_EQ(campaign.size(), 2u);
+  for (const v1::Job& point : campaign) EXPECT_EQ(point.sweep_id(), sweep);
+  EXPECT_EQ(parse_jobs_json(pipeflow({"jobs", "--sweep", "tiny-study", "-o", "json"}).out).size(), 2u);
+  const auto csv = csv_rows(pipeflow({"jobs", "--name", "smoke", "-o", "csv"}).out);
+  ASSERT_EQ(csv.size(), 1u);
+  EXPECT_EQ(csv[0].at("name"), "smoke");
+  EXPECT_EQ(csv[0].at("labels"), "note=first try, owner=ana");
+
+  // The sweeps, and a study by the sweep's name.
+  const auto sweeps = parse_sweeps_json(pipeflow({"sweeps", "-o", "json"}).out);
+  ASSERT_EQ(sweeps.size(), 1u);
+  EXPECT_EQ(sweeps[0].id(), sweep);
+  EXPECT_EQ(sweeps[0].name(), "tiny-study");
+  EXPECT_EQ(sweeps[0].points(), 2u);
+  EXPECT_EQ(sweeps[0].counts().succeeded(), 2u);
+  EXPECT_GT(sweeps[0].created_at().seconds(), 0);
+  const CommandResult table = pipeflow({"sweeps", "--label", "campaign=seeds"});
+  EXPECT_TRUE(contains(table.out, sweep) && contains(table.out, "tiny-study") && contains(table.out, "2 succeeded"))
+      << table.out;
+  EXPECT_FALSE(contains(pipeflow({"sweeps", "--label", "owner=bob"}).out, sweep));
+  EXPECT_EQ(pipeflow({"study", "tiny-study", "-o", "csv"}).exit_code, 0);
+
+  // Bad names and labels are bad input; a sweep's name is taken once.
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--name", "two words"}, {"--name", "j7"}, {"--label", "no-value"},
+        {"--label", "bad key=1"}, {"--label", "k=1", "--label", "k=2"}}) {
+    std::vector<std::string> arguments{"submit", scene};
+    arguments.insert(arguments.end(), bad.begin(), bad.end());
+    const CommandResult refused = pipeflow(arguments);
+    EXPECT_EQ(refused.exit_code, 2) << bad.back() << ": " << refused.err;
+  }
+  const CommandResult taken = pipeflow({"sweep", sweep_file, "--name", "tiny-study", "--force"});
+  EXPECT_EQ(taken.exit_code, 4) << taken.err;
+  EXPECT_TRUE(contains(taken.err, "tiny-study") && contains(taken.err, sweep)) << taken.err;
+
+  // Deleting: the job and its file; a sweep's job only with its sweep; then the sweep with its files.
+  const std::filesystem::path job_file = stored_result(server.data_dir(), job);
+  ASSERT_TRUE(std::filesystem::exists(job_file));
+  const auto deleted = csv_rows(pipeflow({"delete", job, "-o", "csv"}).out);
+  ASSERT_EQ(deleted.size(), 1u);
+  EXPECT_EQ(deleted[0].at("jobs"), "1");
+  EXPECT_EQ(deleted[0].at("files"), "1");
+  EXPECT_FALSE(std::filesystem::exists(job_file));
+  EXPECT_EQ(pipeflow({"show", job}).exit_code, 3);
+  EXPECT_EQ(pipeflow({"delete", job}).exit_code, 3) << "deleted already";
+  EXPECT_EQ(stored_files(server.data_dir()).size(), 2u) << "the sweep's two result files";
+  const CommandResult point = pipeflow({"delete", campaign[0].id()});
+  EXPECT_EQ(point.exit_code, 4) << point.err;
+  EXPECT_TRUE(contains(point.err, "only with its sweep")) << point.err;
+  const CommandResult sweep_deleted = pipeflow({"delete", "--sweep", "tiny-study"});
+  ASSERT_EQ(sweep_deleted.exit_code, 0) << sweep_deleted.err;
+  EXPECT_TRUE(stored_files(server.data_dir()).empty());
+  EXPECT_EQ(trimmed(pipeflow({"sweeps", "-o", "json"}).out), "[]");
+  EXPECT_EQ(trimmed(pipeflow({"jobs", "-o", "json"}).out), "[]");
+  EXPECT_EQ(pipeflow({"study", sweep}).exit_code, 3);
+  EXPECT_EQ(pipeflow({"delete", "--sweep", "tiny-study"}).exit_code, 3) << "its name is no sweep's any more";
+  EXPECT_EQ(pipeflow({"delete", "j999"}).exit_code, 3);
+  EXPECT_EQ(pipeflow({"delete"}).exit_code, 2) << "nothing named";
+
+  // A job that runs long: refused while it runs unless forced; its worker gives it up and runs the next.
+  const CommandResult long_run = pipeflow({"submit", scene, "--set", "run.duration=100", "--name", "long"});
+  ASSERT_EQ(long_run.exit_code, 0) << long_run.err;
+  const std::string long_job = trimmed(long_run.out);
+  const CommandResult unfinished = pipeflow({"delete", long_job});
+  EXPECT_EQ(unfinished.exit_code, 4) << unfinished.err;
+  EXPECT_TRUE(contains(unfinished.err, "queued or running")) << unfinished.err;
+  EXPECT_EQ(pipeflow({"delete", "--force", long_job}).exit_code, 0);
+  EXPECT_EQ(pipeflow({"show", long_job}).exit_code, 3);
+  const CommandResult next = pipeflow({"submit", scene, "--set", "seed=21"});
+  ASSERT_EQ(next.exit_code, 0) << next.err;
+  EXPECT_EQ(pipeflow({"watch", trimmed(next.out)}).exit_code, 0)
+      << server.log() << read_text(server.data_dir() / "logs" / "worker-1.log");
+
+  kill_server_and_expect_its_local_workers_to_exit(server);
+}
+
 TEST(ServiceCli, EveryProgramsVersionNamesTheSameCodeIdentity) {
   ScratchDir dir;
   std::string identity;

@@ -1,0 +1,68 @@
+// pipeflow sweeps [--name NAME] [--label key=value]...: lists the sweeps.
+#include <google/protobuf/util/time_util.h>
+
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "connection.h"
+#include "naming.h"
+#include "output.h"
+
+namespace pipeflow::client {
+
+namespace {
+struct SweepsOptions {
+  NamingOptions filter;
+  OutputFormat format = OutputFormat::table;
+};
+
+std::vector<v1::SweepSummary> list_sweeps(Connection& connection, v1::ListSweepsRequest request) {
+  std::vector<v1::SweepSummary> sweeps;
+  do {
+    v1::ListSweepsResponse page = connection.call(&v1::Pipeflow::StubInterface::ListSweeps, request);
+    std::move(page.mutable_sweeps()->begin(), page.mutable_sweeps()->end(), std::back_inserter(sweeps));
+    request.set_page_token(page.next_page_token());
+  } while (!request.page_token().empty());
+  return sweeps;
+}
+
+// "3 succeeded, 1 running": the states its jobs are in, those with none left out.
+std::string states_text(const v1::SweepCounts& counts) {
+  std::string text;
+  for (const auto& [count, state] : {std::pair{counts.queued(), "queued"}, std::pair{counts.running(), "running"},
+                                     std::pair{counts.succeeded(), "succeeded"}, std::pair{counts.failed(), "failed"},
+                                     std::pair{counts.cancelled(), "cancelled"}})
+    if (count > 0) text += (text.empty() ? "" : ", ") + std::to_string(count) + " " + state;
+  return text;
+}
+
+void run_sweeps(const ClientOptions& client, const SweepsOptions& options) {
+  v1::ListSweepsRequest request;
+  request.set_name(options.filter.name);
+  set_labels(options.filter.labels, *request.mutable_labels());
+  Connection connection(client);
+  const std::vector<v1::SweepSummary> sweeps = list_sweeps(connection, request);
+  if (options.format == OutputFormat::json) {
+    std::vector<std::string> objects;
+    for (const v1::SweepSummary& sweep : sweeps) objects.push_back(message_to_json(sweep));
+    print_json_array(std::cout, objects);
+    return;
+  }
+  Table table{{{"id"}, {"name"}, {"points"}, {"states"}, {"created"}, {"labels"}}, {}};
+  for (const v1::SweepSummary& sweep : sweeps)
+    table.rows.push_back({sweep.id(), sweep.name(), std::uint64_t{sweep.points()}, states_text(sweep.counts()),
+                          google::protobuf::util::TimeUtil::ToString(sweep.created_at()), labels_text(sweep.labels())});
+  print_table(std::cout, table, options.format);
+}
+}  // namespace
+
+void add_sweeps_command(CLI::App& app, const ClientOptions& client) {
+  auto options = std::make_shared<SweepsOptions>();
+  CLI::App* sweeps = app.add_subcommand("sweeps", "List the sweeps: id, name, points, their jobs' states, created");
+  add_naming_options(*sweeps, options->filter, "Only the sweep of this name", "Only sweeps with this label, key=value");
+  add_output_option(*sweeps, options->format);
+  sweeps->callback([&client, options] { run_sweeps(client, *options); });
+}
+
+}  // namespace pipeflow::client
