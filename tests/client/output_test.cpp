@@ -104,15 +104,20 @@ v1::Job running_job() {
   job.mutable_progress()->set_step(250);
   job.mutable_progress()->set_total_steps(1000);
   job.set_worker_id("host:12");
+  for (const auto& [key, value] : {std::pair{"campaign", "helix"}, std::pair{"owner", "ana"}}) {
+    v1::Label& label = *job.add_labels();
+    label.set_key(key);
+    label.set_value(value);
+  }
   return job;
 }
 
-TEST(ClientJobs, TableShowsPointProgressAndWorker) {
+TEST(ClientJobs, TableShowsPointProgressWorkerAndLabels) {
   std::ostringstream out;
   print_jobs(out, {running_job()}, OutputFormat::csv);
   EXPECT_EQ(out.str(),
-            "id,sweep,point,state,progress,Q,jammed,attempts,worker\n"
-            "j7,s1,\"pipe.diameter_ratio=4, seed=2\",running,25,,false,0,host:12\n");
+            "id,name,sweep,point,state,progress,Q,jammed,attempts,worker,labels\n"
+            "j7,,s1,\"pipe.diameter_ratio=4, seed=2\",running,25,,false,0,host:12,\"campaign=helix, owner=ana\"\n");
 }
 
 TEST(ClientJobs, JsonIsAnArrayOfJobsWithIdAndState) {
