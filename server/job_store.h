@@ -156,14 +156,14 @@ struct CodeBacklog {
 struct JobFilter {
   std::optional<SweepId> sweep = std::nullopt;   // empty: jobs of any sweep or of none
   std::optional<JobState> state = std::nullopt;  // all states
-  std::optional<std::string> name = std::nullopt;  // any name, or none
-  Labels labels = {};  // jobs with every one of these
+  std::optional<std::string> name = std::nullopt;  // only jobs of this name; empty: any
+  Labels labels = {};                              // only jobs with every one of these
   std::int64_t limit = 100;
   std::int64_t offset = 0;
 };
 
 struct SweepFilter {
-  std::optional<std::string> name = std::nullopt;
+  std::optional<std::string> name = std::nullopt;  // as JobFilter's, of sweeps
   Labels labels = {};
   std::int64_t limit = 100;
   std::int64_t offset = 0;
@@ -282,8 +282,8 @@ class JobStore {
   // Removes a job that is not part of a sweep, or a sweep with all its jobs, in one transaction:
   // their rows, attempts, labels and remembered request ids. With force its queued and running jobs are
   // cancelled first (their workers' next call finds no job and gives up); without, they are refused
-  // (FAILED_PRECONDITION). A job that reused a removed job's result keeps the file but no longer names it
-  // in result_of. The files come back for the caller to remove after the commit: a crash between leaves
+  // (FAILED_PRECONDITION). A job that reused a removed job's result keeps the file, and its result_of no
+  // longer names the removed job. The files come back for the caller to remove after the commit: a crash between leaves
   // files that no row names, which the server's start removes, never a row naming a missing file.
   Result<Erased> erase(JobId job, bool force, Timestamp now);
   Result<Erased> erase(SweepId sweep, bool force, Timestamp now);
