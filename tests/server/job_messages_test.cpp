@@ -43,6 +43,39 @@ TEST(JobMessages, AStoredSceneKeepsItsResolvedFormHashAndAxisValues) {
   for (std::size_t i = 0; i < read.size(); ++i) EXPECT_TRUE(MessageDifferencer::Equals(read[i], values[i]));
 }
 
+TEST(JobMessages, AJobAndASweepCarryTheirNamesAndLabelsByKey) {
+  Job job;
+  job.id = JobId{4};
+  job.name = "smoke";
+  job.labels = {{"campaign", "helix"}, {"owner", "ana"}};
+  const LiveView live;
+  const v1::Job message = to_message(job, live, {});
+  EXPECT_EQ(message.name(), "smoke");
+  ASSERT_EQ(message.labels_size(), 2);
+  EXPECT_EQ(message.labels(0).key(), "campaign");
+  EXPECT_EQ(message.labels(1).value(), "ana");
+  job.name.reset();
+  EXPECT_TRUE(to_message(job, live, {}).name().empty());
+
+  Sweep sweep;
+  sweep.id = SweepId{3};
+  sweep.created_at = Timestamp(std::chrono::seconds(1'800'000'000));
+  sweep.name = "study";
+  sweep.labels = {{"owner", "ana"}};
+  sweep.job_counts[static_cast<int>(JobState::succeeded)] = 3;
+  sweep.job_counts[static_cast<int>(JobState::running)] = 1;
+  const v1::SweepSummary summary = to_message(sweep);
+  EXPECT_EQ(summary.id(), "s3");
+  EXPECT_EQ(summary.name(), "study");
+  ASSERT_EQ(summary.labels_size(), 1);
+  EXPECT_EQ(summary.labels(0).key(), "owner");
+  EXPECT_EQ(summary.points(), 4u);
+  EXPECT_EQ(summary.counts().succeeded(), 3u);
+  EXPECT_EQ(summary.counts().running(), 1u);
+  EXPECT_EQ(summary.counts().queued(), 0u);
+  EXPECT_EQ(summary.created_at().seconds(), 1'800'000'000);
+}
+
 // The database of a server whose code changed: a result of the old code is never that of a new
 // submission, which is queued for the new code; the old code still finds its own.
 TEST(JobMessages, AServerOfNewCodeDoesNotReuseAResultOfOldCode) {

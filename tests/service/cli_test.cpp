@@ -448,6 +448,11 @@ TEST(ServiceCli, NamedAndLabelledJobsAndSweepsAreListedFilteredAndDeletedWithThe
   const CommandResult long_run = pipeflow({"submit", scene, "--set", "run.duration=100", "--name", "long"});
   ASSERT_EQ(long_run.exit_code, 0) << long_run.err;
   const std::string long_job = trimmed(long_run.out);
+  const auto running = [&] {
+    const auto listed = parse_jobs_json(pipeflow({"jobs", "--name", "long", "-o", "json"}).out);
+    return listed.size() == 1 && listed[0].state() == v1::RUNNING;
+  };
+  ASSERT_TRUE(wait_until(running, std::chrono::seconds(30))) << server.log();
   const CommandResult unfinished = pipeflow({"delete", long_job});
   EXPECT_EQ(unfinished.exit_code, 4) << unfinished.err;
   EXPECT_TRUE(contains(unfinished.err, "queued or running")) << unfinished.err;
@@ -455,8 +460,9 @@ TEST(ServiceCli, NamedAndLabelledJobsAndSweepsAreListedFilteredAndDeletedWithThe
   EXPECT_EQ(pipeflow({"show", long_job}).exit_code, 3);
   const CommandResult next = pipeflow({"submit", scene, "--set", "seed=21"});
   ASSERT_EQ(next.exit_code, 0) << next.err;
-  EXPECT_EQ(pipeflow({"watch", trimmed(next.out)}).exit_code, 0)
-      << server.log() << read_text(server.data_dir() / "logs" / "worker-1.log");
+  const std::filesystem::path worker_log = server.data_dir() / "logs" / "worker-1.log";
+  EXPECT_EQ(pipeflow({"watch", trimmed(next.out)}).exit_code, 0) << server.log() << read_text(worker_log);
+  EXPECT_TRUE(contains(read_text(worker_log), "abandoning the attempt")) << read_text(worker_log);
 
   kill_server_and_expect_its_local_workers_to_exit(server);
 }
