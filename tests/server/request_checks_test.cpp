@@ -101,5 +101,70 @@ TEST(RequestChecks, ARequestIdIsPrintableAsciiWithinItsLimit) {
   }
 }
 
+TEST(RequestChecks, NamesAndLabelKeysAreShortWordsThatCannotReadAsIds) {
+  v1::SubmitRequest request;
+  set_tiny_scene(*request.mutable_scene());
+  const std::vector<std::string> accepted{"smoke", "helix-D4.5_run2", "4mm", std::string(64, 'x'), "j", "job1", "s1a"};
+  for (const std::string& name : accepted) {
+    request.set_name(name);
+    EXPECT_EQ(refused_field(check_request(request)), "(accepted)") << name;
+  }
+  const std::vector<std::string> refused{std::string(65, 'x'), "-lead", ".x", "a b", "a/b", "caf\xc3\xa9", "j42", "s7"};
+  for (const std::string& name : refused) {
+    request.set_name(name);
+    EXPECT_EQ(refused_field(check_request(request)), "name") << name;
+  }
+  request.clear_name();
+  v1::SubmitSweepRequest sweep;
+  sweep.set_name("j3");
+  set_tiny_scene(*sweep.mutable_sweep()->mutable_base());
+  EXPECT_EQ(refused_field(check_request(sweep)), "name");
+}
+
+TEST(RequestChecks, LabelsAreCheckedOrderedByKeyAndEachKeyOnce) {
+  google::protobuf::RepeatedPtrField<v1::Label> labels;
+  const auto add = [&](const std::string& key, const std::string& value) {
+    v1::Label& label = *labels.Add();
+    label.set_key(key);
+    label.set_value(value);
+  };
+  add("owner", "ana");
+  add("campaign", "helix, D = 4.5 mm \xc3\x98");
+  const auto naming = check_naming("", labels);
+  ASSERT_TRUE(std::holds_alternative<Naming>(naming));
+  EXPECT_FALSE(std::get<Naming>(naming).name);
+  EXPECT_EQ(std::get<Naming>(naming).labels,
+            (Labels{{"campaign", "helix, D = 4.5 mm \xc3\x98"}, {"owner", "ana"}}));
+
+  add("owner", "bob");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels");
+  labels.RemoveLast();
+  add("bad key", "x");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].key");
+  labels.Mutable(2)->set_key("note");
+  labels.Mutable(2)->set_value("two\nlines");
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].value");
+  labels.Mutable(2)->set_value(std::string(257, 'v'));
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels[2].value");
+  labels.Mutable(2)->set_value(std::string(256, 'v'));
+  EXPECT_EQ(refused_field(check_naming("", labels)), "(accepted)");
+  for (int i = 0; i < 30; ++i) add(std::to_string(i).insert(0, 1, 'k'), "");  // insert: GCC 12 misreads operator+
+  EXPECT_EQ(refused_field(check_naming("", labels)), "labels") << "33 labels";
+
+  // The same checks in a filter.
+  v1::ListSweepsRequest list;
+  *list.mutable_labels() = labels;
+  EXPECT_EQ(refused_field(check_request(list)), "labels");
+  list.clear_labels();
+  list.set_name("a b");
+  EXPECT_EQ(refused_field(check_request(list)), "name");
+  list.set_name("study");
+  list.set_page_token("x");
+  EXPECT_EQ(refused_field(check_request(list)), "page_token");
+  v1::DeleteRequest erase;
+  erase.set_id("study");
+  EXPECT_EQ(refused_field(check_request(erase)), "id");
+}
+
 }  // namespace
 }  // namespace pipeflow::server
