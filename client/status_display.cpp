@@ -1,37 +1,62 @@
 #include "status_display.h"
 
+#include <algorithm>
+
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 
 namespace pipeflow::client {
 
 namespace {
-std::string line(const std::string& label, const std::string& description) {
-  if (label.empty()) return "  " + description;
-  if (description.empty()) return "  " + label;
-  return "  " + label + ": " + description;
-}
+// One line of a detail: what it is about (a field, a job) and what is wrong with it.
+struct DetailLine {
+  std::string label;
+  std::string description;
+
+  std::string text() const {
+    if (label.empty()) return "  " + description;
+    if (description.empty()) return "  " + label;
+    return "  " + label + ": " + description;
+  }
+  // The server's message repeats its details (service.proto's header): a line the message already
+  // says is not printed again under it.
+  bool said_by(const std::string& message) const {
+    return message.find(description.empty() ? label : description) != std::string::npos;
+  }
+};
 
 // The lines of one detail; false when it is none of the types service.proto names.
-bool append_detail(const google::protobuf::Any& detail, std::vector<std::string>& lines) {
+bool append_detail(const google::protobuf::Any& detail, std::vector<DetailLine>& lines) {
   if (google::rpc::BadRequest bad_request; detail.UnpackTo(&bad_request)) {
     for (const auto& violation : bad_request.field_violations())
-      lines.push_back(line(violation.field(), violation.description()));
+      lines.push_back({violation.field(), violation.description()});
   } else if (google::rpc::PreconditionFailure failure; detail.UnpackTo(&failure)) {
     for (const auto& violation : failure.violations())
-      lines.push_back(line(violation.subject().empty() ? violation.type() : violation.subject(),
-                           violation.description()));
+      lines.push_back({violation.subject().empty() ? violation.type() : violation.subject(), violation.description()});
   } else if (google::rpc::QuotaFailure quota; detail.UnpackTo(&quota)) {
-    for (const auto& violation : quota.violations())
-      lines.push_back(line(violation.subject(), violation.description()));
+    for (const auto& violation : quota.violations()) lines.push_back({violation.subject(), violation.description()});
   } else if (google::rpc::ResourceInfo resource; detail.UnpackTo(&resource)) {
     std::string name = resource.resource_type();
     name += (name.empty() || resource.resource_name().empty() ? "" : " ") + resource.resource_name();
-    lines.push_back(line(name, resource.description()));
+    lines.push_back({name, resource.description()});
   } else {
     return false;
   }
   return true;
+}
+
+std::vector<DetailLine> decoded_details(const std::string& error_details) {
+  std::vector<DetailLine> lines;
+  if (error_details.empty()) return lines;
+  google::rpc::Status status;
+  if (!status.ParseFromString(error_details)) {
+    lines.push_back({"", "(error details that are not a google.rpc.Status, " + std::to_string(error_details.size()) +
+                             " bytes)"});
+    return lines;
+  }
+  for (const google::protobuf::Any& detail : status.details())
+    if (!append_detail(detail, lines)) lines.push_back({"", "(a detail of type " + detail.type_url() + ")"});
+  return lines;
 }
 }  // namespace
 
@@ -78,15 +103,7 @@ std::string_view code_name(grpc::StatusCode code) {
 
 std::vector<std::string> detail_lines(const std::string& error_details) {
   std::vector<std::string> lines;
-  if (error_details.empty()) return lines;
-  google::rpc::Status status;
-  if (!status.ParseFromString(error_details)) {
-    lines.push_back("  (error details that are not a google.rpc.Status, " +
-                    std::to_string(error_details.size()) + " bytes)");
-    return lines;
-  }
-  for (const google::protobuf::Any& detail : status.details())
-    if (!append_detail(detail, lines)) lines.push_back("  (a detail of type " + detail.type_url() + ")");
+  for (const DetailLine& detail : decoded_details(error_details)) lines.push_back(detail.text());
   return lines;
 }
 
@@ -94,8 +111,17 @@ void print_status(std::ostream& out, const grpc::Status& status) {
   std::string message = status.error_message();
   if (google::rpc::Status details; message.empty() && details.ParseFromString(status.error_details()))
     message = details.message();
+  const std::vector<DetailLine> details = decoded_details(status.error_details());
+  const bool all_said = std::ranges::all_of(details, [&](const DetailLine& d) { return d.said_by(message); });
+  // Several problems that the message joins on one line read better one per line, without the message.
+  if (all_said && details.size() > 1) {
+    out << "pipeflow: " << code_name(status.error_code()) << ":\n";
+    for (const DetailLine& detail : details) out << detail.text() << '\n';
+    return;
+  }
   out << "pipeflow: " << code_name(status.error_code()) << ": " << message << '\n';
-  for (const std::string& detail : detail_lines(status.error_details())) out << detail << '\n';
+  for (const DetailLine& detail : details)
+    if (!detail.said_by(message)) out << detail.text() << '\n';
 }
 
 }  // namespace pipeflow::client

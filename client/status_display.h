@@ -17,7 +17,8 @@ std::string_view code_name(grpc::StatusCode code);
 // error_details is empty. Details that cannot be decoded get a line saying so.
 std::vector<std::string> detail_lines(const std::string& error_details);
 
-// "pipeflow: CODE: message", then the detail lines.
+// Each problem once: "pipeflow: CODE: message", then the detail lines the message does not already say.
+// Several details that the message only joins on one line are printed one per line instead of it.
 void print_status(std::ostream& out, const grpc::Status& status);
 
 }  // namespace pipeflow::client

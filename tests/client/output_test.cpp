@@ -210,7 +210,7 @@ TEST(ClientErrorDetails, NeverFailOnEmptyMalformedOrUnknownDetails) {
                                       "  (a detail of type type.googleapis.com/google.rpc.BadRequest)"}));
 }
 
-TEST(ClientErrorDetails, PrintStatusNamesTheCodeThenTheDetails) {
+TEST(ClientErrorDetails, PrintStatusSaysEachProblemOnce) {
   google::rpc::Status details;
   google::rpc::ResourceInfo resource;
   resource.set_resource_type("sweep");
@@ -218,7 +218,36 @@ TEST(ClientErrorDetails, PrintStatusNamesTheCodeThenTheDetails) {
   details.add_details()->PackFrom(resource);
   std::ostringstream out;
   print_status(out, grpc::Status(grpc::StatusCode::NOT_FOUND, "no sweep s9", serialized(details)));
-  EXPECT_EQ(out.str(), "pipeflow: NOT_FOUND: no sweep s9\n  sweep s9\n");
+  EXPECT_EQ(out.str(), "pipeflow: NOT_FOUND: no sweep s9\n");
+
+  // The server's INVALID_ARGUMENT joins its violations into the message: they are printed one per line, once.
+  google::rpc::Status problems;
+  google::rpc::BadRequest bad_request;
+  for (const auto& [field, description] :
+       {std::pair{"scene.run.startup.duration", "is 0.3 s; must lie in (0, run.duration) = (0, 0.2 s)"},
+        std::pair{"scene.measure.settle_time", "is 0.7 s; must lie in [0, run.duration) = [0, 0.2 s)"}}) {
+    auto* violation = bad_request.add_field_violations();
+    violation->set_field(field);
+    violation->set_description(description);
+  }
+  problems.add_details()->PackFrom(bad_request);
+  std::ostringstream joined;
+  print_status(joined, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                    "scene.run.startup.duration: is 0.3 s; must lie in (0, run.duration) = (0, 0.2 s); "
+                                    "scene.measure.settle_time: is 0.7 s; must lie in [0, run.duration) = [0, 0.2 s)",
+                                    serialized(problems)));
+  EXPECT_EQ(joined.str(),
+            "pipeflow: INVALID_ARGUMENT:\n"
+            "  scene.run.startup.duration: is 0.3 s; must lie in (0, run.duration) = (0, 0.2 s)\n"
+            "  scene.measure.settle_time: is 0.7 s; must lie in [0, run.duration) = [0, 0.2 s)\n");
+
+  // A detail the message does not say is kept under it.
+  std::ostringstream extra;
+  print_status(extra, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "the sweep is invalid", serialized(problems)));
+  EXPECT_EQ(extra.str(),
+            "pipeflow: INVALID_ARGUMENT: the sweep is invalid\n"
+            "  scene.run.startup.duration: is 0.3 s; must lie in (0, run.duration) = (0, 0.2 s)\n"
+            "  scene.measure.settle_time: is 0.7 s; must lie in [0, run.duration) = [0, 0.2 s)\n");
 
   std::ostringstream bare;
   print_status(bare, grpc::Status(grpc::StatusCode::UNAVAILABLE, "failed to connect"));

@@ -304,6 +304,8 @@ TEST(ServiceCli, BadFilesAndUnknownIdsGiveTheirExitCodes) {
   EXPECT_EQ(unknown.exit_code, 3) << unknown.err;
   EXPECT_TRUE(contains(unknown.err, "NOT_FOUND")) << unknown.err;
   EXPECT_TRUE(contains(unknown.err, "j999")) << unknown.err;
+  // Said once: the message, not again as its detail.
+  EXPECT_EQ(unknown.err.find("no job j999"), unknown.err.rfind("no job j999")) << unknown.err;
 }
 
 TEST(ServiceCli, ASweepWithOneBadBaseValueIsRefusedWithItsFirstProblemsAndACount) {
@@ -317,7 +319,7 @@ TEST(ServiceCli, ASweepWithOneBadBaseValueIsRefusedWithItsFirstProblemsAndACount
   EXPECT_EQ(refused.exit_code, 2) << refused.err;
   EXPECT_FALSE(contains(refused.err, "metadata")) << refused.err;
   EXPECT_TRUE(contains(refused.err, "point 0 (seed=1): particles.fill_fraction")) << refused.err;
-  EXPECT_TRUE(std::regex_search(refused.err, std::regex("; and [0-9]+ more problems"))) << refused.err;
+  EXPECT_TRUE(std::regex_search(refused.err, std::regex("and [0-9]+ more problems"))) << refused.err;
 }
 
 TEST(ServiceCli, RetryingOrCancellingAFinishedJobExitsWith4) {
