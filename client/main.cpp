@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "client_options.h"
+#include "common/cli_unknown_command.h"
 #include "commands.h"
 #include "errors.h"
 #include "exit_codes.h"
@@ -49,6 +50,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (const auto unknown = pipeflow::unknown_subcommand(app)) {
+      std::cerr << "pipeflow: " << *unknown << "\nRun with --help for more information.\n";
+      return exit_status(ExitCode::bad_input);
+    }
     return app.exit(e) == 0 ? 0
                             : exit_status(ExitCode::bad_input);  // --help is a success, usage errors are not
   } catch (const RpcError& e) {

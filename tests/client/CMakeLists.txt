@@ -12,3 +12,8 @@ pipeflow_test(client_figures_test
 pipeflow_test(client_tradeoff_test
   SOURCES tradeoff_study_test.cpp
   LIBS pipeflow_tradeoff pipeflow_scene)
+
+# The message for a mistyped subcommand, shared by the three programs.
+pipeflow_test(client_unknown_command_test
+  SOURCES unknown_command_test.cpp
+  LIBS pipeflow_common)

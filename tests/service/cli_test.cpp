@@ -361,6 +361,17 @@ TEST(ServiceCli, NoServerListeningExitsWith5) {
   EXPECT_TRUE(contains(unreachable.err, "127.0.0.1:1")) << unreachable.err;
 }
 
+TEST(ServiceCli, AMistypedCommandIsNamedWithTheNearestOneAndExits2) {
+  ScratchDir dir;
+  Cli pipeflow(dir, "127.0.0.1:1");
+  const CommandResult mistyped = pipeflow({"sumbit", "a.scene"});
+  EXPECT_EQ(mistyped.exit_code, 2) << mistyped.err;
+  EXPECT_TRUE(contains(mistyped.err, "pipeflow: unknown command 'sumbit'; did you mean 'submit'?")) << mistyped.err;
+  const CommandResult after_options = pipeflow({"--timeout", "3", "wacth", "j1"});
+  EXPECT_EQ(after_options.exit_code, 2) << after_options.err;
+  EXPECT_TRUE(contains(after_options.err, "did you mean 'watch'?")) << after_options.err;
+}
+
 // Loopback is what the address resolves to (127.0.0.0/8, ::1), not how its name begins.
 TEST(ServiceCli, ServerRefusesANonLoopbackAddressWithoutTls) {
   ScratchDir dir;

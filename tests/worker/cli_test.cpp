@@ -228,7 +228,9 @@ TEST(Cli, RejectsAMissingSceneFileWithExitCode2) {
 TEST(Cli, UsageErrorsExitWith2) {
   ScratchDir dir;
   EXPECT_EQ(run_worker(dir, "run").exit_code, 2);
-  EXPECT_EQ(run_worker(dir, "fly x.scene").exit_code, 2);
+  const Outcome mistyped = run_worker(dir, "rnu x.scene");
+  EXPECT_EQ(mistyped.exit_code, 2);
+  EXPECT_NE(mistyped.err.find("unknown command 'rnu'; did you mean 'run'?"), std::string::npos) << mistyped.err;
   EXPECT_EQ(run_worker(dir, "run --help").exit_code, 0);
 }
 

@@ -6,6 +6,7 @@
 
 #include <iostream>
 
+#include "common/cli_unknown_command.h"
 #include "common/exit_codes.h"
 #include "common/text_file.h"
 #include "dem/errors.h"
@@ -34,6 +35,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a subcommand's own exit status (run: interrupted)
   } catch (const CLI::ParseError& e) {
+    if (const auto unknown = pipeflow::unknown_subcommand(app)) {
+      std::cerr << "pipeflow-worker: " << *unknown << "\nRun with --help for more information.\n";
+      return exit_status(ExitCode::bad_input);
+    }
     return app.exit(e) == 0 ? exit_status(ExitCode::ok)
                             : exit_status(ExitCode::bad_input);  // --help is a success, usage errors are not
   } catch (const pipeflow::scene::SceneError& e) {
