@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "client_options.h"
-#include "common/cli_unknown_command.h"
+#include "common/command_line.h"
 #include "commands.h"
 #include "errors.h"
 #include "exit_codes.h"
@@ -25,9 +25,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", pipeflow::version_text("pipeflow"));
   app.fallthrough();  // the global options may also follow the subcommand
   app.footer(kExitCodesHelp);
-  app.add_option("--server", options.server, "Server address, host:port")
+  app.add_option("--server", options.server,
+                 "Server address, HOST:PORT, [IPV6]:PORT or unix:PATH; a HOST alone means port " +
+                     std::to_string(pipeflow::kDefaultServerPort))
       ->envname("PIPEFLOW_SERVER")
-      ->default_val("127.0.0.1:50051");
+      ->default_val(pipeflow::kDefaultServerAddress)
+      ->transform(pipeflow::server_address_check(pipeflow::PortZero::refused, "PIPEFLOW_SERVER"));
   app.add_option("--tls-ca", options.tls_ca,
                  "PEM root certificates: connect with TLS, verifying the server by them");
   app.add_option("--token-file", options.token_file,

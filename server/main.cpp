@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "access.h"
+#include "common/command_line.h"
 #include "common/exit_codes.h"
 #include "common/text_file.h"
 #include "common/token_file.h"
@@ -33,7 +34,7 @@ using pipeflow::exit_status;
 
 struct ServerOptions {
   std::string data_dir;
-  std::string listen = "127.0.0.1:50051";
+  std::string listen = pipeflow::kDefaultServerAddress;
   int local_workers = 0;
   int worker_threads = 1;
   std::string worker_program;  // default: pipeflow-worker next to this program
@@ -216,8 +217,12 @@ int main(int argc, char** argv) {
   CLI::App app{"pipeflow-server: the pipeflow job queue and result store, served over gRPC"};
   app.set_version_flag("--version", pipeflow::version_text("pipeflow-server"));
   app.add_option("--data", options.data_dir, "Data directory: the database pipeflow.db and results/")->required();
-  app.add_option("--listen", options.listen, "Address to serve; port 0 picks a free one (see DATA/server.address)")
-      ->capture_default_str();
+  app.add_option("--listen", options.listen,
+                 "Address to serve, HOST:PORT, [IPV6]:PORT or unix:PATH (a HOST alone: port " +
+                     std::to_string(pipeflow::kDefaultServerPort) +
+                     "); port 0 picks a free one (see DATA/server.address)")
+      ->capture_default_str()
+      ->transform(pipeflow::server_address_check(pipeflow::PortZero::allowed));
   app.add_option("--local-workers", options.local_workers, "Worker processes to start and supervise here")
       ->check(CLI::Range(0, 256));
   app.add_option("--worker-threads", options.worker_threads, "Jobs each local worker runs at once")

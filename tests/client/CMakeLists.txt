@@ -13,7 +13,8 @@ pipeflow_test(client_tradeoff_test
   SOURCES tradeoff_study_test.cpp
   LIBS pipeflow_tradeoff pipeflow_scene)
 
-# The message for a mistyped subcommand, shared by the three programs.
-pipeflow_test(client_unknown_command_test
-  SOURCES unknown_command_test.cpp
+# What the three programs share on their command lines: the message for a mistyped subcommand, the
+# server's address with its default port.
+pipeflow_test(client_command_line_test
+  SOURCES command_line_test.cpp
   LIBS pipeflow_common)

@@ -372,6 +372,23 @@ TEST(ServiceCli, AMistypedCommandIsNamedWithTheNearestOneAndExits2) {
   EXPECT_TRUE(contains(after_options.err, "did you mean 'watch'?")) << after_options.err;
 }
 
+// A scheme is refused before any call, from --server or PIPEFLOW_SERVER alike, without the resolver's words.
+TEST(ServiceCli, AServerAddressWithASchemeIsAUsageError) {
+  ScratchDir dir;
+  Cli from_environment(dir, "http://127.0.0.1:50051");
+  for (const CommandResult& refused :
+       {from_environment({"jobs"}), from_environment({"--server", "https://127.0.0.1:1", "jobs"})}) {
+    EXPECT_EQ(refused.exit_code, 2) << refused.err;
+    EXPECT_TRUE(contains(refused.err, "has a scheme")) << refused.err;
+    EXPECT_FALSE(contains(refused.err, "DNS")) << refused.err;
+  }
+  EXPECT_TRUE(contains(from_environment({"jobs"}).err, "PIPEFLOW_SERVER='http://127.0.0.1:50051'"));
+  const CommandResult worker = run_command({PIPEFLOW_WORKER, "serve", "--server", "http://127.0.0.1:1"},
+                                           dir / "worker", {}, std::chrono::seconds(20));
+  EXPECT_EQ(worker.exit_code, 2) << worker.err;
+  EXPECT_TRUE(contains(worker.err, "has a scheme")) << worker.err;
+}
+
 // Loopback is what the address resolves to (127.0.0.0/8, ::1), not how its name begins.
 TEST(ServiceCli, ServerRefusesANonLoopbackAddressWithoutTls) {
   ScratchDir dir;

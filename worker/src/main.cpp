@@ -6,7 +6,7 @@
 
 #include <iostream>
 
-#include "common/cli_unknown_command.h"
+#include "common/command_line.h"
 #include "common/exit_codes.h"
 #include "common/text_file.h"
 #include "dem/errors.h"

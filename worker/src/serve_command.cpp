@@ -14,6 +14,7 @@
 #include <set>
 #include <thread>
 
+#include "common/command_line.h"
 #include "identity/code_identity.h"
 #include "job_attempt.h"
 #include "local_run.h"
@@ -215,8 +216,12 @@ void add_serve_command(CLI::App& app) {
       "serve", "Pull jobs from a pipeflow-server and run them. SIGTERM or SIGINT: stop claiming, checkpoint the "
                "running jobs at their next pause point, hand them back to the queue and exit 0 (a second signal: "
                "exit at once)");
-  serve_command->add_option("--server", options->connection.address, "The server's address, host:port")
-      ->envname("PIPEFLOW_SERVER");
+  serve_command
+      ->add_option("--server", options->connection.address,
+                   "The server's address, HOST:PORT, [IPV6]:PORT or unix:PATH; a HOST alone means port " +
+                       std::to_string(kDefaultServerPort))
+      ->envname("PIPEFLOW_SERVER")
+      ->transform(server_address_check(PortZero::refused, "PIPEFLOW_SERVER"));
   serve_command->add_option("--threads", options->threads,
                             "Threads to use: --threads / --threads-per-job jobs run at once")
       ->check(CLI::Range(1, 256))
