@@ -372,6 +372,33 @@ TEST(ServiceCli, AMistypedCommandIsNamedWithTheNearestOneAndExits2) {
   EXPECT_TRUE(contains(after_options.err, "did you mean 'watch'?")) << after_options.err;
 }
 
+// The three programs give usage errors one exit code, 2 (common/exit_codes.h), and --help 0.
+TEST(ServiceCli, UsageErrorsExitWith2InEveryProgram) {
+  ScratchDir dir;
+  const std::vector<std::vector<std::string>> usage_errors = {
+      {PIPEFLOW_CLIENT},
+      {PIPEFLOW_CLIENT, "submit"},
+      {PIPEFLOW_CLIENT, "watch", "j1", "--for", "-1"},
+      {PIPEFLOW_CLIENT, "jobs", "--no-such-option"},
+      {PIPEFLOW_WORKER},
+      {PIPEFLOW_WORKER, "run"},
+      {PIPEFLOW_WORKER, "run", "a.scene", "--threads", "0"},
+      {PIPEFLOW_WORKER, "serve"},
+      {PIPEFLOW_WORKER, "serve", "--server", "127.0.0.1:1", "--threads", "3", "--threads-per-job", "2"},
+      {PIPEFLOW_WORKER, "xdmf"},
+      {PIPEFLOW_SERVER},
+      {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--lease", "1"},
+      {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "extra"}};
+  int call = 0;
+  for (const auto& arguments : usage_errors) {
+    const CommandResult result =
+        run_command(arguments, dir / ("usage-" + std::to_string(++call)), {}, std::chrono::seconds(20));
+    EXPECT_EQ(result.exit_code, 2) << arguments[0] << " (call " << call << "): " << result.err;
+  }
+  for (const char* program : {PIPEFLOW_CLIENT, PIPEFLOW_WORKER, PIPEFLOW_SERVER})
+    EXPECT_EQ(run_command({program, "--help"}, dir / "help", {}, std::chrono::seconds(20)).exit_code, 0) << program;
+}
+
 // A scheme is refused before any call, from --server or PIPEFLOW_SERVER alike, without the resolver's words.
 TEST(ServiceCli, AServerAddressWithASchemeIsAUsageError) {
   ScratchDir dir;
