@@ -25,6 +25,7 @@ add_executable(pipeflow
   study.cpp
   watch.cpp
   watch_display.cpp
+  ping.cpp
   plot.cpp
   tradeoff.cpp)
 target_link_libraries(pipeflow PRIVATE pipeflow_client pipeflow_tradeoff pipeflow_scene_file pipeflow_summary

@@ -17,5 +17,6 @@ void add_study_command(CLI::App& app, const ClientOptions& client);
 void add_watch_command(CLI::App& app, const ClientOptions& client);
 void add_plot_command(CLI::App& app, const ClientOptions& client);
 void add_tradeoff_command(CLI::App& app, const ClientOptions& client);
+void add_ping_command(CLI::App& app, const ClientOptions& client);
 
 }  // namespace pipeflow::client

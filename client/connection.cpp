@@ -40,6 +40,14 @@ std::string authorization(const ClientOptions& options) {
     throw ClientError(ExitCode::bad_input, e.what());
   }
 }
+
+grpc::ChannelArguments channel_arguments() {
+  grpc::ChannelArguments arguments;
+  // gRPC waits up to 2 minutes between tries to connect; a wait for a server that is starting (ping
+  // --wait, watch reopening its stream) should notice it within a second.
+  arguments.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
+  return arguments;
+}
 }  // namespace
 
 std::string new_request_id() {
@@ -51,7 +59,8 @@ std::string new_request_id() {
 }
 
 Connection::Connection(const ClientOptions& options)
-    : stub_(v1::Pipeflow::NewStub(grpc::CreateChannel(options.server, credentials(options)))),
+    : stub_(v1::Pipeflow::NewStub(
+          grpc::CreateCustomChannel(options.server, credentials(options), channel_arguments()))),
       authorization_(authorization(options)),
       timeout_(std::chrono::duration_cast<std::chrono::system_clock::duration>(
           std::chrono::duration<double>(options.timeout))) {}

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   add_plot_command(app, options);
   add_tradeoff_command(app, options);
   add_watch_command(app, options);
+  add_ping_command(app, options);
 
   try {
     app.parse(argc, argv);

@@ -372,6 +372,29 @@ TEST(ServiceCli, AMistypedCommandIsNamedWithTheNearestOneAndExits2) {
   EXPECT_TRUE(contains(after_options.err, "did you mean 'watch'?")) << after_options.err;
 }
 
+// What a script runs after starting the server in the background: ping --wait returns once it answers.
+TEST(ServiceCli, PingWaitsForAServerThatIsStarting) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  Cli pipeflow(dir, server.address());
+  const CommandResult up = pipeflow({"ping"});
+  EXPECT_EQ(up.exit_code, 0) << up.err;
+  EXPECT_TRUE(contains(up.err, server.address() + " answers")) << up.err;
+
+  server.stop();
+  EXPECT_EQ(pipeflow({"ping"}).exit_code, 5);
+  const CommandResult gave_up = pipeflow({"ping", "--wait", "0.5"});
+  EXPECT_EQ(gave_up.exit_code, 5) << gave_up.err;
+  EXPECT_TRUE(contains(gave_up.err, "no answer from " + server.address() + " within --wait 0.5 s")) << gave_up.err;
+
+  std::optional<CommandResult> waited;
+  std::thread ping([&] { waited = pipeflow({"ping", "--wait", "120"}); });
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // so that the first tries find no server
+  server.start(server.address());
+  ping.join();
+  EXPECT_EQ(waited->exit_code, 0) << waited->err;
+}
+
 // The three programs give usage errors one exit code, 2 (common/exit_codes.h), and --help 0.
 TEST(ServiceCli, UsageErrorsExitWith2InEveryProgram) {
   ScratchDir dir;
@@ -440,6 +463,11 @@ TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerSe
   const CommandResult anonymous = pipeflow({"jobs"});
   EXPECT_EQ(anonymous.exit_code, 6) << anonymous.err;
   EXPECT_TRUE(contains(anonymous.err, "UNAUTHENTICATED")) << anonymous.err;
+
+  // ping waits for a server that cannot be reached, not for one that refuses the token.
+  const CommandResult anonymous_ping = pipeflow({"ping", "--wait", "600"});
+  EXPECT_EQ(anonymous_ping.exit_code, 6) << anonymous_ping.err;
+  EXPECT_EQ(pipeflow({"--token-file", client_token, "ping"}).exit_code, 0);
 
   const CommandResult as_worker = pipeflow({"--token-file", worker_token, "submit", scene});
   EXPECT_EQ(as_worker.exit_code, 6) << as_worker.err;
