@@ -18,3 +18,8 @@ pipeflow_test(client_tradeoff_test
 pipeflow_test(client_command_line_test
   SOURCES command_line_test.cpp
   LIBS pipeflow_common)
+
+# watch's time left and its display.
+pipeflow_test(client_watch_display_test
+  SOURCES watch_display_test.cpp
+  LIBS pipeflow_client)

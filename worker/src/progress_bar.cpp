@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <string>
 
+#include "common/clock_time.h"
+
 namespace pipeflow::worker {
 
 namespace {
@@ -15,13 +17,6 @@ using Clock = std::chrono::steady_clock;
 constexpr double kParticleStepsPerCall = 2e5;
 constexpr auto kRedrawEvery = std::chrono::milliseconds(200);
 constexpr int kBarWidth = 24;
-
-std::string clock_time(double seconds) {
-  const long s = std::lround(std::max(0.0, seconds));
-  char text[32];
-  std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  return text;
-}
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
