@@ -115,6 +115,53 @@ const WrongValue kWrongTextValues[] = {
 
 INSTANTIATE_TEST_SUITE_P(SceneFile, WrongTextValue, ::testing::ValuesIn(kWrongTextValues));
 
+TEST(SceneFile, EverySyntaxErrorOfAFileIsListedWithItsLine) {
+  ScratchDir dir;
+  const auto path = dir.write("a.scene", R"(seed: 1
+particles {
+  diamter: 0.001
+  fill_fraction: 0.15
+}
+pipe { length: one }
+materal {
+  friction_cap: SPRING
+}
+material {
+  friction_cap: SPRNG
+}
+run { duration: 2 }
+)");
+  try {
+    read_scene_file(path);
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    ASSERT_EQ(e.problems().size(), 4u) << e.what();
+    // An unknown field, a bad value, an unknown message (its block left out), an unknown enum value
+    // (reported at the next line's token, the line before it left out).
+    EXPECT_EQ(e.problems()[0].field, "particles.diamter") << e.what();
+    EXPECT_NE(e.problems()[0].message.find("a.scene:3:"), std::string::npos) << e.what();
+    EXPECT_EQ(e.problems()[1].field, "pipe.length") << e.what();
+    EXPECT_NE(e.problems()[1].message.find("a.scene:6:16: Expected double, got: one"), std::string::npos) << e.what();
+    EXPECT_NE(e.problems()[2].message.find("a.scene:7:"), std::string::npos) << e.what();
+    EXPECT_NE(e.problems()[2].message.find("materal"), std::string::npos) << e.what();
+    EXPECT_EQ(e.problems()[3].field, "material.friction_cap") << e.what();
+    EXPECT_NE(e.problems()[3].message.find("SPRNG"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SceneFile, SyntaxErrorsAreListedUpToACap) {
+  std::string text;
+  for (int i = 0; i < 30; ++i) text += "seed: x" + std::to_string(i) + "\n";
+  try {
+    parse_scene(text, "a.scene", false);
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    ASSERT_EQ(e.problems().size(), 21u) << e.what();
+    EXPECT_NE(e.problems()[19].message.find("a.scene:20:7"), std::string::npos) << e.what();
+    EXPECT_EQ(e.problems()[20].message, "more syntax errors after line 20, not listed: only the first 20 are");
+  }
+}
+
 TEST(SceneFile, ASyntaxErrorAtNoFieldIsNamedByItsPosition) {
   const std::string problem = scene_error([] { parse_scene("seed: 1\n}", "a.scene", false); });
   EXPECT_EQ(problem.rfind("a.scene:2:1: ", 0), 0u) << problem;

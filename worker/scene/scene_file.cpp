@@ -6,6 +6,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -34,6 +35,13 @@ class SilentCollector : public pb::io::ErrorCollector {
   void AddError(int, pb::io::ColumnNumber, const std::string&) override {}
 };
 
+// Reads tokens as the text-format parser does.
+void read_as_the_parser(pb::io::Tokenizer& tokens) {
+  tokens.set_comment_style(pb::io::Tokenizer::SH_COMMENT_STYLE);
+  tokens.set_require_space_after_number(false);
+  tokens.set_allow_multiline_strings(true);
+}
+
 // The field whose name or value starts at (line, column), counted from 0 like the parser's errors: the
 // parser reports a bad value by its position only.
 FieldAt field_at(const std::string& content, const pb::Descriptor& root, int line, int column) {
@@ -47,9 +55,7 @@ FieldAt field_at(const std::string& content, const pb::Descriptor& root, int lin
   pb::io::ArrayInputStream input(content.data(), static_cast<int>(content.size()));
   SilentCollector silent;
   pb::io::Tokenizer tokens(&input, &silent);
-  tokens.set_comment_style(pb::io::Tokenizer::SH_COMMENT_STYLE);
-  tokens.set_require_space_after_number(false);
-  tokens.set_allow_multiline_strings(true);
+  read_as_the_parser(tokens);
 
   auto at_error = [&](const pb::io::Tokenizer::Token& t) { return t.line == line && t.column == column; };
   auto past_error = [&](const pb::io::Tokenizer::Token& t) {
@@ -112,6 +118,7 @@ class ProblemCollector : public pb::io::ErrorCollector {
       : origin_(std::move(origin)), content_(&content), type_(&type) {}
   void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
     // The parser counts lines and columns from 0; line -1 means the error has no position.
+    errors_.push_back({line, column, message});
     if (line < 0) {
       problems_.push_back({origin_, message});
       return;
@@ -126,12 +133,124 @@ class ProblemCollector : public pb::io::ErrorCollector {
   }
   std::vector<SceneProblem> take() { return std::move(problems_); }
 
+  struct Position {
+    int line;  // from 0; -1: none
+    int column;
+    std::string message;
+  };
+  // Every error reported, as the parser gave it.
+  const std::vector<Position>& errors() const { return errors_; }
+
  private:
   std::string origin_;
   const std::string* content_ = nullptr;
   const pb::Descriptor* type_ = nullptr;
   std::vector<SceneProblem> problems_;
+  std::vector<Position> errors_;
 };
+
+// The syntax errors listed from one file at most: past them a file is more likely not a scene at all.
+constexpr std::size_t kMostSyntaxErrors = 20;
+
+// The tokens of a text-format message, as the parser reads them.
+std::vector<pb::io::Tokenizer::Token> tokens_of(const std::string& content) {
+  pb::io::ArrayInputStream input(content.data(), static_cast<int>(content.size()));
+  SilentCollector silent;
+  pb::io::Tokenizer tokenizer(&input, &silent);
+  read_as_the_parser(tokenizer);
+  std::vector<pb::io::Tokenizer::Token> tokens;
+  while (tokenizer.Next()) tokens.push_back(tokenizer.current());
+  return tokens;
+}
+
+bool opens_block(const std::string& token) { return token == "{" || token == "<" || token == "["; }
+bool closes_block(const std::string& token) { return token == "}" || token == ">" || token == "]"; }
+
+// The line that caused an error: the error's own, except for an unknown field or enum value, which the
+// parser reports at the token after the name (perhaps on the next line).
+int culprit_line(const std::vector<pb::io::Tokenizer::Token>& tokens, const ProblemCollector::Position& error) {
+  const bool reported_after = error.message.find("has no field named") != std::string::npos ||
+                              error.message.starts_with("Unknown enumeration value");
+  if (!reported_after) return error.line;
+  int line = error.line;
+  for (const auto& token : tokens) {
+    if (token.line > error.line || (token.line == error.line && token.column >= error.column)) break;
+    line = token.line;
+  }
+  return line;
+}
+
+// `content` with line `line` left out so that the parser can go on past it, every line kept in its
+// place for the positions of later errors: the line blanked when its brackets balance; with the rest of
+// its block when it opens one; down to its surplus closing brackets when it closes more than it opens.
+std::string without_line(const std::string& content, int line) {
+  const std::vector<pb::io::Tokenizer::Token> tokens = tokens_of(content);
+  int balance = 0;
+  std::string closings;
+  for (const auto& token : tokens) {
+    if (token.line != line) continue;
+    if (opens_block(token.text)) ++balance;
+    if (closes_block(token.text) && --balance < 0) {
+      closings += token.text;
+      balance = 0;
+    }
+  }
+  int last_line = line;  // blanked through
+  if (balance > 0) {
+    int depth = 0;
+    for (const auto& token : tokens) {
+      if (token.line < line) continue;
+      depth += opens_block(token.text) ? 1 : closes_block(token.text) ? -1 : 0;
+      last_line = token.line;
+      if (depth == 0 && token.line > line) break;
+    }
+  }
+  std::string result = content;
+  int current = 0;
+  std::optional<std::size_t> line_start;
+  for (std::size_t i = 0; i < result.size(); ++i) {
+    if (result[i] == '\n') {
+      ++current;
+    } else if (current >= line && current <= last_line) {
+      if (!line_start) line_start = i;
+      result[i] = ' ';
+    }
+  }
+  // The surplus closings at the start of the blanked line, which holds them at least.
+  if (line_start) result.replace(*line_start, closings.size(), closings);
+  return result;
+}
+
+// The text-format parser stops at the first error: parses again with each erring line left out, to
+// report every syntax error of the file (up to kMostSyntaxErrors), each with its line. Throws
+// SceneError with them all when there is one.
+void parse_text_listing_every_error(const std::string& content, const std::string& origin, pb::Message& message) {
+  std::vector<SceneProblem> problems;
+  std::string text = content;
+  std::optional<ProblemCollector::Position> last;
+  std::unique_ptr<pb::Message> scratch(message.New());  // what the parses after the first fill
+  while (true) {
+    ProblemCollector collector(origin, text, *message.GetDescriptor());
+    pb::TextFormat::Parser parser;
+    parser.RecordErrorsTo(&collector);
+    if (parser.ParseFromString(text, last ? scratch.get() : &message)) break;
+    const auto& errors = collector.errors();
+    if (errors.empty() && problems.empty()) problems.push_back({origin, "does not parse"});
+    // An error where the last one was: leaving out lines does not get the parser past it.
+    if (errors.empty() || (last && errors.front().line == last->line && errors.front().column == last->column))
+      break;
+    if (problems.size() == kMostSyntaxErrors) {
+      problems.push_back({origin, "more syntax errors after line " + std::to_string(last->line + 1) +
+                                      ", not listed: only the first " + std::to_string(kMostSyntaxErrors) + " are"});
+      break;
+    }
+    for (SceneProblem& problem : collector.take()) problems.push_back(std::move(problem));
+    last = errors.front();
+    if (last->line < 0) break;
+    text = without_line(text, culprit_line(tokens_of(text), *last));
+  }
+  if (!problems.empty()) throw SceneError(std::move(problems));
+}
 
 [[noreturn]] void fail(const std::string& field, const std::string& message) {
   throw SceneError(field, message);
@@ -199,10 +318,7 @@ void parse_message(const std::string& content, const std::string& origin, bool j
       fail(error.substr(1, close - 1), what + error.substr(close + 3));
     fail(origin, what + error);
   }
-  ProblemCollector problems(origin, content, *message.GetDescriptor());
-  pb::TextFormat::Parser parser;
-  parser.RecordErrorsTo(&problems);
-  if (!parser.ParseFromString(content, &message)) throw SceneError(problems.take());
+  parse_text_listing_every_error(content, origin, message);
 }
 
 bool looks_like_json(std::string_view content) {
