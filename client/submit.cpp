@@ -22,7 +22,8 @@ void run_submit(const ClientOptions& client, const SubmitOptions& options) {
   v1::SubmitRequest request;
   v1::Scene& scene = *request.mutable_scene();
   scene = scene::read_scene_file(options.scene);
-  for (const std::string& assignment : options.overrides) scene::apply_override(scene, assignment);
+  for (const std::string& note : scene::apply_overrides(scene, options.overrides))
+    std::cerr << "pipeflow: " << note << '\n';
   request.set_force(options.force);
   request.set_request_id(new_request_id());
 

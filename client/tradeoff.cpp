@@ -145,7 +145,8 @@ class ProgressLine {
 
 void run_tradeoff(const ClientOptions& client, const TradeoffOptions& options) {
   v1::Scene reference = scene::read_scene_file(options.scene);
-  for (const std::string& assignment : options.overrides) scene::apply_override(reference, assignment);
+  for (const std::string& note : scene::apply_overrides(reference, options.overrides))
+    std::cerr << "pipeflow: " << note << '\n';
   Connection connection(client);
   std::vector<Measured> measured;
   {

@@ -283,6 +283,51 @@ TEST(Override, IndexesAndAppendsBodies) {
   EXPECT_NE(problem.find("at most 2"), std::string::npos) << problem;
 }
 
+// A scene with a 2 s run, a 0.3 s startup and statistics from 0.7 s.
+v1::Scene phased_scene() {
+  return parse_scene("run { duration: 2 startup { duration: 0.3 } }\nmeasure { settle_time: 0.7 }", "a.scene", false);
+}
+
+TEST(Override, ShorteningTheRunScalesThePhasesThatNoLongerFit) {
+  v1::Scene scene = phased_scene();
+  const std::vector<std::string> notes = apply_overrides(scene, {"run.duration=0.2"});
+  EXPECT_DOUBLE_EQ(scene.run().duration(), 0.2);
+  EXPECT_DOUBLE_EQ(scene.run().startup().duration(), 0.03);  // its share of the run, 15 %
+  EXPECT_DOUBLE_EQ(scene.measure().settle_time(), 0.07);      // 35 %
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "run.startup.duration = 0.3 s does not fit in run.duration = 0.2 s: scaled with it to 0.03 s "
+            "(--set run.startup.duration=... to choose)");
+  EXPECT_NE(notes[1].find("measure.settle_time = 0.7 s"), std::string::npos) << notes[1];
+  // What is scaled is in the scene: printed and read back, it is the scene that runs.
+  EXPECT_EQ(print_scene(parse_scene(print_scene(scene), "b.scene", false)), print_scene(scene));
+}
+
+TEST(Override, ShorteningLeavesWhatFitsAndWhatIsSetAlone) {
+  v1::Scene fits = phased_scene();
+  EXPECT_TRUE(apply_overrides(fits, {"run.duration=1"}).empty());
+  EXPECT_DOUBLE_EQ(fits.run().startup().duration(), 0.3);
+  EXPECT_DOUBLE_EQ(fits.measure().settle_time(), 0.7);
+
+  v1::Scene settle_given = phased_scene();
+  const auto notes = apply_overrides(settle_given, {"measure.settle_time=0.1", "run.duration=0.2"});
+  EXPECT_DOUBLE_EQ(settle_given.measure().settle_time(), 0.1);
+  EXPECT_DOUBLE_EQ(settle_given.run().startup().duration(), 0.03);
+  EXPECT_EQ(notes.size(), 1u);
+
+  // A whole run.startup given, too small a settle time set explicitly: left for validation to refuse.
+  v1::Scene startup_given = phased_scene();
+  apply_overrides(startup_given, {"run.duration=0.2", "run.startup={duration: 0.5}", "measure.settle_time=0.4"});
+  EXPECT_DOUBLE_EQ(startup_given.run().startup().duration(), 0.5);
+  EXPECT_DOUBLE_EQ(startup_given.measure().settle_time(), 0.4);
+
+  // Without the phases in the scene, nothing is added.
+  v1::Scene bare = parse_scene("run { duration: 2 }", "a.scene", false);
+  EXPECT_TRUE(apply_overrides(bare, {"run.duration=0.2"}).empty());
+  EXPECT_FALSE(bare.run().has_startup());
+  EXPECT_FALSE(bare.has_measure());
+}
+
 TEST(Override, UnknownPathIsNamed) {
   v1::Scene scene;
   const std::string problem = scene_error([&] { apply_override(scene, "pipe.lenght=1"); });

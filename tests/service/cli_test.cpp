@@ -372,6 +372,22 @@ TEST(ServiceCli, AMistypedCommandIsNamedWithTheNearestOneAndExits2) {
   EXPECT_TRUE(contains(after_options.err, "did you mean 'watch'?")) << after_options.err;
 }
 
+// One --set shortens a submitted run: the settle time that no longer fits is scaled with it in the scene
+// submitted, which the server stores as the scene that runs.
+TEST(ServiceCli, ShorteningASubmittedRunTakesOneSet) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  Cli pipeflow(dir, server.address());
+  const std::string scene =
+      dir.write("phased.scene", replaced(kTinyFlowScene, "measure {", "measure { settle_time: 0.0015")).string();
+  const CommandResult submitted = pipeflow({"submit", scene, "--set", "run.duration=0.001"});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  EXPECT_TRUE(contains(submitted.err, "measure.settle_time = 0.0015 s does not fit")) << submitted.err;
+  const CommandResult shown = pipeflow({"show", trimmed(submitted.out), "-o", "json"});
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_TRUE(contains(shown.out, "\"settle_time\":0.00075")) << shown.out;
+}
+
 // What a script runs after starting the server in the background: ping --wait returns once it answers.
 TEST(ServiceCli, PingWaitsForAServerThatIsStarting) {
   ScratchDir dir;

@@ -137,6 +137,22 @@ TEST(Cli, PrintsAReadableSummaryAndTakesOverrides) {
   EXPECT_TRUE(std::filesystem::exists(dir / "other.h5"));
 }
 
+// One --set shortens a run whose settle time would fall after its end: the settle time is scaled with it,
+// said on stderr, and is what the run used.
+TEST(Cli, ShorteningTheRunTakesOneSet) {
+  ScratchDir dir;
+  std::string scene = testing::kTinyFlowScene;
+  scene.replace(scene.find("measure {"), 9, "measure { settle_time: 0.0015");
+  dir.write("phased.scene", scene);
+  const Outcome run = run_worker(dir, "run phased.scene --set run.duration=0.001 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("measure.settle_time = 0.0015 s does not fit in run.duration = 0.001 s: scaled with it to "
+                         "0.00075 s"),
+            std::string::npos)
+      << run.err;
+  EXPECT_DOUBLE_EQ(parse_summary(run.out).settle_time(), 0.00075);
+}
+
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path);
   return {std::istreambuf_iterator<char>(in), {}};

@@ -5,6 +5,8 @@
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <optional>
@@ -408,6 +410,56 @@ void apply_override(v1::Scene& scene, std::string_view assignment) {
     message = &sub_message(*message, *field, step, path);
     rest.remove_prefix(dot + 1);
   }
+}
+
+namespace {
+// Whether an override of `path` sets `field` (itself or a message holding it: "run.startup" sets
+// "run.startup.duration").
+bool overrides_field(std::string_view assignment, std::string_view field) {
+  const std::string_view path = trim(assignment.substr(0, assignment.find('=')));
+  return field == path || (field.starts_with(path) && field[path.size()] == '.');
+}
+
+// To 6 significant digits, as a person writes a value.
+std::string formatted_g6(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+}  // namespace
+
+std::vector<std::string> apply_overrides(v1::Scene& scene, const std::vector<std::string>& assignments) {
+  const std::optional<double> duration_before =
+      scene.run().has_duration() ? std::optional(scene.run().duration()) : std::nullopt;
+  for (const std::string& assignment : assignments) apply_override(scene, assignment);
+  const auto overridden = [&](std::string_view field) {
+    return std::any_of(assignments.begin(), assignments.end(),
+                       [&](const std::string& assignment) { return overrides_field(assignment, field); });
+  };
+  const double duration = scene.run().duration();
+  if (!duration_before || !(*duration_before > 0) || !overridden("run.duration") || !(duration > 0) ||
+      !(duration < *duration_before))
+    return {};
+  // Each phase that no longer fits keeps its share of the run, rounded as a person would write it.
+  const double share = duration / *duration_before;
+  std::vector<std::string> notes;
+  const auto shorten = [&](const char* field, double value, auto&& set) {
+    const double scaled = std::stod(formatted_g6(value * share));
+    set(scaled);
+    notes.push_back(std::string(field) + " = " + formatted_g6(value) + " s does not fit in run.duration = " +
+                    formatted_g6(duration) + " s: scaled with it to " + formatted_g6(scaled) + " s (--set " + field +
+                    "=... to choose)");
+  };
+  v1::Run& run = *scene.mutable_run();
+  if (run.has_startup() && run.startup().has_duration() && run.startup().duration() >= duration &&
+      !overridden("run.startup.duration"))
+    shorten("run.startup.duration", run.startup().duration(),
+            [&](double value) { run.mutable_startup()->set_duration(value); });
+  v1::Measure& measure = *scene.mutable_measure();
+  if (measure.has_settle_time() && measure.settle_time() >= duration && !overridden("measure.settle_time"))
+    shorten("measure.settle_time", measure.settle_time(), [&](double value) { measure.set_settle_time(value); });
+  if (measure.ByteSizeLong() == 0) scene.clear_measure();  // left as it was: absent
+  return notes;
 }
 
 }  // namespace pipeflow::scene

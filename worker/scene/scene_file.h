@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "pipeflow/v1/scene.pb.h"
 #include "scene/scene_error.h"
@@ -37,5 +38,11 @@ std::string print_scene(const v1::Scene& scene);
 // "run.startup={}" removes it.
 // Throws SceneError naming the path when it or the value is not valid.
 void apply_override(v1::Scene& scene, std::string_view assignment);
+
+// Applies the overrides in order, so that shortening a run takes one: a run.duration set shorter than
+// the scene's, before which the scene's run.startup.duration or measure.settle_time no longer fit, scales
+// each of them that no override sets with the run (each phase keeps its share of it). They are set in
+// the scene, which then holds what runs (and what is stored and hashed); returns a note for each.
+std::vector<std::string> apply_overrides(v1::Scene& scene, const std::vector<std::string>& assignments);
 
 }  // namespace pipeflow::scene

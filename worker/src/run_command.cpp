@@ -66,7 +66,7 @@ int run_scene(const RunOptions& options) {
                                              scene::parse_scene(info.scene_resolved, options.resume, false)));
   } else {
     v1::Scene given = scene::read_scene_file(options.scene);
-    for (const std::string& assignment : options.overrides) scene::apply_override(given, assignment);
+    for (const std::string& note : scene::apply_overrides(given, options.overrides)) std::cerr << note << '\n';
     prepared.emplace(scene::prepare_scene(given));
   }
 
