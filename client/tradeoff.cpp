@@ -148,7 +148,8 @@ class ProgressLine {
 void run_tradeoff(const ClientOptions& client, const TradeoffOptions& options) {
   if (!options.plot.empty()) check_writable_directory(options.plot);  // before the jobs, not after them
   v1::Scene reference = scene::read_scene_file(options.scene);
-  for (const std::string& assignment : options.overrides) scene::apply_override(reference, assignment);
+  for (const std::string& note : scene::apply_overrides(reference, options.overrides))
+    std::cerr << "pipeflow: " << note << '\n';
   Connection connection(client);
   std::vector<Measured> measured;
   {

@@ -23,3 +23,14 @@ target_compile_definitions(client_plot_test PRIVATE
   PIPEFLOW_WORKER="$<TARGET_FILE:pipeflow-worker>"
   PIPEFLOW_CLIENT="$<TARGET_FILE:pipeflow>")
 add_dependencies(client_plot_test pipeflow-worker pipeflow)
+
+# What the three programs share on their command lines: the message for a mistyped subcommand, the
+# server's address with its default port.
+pipeflow_test(client_command_line_test
+  SOURCES command_line_test.cpp
+  LIBS pipeflow_common)
+
+# watch's time left and its display.
+pipeflow_test(client_watch_display_test
+  SOURCES watch_display_test.cpp
+  LIBS pipeflow_client)

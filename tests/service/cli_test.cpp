@@ -305,6 +305,8 @@ TEST(ServiceCli, BadFilesAndUnknownIdsGiveTheirExitCodes) {
   EXPECT_EQ(unknown.exit_code, 3) << unknown.err;
   EXPECT_TRUE(contains(unknown.err, "NOT_FOUND")) << unknown.err;
   EXPECT_TRUE(contains(unknown.err, "j999")) << unknown.err;
+  // Said once: the message, not again as its detail.
+  EXPECT_EQ(unknown.err.find("no job j999"), unknown.err.rfind("no job j999")) << unknown.err;
 }
 
 TEST(ServiceCli, ASweepWithOneBadBaseValueIsRefusedWithItsFirstProblemsAndACount) {
@@ -318,7 +320,7 @@ TEST(ServiceCli, ASweepWithOneBadBaseValueIsRefusedWithItsFirstProblemsAndACount
   EXPECT_EQ(refused.exit_code, 2) << refused.err;
   EXPECT_FALSE(contains(refused.err, "metadata")) << refused.err;
   EXPECT_TRUE(contains(refused.err, "point 0 (seed=1): particles.fill_fraction")) << refused.err;
-  EXPECT_TRUE(std::regex_search(refused.err, std::regex("; and [0-9]+ more problems"))) << refused.err;
+  EXPECT_TRUE(std::regex_search(refused.err, std::regex("and [0-9]+ more problems"))) << refused.err;
 }
 
 TEST(ServiceCli, RetryingOrCancellingAFinishedJobExitsWith4) {
@@ -490,6 +492,100 @@ TEST(ServiceCli, NoServerListeningExitsWith5) {
   EXPECT_TRUE(contains(unreachable.err, "127.0.0.1:1")) << unreachable.err;
 }
 
+TEST(ServiceCli, AMistypedCommandIsNamedWithTheNearestOneAndExits2) {
+  ScratchDir dir;
+  Cli pipeflow(dir, "127.0.0.1:1");
+  const CommandResult mistyped = pipeflow({"sumbit", "a.scene"});
+  EXPECT_EQ(mistyped.exit_code, 2) << mistyped.err;
+  EXPECT_TRUE(contains(mistyped.err, "pipeflow: unknown command 'sumbit'; did you mean 'submit'?")) << mistyped.err;
+  const CommandResult after_options = pipeflow({"--timeout", "3", "wacth", "j1"});
+  EXPECT_EQ(after_options.exit_code, 2) << after_options.err;
+  EXPECT_TRUE(contains(after_options.err, "did you mean 'watch'?")) << after_options.err;
+}
+
+// One --set shortens a submitted run: the settle time that no longer fits is scaled with it in the scene
+// submitted, which the server stores as the scene that runs.
+TEST(ServiceCli, ShorteningASubmittedRunTakesOneSet) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  Cli pipeflow(dir, server.address());
+  const std::string scene =
+      dir.write("phased.scene", replaced(kTinyFlowScene, "measure {", "measure { settle_time: 0.0015")).string();
+  const CommandResult submitted = pipeflow({"submit", scene, "--set", "run.duration=0.001"});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  EXPECT_TRUE(contains(submitted.err, "measure.settle_time = 0.0015 s does not fit")) << submitted.err;
+  const CommandResult shown = pipeflow({"show", trimmed(submitted.out), "-o", "json"});
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_TRUE(contains(shown.out, "\"settle_time\":0.00075")) << shown.out;
+}
+
+// What a script runs after starting the server in the background: ping --wait returns once it answers.
+TEST(ServiceCli, PingWaitsForAServerThatIsStarting) {
+  ScratchDir dir;
+  Server server(dir / "data");
+  Cli pipeflow(dir, server.address());
+  const CommandResult up = pipeflow({"ping"});
+  EXPECT_EQ(up.exit_code, 0) << up.err;
+  EXPECT_TRUE(contains(up.err, server.address() + " answers")) << up.err;
+
+  server.stop();
+  EXPECT_EQ(pipeflow({"ping"}).exit_code, 5);
+  const CommandResult gave_up = pipeflow({"ping", "--wait", "0.5"});
+  EXPECT_EQ(gave_up.exit_code, 5) << gave_up.err;
+  EXPECT_TRUE(contains(gave_up.err, "no answer from " + server.address() + " within --wait 0.5 s")) << gave_up.err;
+
+  std::optional<CommandResult> waited;
+  std::thread ping([&] { waited = pipeflow({"ping", "--wait", "120"}); });
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // so that the first tries find no server
+  server.start(server.address());
+  ping.join();
+  EXPECT_EQ(waited->exit_code, 0) << waited->err;
+}
+
+// The three programs give usage errors one exit code, 2 (common/exit_codes.h), and --help 0.
+TEST(ServiceCli, UsageErrorsExitWith2InEveryProgram) {
+  ScratchDir dir;
+  const std::vector<std::vector<std::string>> usage_errors = {
+      {PIPEFLOW_CLIENT},
+      {PIPEFLOW_CLIENT, "submit"},
+      {PIPEFLOW_CLIENT, "watch", "j1", "--for", "-1"},
+      {PIPEFLOW_CLIENT, "jobs", "--no-such-option"},
+      {PIPEFLOW_WORKER},
+      {PIPEFLOW_WORKER, "run"},
+      {PIPEFLOW_WORKER, "run", "a.scene", "--threads", "0"},
+      {PIPEFLOW_WORKER, "serve"},
+      {PIPEFLOW_WORKER, "serve", "--server", "127.0.0.1:1", "--threads", "3", "--threads-per-job", "2"},
+      {PIPEFLOW_WORKER, "xdmf"},
+      {PIPEFLOW_SERVER},
+      {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "--lease", "1"},
+      {PIPEFLOW_SERVER, "--data", (dir / "data").string(), "extra"}};
+  int call = 0;
+  for (const auto& arguments : usage_errors) {
+    const CommandResult result =
+        run_command(arguments, dir / ("usage-" + std::to_string(++call)), {}, std::chrono::seconds(20));
+    EXPECT_EQ(result.exit_code, 2) << arguments[0] << " (call " << call << "): " << result.err;
+  }
+  for (const char* program : {PIPEFLOW_CLIENT, PIPEFLOW_WORKER, PIPEFLOW_SERVER})
+    EXPECT_EQ(run_command({program, "--help"}, dir / "help", {}, std::chrono::seconds(20)).exit_code, 0) << program;
+}
+
+// A scheme is refused before any call, from --server or PIPEFLOW_SERVER alike, without the resolver's words.
+TEST(ServiceCli, AServerAddressWithASchemeIsAUsageError) {
+  ScratchDir dir;
+  Cli from_environment(dir, "http://127.0.0.1:50051");
+  for (const CommandResult& refused :
+       {from_environment({"jobs"}), from_environment({"--server", "https://127.0.0.1:1", "jobs"})}) {
+    EXPECT_EQ(refused.exit_code, 2) << refused.err;
+    EXPECT_TRUE(contains(refused.err, "has a scheme")) << refused.err;
+    EXPECT_FALSE(contains(refused.err, "DNS")) << refused.err;
+  }
+  EXPECT_TRUE(contains(from_environment({"jobs"}).err, "PIPEFLOW_SERVER='http://127.0.0.1:50051'"));
+  const CommandResult worker = run_command({PIPEFLOW_WORKER, "serve", "--server", "http://127.0.0.1:1"},
+                                           dir / "worker", {}, std::chrono::seconds(20));
+  EXPECT_EQ(worker.exit_code, 2) << worker.err;
+  EXPECT_TRUE(contains(worker.err, "has a scheme")) << worker.err;
+}
+
 // Loopback is what the address resolves to (127.0.0.0/8, ::1), not how its name begins.
 TEST(ServiceCli, ServerRefusesANonLoopbackAddressWithoutTls) {
   ScratchDir dir;
@@ -514,6 +610,11 @@ TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerSe
   const CommandResult anonymous = pipeflow({"jobs"});
   EXPECT_EQ(anonymous.exit_code, 6) << anonymous.err;
   EXPECT_TRUE(contains(anonymous.err, "UNAUTHENTICATED")) << anonymous.err;
+
+  // ping waits for a server that cannot be reached, not for one that refuses the token.
+  const CommandResult anonymous_ping = pipeflow({"ping", "--wait", "600"});
+  EXPECT_EQ(anonymous_ping.exit_code, 6) << anonymous_ping.err;
+  EXPECT_EQ(pipeflow({"--token-file", client_token, "ping"}).exit_code, 0);
 
   const CommandResult as_worker = pipeflow({"--token-file", worker_token, "submit", scene});
   EXPECT_EQ(as_worker.exit_code, 6) << as_worker.err;
