@@ -35,7 +35,7 @@ case "$part" in
     for name in pipe_df3.5 pipe_df3.5_helix pipe_df3.5_paper; do
       if [ "$name" = pipe_df3.5_paper ]; then convert "$name" --lammps; else convert "$name"; fi
       "$worker" run "$work/$name.scene" --out "$work/$name.h5" --json >"$work/$name.json" 2>/dev/null
-      grep -q "\"steps\": \"$steps\"," "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
+      grep -q "\"steps\":[[:space:]]*\"$steps\"" "$work/$name.json" || { echo "pipeflow did not run $steps steps" >&2; exit 1; }
     done
     # The paper's viscoelastic model has no LIGGGHTS counterpart: refused as a bad scene.
     set +e

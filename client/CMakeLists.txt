@@ -8,7 +8,8 @@ add_library(pipeflow_client
   job_table.cpp
   output.cpp
   result_download.cpp
-  status_display.cpp)
+  status_display.cpp
+  study_output.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file pipeflow_common
                                              gRPC::grpc++ CLI11::CLI11 PRIVATE PkgConfig::PLPLOT)

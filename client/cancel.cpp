@@ -19,8 +19,11 @@ void run_cancel(const ClientOptions& client, const CancelOptions& options) {
   request.set_id(options.id);
   Connection connection(client);
   const auto response = connection.call(&v1::Pipeflow::StubInterface::Cancel, request);
-  print_record(std::cout, {{"id"}, {"cancelled"}}, {options.id, std::uint64_t{response.cancelled()}},
-               options.format);
+  if (options.format == OutputFormat::json)
+    print_json(std::cout, response);
+  else
+    print_record(std::cout, {{"id"}, {"cancelled"}}, {options.id, std::uint64_t{response.cancelled()}},
+                 options.format);
 }
 }  // namespace
 

@@ -63,9 +63,7 @@ std::optional<double> mass_flux(const v1::Job& job) {
 
 void print_jobs(std::ostream& out, const std::vector<v1::Job>& jobs, OutputFormat format) {
   if (format == OutputFormat::json) {
-    std::vector<std::string> objects;
-    for (const v1::Job& job : jobs) objects.push_back(message_to_json(job));
-    print_json_array(out, objects);
+    print_json_array(out, jobs);
     return;
   }
   Table table{{{"id"},

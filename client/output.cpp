@@ -1,10 +1,7 @@
 #include "output.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <stdexcept>
 #include <utility>
 
@@ -17,8 +14,6 @@ template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
 };
-
-enum class Notation { csv, json };
 
 // Columns are aligned by code points, so that "±" and "σ" count once.
 std::size_t display_width(std::string_view text) {
@@ -39,37 +34,31 @@ std::string table_text(const Cell& cell) {
                     cell);
 }
 
-// The shortest text that reads back as the same double; JSON has no NaN or Inf, so null there.
-std::string number_text(double x, Notation notation) {
-  if (notation == Notation::json && !std::isfinite(x)) return "null";
+// The shortest text that reads back as the same double.
+std::string number_text(double x) {
   char buffer[32];
   return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
 }
 
-std::vector<std::string> machine_keys(const Column& column) {
+std::vector<std::string> csv_keys(const Column& column) {
   if (column.with_error) return {column.key + "_mean", column.key + "_se"};
   return {column.key};
 }
 
-// The cell as CSV fields or JSON values: two for a column with errors, one otherwise.
-std::vector<std::string> machine_values(const Column& column, const Cell& cell, Notation notation) {
-  using Values = std::vector<std::string>;
-  const std::string empty = notation == Notation::json ? "null" : "";
+// The cell as CSV fields: two for a column with errors, one otherwise.
+std::vector<std::string> csv_fields(const Column& column, const Cell& cell) {
+  using Fields = std::vector<std::string>;
   return std::visit(
       Overloaded{
-          [&](std::monostate) { return Values(column.with_error ? 2 : 1, empty); },
-          [&](const std::string& text) {
-            return Values{notation == Notation::json ? json_quoted(text) : csv_field(text)};
-          },
+          [&](std::monostate) { return Fields(column.with_error ? 2 : 1, ""); },
+          [](const std::string& text) { return Fields{csv_field(text)}; },
           [&](double x) {  // in a column with errors: a value that has none
-            return column.with_error ? Values{number_text(x, notation), empty} : Values{number_text(x, notation)};
+            return column.with_error ? Fields{number_text(x), ""} : Fields{number_text(x)};
           },
-          [](std::uint64_t n) { return Values{std::to_string(n)}; },
-          [](bool yes) { return Values{yes ? "true" : "false"}; },
-          [&](Percent p) { return Values{number_text(p.value, notation)}; },
-          [&](MeanWithError e) {
-            return Values{number_text(e.mean, notation), number_text(e.standard_error, notation)};
-          },
+          [](std::uint64_t n) { return Fields{std::to_string(n)}; },
+          [](bool yes) { return Fields{yes ? "true" : "false"}; },
+          [](Percent p) { return Fields{number_text(p.value)}; },
+          [](MeanWithError e) { return Fields{number_text(e.mean), number_text(e.standard_error)}; },
       },
       cell);
 }
@@ -83,49 +72,69 @@ std::string csv_line(const std::vector<std::string>& fields) {
 std::string csv_header(const std::vector<Column>& columns) {
   std::vector<std::string> fields;
   for (const Column& column : columns)
-    for (const std::string& key : machine_keys(column)) fields.push_back(csv_field(key));
+    for (const std::string& key : csv_keys(column)) fields.push_back(csv_field(key));
   return csv_line(fields);
 }
 
 std::string csv_row(const std::vector<Column>& columns, const std::vector<Cell>& cells) {
   std::vector<std::string> fields;
   for (std::size_t i = 0; i < columns.size(); ++i)
-    for (std::string& value : machine_values(columns[i], cells.at(i), Notation::csv))
-      fields.push_back(std::move(value));
+    for (std::string& field : csv_fields(columns[i], cells.at(i))) fields.push_back(std::move(field));
   return csv_line(fields);
 }
 
-std::string json_object(const std::vector<Column>& columns, const std::vector<Cell>& cells) {
-  std::string object;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    const std::vector<std::string> keys = machine_keys(columns[i]);
-    const std::vector<std::string> values = machine_values(columns[i], cells.at(i), Notation::json);
-    for (std::size_t k = 0; k < keys.size(); ++k)
-      object += (object.empty() ? "{" : ", ") + json_quoted(keys[k]) + ": " + values.at(k);
-  }
-  return (object.empty() ? "{" : object) + "}";
+// The first code points of `text` that fill `width` columns (all of it when it is narrower).
+std::string_view first_columns(std::string_view text, std::size_t width) {
+  std::size_t end = 0;
+  for (std::size_t points = 0; end < text.size(); ++end)
+    if ((static_cast<unsigned char>(text[end]) & 0xC0) != 0x80 && points++ == width) break;
+  return text.substr(0, end);
 }
 
 const std::string& title_of(const Column& column) { return column.title.empty() ? column.key : column.title; }
 
+// Narrows the widest columns one code point at a time, so that they end up alike, down to
+// kNarrowestColumn, until the line fits in kTableWidth.
+void fit_widths(std::vector<std::size_t>& widths) {
+  constexpr std::size_t kNarrowestColumn = 6;
+  std::size_t line_width = 2 * (widths.size() - 1);
+  for (std::size_t w : widths) line_width += w;
+  for (; line_width > kTableWidth; --line_width) {
+    std::size_t& widest = *std::max_element(widths.begin(), widths.end());
+    if (widest <= kNarrowestColumn) return;
+    --widest;
+  }
+}
+
 void print_aligned(std::ostream& out, const Table& table) {
-  std::vector<std::vector<std::string>> lines{{}};
-  for (const Column& column : table.columns) lines.front().push_back(title_of(column));
+  std::vector<std::vector<std::string>> rows{{}};
+  for (const Column& column : table.columns) rows.front().push_back(title_of(column));
   for (const auto& row : table.rows) {
-    lines.emplace_back();
-    for (std::size_t i = 0; i < table.columns.size(); ++i) lines.back().push_back(table_text(row.at(i)));
+    rows.emplace_back();
+    for (std::size_t i = 0; i < table.columns.size(); ++i) rows.back().push_back(table_text(row.at(i)));
   }
   std::vector<std::size_t> widths(table.columns.size(), 0);
-  for (const auto& line : lines)
-    for (std::size_t i = 0; i < line.size(); ++i) widths[i] = std::max(widths[i], display_width(line[i]));
-  for (const auto& line : lines) {
-    std::string text;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      text += line[i];
-      if (i + 1 < line.size()) text += std::string(widths[i] - display_width(line[i]) + 2, ' ');
+  for (const auto& row : rows)
+    for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], display_width(row[i]));
+  fit_widths(widths);
+  for (const auto& row : rows) {
+    // A cell wider than its column goes on over the row's next lines.
+    std::vector<std::vector<std::string>> cells;
+    std::size_t height = 1;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      cells.push_back(wrapped(row[i], widths[i]));
+      height = std::max(height, cells.back().size());
     }
-    text.erase(text.find_last_not_of(' ') + 1);
-    out << text << '\n';
+    for (std::size_t l = 0; l < height; ++l) {
+      std::string text;
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        const std::string cell = l < cells[i].size() ? cells[i][l] : "";
+        text += cell;
+        if (i + 1 < cells.size()) text += std::string(widths[i] - display_width(cell) + 2, ' ');
+      }
+      text.erase(text.find_last_not_of(' ') + 1);
+      out << text << '\n';
+    }
   }
 }
 }  // namespace
@@ -146,12 +155,8 @@ void print_table(std::ostream& out, const Table& table, OutputFormat format) {
       out << csv_header(table.columns);
       for (const auto& row : table.rows) out << csv_row(table.columns, row);
       break;
-    case OutputFormat::json: {
-      std::vector<std::string> objects;
-      for (const auto& row : table.rows) objects.push_back(json_object(table.columns, row));
-      print_json_array(out, objects);
-      break;
-    }
+    case OutputFormat::json:
+      throw std::logic_error("a table has no JSON: print the message it shows");
   }
 }
 
@@ -166,65 +171,37 @@ void print_record(std::ostream& out, const std::vector<Column>& columns, const s
       out << csv_header(columns) << csv_row(columns, values);
       break;
     case OutputFormat::json:
-      out << json_object(columns, values) << '\n';
-      break;
+      throw std::logic_error("a record has no JSON: print the message it shows");
   }
 }
 
-void print_json_array(std::ostream& out, const std::vector<std::string>& values) {
-  if (values.empty()) {
-    out << "[]\n";
-    return;
-  }
-  for (std::size_t i = 0; i < values.size(); ++i) out << (i == 0 ? "[\n  " : ",\n  ") << values[i];
-  out << "\n]\n";
-}
-
-std::string json_quoted(std::string_view text) {
-  std::string quoted = "\"";
-  for (char c : text) {
-    switch (c) {
-      case '"':
-        quoted += "\\\"";
-        break;
-      case '\\':
-        quoted += "\\\\";
-        break;
-      case '\n':
-        quoted += "\\n";
-        break;
-      case '\r':
-        quoted += "\\r";
-        break;
-      case '\t':
-        quoted += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20)
-          quoted += formatted("\\u%04x", static_cast<unsigned>(c));
-        else
-          quoted += c;
+std::vector<std::string> wrapped(std::string_view text, std::size_t width) {
+  std::vector<std::string> lines{""};
+  for (std::size_t start = 0; start < text.size();) {
+    const std::size_t space = std::min(text.find(' ', start), text.size());
+    std::string_view word = text.substr(start, space - start);
+    start = space + 1;
+    if (!lines.back().empty() && display_width(lines.back()) + 1 + display_width(word) > width) lines.emplace_back();
+    while (display_width(word) > width) {  // a word wider than a line is cut
+      if (!lines.back().empty()) lines.emplace_back();
+      const std::string_view piece = first_columns(word, width);
+      lines.back() = piece;
+      lines.emplace_back();
+      word.remove_prefix(piece.size());
     }
+    lines.back() += (lines.back().empty() ? "" : " ") + std::string(word);
   }
-  return quoted + '"';
+  if (lines.size() > 1 && lines.back().empty()) lines.pop_back();
+  return lines;
 }
+
+void print_json(std::ostream& out, const google::protobuf::Message& message) { out << to_json(message) << '\n'; }
 
 std::string csv_field(std::string_view text) {
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
   std::string quoted = "\"";
   for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
   return quoted + '"';
-}
-
-std::string message_to_json(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;  // every key present, so that scripts need no defaults
-  std::string json;
-  if (const auto status = google::protobuf::util::MessageToJsonString(message, &json, options); !status.ok())
-    throw std::runtime_error("cannot print a " + message.GetTypeName() +
-                             " as JSON: " + std::string(status.message()));
-  return json;
 }
 
 }  // namespace pipeflow::client

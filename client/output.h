@@ -1,6 +1,8 @@
 #pragma once
 // What commands print on stdout, in the three formats of -o: aligned columns for people, CSV (RFC 4180)
-// and JSON.
+// and JSON. JSON is always a message of the contract (or an array of them) in protobuf's JSON mapping
+// (pipeflow::to_json), never a table: one shape for a job, a summary or a study, whichever command prints
+// it, and a new field of the proto reaches scripts without a change here.
 #include <google/protobuf/message.h>
 
 #include <CLI/CLI.hpp>
@@ -11,6 +13,8 @@
 #include <string_view>
 #include <variant>
 #include <vector>
+
+#include "pipeflow/v1/json_mapping.h"
 
 namespace pipeflow::client {
 
@@ -24,20 +28,20 @@ struct Percent {
   double value;
 };
 
-// A mean with its standard error: one "mean ± se" cell in a table, two columns in CSV and two keys in
-// JSON, named KEY_mean and KEY_se.
+// A mean with its standard error: one "mean ± se" cell in a table, two columns in CSV, named KEY_mean
+// and KEY_se.
 struct MeanWithError {
   double mean;
   double standard_error;
 };
 
-// std::monostate is an empty cell: blank in a table and CSV, null in JSON.
+// std::monostate is an empty cell, blank.
 using Cell = std::variant<std::monostate, std::string, double, std::uint64_t, bool, Percent, MeanWithError>;
 
 struct Column {
-  std::string key;          // the CSV header and the JSON key
+  std::string key;          // the CSV header
   std::string title = {};   // the table header; the key when empty
-  bool with_error = false;  // its cells are MeanWithError (or empty): two CSV columns and JSON keys
+  bool with_error = false;  // its cells are MeanWithError (or empty): two CSV columns
 };
 
 struct Table {
@@ -45,23 +49,36 @@ struct Table {
   std::vector<std::vector<Cell>> rows;  // each with one cell per column
 };
 
-// Table: a header and aligned columns. CSV: a header line and one line per row. JSON: an array with one
-// object per row, one row per line.
+// Aligned tables are at most this wide, in code points.
+inline constexpr std::size_t kTableWidth = 100;
+
+// Table: a header and aligned columns, the widest narrowed and their cells wrapped over several lines
+// where the line would be wider than kTableWidth. CSV: a header line and one line per row. The format is table or
+// csv: JSON is a message's (print_json), and asking for it here is a logic_error.
 void print_table(std::ostream& out, const Table& table, OutputFormat format);
 
-// One record: "key: value" lines in a table, a header and one line in CSV, one object in JSON.
+// One record: "key: value" lines in a table, a header and one line in CSV (table or csv, as above).
 void print_record(std::ostream& out, const std::vector<Column>& columns, const std::vector<Cell>& values,
                   OutputFormat format);
 
-// An array of JSON values, one a line.
-void print_json_array(std::ostream& out, const std::vector<std::string>& values);
+// The message on one line, in protobuf's JSON mapping (pipeflow::to_json).
+void print_json(std::ostream& out, const google::protobuf::Message& message);
+// The messages as a JSON array, one a line ("[]" when there are none).
+template <class Message>
+void print_json_array(std::ostream& out, const std::vector<Message>& messages) {
+  if (messages.empty()) {
+    out << "[]\n";
+    return;
+  }
+  for (std::size_t i = 0; i < messages.size(); ++i) out << (i == 0 ? "[\n  " : ",\n  ") << to_json(messages[i]);
+  out << "\n]\n";
+}
 
-// A JSON string literal.
-std::string json_quoted(std::string_view text);
+// The text in lines of at most `width` code points, broken at spaces (a longer word is cut).
+std::vector<std::string> wrapped(std::string_view text, std::size_t width);
+
 // A CSV field, quoted when it holds a comma, a quote or a line break.
 std::string csv_field(std::string_view text);
-// The message as one line of JSON: proto field names, fields at their default values included.
-std::string message_to_json(const google::protobuf::Message& message);
 
 // printf into a std::string (libstdc++ 12 has no std::format).
 template <class... Args>

@@ -19,8 +19,11 @@ void run_retry(const ClientOptions& client, const RetryOptions& options) {
   request.set_id(options.id);
   Connection connection(client);
   const auto response = connection.call(&v1::Pipeflow::StubInterface::Retry, request);
-  print_record(std::cout, {{"id"}, {"requeued"}}, {options.id, std::uint64_t{response.requeued()}},
-               options.format);
+  if (options.format == OutputFormat::json)
+    print_json(std::cout, response);
+  else
+    print_record(std::cout, {{"id"}, {"requeued"}}, {options.id, std::uint64_t{response.requeued()}},
+                 options.format);
 }
 }  // namespace
 

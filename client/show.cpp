@@ -56,7 +56,7 @@ void print_for_people(std::ostream& out, const v1::Job& job) {
   row("started", time(job.started_at()));
   row("finished", time(job.finished_at()));
   row("code version", job.code_version());
-  row("scene hash", formatted("%016llx", static_cast<unsigned long long>(job.scene_hash())));
+  row("scene hash", std::to_string(job.scene_hash()));  // in decimal, as the JSON mapping writes a fixed64
   if (job.result_size() > 0) row("result file", std::to_string(job.result_size()) + " bytes");
   if (job.progress().total_steps() > 0)
     row("progress", "step " + std::to_string(job.progress().step()) + " of " +
@@ -79,7 +79,7 @@ void run_show(const ClientOptions& client, const ShowOptions& options) {
       print_for_people(std::cout, job);
       break;
     case OutputFormat::json:
-      std::cout << message_to_json(job) << '\n';
+      print_json(std::cout, job);
       break;
     case OutputFormat::csv:  // the job's row of `pipeflow jobs`
       print_jobs(std::cout, {job}, options.format);

@@ -12,6 +12,7 @@
 #include "connection.h"
 #include "figures.h"
 #include "output.h"
+#include "pipeflow/v1/tradeoff.pb.h"
 #include "scene/scene_file.h"
 #include "tradeoff_run.h"
 
@@ -31,12 +32,36 @@ struct TradeoffOptions {
   OutputFormat format = OutputFormat::table;
 };
 
-Cell optional_cell(std::optional<double> value) { return value ? Cell(*value) : Cell(); }
-Cell estimate_cell(const std::optional<v1::Estimate>& e) {
-  return e ? Cell(MeanWithError{e->mean(), e->standard_error()}) : Cell();
+// The comparison as the contract's message: what -o json prints, and what the table shows.
+v1::Tradeoff to_message(const Comparison& comparison, double tolerance) {
+  v1::Tradeoff message;
+  const auto set = [](std::optional<double> value, auto setter) {
+    if (value) setter(*value);
+  };
+  for (const Compared& c : comparison.settings) {
+    const Measured& m = *c.measured;
+    v1::TradeoffSetting& row = *message.add_settings();
+    row.set_setting(m.setting.name);
+    row.set_timestep(m.timestep);
+    set(c.cost, [&](double x) { row.set_cost(x); });
+    set(c.restitution, [&](double x) { row.set_restitution(x); });
+    set(c.restitution_error, [&](double x) { row.set_restitution_error(x); });
+    set(c.energy_error, [&](double x) { row.set_energy_error(x); });
+    if (c.mass_flux) *row.mutable_mass_flux() = *c.mass_flux;
+    set(c.mass_flux_error, [&](double x) { row.set_mass_flux_error(x); });
+    if (c.sigma) *row.mutable_sigma_mdot0() = *c.sigma;
+    set(c.sigma_error, [&](double x) { row.set_sigma_error(x); });
+    row.set_failure(m.failure);
+  }
+  set(comparison.mass_flux_spread, [&](double x) { message.set_mass_flux_spread(x); });
+  set(comparison.sigma_spread, [&](double x) { message.set_sigma_spread(x); });
+  message.set_tolerance(tolerance);
+  if (const Compared* cheapest = tradeoff::cheapest_within(comparison, tolerance))
+    message.set_cheapest(cheapest->measured->setting.name);
+  return message;
 }
 
-Table comparison_table(const Comparison& comparison) {
+Table comparison_table(const v1::Tradeoff& tradeoff) {
   Table table;
   table.columns = {{"setting"},
                    {"timestep", "dt [s]"},
@@ -49,14 +74,20 @@ Table comparison_table(const Comparison& comparison) {
                    {"sigma_mdot0", "σ(ṁ0) [kg/s]", true},
                    {"sigma_error", "σ error"},
                    {"failure"}};
-  for (const Compared& c : comparison.settings) {
-    const Measured& m = *c.measured;
-    table.rows.push_back({m.setting.name, m.timestep > 0 ? Cell(m.timestep) : Cell(), optional_cell(c.cost),
-                          optional_cell(c.restitution), optional_cell(c.restitution_error),
-                          optional_cell(c.energy_error), estimate_cell(c.mass_flux), optional_cell(c.mass_flux_error),
-                          estimate_cell(c.sigma), optional_cell(c.sigma_error),
-                          m.failure.empty() ? Cell() : Cell(m.failure)});
-  }
+  const auto optional_cell = [](bool has, double value) { return has ? Cell(value) : Cell(); };
+  const auto estimate_cell = [](bool has, const v1::Estimate& e) {
+    return has ? Cell(MeanWithError{e.mean(), e.standard_error()}) : Cell();
+  };
+  for (const v1::TradeoffSetting& s : tradeoff.settings())
+    table.rows.push_back({s.setting(), optional_cell(s.timestep() > 0, s.timestep()),
+                          optional_cell(s.has_cost(), s.cost()), optional_cell(s.has_restitution(), s.restitution()),
+                          optional_cell(s.has_restitution_error(), s.restitution_error()),
+                          optional_cell(s.has_energy_error(), s.energy_error()),
+                          estimate_cell(s.has_mass_flux(), s.mass_flux()),
+                          optional_cell(s.has_mass_flux_error(), s.mass_flux_error()),
+                          estimate_cell(s.has_sigma_mdot0(), s.sigma_mdot0()),
+                          optional_cell(s.has_sigma_error(), s.sigma_error()),
+                          s.failure().empty() ? Cell() : Cell(s.failure())});
   return table;
 }
 
@@ -155,7 +186,11 @@ void run_tradeoff(const ClientOptions& client, const TradeoffOptions& options) {
   }
   const Comparison comparison = tradeoff::compare(measured);
 
-  print_table(std::cout, comparison_table(comparison), options.format);
+  const v1::Tradeoff message = to_message(comparison, options.tolerance);
+  if (options.format == OutputFormat::json)
+    print_json(std::cout, message);
+  else
+    print_table(std::cout, comparison_table(message), options.format);
   print_conclusion(options.format == OutputFormat::table ? std::cout : std::cerr, comparison, options.tolerance,
                    options.seeds);
   if (!options.plot.empty())

@@ -1,11 +1,14 @@
 # The one contract: generated C++ for every message and service under pipeflow/v1, and the gRPC stubs
-# of its services. google/rpc/ holds the standard error-detail messages the services attach to errors.
+# of its services, and json_mapping.cpp, the one JSON shape every program writes them in. google/rpc/
+# holds the standard error-detail messages the services attach to errors.
 add_library(pipeflow_proto
   pipeflow/v1/scene.proto
   pipeflow/v1/service.proto
   pipeflow/v1/run_state.proto
+  pipeflow/v1/tradeoff.proto
   google/rpc/status.proto
-  google/rpc/error_details.proto)
+  google/rpc/error_details.proto
+  pipeflow/v1/json_mapping.cpp)
 target_link_libraries(pipeflow_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 # limits.h beside the .proto files: the contract's size limits, for the server and the worker
 target_include_directories(pipeflow_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})

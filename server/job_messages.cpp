@@ -75,14 +75,6 @@ v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions
   return message;
 }
 
-std::string to_json(const google::protobuf::Message& message) {
-  std::string json;
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
-  return json;
-}
-
 std::optional<v1::RunSummary> summary_of(const Job& job) {
   v1::RunSummary summary;
   if (!job.summary_json || !JsonStringToMessage(*job.summary_json, &summary).ok()) return std::nullopt;

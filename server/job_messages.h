@@ -7,6 +7,7 @@
 
 #include "job_store.h"
 #include "live_view.h"
+#include "pipeflow/v1/json_mapping.h"
 #include "pipeflow/v1/service.pb.h"
 
 namespace pipeflow::server {
@@ -21,8 +22,7 @@ struct JobMessageOptions {
 v1::Job to_message(const Job& job, const LiveView& live, const JobMessageOptions& options);
 v1::JobState to_message(JobState state);
 
-// Summaries and failures are stored as the JSON of their messages.
-std::string to_json(const google::protobuf::Message& message);
+// Summaries and failures are stored as the JSON of their messages (pipeflow::to_json), as clients get them.
 // The job's stored summary; empty when it has none.
 std::optional<v1::RunSummary> summary_of(const Job& job);
 // The failure a job whose workers were lost max_lost_workers times is stored with

@@ -402,14 +402,56 @@ std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
 }
 
 // Fig. 13 (docs/physics.md §10.5): <v_z> and Q for the helix and random beads; rings and line block or
-// form plugs, without numbers.
+// form plugs, without numbers. They are of one pipe, fill and wavelength; a row of others has none.
+constexpr double kFigure13DiameterRatio = 2.5, kFigure13FillFraction = 0.15, kFigure13Wavelength = 0.023;
+
+std::string number(double x) {
+  std::ostringstream text;
+  text << x;
+  return text.str();
+}
+
+// "helix, lambda 23 mm", then the row's values of its axes other than the texture.
+std::string texture_row_name(const StudyPoint& point) {
+  std::ostringstream name;
+  name << point.texture;
+  if (point.texture_wavelength) name << ", lambda " << number(*point.texture_wavelength * 1e3) << " mm";
+  for (const v1::AxisValue& value : point.row->point_values())
+    if (value.path() != "texture" && value.path().rfind("texture.", 0) != 0)
+      name << ", " << value.path() << "=" << value.value();
+  return name.str();
+}
+
+// How a textured row's scene differs from Fig. 13's ("Df 3.5, lambda 25 mm"); empty when it does not.
+std::string differences_from_figure13(const StudyPoint& point) {
+  const auto differs = [](double value, double paper) { return std::abs(value - paper) > 1e-6 * paper; };
+  std::ostringstream differences;
+  const auto add = [&differences](const std::string& text) {
+    differences << (differences.tellp() > 0 ? ", " : "") << text;
+  };
+  if (const double df = point.pipe_diameter / point.grains.diameter; differs(df, kFigure13DiameterRatio))
+    add("Df " + number(df));
+  if (point.fill_fraction == 0)
+    add("a particle count rather than Vf");
+  else if (differs(point.fill_fraction, kFigure13FillFraction))
+    add("Vf " + number(point.fill_fraction));
+  if (point.texture_wavelength && differs(*point.texture_wavelength, kFigure13Wavelength))
+    add("lambda " + number(*point.texture_wavelength * 1e3) + " mm");
+  return differences.str();
+}
+
 std::vector<v1::FitResult> compare_textures(std::span<const StudyPoint> points) {
   v1::FitResult result;
-  result.set_law("textures at Df 2.5, Vf 0.15, lambda 23 mm (Fig. 13): <v_z>, Q, sigma(mdot0), jammed");
+  result.set_law("the paper's Fig. 13 values, of Df 2.5, Vf 0.15, lambda 23 mm, beside each row: <v_z>, Q, "
+                 "sigma(mdot0), jammed fraction");
   for (const StudyPoint& point : points) {
-    const std::string row = point.texture + (point.label.empty() ? "" : ", " + point.label);
+    const std::string row = texture_row_name(point);
+    const std::string differences = point.smooth ? "" : differences_from_figure13(point);
+    if (!differences.empty())
+      result.add_notes(row + ": " + differences + ", not Fig. 13's conditions: no paper values beside it");
     const auto add = [&](const std::string& name, const v1::Estimate& value, std::optional<double> paper) {
-      add_row_parameter(result, name, row, value.mean(), value.standard_error(), paper);
+      add_row_parameter(result, name, row, value.mean(), value.standard_error(),
+                        differences.empty() ? paper : std::nullopt);
     };
     // The paper's <v_z> and Q, for the two textures it gives them for.
     struct PaperValues {
@@ -439,6 +481,13 @@ StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
   if (!point.smooth)
     point.texture = v1::Texture::descriptor()->FindFieldByNumber(resolved.texture().kind_case())->name();
   if (resolved.texture().has_helix()) point.helix_wavelength = resolved.texture().helix().wavelength();
+  if (const v1::Texture& t = resolved.texture(); !point.smooth) {
+    const v1::BeadTexture& beads = t.has_helix()    ? t.helix()
+                                   : t.has_rings()  ? t.rings()
+                                   : t.has_random() ? t.random()
+                                                    : t.line();
+    point.texture_wavelength = beads.wavelength();
+  }
   if (resolved.particles().has_fill_fraction()) point.fill_fraction = resolved.particles().fill_fraction();
   point.run_duration = resolved.run().duration();
   point.grains = {resolved.particles().diameter(), resolved.particles().density(), resolved.run().gravity()};

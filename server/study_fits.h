@@ -19,6 +19,7 @@ struct StudyPoint {
   bool smooth = true;                      // no texture
   std::optional<double> helix_wavelength;  // lambda, m, with a helix
   std::string texture = "smooth";          // "helix", "rings", "random", "line"
+  std::optional<double> texture_wavelength;  // lambda, m, of any texture
   double fill_fraction = 0;                // Vf; 0 when the scene gives a count or bodies
   double run_duration = 0;                 // s, run.duration: how long a run that never jams ran
   fits::Grains grains;

@@ -1,20 +1,28 @@
 // The client's stdout formats, its display of error details and its exit codes.
 #include "output.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "exit_codes.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "job_table.h"
 #include "status_display.h"
+#include "study_output.h"
 
 namespace pipeflow::client {
 namespace {
+
+// Columns a line takes: its code points.
+std::size_t display_columns(const std::string& line) {
+  std::size_t columns = 0;
+  for (char c : line) columns += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  return columns;
+}
 
 std::string printed(const Table& table, OutputFormat format) {
   std::ostringstream out;
@@ -54,40 +62,132 @@ TEST(ClientCsv, QuotesCommasQuotesAndLineBreaksAndSplitsEstimates) {
   EXPECT_EQ(csv_field(""), "");
 }
 
-TEST(ClientJson, GivesOneObjectPerRowWithEstimatesAsTwoKeys) {
-  EXPECT_EQ(
-      printed(study_like_table(), OutputFormat::json),
-      "[\n"
-      "  {\"point\": \"a\", \"runs\": 3, \"Q_mean\": 0.006881, \"Q_se\": 0.00012, \"jammed\": true},\n"
-      "  {\"point\": \"b, \\\"c\\\"\", \"runs\": 10, \"Q_mean\": null, \"Q_se\": null, \"jammed\": null}\n"
-      "]\n");
-  EXPECT_EQ(printed(Table{{{"id"}}, {}}, OutputFormat::json), "[]\n");
+TEST(ClientTable, WrapsTheWidestColumnSoThatNoLineIsWiderThan100) {
+  const std::string label = "texture={ helix { wavelength: 0.023 } }, particles.fill_fraction=0.15, "
+                            "pipe.diameter_ratio=2.5, measure.settle_time=1";
+  const Table table{{{"point"}, {"Q", "Q [kg/s]", true}, {"note"}},
+                    {{label, MeanWithError{0.006881, 0.00012}, std::string("short")}}};
+  const std::string text = printed(table, OutputFormat::table);
+  std::istringstream lines(text);
+  std::string line, rejoined;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_LE(display_columns(line), kTableWidth) << line;
+    ++count;
+  }
+  EXPECT_GT(count, 2) << "the long point goes on over a second line\n" << text;
+  EXPECT_NE(text.find("0.006881 ± 0.00012  short"), std::string::npos) << text;
+  EXPECT_NE(text.find("measure.settle_time=1"), std::string::npos) << text;
 }
 
-TEST(ClientJson, EscapesQuotesBackslashesAndControlCharactersButNotUtf8) {
-  EXPECT_EQ(json_quoted("say \"hi\"\\ now"), "\"say \\\"hi\\\"\\\\ now\"");
-  EXPECT_EQ(json_quoted("a\nb\tc\rd"), "\"a\\nb\\tc\\rd\"");
-  EXPECT_EQ(json_quoted(std::string("bell\x07", 5)), "\"bell\\u0007\"");
-  EXPECT_EQ(json_quoted("σ ± ṁ"), "\"σ ± ṁ\"");
+TEST(ClientTable, WrapsTextAtSpacesAndCutsAWordWiderThanTheLine) {
+  EXPECT_EQ(wrapped("one two three", 7), (std::vector<std::string>{"one two", "three"}));
+  EXPECT_EQ(wrapped("σσσσσ ab", 3), (std::vector<std::string>{"σσσ", "σσ", "ab"}));
+  EXPECT_EQ(wrapped("", 5), (std::vector<std::string>{""}));
 }
 
-TEST(ClientJson, WritesNumbersThatReadBackExactlyAndNoNaN) {
-  const Table table{{{"third"}, {"nan"}, {"inf"}, {"percent"}},
-                    {{1.0 / 3.0, std::nan(""), std::numeric_limits<double>::infinity(), Percent{50}}}};
-  EXPECT_EQ(printed(table, OutputFormat::json),
-            "[\n  {\"third\": 0.3333333333333333, \"nan\": null, \"inf\": null, \"percent\": 50}\n]\n");
+TEST(ClientTable, HasNoJsonOfItsOwn) {
+  EXPECT_THROW(printed(study_like_table(), OutputFormat::json), std::logic_error);
 }
 
-TEST(ClientRecord, PrintsKeyValueLinesOrOneCsvRowOrOneObject) {
+// Every JSON is protobuf's mapping of a message (pipeflow::to_json): proto field names, 64-bit integers
+// as strings, fields without presence at their defaults, unset optional fields and messages left out.
+TEST(ClientJson, IsTheMessageInProtobufsMapping) {
+  v1::Job job;
+  job.set_id("j9");
+  job.set_state(v1::SUCCEEDED);
+  job.set_scene_hash(18446744073709551615u);
+  job.mutable_summary()->set_particles(230);
+  job.mutable_summary()->set_mass_flux(0.1 + 0.2);
+  std::ostringstream out;
+  print_json(out, job);
+  const std::string json = out.str();
+  EXPECT_EQ(json.back(), '\n');
+  EXPECT_EQ(json.find('\n'), json.size() - 1) << "one line";
+  v1::Job back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &back).ok()) << json;
+  EXPECT_EQ(back.SerializeAsString(), job.SerializeAsString());
+  for (const char* expected : {"\"scene_hash\":\"18446744073709551615\"", "\"particles\":\"230\"",
+                               "\"mass_flux\":0.30000000000000004", "\"state\":\"SUCCEEDED\"",
+                               "\"attempts\":0", "\"worker_id\":\"\"", "\"point_values\":[]"})
+    EXPECT_NE(json.find(expected), std::string::npos) << expected << " in " << json;
+  for (const char* absent : {"jam_time", "checkpoint_step", "\"failure\"", "sceneHash"})
+    EXPECT_EQ(json.find(absent), std::string::npos) << absent << " in " << json;
+}
+
+TEST(ClientRecord, PrintsKeyValueLinesOrOneCsvRow) {
   const std::vector<Column> columns{{"id"}, {"cancelled"}};
   const std::vector<Cell> values{std::string("s3"), std::uint64_t{4}};
-  std::ostringstream table, csv, json;
+  std::ostringstream table, csv;
   print_record(table, columns, values, OutputFormat::table);
   print_record(csv, columns, values, OutputFormat::csv);
-  print_record(json, columns, values, OutputFormat::json);
   EXPECT_EQ(table.str(), "id: s3\ncancelled: 4\n");
   EXPECT_EQ(csv.str(), "id,cancelled\ns3,4\n");
-  EXPECT_EQ(json.str(), "{\"id\": \"s3\", \"cancelled\": 4}\n");
+}
+
+// A textures comparison as the server answers it, of a row at another pipe than the paper's.
+v1::Study textures_study() {
+  v1::Study study;
+  study.set_sweep_id("s4");
+  study.add_parameters("texture");
+  study.add_parameters("pipe.diameter_ratio");
+  v1::StudyRow& row = *study.add_rows();
+  for (const auto& [path, value] : {std::pair{"texture", "{ helix { wavelength: 0.025 } }"},
+                                    std::pair{"pipe.diameter_ratio", "3.5"}}) {
+    v1::AxisValue& point = *row.add_point_values();
+    point.set_path(path);
+    point.set_value(value);
+  }
+  row.set_runs(2);
+  row.set_succeeded(2);
+  row.mutable_mass_flux()->set_mean(0.0041);
+  row.mutable_mass_flux()->set_standard_error(0.0002);
+  v1::FitResult& fit = *study.add_fits();
+  fit.set_law("the paper's Fig. 13 values, of Df 2.5, Vf 0.15, lambda 23 mm, beside each row: <v_z>, Q, "
+              "sigma(mdot0), jammed fraction");
+  const std::string label = " [helix, lambda 25 mm, pipe.diameter_ratio=3.5]";
+  for (const std::string name : {"<v_z>", "Q", "sigma(mdot0)", "jammed fraction"}) {
+    v1::FittedParameter& p = *fit.add_parameters();
+    p.set_name(name + label);
+    p.set_value(0.612345);
+    p.set_standard_error(0.0123);
+  }
+  fit.add_notes("helix, lambda 25 mm, pipe.diameter_ratio=3.5: Df 3.5, lambda 25 mm, not Fig. 13's conditions: "
+                "no paper values beside it");
+  fit.set_points(1);
+  return study;
+}
+
+TEST(ClientStudy, FitTableNamesWhatItComparesAgainstAndFitsIn100Columns) {
+  std::ostringstream out, err;
+  print_study(out, err, textures_study(), true, OutputFormat::table);
+  const std::string text = out.str();
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) EXPECT_LE(display_columns(line), kTableWidth) << line;
+  EXPECT_NE(text.find("\nfit: the paper's Fig. 13 values, of Df 2.5, Vf 0.15, lambda 23 mm"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\nnote: helix, lambda 25 mm, pipe.diameter_ratio=3.5: Df 3.5"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nparameter "), std::string::npos) << "the fit's own table follows its law\n" << text;
+  EXPECT_NE(text.find("Q [helix, lambda 25 mm, pipe.diameter_ratio=3.5]"), std::string::npos) << text;
+  EXPECT_EQ(err.str(), "");
+}
+
+TEST(ClientStudy, FitCsvKeepsTheLawInAColumnAndTheNotesOnStderr) {
+  std::ostringstream out, err;
+  print_study(out, err, textures_study(), true, OutputFormat::csv);
+  EXPECT_EQ(out.str().substr(0, out.str().find('\n')), "law,parameter,value_mean,value_se,paper");
+  EXPECT_NE(out.str().find("\n\"the paper's Fig. 13 values, of Df 2.5"), std::string::npos) << out.str();
+  EXPECT_EQ(err.str(), "s4: helix, lambda 25 mm, pipe.diameter_ratio=3.5: Df 3.5, lambda 25 mm, not Fig. 13's "
+                       "conditions: no paper values beside it\n");
+}
+
+TEST(ClientStudy, JsonIsTheStudyMessageWithItsRowsFitsAndNotes) {
+  std::ostringstream out, err;
+  print_study(out, err, textures_study(), true, OutputFormat::json);
+  v1::Study back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(out.str(), &back).ok()) << out.str();
+  EXPECT_EQ(back.SerializeAsString(), textures_study().SerializeAsString());
+  EXPECT_NE(out.str().find("\"notes\":[\"helix, lambda 25 mm"), std::string::npos) << out.str();
 }
 
 v1::Job running_job() {

@@ -388,13 +388,52 @@ TEST(StudyFits, TexturesBesideFigure13) {
   }
   EXPECT_EQ(points[0].texture, "smooth");
   EXPECT_EQ(points[2].texture, "random");
+  EXPECT_EQ(points[2].texture_wavelength, 0.023);
   const auto fits = fit_study(v1::TEXTURES, points);
   ASSERT_EQ(fits.size(), 1u);
-  EXPECT_EQ(parameter(fits[0], "<v_z> [helix]").value(), 0.6);
-  EXPECT_EQ(parameter(fits[0], "<v_z> [helix]").paper(), 0.71);
-  EXPECT_EQ(parameter(fits[0], "Q [random]").paper(), 1.1e-3);
+  EXPECT_NE(fits[0].law().find("the paper's Fig. 13 values, of Df 2.5, Vf 0.15, lambda 23 mm"), std::string::npos)
+      << fits[0].law();
+  EXPECT_EQ(parameter(fits[0], "<v_z> [helix, lambda 23 mm]").value(), 0.6);
+  EXPECT_EQ(parameter(fits[0], "<v_z> [helix, lambda 23 mm]").paper(), 0.71);
+  EXPECT_EQ(parameter(fits[0], "Q [random, lambda 23 mm]").paper(), 1.1e-3);
   EXPECT_FALSE(parameter(fits[0], "Q [smooth]").has_paper());
+  EXPECT_TRUE(fits[0].notes().empty()) << fits[0].notes(0);
   EXPECT_FALSE(fits[0].has_figure());
+}
+
+// A sweep of other conditions than Fig. 13's is still tabulated, but without the paper's values beside its
+// rows, and each such row is named in a note with what differs.
+TEST(StudyFits, TexturesOfAnotherPipeFillOrWavelengthHaveNoPaperValuesAndANote) {
+  struct Case {
+    std::string scene;
+    std::string row;  // as the fit names it
+    std::string differences;
+  };
+  const std::vector<Case> cases{
+      {scene(3.5, "texture { helix { wavelength: 0.023 } }"), "helix, lambda 23 mm", "Df 3.5"},
+      {scene(2.5, "texture { random { wavelength: 0.023 } }", 0.1), "random, lambda 23 mm", "Vf 0.1"},
+      {scene(2.5, "texture { helix { wavelength: 0.025 } }"), "helix, lambda 25 mm", "lambda 25 mm"},
+      {"particles { count: 40 } pipe { diameter_ratio: 3 length: 0.1 } run { duration: 0.01 } "
+       "texture { random { wavelength: 0.02 } }",
+       "random, lambda 20 mm", "Df 3, a particle count rather than Vf, lambda 20 mm"},
+  };
+  for (const Case& c : cases) {
+    std::vector<v1::StudyRow> rows{row(2e-3, 1e-4, 1e-4, 1e-5), row(2e-3, 1e-4, 1e-4, 1e-5)};
+    v1::AxisValue& settle = *rows[1].add_point_values();  // not a texture axis: named in the row
+    settle.set_path("measure.settle_time");
+    settle.set_value("0.5");
+    const std::vector<StudyPoint> points{
+        describe_point(rows[0], resolved(c.scene)),
+        describe_point(rows[1], resolved(scene(2.5, "texture { helix { wavelength: 0.023 } }")))};
+    const auto fits = fit_study(v1::TEXTURES, points);
+    ASSERT_EQ(fits.size(), 1u);
+    EXPECT_FALSE(parameter(fits[0], "<v_z> [" + c.row + "]").has_paper()) << c.scene;
+    EXPECT_FALSE(parameter(fits[0], "Q [" + c.row + "]").has_paper()) << c.scene;
+    ASSERT_EQ(fits[0].notes_size(), 1) << c.scene;
+    EXPECT_EQ(fits[0].notes(0), c.row + ": " + c.differences + ", not Fig. 13's conditions: no paper values beside it");
+    // The row at the paper's conditions keeps its paper values.
+    EXPECT_EQ(parameter(fits[0], "<v_z> [helix, lambda 23 mm, measure.settle_time=0.5]").paper(), 0.71);
+  }
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // The pipeflow command as a user drives it, against real pipeflow-server and pipeflow-worker processes
 // on loopback: a session from a sweep to a downloaded file, the exit codes of bad input (client/README.md
 // "Errors and exit codes"), tokens and TLS.
+#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
 
 #include <algorithm>
 #include <cmath>
@@ -101,6 +103,25 @@ std::vector<std::map<std::string, std::string>> csv_rows(const std::string& csv)
       row[header[column]] = fields[column];
   }
   return rows;
+}
+
+google::protobuf::Struct parsed_object(const std::string& json) {
+  google::protobuf::Struct object;
+  const auto status = google::protobuf::util::JsonStringToMessage(json, &object);
+  EXPECT_TRUE(status.ok()) << status.ToString() << '\n' << json;
+  return object;
+}
+
+// Each key of a JSON object with the JSON type of its value ("steps": string, "jammed": bool, ...), nested
+// objects' keys as "summary.steps".
+std::map<std::string, google::protobuf::Value::KindCase> shape(const google::protobuf::Struct& object,
+                                                               const std::string& prefix = "") {
+  std::map<std::string, google::protobuf::Value::KindCase> keys;
+  for (const auto& [key, value] : object.fields()) {
+    keys[prefix + key] = value.kind_case();
+    if (value.has_struct_value()) keys.merge(shape(value.struct_value(), prefix + key + "."));
+  }
+  return keys;
 }
 
 // The HDF5 file the server stores for a job (results/JOB-ATTEMPT.h5).
@@ -222,8 +243,41 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
       std::find_if(jobs.begin(), jobs.end(), [](const v1::Job& job) { return job.sweep_point() == 0; });
   ASSERT_NE(first_point, jobs.end());
   const std::string job = first_point->id();
+
+  // One JSON shape for a job and its summary: `jobs` and `show` give the same keys with the same types
+  // (`show` adds the scenes, which lists leave out), and pipeflow-worker run --json of the same scene a
+  // summary of the same shape.
+  google::protobuf::ListValue listed_objects;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(listed.out, &listed_objects).ok()) << listed.out;
+  google::protobuf::Struct listed_job;
+  for (const auto& value : listed_objects.values())
+    if (value.struct_value().fields().at("id").string_value() == job) listed_job = value.struct_value();
+  const CommandResult shown_json = pipeflow({"show", job, "-o", "json"});
+  ASSERT_EQ(shown_json.exit_code, 0) << shown_json.err;
+  google::protobuf::Struct shown_job = parsed_object(shown_json.out);
+  EXPECT_TRUE(shown_job.fields().contains("scene") && shown_job.fields().contains("resolved_scene"));
+  std::map<std::string, google::protobuf::Value::KindCase> shown_shape;
+  for (const auto& [key, kind] : shape(shown_job))
+    if (!key.starts_with("scene") && !key.starts_with("resolved_scene")) shown_shape[key] = kind;
+  EXPECT_EQ(shape(listed_job), shown_shape) << listed_job.DebugString() << shown_json.out;
+  const auto& summary = shown_job.fields().at("summary").struct_value();
+  EXPECT_EQ(summary.fields().at("particles").string_value(), "30") << "a uint64: a string in the mapping";
+  EXPECT_TRUE(summary.fields().at("jammed").has_bool_value());
+  EXPECT_FALSE(summary.fields().contains("jam_time")) << "unset: left out";
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      summary, listed_job.fields().at("summary").struct_value()));
+  const std::string point_scene = dir.write("point.scene", kTinyFlowScene).string();
+  const CommandResult standalone = run_command({PIPEFLOW_WORKER, "run", point_scene, "--set", "pipe.diameter_ratio=4",
+                                                "--set", "seed=1", "--out", (dir / "point.h5").string(), "--json"},
+                                               dir / "worker-run");
+  ASSERT_EQ(standalone.exit_code, 0) << standalone.err;
+  EXPECT_EQ(shape(parsed_object(standalone.out)), shape(summary)) << standalone.out;
+
   const CommandResult shown = pipeflow({"show", job});
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  // The scene hash as the JSON has it, in decimal.
+  EXPECT_TRUE(contains(shown.out, "scene hash: " + shown_job.fields().at("scene_hash").string_value() + "\n"))
+      << shown.out;
   EXPECT_TRUE(contains(shown.out, "id: " + job + "\n")) << shown.out;
   EXPECT_TRUE(contains(shown.out, "state: succeeded\n")) << shown.out;
   // The summary's rows as pipeflow-worker run prints them, the derived values included.
@@ -247,9 +301,14 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   const std::string scene = dir.write("tiny.scene", kTinyFlowScene).string();
   const std::vector<std::string> first_point_scene{"submit", scene, "--set", "pipe.diameter_ratio=4", "--set",
                                                    "seed=1"};
-  const CommandResult reused = pipeflow(first_point_scene);
+  std::vector<std::string> first_point_json = first_point_scene;
+  first_point_json.insert(first_point_json.end(), {"-o", "json"});
+  const CommandResult reused = pipeflow(first_point_json);
   ASSERT_EQ(reused.exit_code, 0) << reused.err;
-  EXPECT_EQ(trimmed(reused.out), job);
+  v1::SubmitResponse reused_response;  // -o json: the response, in the mapping
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(reused.out, &reused_response).ok()) << reused.out;
+  EXPECT_EQ(reused_response.job().id(), job);
+  EXPECT_TRUE(reused_response.reused());
   EXPECT_TRUE(contains(reused.err, "reused")) << reused.err;
   std::vector<std::string> forced_submit = first_point_scene;
   forced_submit.push_back("--force");

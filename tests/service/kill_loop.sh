@@ -166,7 +166,7 @@ for job in "${jobs[@]}"; do
 done
 # The study: both points, every seed of each succeeded.
 pipeflow study "$sweep" -o json >"$tmp/study.json"
-jq -e --argjson seeds "$iterations" 'length == 2 and all(.[]; .runs == $seeds and .succeeded == $seeds)' \
+jq -e --argjson seeds "$iterations" '.rows | length == 2 and all(.[]; .runs == $seeds and .succeeded == $seeds)' \
   "$tmp/study.json" >/dev/null || problems+=("the study is not 2 points of $iterations seeds: $(jq -c . "$tmp/study.json")")
 
 # Reconnects: a worker that was running when a server started again and claimed a job from that server.

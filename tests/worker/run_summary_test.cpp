@@ -1,9 +1,12 @@
-// The summary for people and as JSON: protobuf's mapping, complete, zeros and every digit included.
+// The summary for people and as JSON (pipeflow::to_json): protobuf's mapping, complete, zeros and every digit
+// included.
 #include "summary/run_summary.h"
 
 #include <gtest/gtest.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
+
+#include "pipeflow/v1/json_mapping.h"
 
 namespace pipeflow::summary {
 namespace {

@@ -9,6 +9,7 @@
 
 #include "common/exit_codes.h"
 #include "local_run.h"
+#include "pipeflow/v1/json_mapping.h"
 #include "runfile/checkpoint.h"
 #include "runfile/xdmf_writer.h"
 #include "scene/scene_file.h"
@@ -94,7 +95,7 @@ int run_scene(const RunOptions& options) {
   // The files are facts of this run, not of its summary: the text names them after it; the JSON is the
   // summary alone, as the server stores it, and the caller knows the files (--out or the scene's name).
   if (options.json) {
-    std::cout << summary::to_json(*summary) << std::flush;
+    std::cout << to_json(*summary) << std::endl;
     return exit_status(ExitCode::ok);
   }
   std::cout << "pipeflow run summary\n" << summary::to_text(*summary);

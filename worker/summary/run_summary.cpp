@@ -1,9 +1,6 @@
 #include "summary/run_summary.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <cstdio>
-#include <stdexcept>
 
 namespace pipeflow::summary {
 
@@ -78,17 +75,6 @@ std::string to_text(const v1::RunSummary& s) {
     out += "    " + (d.group().empty() ? "" : d.group() + ".") + d.name() + " = " + value_text(d) +
            (d.unit().empty() ? "" : " " + d.unit()) + '\n';
   return out;
-}
-
-std::string to_json(const v1::RunSummary& summary) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  std::string json;
-  if (const auto status = google::protobuf::util::MessageToJsonString(summary, &json, options); !status.ok())
-    throw std::runtime_error("cannot print the summary as JSON: " + status.ToString());
-  return json;
 }
 
 }  // namespace pipeflow::summary

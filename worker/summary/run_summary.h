@@ -1,5 +1,6 @@
 #pragma once
-// The summary of one run, v1::RunSummary (service.proto), printed for people or as JSON for scripts.
+// The summary of one run, v1::RunSummary (service.proto), printed for people; as JSON for scripts it is
+// pipeflow::to_json's (pipeflow/v1/json_mapping.h), the shape of every JSON pipeflow writes.
 #include <string>
 #include <string_view>
 
@@ -11,9 +12,5 @@ namespace pipeflow::summary {
 std::string to_text(const v1::RunSummary& summary);
 // A row in the same columns, for what a caller prints beside the summary (pipeflow-worker run's files).
 std::string text_row(std::string_view name, std::string_view value);
-
-// protobuf's JSON mapping, indented: proto field names, fields at their default values included (so
-// that scripts need no defaults), 64-bit integers as strings, jam_time left out when unset.
-std::string to_json(const v1::RunSummary& summary);
 
 }  // namespace pipeflow::summary
