@@ -257,8 +257,10 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   google::protobuf::Struct shown_job = parsed_object(shown_json.out);
   EXPECT_TRUE(shown_job.fields().contains("scene") && shown_job.fields().contains("resolved_scene"));
   std::map<std::string, google::protobuf::Value::KindCase> shown_shape;
-  for (const auto& [key, kind] : shape(shown_job))
-    if (!key.starts_with("scene") && !key.starts_with("resolved_scene")) shown_shape[key] = kind;
+  for (const auto& [key, kind] : shape(shown_job)) {
+    const std::string top = key.substr(0, key.find('.'));
+    if (top != "scene" && top != "resolved_scene") shown_shape[key] = kind;
+  }
   EXPECT_EQ(shape(listed_job), shown_shape) << listed_job.DebugString() << shown_json.out;
   const auto& summary = shown_job.fields().at("summary").struct_value();
   EXPECT_EQ(summary.fields().at("particles").string_value(), "30") << "a uint64: a string in the mapping";
