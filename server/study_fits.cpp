@@ -422,7 +422,7 @@ std::string texture_row_name(const StudyPoint& point) {
   return name.str();
 }
 
-// How a textured row's scene differs from Fig. 13's ("Df 3.5, lambda 25 mm"); empty when it does not.
+// How a row's scene differs from Fig. 13's ("Df 3.5, lambda 25 mm"); empty when it does not.
 std::string differences_from_figure13(const StudyPoint& point) {
   const auto differs = [](double value, double paper) { return std::abs(value - paper) > 1e-6 * paper; };
   std::ostringstream differences;
@@ -446,7 +446,7 @@ std::vector<v1::FitResult> compare_textures(std::span<const StudyPoint> points) 
                  "sigma(mdot0), jammed fraction");
   for (const StudyPoint& point : points) {
     const std::string row = texture_row_name(point);
-    const std::string differences = point.smooth ? "" : differences_from_figure13(point);
+    const std::string differences = differences_from_figure13(point);
     if (!differences.empty())
       result.add_notes(row + ": " + differences + ", not Fig. 13's conditions: no paper values beside it");
     const auto add = [&](const std::string& name, const v1::Estimate& value, std::optional<double> paper) {

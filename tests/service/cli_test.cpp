@@ -237,6 +237,15 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
   EXPECT_TRUE(contains(read_text(stem + "-lognormal.svg"), "<svg"));
   EXPECT_EQ(pipeflow({"plot", sweep, "--fit", "beverloo", "-o", stem}).exit_code, 4);
   EXPECT_EQ(pipeflow({"plot", sweep, "--fit", "textures", "-o", stem}).exit_code, 2);  // a table, no figure
+  // The textures table says what it compares against, and that these rows are not of its conditions.
+  const CommandResult textures = pipeflow({"study", sweep, "--fit", "textures"});
+  ASSERT_EQ(textures.exit_code, 0) << textures.err;
+  EXPECT_TRUE(contains(textures.out, "\nfit: the paper's Fig. 13 values, of Df 2.5, Vf 0.15, lambda 23 mm"))
+      << textures.out;
+  EXPECT_TRUE(contains(textures.out, "\nnote: smooth, pipe.diameter_ratio=5: Df 5, not Fig. 13's conditions"))
+      << textures.out;
+  for (const std::string& line : split(textures.out, '\n'))
+    EXPECT_LE(std::count_if(line.begin(), line.end(), [](char c) { return (c & 0xC0) != 0x80; }), 100) << line;
 
   // Point 0 (pipe.diameter_ratio=4, seed=1) in full, and its file.
   const auto first_point =
