@@ -93,17 +93,33 @@ std::string_view first_columns(std::string_view text, std::size_t width) {
 
 const std::string& title_of(const Column& column) { return column.title.empty() ? column.key : column.title; }
 
-// Narrows the widest columns one code point at a time, so that they end up alike, down to
-// kNarrowestColumn, until the line fits in kTableWidth.
-void fit_widths(std::vector<std::size_t>& widths) {
-  constexpr std::size_t kNarrowestColumn = 6;
-  std::size_t line_width = 2 * (widths.size() - 1);
-  for (std::size_t w : widths) line_width += w;
-  for (; line_width > kTableWidth; --line_width) {
-    std::size_t& widest = *std::max_element(widths.begin(), widths.end());
-    if (widest <= kNarrowestColumn) return;
-    --widest;
+// Narrows the widest columns that are wider than their floor one code point at a time, so that they end
+// up alike, until the line fits in kTableWidth; not at all when even the floors do not fit.
+void fit_widths(std::vector<std::size_t>& widths, const std::vector<std::size_t>& floors) {
+  std::size_t line_width = 2 * (widths.size() - 1), narrowest_line = line_width;
+  for (std::size_t i = 0; i < widths.size(); ++i) {
+    line_width += widths[i];
+    narrowest_line += floors[i];
   }
+  if (narrowest_line > kTableWidth) return;  // wrapping would make it longer, not narrow enough
+  for (; line_width > kTableWidth; --line_width) {
+    std::size_t widest = widths.size();
+    for (std::size_t i = 0; i < widths.size(); ++i)
+      if (widths[i] > floors[i] && (widest == widths.size() || widths[i] > widths[widest])) widest = i;
+    if (widest == widths.size()) return;
+    --widths[widest];
+  }
+}
+
+// Its longest run of characters without a space, in code points.
+std::size_t longest_word(std::string_view text) {
+  std::size_t longest = 0;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t space = std::min(text.find(' ', start), text.size());
+    longest = std::max(longest, display_width(text.substr(start, space - start)));
+    start = space + 1;
+  }
+  return longest;
 }
 
 void print_aligned(std::ostream& out, const Table& table) {
@@ -116,7 +132,15 @@ void print_aligned(std::ostream& out, const Table& table) {
   std::vector<std::size_t> widths(table.columns.size(), 0);
   for (const auto& row : rows)
     for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], display_width(row[i]));
-  fit_widths(widths);
+  // Texts wrap, and headers at their spaces; numbers are never cut, so a table whose numbers alone are
+  // wider than kTableWidth stays as it is.
+  std::vector<std::size_t> floors(table.columns.size());
+  for (std::size_t i = 0; i < table.columns.size(); ++i) floors[i] = longest_word(title_of(table.columns[i]));
+  for (std::size_t r = 0; r < table.rows.size(); ++r)
+    for (std::size_t i = 0; i < table.columns.size(); ++i)
+      if (!std::holds_alternative<std::string>(table.rows[r].at(i)))
+        floors[i] = std::max(floors[i], display_width(rows[r + 1][i]));
+  fit_widths(widths, floors);
   for (const auto& row : rows) {
     // A cell wider than its column goes on over the row's next lines.
     std::vector<std::vector<std::string>> cells;

@@ -244,7 +244,8 @@ TEST(ServiceCli, SessionWithLocalWorkersFromSweepToDownloadedFile) {
       << textures.out;
   EXPECT_TRUE(contains(textures.out, "\nnote: smooth, pipe.diameter_ratio=5: Df 5, not Fig. 13's conditions"))
       << textures.out;
-  for (const std::string& line : split(textures.out, '\n'))
+  const std::string fit_table = textures.out.substr(textures.out.find("\nfit: "));
+  for (const std::string& line : split(fit_table, '\n'))
     EXPECT_LE(std::count_if(line.begin(), line.end(), [](char c) { return (c & 0xC0) != 0x80; }), 100) << line;
 
   // Point 0 (pipe.diameter_ratio=4, seed=1) in full, and its file.
