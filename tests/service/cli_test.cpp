@@ -11,6 +11,7 @@
 #include <map>
 #include <regex>
 
+#include "pipeflow/v1/tradeoff.pb.h"
 #include "service_harness.h"
 #include "support/test_support.h"
 
@@ -584,6 +585,18 @@ measure { sample_interval: 0.0005 }
   const CommandResult again = pipeflow({"tradeoff", scene, "--seeds", "2", "-o", "csv"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(again.out, result.out);
+  // As JSON: the same comparison as a pipeflow.v1.Tradeoff, the conclusion's cheapest setting named.
+  const CommandResult json = pipeflow({"tradeoff", scene, "--seeds", "2", "-o", "json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  v1::Tradeoff tradeoff;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json.out, &tradeoff).ok()) << json.out;
+  ASSERT_EQ(static_cast<std::size_t>(tradeoff.settings_size()), rows.size()) << json.out;
+  EXPECT_EQ(tradeoff.settings(0).setting(), reference);
+  EXPECT_EQ(tradeoff.settings(0).mass_flux_error(), 0);
+  for (const v1::TradeoffSetting& setting : tradeoff.settings())
+    EXPECT_EQ(setting.cost(), value(setting.setting(), "cost")) << setting.setting();
+  EXPECT_EQ(tradeoff.tolerance(), 0.02);
+  EXPECT_TRUE(contains(json.err, "Cheapest within 0.02: " + tradeoff.cheapest() + ",")) << json.err;
 }
 
 }  // namespace
