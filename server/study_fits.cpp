@@ -405,17 +405,11 @@ std::vector<v1::FitResult> fit_lognormals(std::span<const StudyPoint> points) {
 // form plugs, without numbers. They are of one pipe, fill and wavelength; a row of others has none.
 constexpr double kFigure13DiameterRatio = 2.5, kFigure13FillFraction = 0.15, kFigure13Wavelength = 0.023;
 
-std::string number(double x) {
-  std::ostringstream text;
-  text << x;
-  return text.str();
-}
-
 // "helix, lambda 23 mm", then the row's values of its axes other than the texture.
 std::string texture_row_name(const StudyPoint& point) {
   std::ostringstream name;
   name << point.texture;
-  if (point.texture_wavelength) name << ", lambda " << number(*point.texture_wavelength * 1e3) << " mm";
+  if (point.texture_wavelength) name << ", lambda " << three_digits(*point.texture_wavelength * 1e3) << " mm";
   for (const v1::AxisValue& value : point.row->point_values())
     if (value.path() != "texture" && value.path().rfind("texture.", 0) != 0)
       name << ", " << value.path() << "=" << value.value();
@@ -430,13 +424,13 @@ std::string differences_from_figure13(const StudyPoint& point) {
     differences << (differences.tellp() > 0 ? ", " : "") << text;
   };
   if (const double df = point.pipe_diameter / point.grains.diameter; differs(df, kFigure13DiameterRatio))
-    add("Df " + number(df));
+    add("Df " + three_digits(df));
   if (point.fill_fraction == 0)
     add("a particle count rather than Vf");
   else if (differs(point.fill_fraction, kFigure13FillFraction))
-    add("Vf " + number(point.fill_fraction));
+    add("Vf " + three_digits(point.fill_fraction));
   if (point.texture_wavelength && differs(*point.texture_wavelength, kFigure13Wavelength))
-    add("lambda " + number(*point.texture_wavelength * 1e3) + " mm");
+    add("lambda " + three_digits(*point.texture_wavelength * 1e3) + " mm");
   return differences.str();
 }
 
