@@ -54,8 +54,9 @@ inline constexpr std::size_t kTableWidth = 100;
 
 // Table: a header and aligned columns. Where a line would be wider than kTableWidth, the widest columns
 // are narrowed and their cells go on over the next lines: texts anywhere, headers at their spaces,
-// numbers not at all (a table whose numbers alone are wider keeps its widths). CSV: a header line and one line per row. The format is table or
-// csv: JSON is a message's (print_json), and asking for it here is a logic_error.
+// numbers not at all (a table whose numbers alone are wider keeps its widths). CSV: a header line and
+// one line per row. The format is table or csv: JSON is a message's (print_json), and asking for it here
+// is a logic_error.
 void print_table(std::ostream& out, const Table& table, OutputFormat format);
 
 // One record: "key: value" lines in a table, a header and one line in CSV (table or csv, as above).

@@ -70,8 +70,7 @@ void print_fits_for_people(std::ostream& out, const v1::Study& study) {
     const std::vector<std::string> lines = wrapped(text, kTableWidth - lead.size());
     for (std::size_t i = 0; i < lines.size(); ++i) out << (i == 0 ? lead : indent) << lines[i] << '\n';
   };
-  for (int i = 0; i < study.fits_size(); ++i) {
-    const v1::FitResult& fit = study.fits(i);
+  for (const v1::FitResult& fit : study.fits()) {
     out << '\n';
     paragraph("fit: ", fit.law());
     for (const std::string& note : fit.notes()) paragraph("note: ", note);
