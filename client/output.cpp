@@ -200,6 +200,7 @@ void print_record(std::ostream& out, const std::vector<Column>& columns, const s
 }
 
 std::vector<std::string> wrapped(std::string_view text, std::size_t width) {
+  width = std::max<std::size_t>(width, 1);  // so that a cut always takes something
   std::vector<std::string> lines{""};
   for (std::size_t start = 0; start < text.size();) {
     const std::size_t space = std::min(text.find(' ', start), text.size());
@@ -213,7 +214,8 @@ std::vector<std::string> wrapped(std::string_view text, std::size_t width) {
       lines.emplace_back();
       word.remove_prefix(piece.size());
     }
-    lines.back() += (lines.back().empty() ? "" : " ") + std::string(word);
+    if (!lines.back().empty()) lines.back() += ' ';
+    lines.back() += word;
   }
   if (lines.size() > 1 && lines.back().empty()) lines.pop_back();
   return lines;
