@@ -10,6 +10,7 @@ add_library(pipeflow_client
   output.cpp
   result_download.cpp
   status_display.cpp
+  study_output.cpp
   watch_display.cpp)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file pipeflow_common

@@ -24,15 +24,18 @@ void run_delete(const ClientOptions& client, const DeleteOptions& options) {
   Connection connection(client);
   std::vector<std::string> ids = options.jobs;
   if (!options.sweep.empty()) ids = {id_or_sweep_name(connection, options.sweep)};
-  Table table{{{"id"}, {"jobs"}, {"files"}}, {}};
   // One call per id, in order; the first refusal stops the rest (those before it are deleted).
+  std::vector<v1::DeleteResponse> responses;
   for (const std::string& id : ids) {
     v1::DeleteRequest request;
     request.set_id(id);
     request.set_force(options.force);
-    const auto response = connection.call(&v1::Pipeflow::StubInterface::Delete, request);
-    table.rows.push_back({id, std::uint64_t{response.jobs()}, std::uint64_t{response.files()}});
+    responses.push_back(connection.call(&v1::Pipeflow::StubInterface::Delete, request));
   }
+  if (options.format == OutputFormat::json) return print_json_array(std::cout, responses);
+  Table table{{{"id"}, {"jobs"}, {"files"}}, {}};
+  for (const v1::DeleteResponse& response : responses)
+    table.rows.push_back({response.id(), std::uint64_t{response.jobs()}, std::uint64_t{response.files()}});
   print_table(std::cout, table, options.format);
 }
 }  // namespace

@@ -44,9 +44,7 @@ void run_sweeps(const ClientOptions& client, const SweepsOptions& options) {
   Connection connection(client);
   const std::vector<v1::SweepSummary> sweeps = list_sweeps(connection, request);
   if (options.format == OutputFormat::json) {
-    std::vector<std::string> objects;
-    for (const v1::SweepSummary& sweep : sweeps) objects.push_back(message_to_json(sweep));
-    print_json_array(std::cout, objects);
+    print_json_array(std::cout, sweeps);
     return;
   }
   Table table{{{"id"}, {"name"}, {"points"}, {"states"}, {"created"}, {"labels"}}, {}};

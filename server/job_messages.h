@@ -8,6 +8,7 @@
 
 #include "job_store.h"
 #include "live_view.h"
+#include "pipeflow/v1/json_mapping.h"
 #include "pipeflow/v1/service.pb.h"
 
 namespace pipeflow::server {
@@ -25,8 +26,7 @@ v1::SweepSummary to_message(const Sweep& sweep);
 // How many jobs are in each state (indexed by JobState).
 v1::SweepCounts counts_message(const std::array<std::int64_t, kJobStateCount>& jobs_in);
 
-// Summaries and failures are stored as the JSON of their messages.
-std::string to_json(const google::protobuf::Message& message);
+// Summaries and failures are stored as the JSON of their messages (pipeflow::to_json), as clients get them.
 // The job's stored summary; empty when it has none.
 std::optional<v1::RunSummary> summary_of(const Job& job);
 // The failure a job whose workers were lost max_lost_workers times is stored with

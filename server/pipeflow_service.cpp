@@ -155,6 +155,7 @@ grpc::Status PipeflowService::Delete(grpc::ServerContext* context, const v1::Del
   });
   if (!removed.ok()) return to_grpc(removed.status(), request->id());
   response->set_files(*removed);
+  response->set_id(request->id());
   spdlog::info("{} deleted: {} job(s), {} file(s)", request->id(), response->jobs(), response->files());
   return grpc::Status::OK;
 }
