@@ -2,6 +2,7 @@
 
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/time_util.h>
+#include <spdlog/spdlog.h>
 
 #include <array>
 #include <fstream>
