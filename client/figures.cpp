@@ -547,8 +547,9 @@ void check_writable_directory(const std::filesystem::path& stem) {
   const std::filesystem::path directory = stem.has_parent_path() ? stem.parent_path() : ".";
   std::error_code error;
   if (!std::filesystem::is_directory(directory, error))
-    throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() + "*: " + directory.string() +
-                                               " is not a directory");
+    throw ClientError(ExitCode::bad_input,
+                      "cannot write the figures " + stem.string() + "*: " + directory.string() +
+                          (std::filesystem::exists(directory, error) ? " is not a directory" : " does not exist"));
   if (::access(directory.c_str(), W_OK | X_OK) != 0)
     throw ClientError(ExitCode::bad_input, "cannot write the figures " + stem.string() +
                                                "*: no permission to create files in " + directory.string());

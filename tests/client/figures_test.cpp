@@ -144,11 +144,16 @@ TEST(Figures, AnOutputDirectoryThatIsNotThereIsAClearErrorNotAnAbort) {
     FAIL() << "plotted into a directory that is not there";
   } catch (const ClientError& e) {
     EXPECT_EQ(e.exit_code(), ExitCode::bad_input);
-    EXPECT_NE(std::string(e.what()).find((dir / "missing").string() + " is not a directory"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find((dir / "missing").string() + " does not exist"), std::string::npos)
         << e.what();
   }
   const auto file = dir.write("file", "");
-  EXPECT_THROW(check_writable_directory(file / "x"), ClientError);  // a file where the directory should be
+  try {
+    check_writable_directory(file / "x");  // a file where the directory should be
+    FAIL() << "a file taken for a directory";
+  } catch (const ClientError& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string() + " is not a directory"), std::string::npos) << e.what();
+  }
   EXPECT_NO_THROW(check_writable_directory(dir / "x"));
   EXPECT_NO_THROW(check_writable_directory("x"));  // the working directory
   EXPECT_FALSE(std::filesystem::exists(dir / "missing"));

@@ -90,7 +90,7 @@ TEST_F(PlotCommand, AnOutputDirectoryThatIsNotThereIsExit2NotAPlplotAbort) {
   const CommandResult plotted = plot((dir_ / "missing" / "run").string());
   EXPECT_EQ(plotted.exit_code, 2) << plotted.err;
   EXPECT_EQ(plotted.err, "pipeflow: cannot write the figures " + (dir_ / "missing" / "run").string() + "*: " +
-                             (dir_ / "missing").string() + " is not a directory\n");
+                             (dir_ / "missing").string() + " does not exist\n");
   EXPECT_EQ(plotted.out, "");
   EXPECT_FALSE(std::filesystem::exists(dir_ / "missing"));
 }
