@@ -11,6 +11,7 @@
 #include "connection.h"
 #include "errors.h"
 #include "figures.h"
+#include "naming.h"
 #include "result_download.h"
 #include "runfile/h5md_format.h"
 #include "runfile/run_file.h"
@@ -95,10 +96,10 @@ std::vector<std::string> figure_names(v1::StudyFit fit) {
 
 // STEM-LAW.png, .svg, .pdf and .csv, or STEM-LAW-NAME.* for each of several results with a figure.
 Paths plot_fit(const ClientOptions& client, const std::string& sweep, v1::StudyFit fit, const std::string& stem) {
-  v1::GetStudyRequest request;
-  request.set_sweep_id(sweep);
-  request.set_fit(fit);
   Connection connection(client);
+  v1::GetStudyRequest request;
+  request.set_sweep_id(id_or_sweep_name(connection, sweep));
+  request.set_fit(fit);
   const v1::Study study = connection.call(&v1::Pipeflow::StubInterface::GetStudy, request);
   const std::string law = study_fit_name(fit), file_stem = stem + "-" + law;
   const std::vector<std::string> names = figure_names(fit);
@@ -142,7 +143,7 @@ void add_plot_command(CLI::App& app, const ClientOptions& client) {
       "Figures as PNG, SVG and PDF, each with its data as CSV: of one run (JOB or RUN.h5), phi(t, z), mdot(t, z) "
       "and the kinetic energy over time; of a sweep's fit (SWEEP --fit LAW), its rows beside the fitted law and "
       "the paper's");
-  plot->add_option("source", options->source, "A job id (j42), a run file RUN.h5 on this machine, or with --fit a sweep id (s3)")
+  plot->add_option("source", options->source, "A job id (j42), a run file RUN.h5 on this machine, or with --fit a sweep id (s3) or name")
       ->required();
   plot->add_option("-o,--output", options->stem,
                    "Stem of the files: STEM-packing_fraction.png, .svg, .pdf and .csv, ..., or with --fit STEM-LAW.png, "

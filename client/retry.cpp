@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "connection.h"
+#include "naming.h"
 #include "output.h"
 
 namespace pipeflow::client {
@@ -16,13 +17,13 @@ struct RetryOptions {
 
 void run_retry(const ClientOptions& client, const RetryOptions& options) {
   v1::RetryRequest request;
-  request.set_id(options.id);
   Connection connection(client);
+  request.set_id(id_or_sweep_name(connection, options.id));
   const auto response = connection.call(&v1::Pipeflow::StubInterface::Retry, request);
   if (options.format == OutputFormat::json)
     print_json(std::cout, response);
   else
-    print_record(std::cout, {{"id"}, {"requeued"}}, {options.id, std::uint64_t{response.requeued()}},
+    print_record(std::cout, {{"id"}, {"requeued"}}, {request.id(), std::uint64_t{response.requeued()}},
                  options.format);
 }
 }  // namespace
@@ -31,7 +32,7 @@ void add_retry_command(CLI::App& app, const ClientOptions& client) {
   auto options = std::make_shared<RetryOptions>();
   CLI::App* retry = app.add_subcommand(
       "retry", "Requeue a failed or cancelled job with its attempts reset, or all such jobs of a sweep");
-  retry->add_option("id", options->id, "Job or sweep id, e.g. j42 or s3")->required();
+  retry->add_option("id", options->id, "Job or sweep id, e.g. j42 or s3, or a sweep's name")->required();
   add_output_option(*retry, options->format);
   retry->callback([&client, options] { run_retry(client, *options); });
 }

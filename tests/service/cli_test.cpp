@@ -481,6 +481,13 @@ TEST(ServiceCli, NamedAndLabelledJobsAndSweepsAreListedFilteredAndDeletedWithThe
       << table.out;
   EXPECT_FALSE(contains(pipeflow({"sweeps", "--label", "owner=bob"}).out, sweep));
   EXPECT_EQ(pipeflow({"study", "tiny-study", "-o", "csv"}).exit_code, 0);
+  // cancel and retry take the name too: the server answers for the sweep it names, all of whose jobs are done.
+  for (const char* command : {"cancel", "retry"}) {
+    const CommandResult by_name = pipeflow({command, "tiny-study"});
+    EXPECT_EQ(by_name.exit_code, 4) << by_name.err;
+    EXPECT_TRUE(contains(by_name.err, sweep)) << command << ": " << by_name.err;
+    EXPECT_EQ(pipeflow({command, "no-such-study"}).exit_code, 3) << command;
+  }
 
   // Bad names and labels are bad input; a sweep's name is taken once.
   for (const std::vector<std::string>& bad :
@@ -498,10 +505,14 @@ TEST(ServiceCli, NamedAndLabelledJobsAndSweepsAreListedFilteredAndDeletedWithThe
   // Deleting: the job and its file; a sweep's job only with its sweep; then the sweep with its files.
   const std::filesystem::path job_file = stored_result(server.data_dir(), job);
   ASSERT_TRUE(std::filesystem::exists(job_file));
-  const auto deleted = csv_rows(pipeflow({"delete", job, "-o", "csv"}).out);
-  ASSERT_EQ(deleted.size(), 1u);
-  EXPECT_EQ(deleted[0].at("jobs"), "1");
-  EXPECT_EQ(deleted[0].at("files"), "1");
+  const CommandResult deleted = pipeflow({"delete", job, "-o", "json"});
+  ASSERT_EQ(deleted.exit_code, 0) << deleted.err;
+  v1::DeleteResponse response;
+  const std::string object = trimmed(deleted.out).substr(1, trimmed(deleted.out).size() - 2);  // [ {...} ]
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(object, &response).ok()) << deleted.out;
+  EXPECT_EQ(response.id(), job);
+  EXPECT_EQ(response.jobs(), 1u);
+  EXPECT_EQ(response.files(), 1u);
   EXPECT_FALSE(std::filesystem::exists(job_file));
   EXPECT_EQ(pipeflow({"show", job}).exit_code, 3);
   EXPECT_EQ(pipeflow({"delete", job}).exit_code, 3) << "deleted already";
