@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
                  "File holding the shared secret, sent on every call as \"authorization: Bearer TOKEN\"");
   app.add_option("--timeout", options.timeout,
                  "Deadline of each call in seconds, and of a whole `get` (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(pipeflow::kPositiveNumber);
   add_submit_command(app, options);
   add_sweep_command(app, options);
   add_jobs_command(app, options);

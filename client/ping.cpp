@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "common/command_line.h"
 #include "connection.h"
 #include "output.h"
 #include "status_display.h"
@@ -62,7 +63,7 @@ void add_ping_command(CLI::App& app, const ClientOptions& client) {
       "ping", "Check that the server answers (address, TLS, token): exit 0, or 5 when it cannot be reached");
   ping->add_option("--wait", options->wait,
                    "Try again for up to this many seconds while the server cannot be reached (it is starting)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(pipeflow::kNonNegativeNumber);
   ping->callback([&client, options] { run_ping(client, *options); });
 }
 

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "common/command_line.h"
 #include "connection.h"
 #include "figures.h"
 #include "output.h"
@@ -217,7 +218,7 @@ void add_tradeoff_command(CLI::App& app, const ClientOptions& client) {
       ->check(CLI::Range(1, 100));
   command->add_option("--tolerance", options->tolerance, "Largest relative error the cheapest setting may have")
       ->default_val(0.02)
-      ->check(CLI::PositiveNumber);
+      ->check(pipeflow::kPositiveNumber);
   command->add_option("--plot", options->plot, "Write the frontier, error against cost, to STEM.png, .svg and .pdf, its points to STEM.csv");
   add_output_option(*command, options->format);
   command->callback([&client, options] { run_tradeoff(client, *options); });

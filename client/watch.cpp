@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "common/command_line.h"
 #include "connection.h"
 #include "naming.h"
 #include "job_table.h"
@@ -103,7 +104,7 @@ void add_watch_command(CLI::App& app, const ClientOptions& client) {
       "Follow a job or a sweep until it is finished, then print its jobs (exit 8 unless all succeeded)");
   watch->add_option("id", options->id, "Job or sweep id, e.g. j42 or s3, or a sweep's name")->required();
   watch->add_option("--for", options->seconds, "Stop watching after this many seconds (exit 5)")
-      ->check(CLI::PositiveNumber);
+      ->check(pipeflow::kPositiveNumber);
   add_output_option(*watch, options->format);
   watch->callback([&client, options] { run_watch(client, *options); });
 }

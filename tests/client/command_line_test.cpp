@@ -1,7 +1,9 @@
 // What the three programs share on their command lines: the message for a mistyped subcommand
-// (common/unknown_command.h) and the server's address (common/server_address.h).
+// (common/unknown_command.h), the server's address (common/server_address.h) and the number checks
+// (common/command_line.h).
 #include <gtest/gtest.h>
 
+#include "common/command_line.h"
 #include "common/server_address.h"
 #include "common/unknown_command.h"
 
@@ -72,6 +74,27 @@ TEST(ServerAddress, SchemesAndMalformedAddressesAreRefusedSayingWhatToWrite) {
   EXPECT_NE(refusal("[::1]50051").find("[ADDRESS]:PORT"), std::string::npos);
   EXPECT_NE(refusal("").find("is not an address"), std::string::npos);
   EXPECT_NE(refusal("host name").find("is not an address"), std::string::npos);
+}
+
+// The refusal as a user sees it: one short line, not CLI11's range up to the largest double.
+std::string refusal(const CLI::Validator& check, const std::string& value) {
+  CLI::App app;
+  double number = 0;
+  app.add_option("--wait", number)->check(check);
+  try {
+    app.parse(std::vector<std::string>{value, "--wait"});  // CLI11 takes the arguments reversed
+  } catch (const CLI::ParseError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(NumberCheck, RefusalsSayWhatIsAllowedInAFewWords) {
+  EXPECT_EQ(refusal(kNonNegativeNumber, "-1"), "--wait: -1 is below 0");
+  EXPECT_EQ(refusal(kPositiveNumber, "0"), "--wait: 0 is not above 0");
+  EXPECT_EQ(refusal(kPositiveNumber, "soon"), "--wait: 'soon' is not a number");
+  EXPECT_EQ(refusal(kNonNegativeNumber, "0"), "");
+  EXPECT_EQ(refusal(kPositiveNumber, "2.5"), "");
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #pragma once
 // For the programs' command lines (CLI11): the message for a mistyped subcommand, from what CLI11 left
-// unparsed, and the check that gives a server address its port.
+// unparsed, the check that gives a server address its port, and number checks whose refusals read well.
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
@@ -39,5 +39,19 @@ inline CLI::Validator server_address_check(PortZero port_zero = PortZero::refuse
       },
       "");
 }
+
+// Instead of CLI11's PositiveNumber and NonNegativeNumber, whose refusals print the largest double.
+inline CLI::Validator number_check(bool zero_allowed) {
+  return CLI::Validator(
+      [zero_allowed](std::string& value) -> std::string {
+        double number = 0;
+        if (!CLI::detail::lexical_cast(value, number)) return "'" + value + "' is not a number";
+        if (number > 0 || (zero_allowed && number == 0)) return {};
+        return value + (zero_allowed ? " is below 0" : " is not above 0");
+      },
+      zero_allowed ? "NONNEGATIVE" : "POSITIVE");
+}
+inline const CLI::Validator kPositiveNumber = number_check(false);
+inline const CLI::Validator kNonNegativeNumber = number_check(true);
 
 }  // namespace pipeflow

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/command_line.h"
 #include "common/exit_codes.h"
 #include "local_run.h"
 #include "pipeflow/v1/json_mapping.h"
@@ -135,7 +136,7 @@ void add_run_command(CLI::App& app) {
   run->add_option("--stop-at", options->stop_at,
                   "Stop at the first pause point (every 100 steps) at or after this simulated time, in s, with the "
                   "state saved")
-      ->check(CLI::NonNegativeNumber);
+      ->check(pipeflow::kNonNegativeNumber);
   run->add_option("--save-scene", options->save_scene,
                   "Write the final state as a scene with explicit bodies, a start for other runs (contact "
                   "history not kept)");
