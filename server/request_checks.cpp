@@ -144,6 +144,18 @@ Checked<std::vector<SweepPoint>> check_request(const v1::SubmitSweepRequest& req
   }
 }
 
+namespace {
+// A listing's name, labels and page, into its filter.
+template <class Request, class Filter>
+grpc::Status check_listing(const Request& request, Filter& filter) {
+  auto naming = check_naming(request.name(), request.labels());
+  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
+  filter.name = std::get<Naming>(naming).name;
+  filter.labels = std::get<Naming>(naming).labels;
+  return check_page(request.page_size(), request.page_token(), filter);
+}
+}  // namespace
+
 Checked<JobFilter> check_request(const v1::ListJobsRequest& request) {
   JobFilter filter;
   if (!request.sweep_id().empty()) {
@@ -160,21 +172,13 @@ Checked<JobFilter> check_request(const v1::ListJobsRequest& request) {
     case v1::CANCELLED: filter.state = JobState::cancelled; break;
     default: return invalid_argument("state", "is " + std::to_string(request.state()) + ": no such state");
   }
-  auto naming = check_naming(request.name(), request.labels());
-  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
-  filter.name = std::get<Naming>(naming).name;
-  filter.labels = std::get<Naming>(naming).labels;
-  if (auto refused = check_page(request.page_size(), request.page_token(), filter); !refused.ok()) return refused;
+  if (auto refused = check_listing(request, filter); !refused.ok()) return refused;
   return filter;
 }
 
 Checked<SweepFilter> check_request(const v1::ListSweepsRequest& request) {
   SweepFilter filter;
-  auto naming = check_naming(request.name(), request.labels());
-  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
-  filter.name = std::get<Naming>(naming).name;
-  filter.labels = std::get<Naming>(naming).labels;
-  if (auto refused = check_page(request.page_size(), request.page_token(), filter); !refused.ok()) return refused;
+  if (auto refused = check_listing(request, filter); !refused.ok()) return refused;
   return filter;
 }
 

@@ -1,7 +1,6 @@
 #include "status_page.h"
 
 #include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/time_util.h>
 #include <sys/socket.h>
 
@@ -12,6 +11,7 @@
 #include <stdexcept>
 
 #include "field_rows.h"
+#include "pipeflow/v1/json_mapping.h"
 #include "pipeflow_service.h"
 #include "request_checks.h"
 #include "rpc_status.h"
@@ -31,17 +31,6 @@ using httplib::Response;
 // Not "application/json", which httplib compresses for a browser with brotli at its slowest quality
 // (half a minute for the 3 MB of a live answer): the JSON goes as it is.
 constexpr const char* kJson = "application/json; charset=utf-8";
-
-// Every key present, as the client's -o json prints them, so that scripts and the page need no defaults.
-std::string json_of(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  std::string json;
-  if (const auto status = google::protobuf::util::MessageToJsonString(message, &json, options); !status.ok())
-    throw std::runtime_error("cannot print a " + message.GetTypeName() + " as JSON: " + std::string(status.message()));
-  return json;
-}
 
 int http_status(grpc::StatusCode code) {
   switch (code) {
@@ -63,7 +52,7 @@ void refuse(Response& out, int status, const std::string& message) {
   google::protobuf::Struct body;
   (*body.mutable_fields())["error"].set_string_value(message);
   out.status = status;
-  out.set_content(json_of(body), kJson);
+  out.set_content(pipeflow::to_json(body), kJson);
 }
 void refuse(Response& out, const grpc::Status& status) {
   refuse(out, http_status(status.error_code()), status.error_message());
@@ -71,7 +60,7 @@ void refuse(Response& out, const grpc::Status& status) {
 
 void answer(Response& out, const grpc::Status& status, const google::protobuf::Message& message) {
   if (!status.ok()) return refuse(out, status);
-  out.set_content(json_of(message), kJson);
+  out.set_content(pipeflow::to_json(message), kJson);
 }
 
 // Refuses (400) a query with a parameter not among `allowed`, or one given twice; returns whether it did.
@@ -260,7 +249,7 @@ void StatusPage::route() {
     std::string rows, gone;  // JSON arrays' elements
     const auto append = [](std::string& list, const google::protobuf::Message& message) {
       if (!list.empty()) list += ',';
-      list += json_of(message);
+      list += pipeflow::to_json(message);
     };
     const auto take = [&](const v1::WatchEvent& event) {
       for (const v1::FieldRow& row : event.field_rows()) append(rows, row);
