@@ -18,30 +18,14 @@ server_program="$1" client_program="$2"
 command -v chromium >/dev/null || { echo "SKIP: chromium is not installed (deploy/install-deps.sh)"; exit 77; }
 source "$(dirname "${BASH_SOURCE[0]}")/../support/test_helpers.sh"  # log, fail, wait_for
 
-tmp="$(mktemp -d /tmp/pipeflow-status-browser.XXXXXX)"
-server_pid=""
-cleanup() {
-  local status=$?
-  trap - EXIT
-  [ -z "$server_pid" ] || kill "$server_pid" 2>/dev/null || true
-  wait 2>/dev/null || true
-  if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then
-    for file in "$tmp"/*.log "$tmp"/data/logs/*.log; do
-      [ -f "$file" ] && { echo "---- $file (end)"; tail -n 15 "$file"; }
-    done
-    echo "(kept $tmp)"
-  else
-    rm -rf "$tmp"
-  fi
-  exit "$status"
-}
-trap cleanup EXIT
+scratch_dir pipeflow-status-browser  # $tmp, and $pids killed at exit
 
 token="status-page-test-token"
 (umask 077; echo "$token" >"$tmp/client.token")
 "$server_program" --data "$tmp/data" --listen 127.0.0.1:0 --http 127.0.0.1:0 --local-workers 1 \
   --token-file "$tmp/client.token" 2>"$tmp/server.log" &
 server_pid=$!
+pids+=("$server_pid")
 wait_for 20 "http.address from pipeflow-server" test -s "$tmp/data/http.address"
 page="$(cat "$tmp/data/http.address")"
 export PIPEFLOW_SERVER="$(cat "$tmp/data/server.address")"

@@ -27,24 +27,7 @@ for program in curl jq openssl; do
 done
 source "$root/tests/support/test_helpers.sh"  # log, fail, wait_for
 
-tmp="$(mktemp -d /tmp/pipeflow-status-page.XXXXXX)"
-pids=()
-cleanup() {
-  local status=$? pid
-  trap - EXIT
-  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then
-    for file in "$tmp"/*.log "$tmp"/data/logs/*.log; do
-      [ -f "$file" ] && { echo "---- $file (end)"; tail -n 15 "$file"; }
-    done
-    echo "(kept $tmp)"
-  else
-    rm -rf "$tmp"
-  fi
-  exit "$status"
-}
-trap cleanup EXIT
+scratch_dir pipeflow-status-page  # $tmp, and $pids killed at exit
 
 # get PATH [CURL OPTIONS...]: the body of GET $page$PATH; the HTTP status in $tmp/status.
 get() {
