@@ -4,9 +4,11 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "client_options.h"
 #include "errors.h"
@@ -35,6 +37,21 @@ class Connection {
     Response response;
     throw_if_error((stub_.get()->*method)(&context, request, &response));
     return response;
+  }
+
+  // Every item of a paged listing (ListJobs, ListSweeps), e.g. call_all_pages(&...::ListJobs, request,
+  // &v1::ListJobsResponse::mutable_jobs): the calls follow next_page_token until the server gives none.
+  template <class Request, class Response, class Item>
+  std::vector<Item> call_all_pages(grpc::Status (v1::Pipeflow::StubInterface::*method)(grpc::ClientContext*,
+                                                                                    const Request&, Response*),
+                                   Request request, google::protobuf::RepeatedPtrField<Item>* (Response::*items)()) {
+    std::vector<Item> all;
+    do {
+      Response page = call(method, request);
+      std::move((page.*items)()->begin(), (page.*items)()->end(), std::back_inserter(all));
+      request.set_page_token(page.next_page_token());
+    } while (!request.page_token().empty());
+    return all;
   }
 
   // A call whose request carries a request id, so that the server answers a repeat with what the first

@@ -7,14 +7,8 @@
 
 namespace pipeflow::client {
 
-std::vector<v1::Job> list_jobs(Connection& connection, v1::ListJobsRequest request) {
-  std::vector<v1::Job> jobs;
-  do {
-    v1::ListJobsResponse page = connection.call(&v1::Pipeflow::StubInterface::ListJobs, request);
-    std::move(page.mutable_jobs()->begin(), page.mutable_jobs()->end(), std::back_inserter(jobs));
-    request.set_page_token(page.next_page_token());
-  } while (!request.page_token().empty());
-  return jobs;
+std::vector<v1::Job> list_jobs(Connection& connection, const v1::ListJobsRequest& request) {
+  return connection.call_all_pages(&v1::Pipeflow::StubInterface::ListJobs, request, &v1::ListJobsResponse::mutable_jobs);
 }
 
 std::string state_name(v1::JobState state) {

@@ -13,7 +13,7 @@
 namespace pipeflow::client {
 
 // Every job that matches the request's filter, following next_page_token to the last page.
-std::vector<v1::Job> list_jobs(Connection& connection, v1::ListJobsRequest request);
+std::vector<v1::Job> list_jobs(Connection& connection, const v1::ListJobsRequest& request);
 
 // "queued", "running", "succeeded", "failed", "cancelled".
 std::string state_name(v1::JobState state);

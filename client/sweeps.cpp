@@ -17,16 +17,6 @@ struct SweepsOptions {
   OutputFormat format = OutputFormat::table;
 };
 
-std::vector<v1::SweepSummary> list_sweeps(Connection& connection, v1::ListSweepsRequest request) {
-  std::vector<v1::SweepSummary> sweeps;
-  do {
-    v1::ListSweepsResponse page = connection.call(&v1::Pipeflow::StubInterface::ListSweeps, request);
-    std::move(page.mutable_sweeps()->begin(), page.mutable_sweeps()->end(), std::back_inserter(sweeps));
-    request.set_page_token(page.next_page_token());
-  } while (!request.page_token().empty());
-  return sweeps;
-}
-
 // "3 succeeded, 1 running": the states its jobs are in, those with none left out.
 std::string states_text(const v1::SweepCounts& counts) {
   std::string text;
@@ -42,7 +32,8 @@ void run_sweeps(const ClientOptions& client, const SweepsOptions& options) {
   request.set_name(options.filter.name);
   set_labels(options.filter.labels, *request.mutable_labels());
   Connection connection(client);
-  const std::vector<v1::SweepSummary> sweeps = list_sweeps(connection, request);
+  const std::vector<v1::SweepSummary> sweeps = connection.call_all_pages(
+      &v1::Pipeflow::StubInterface::ListSweeps, request, &v1::ListSweepsResponse::mutable_sweeps);
   if (options.format == OutputFormat::json) {
     print_json_array(std::cout, sweeps);
     return;

@@ -17,6 +17,7 @@ set -euo pipefail
 server_program="$1" client_program="$2"
 command -v chromium >/dev/null || { echo "SKIP: chromium is not installed (deploy/install-deps.sh)"; exit 77; }
 source "$(dirname "${BASH_SOURCE[0]}")/../support/test_helpers.sh"  # log, fail, wait_for
+data="$(cd "$(dirname "${BASH_SOURCE[0]}")/data" && pwd)"  # the sweep and the scene it submits
 
 scratch_dir pipeflow-status-browser  # $tmp, and $pids killed at exit
 
@@ -32,25 +33,9 @@ export PIPEFLOW_SERVER="$(cat "$tmp/data/server.address")"
 client() { "$client_program" --token-file "$tmp/client.token" "$@"; }
 
 # A tiny sweep of two seeds first (one worker, oldest first), for the study table.
-cat >"$tmp/tiny.sweep" <<'EOF'
-base {
-  particles { fill_fraction: 0.15 }
-  pipe { diameter_ratio: 4 length: 0.01 }
-  run { duration: 0.002 }
-  measure { sample_interval: 0.0002 snapshot_interval: 0.001 }
-}
-axes { path: "seed" range { first: 1 count: 2 } }
-EOF
-sweep="$(client sweep "$tmp/tiny.sweep" 2>/dev/null)"
+sweep="$(client sweep "$data/tiny-two-seeds.sweep" 2>/dev/null)"
 # Long enough to be running through both dumps (about a minute on a free core); stopped with the server.
-cat >"$tmp/long.scene" <<'EOF'
-seed: 3
-particles { fill_fraction: 0.15 }
-pipe { diameter_ratio: 4 length: 0.01 }
-run { duration: 60 }
-measure { sample_interval: 0.001 snapshot_interval: 10 }
-EOF
-job="$(client submit "$tmp/long.scene")"
+job="$(client submit "$data/long-running.scene")"
 running() { client jobs --state running -o json | grep -q "\"$job\""; }
 wait_for 60 "$job running" running
 

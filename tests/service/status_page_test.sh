@@ -73,25 +73,10 @@ status=0
 [ "$status" -eq 2 ] || fail "a second server on the page's port: exit $status, not 2"
 grep -q "${page#http://} is in use" "$tmp/second.log" || fail "no reason given: $(cat "$tmp/second.log")"
 
-cat >"$tmp/tiny.sweep" <<'EOF'
-base {
-  particles { fill_fraction: 0.15 }
-  pipe { diameter_ratio: 4 length: 0.01 }
-  run { duration: 0.002 }
-  measure { sample_interval: 0.0002 snapshot_interval: 0.001 }
-}
-axes { path: "seed" range { first: 1 count: 2 } }
-EOF
-# Long enough to be running through the checks below (about a minute on a free core); cancelled then.
-cat >"$tmp/long.scene" <<'EOF'
-seed: 3
-particles { fill_fraction: 0.15 }
-pipe { diameter_ratio: 4 length: 0.01 }
-run { duration: 60 }
-measure { sample_interval: 0.001 snapshot_interval: 10 }
-EOF
-sweep="$("$client_program" sweep "$tmp/tiny.sweep" 2>/dev/null)"
-long="$("$client_program" submit "$tmp/long.scene")"
+# A tiny sweep of two seeds, then a job long enough to be running through the checks below (about a
+# minute on a free core); cancelled then.
+sweep="$("$client_program" sweep "$root/tests/service/data/tiny-two-seeds.sweep" 2>/dev/null)"
+long="$("$client_program" submit "$root/tests/service/data/long-running.scene")"
 
 # The page itself, with no token configured.
 get / | grep -q "<title>pipeflow status</title>" || fail "GET / is not the page"
