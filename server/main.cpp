@@ -11,7 +11,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <fstream>
 #include <optional>
 #include <thread>
 
@@ -90,9 +89,7 @@ int cannot_listen(const std::string& listen) {
 
 // DATA/NAME holds `address` (a port 0 given is the one picked), for scripts and tests.
 void write_address_file(const std::string& data_dir, const std::string& name, const std::string& address) {
-  const std::filesystem::path file = std::filesystem::path(data_dir) / name;
-  std::ofstream(file.string() + ".tmp") << address << '\n';
-  std::filesystem::rename(file.string() + ".tmp", file);
+  pipeflow::write_file_whole(std::filesystem::path(data_dir) / name, address + '\n');
 }
 
 int serve(const ServerOptions& options) {

@@ -25,7 +25,9 @@ void expect(bool ok, const char* what) {
 }
 
 // Velocity Verlet is exact under a constant force, so after n steps the sphere's velocity is -g t and
-// its drop g t^2 / 2 up to rounding (2e-12 of the 9 um drop here; the test allows 1e-9).
+// its drop g t^2 / 2 up to rounding. The velocity is 4000 half kicks, each off by at most one rounding
+// (4000 x 1.1e-16 = 4.4e-13 of it: the test allows 1e-12); the drop is read off z = 0.5 m, whose last
+// bit is 6e-12 of the 9 um drop, so 2000 steps of it allow 1e-9 (it is 2e-12 off here).
 void free_fall() {
   SceneSpec scene;
   scene.duration = 1;
@@ -40,7 +42,7 @@ void free_fall() {
   const double vz = sim.velocities()[0].z();
   const double z = sim.positions()[0].z() + sim.images()[0] * scene.pipe_length;
   expect(t > 0 && std::abs(t - 2000 * sim.derived().timestep) <= 1e-12 * t, "time is 2000 timesteps");
-  expect(std::abs(vz + g * t) <= 1e-9 * g * t, "free-fall velocity is -g t");
+  expect(std::abs(vz + g * t) <= 1e-12 * g * t, "free-fall velocity is -g t");
   expect(std::abs((0.5 - z) - 0.5 * g * t * t) <= 1e-9 * 0.5 * g * t * t, "free-fall drop is g t^2 / 2");
   expect(sim.positions()[0].head<2>().norm() == 0, "the sphere stays on the axis");
 }
