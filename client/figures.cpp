@@ -109,12 +109,7 @@ std::vector<std::filesystem::path> every_format(const std::filesystem::path& ste
   return written;
 }
 
-// The shortest text that reads back as the same double: a CSV loses nothing of the data.
-std::string exact(double value) {
-  char text[32];
-  return {text, std::to_chars(text, text + sizeof text, value).ptr};
-}
-
+// `value` to `digits` significant digits, as %g writes them.
 std::string significant_digits(double value, int digits) {
   char text[32];
   return {text, std::to_chars(text, text + sizeof text, value, std::chars_format::general, digits).ptr};
@@ -213,8 +208,8 @@ void write_field_csv(const Field& field, std::ostream& out) {
                             six_digits((static_cast<double>(k) + 0.5) * slab_height) + " m");
   out << '\n';
   for (std::size_t i = 0; i < field.times.size(); ++i) {
-    out << exact(field.times[i]);
-    for (std::size_t k = 0; k < field.slabs; ++k) out << ',' << exact(field.values[i * field.slabs + k]);
+    out << number_text(field.times[i]);
+    for (std::size_t k = 0; k < field.slabs; ++k) out << ',' << number_text(field.values[i * field.slabs + k]);
     out << '\n';
   }
 }
@@ -252,7 +247,7 @@ void draw_series(const Series& series) {
 void write_series_csv(const Series& series, std::ostream& out) {
   out << "t [s]," << csv_field(column(series.name, series.unit)) << '\n';
   for (std::size_t i = 0; i < series.times.size(); ++i)
-    out << exact(series.times[i]) << ',' << exact(series.values[i]) << '\n';
+    out << number_text(series.times[i]) << ',' << number_text(series.values[i]) << '\n';
 }
 
 // A figure's series in the coordinates of its axes (log10 of the values on a log axis), without the
@@ -511,8 +506,8 @@ void write_figure_csv(const v1::Figure& figure, std::ostream& out) {
       << csv_field("standard error of " + figure.y_axis()) << ",point\n";
   for (const v1::FigureSeries& series : figure.series())
     for (int i = 0; i < series.x_size(); ++i)
-      out << csv_field(series.label()) << ',' << exact(series.x(i)) << ',' << exact(series.y(i)) << ','
-          << (series.y_error_size() != 0 ? exact(series.y_error(i)) : "") << ','
+      out << csv_field(series.label()) << ',' << number_text(series.x(i)) << ',' << number_text(series.y(i)) << ','
+          << (series.y_error_size() != 0 ? number_text(series.y_error(i)) : "") << ','
           << (series.point_labels_size() != 0 ? csv_field(series.point_labels(i)) : "") << '\n';
 }
 

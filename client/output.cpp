@@ -34,12 +34,6 @@ std::string table_text(const Cell& cell) {
                     cell);
 }
 
-// The shortest text that reads back as the same double.
-std::string number_text(double x) {
-  char buffer[32];
-  return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
-}
-
 std::vector<std::string> csv_keys(const Column& column) {
   if (column.with_error) return {column.key + "_mean", column.key + "_se"};
   return {column.key};
@@ -222,6 +216,11 @@ std::vector<std::string> wrapped(std::string_view text, std::size_t width) {
 }
 
 void print_json(std::ostream& out, const google::protobuf::Message& message) { out << to_json(message) << '\n'; }
+
+std::string number_text(double x) {
+  char buffer[32];
+  return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
+}
 
 std::string csv_field(std::string_view text) {
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);

@@ -79,6 +79,9 @@ void print_json_array(std::ostream& out, const std::vector<Message>& messages) {
 // The text in lines of at most `width` code points, broken at spaces (a longer word is cut).
 std::vector<std::string> wrapped(std::string_view text, std::size_t width);
 
+// The shortest text that reads back as the same double (CSV numbers, tables' plain numbers).
+std::string number_text(double x);
+
 // A CSV field, quoted when it holds a comma, a quote or a line break.
 std::string csv_field(std::string_view text);
 
