@@ -1,12 +1,16 @@
-// Threads change no bit of a run: the pair forces are kept with their pairs and each body sums its own
-// in one fixed order, and sums over bodies are taken chunk by chunk (dem/contact_kernels.h,
-// dem/integration.h). Run with more threads than the machine has cores, which changes nothing either.
+// Threads change no bit of a run: each body sums its forces in the order one thread does, whichever
+// thread evaluates them, and sums over bodies are taken chunk by chunk (dem/team.h). Run with more
+// threads than the machine has cores, which changes nothing either.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "dem/errors.h"
+#include "dem/kernel.h"
+#include "dem/simulation_state.h"
+#include "dem/team.h"
 #include "scenes.h"
 
 namespace pipeflow::dem {
@@ -108,6 +112,109 @@ TEST(Threads, AnOverlapFailureLeavesTheStateThatFailed) {
         largest = std::max(largest, 2 * testing::kRadius - (sim.positions()[i] - sim.positions()[j]).norm());
     EXPECT_NEAR(largest / testing::kRadius, sim.max_overlap(), 1e-9) << threads << " threads";
   }
+}
+
+// A pipe of L = 0.1 m and D = 4.2 mm filled on a lattice a little closer than a diameter, across the
+// periodic seam too, sorted in space and listed as a run keeps them.
+SimulationState lattice_state(int threads) {
+  SimulationState s;
+  constexpr double kLength = 0.1, kPipeRadius = 2.1e-3, kSkin = 0.3e-3;
+  const int layers = static_cast<int>(kLength / (1.9 * testing::kRadius));
+  const double spacing = kLength / layers;  // < 2 R: neighbours overlap, the seam's layers as well
+  std::vector<Eigen::Vector3d> x;
+  for (int layer = 0; layer < layers; ++layer)
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        if (std::hypot(a, b) * spacing <= kPipeRadius - testing::kRadius)
+          x.emplace_back(a * spacing, b * spacing, (layer + 0.5) * spacing);
+  s.neighbors.configure(kPipeRadius, kLength, 2 * testing::kRadius, kSkin);
+  for (const int k : s.neighbors.spatial_order(x)) s.x.push_back(x[k]);
+  s.image.assign(s.x.size(), 0);
+  s.bead_lists.assign(s.x.size(), BeadList{});
+  s.neighbors.build(s.x, s.image);
+  s.threads = threads;
+  return s;
+}
+
+TEST(TeamPlan, SharesTheChunksOutInRunsAndFindsEveryBoundaryPair) {
+  constexpr int kThreads = 3;
+  SimulationState s = lattice_state(kThreads);
+  ASSERT_GE(s.chunks(), 2u * kThreads);
+  ASSERT_TRUE(s.team.stale(s));
+  s.team.plan(s);
+  EXPECT_FALSE(s.team.stale(s));
+
+  std::vector<TeamShare> shares;
+  for (int k = 0; k < kThreads; ++k) shares.push_back(s.team.share(k));
+  EXPECT_EQ(shares.front().first_chunk, 0u);
+  EXPECT_EQ(shares.back().end_chunk, s.chunks());
+  EXPECT_EQ(shares.back().end_body, static_cast<int>(s.x.size()));
+  for (int k = 0; k + 1 < kThreads; ++k) {
+    EXPECT_EQ(shares[k].end_chunk, shares[k + 1].first_chunk);
+    EXPECT_EQ(shares[k].end_body, s.chunk_begin(shares[k].end_chunk));
+    EXPECT_LT(shares[k].first_chunk, shares[k].end_chunk) << "every thread has work";
+  }
+  const auto owner = [&](int body) {
+    int k = 0;
+    while (body >= shares[k].end_body) ++k;
+    return k;
+  };
+
+  // Every listed pair whose second body another thread owns, and no other, once as its first body's
+  // outgoing pair and once as its second body's incoming one.
+  std::set<int> expected;
+  for (int i = 0; i < static_cast<int>(s.x.size()); ++i)
+    for (int e = s.neighbors.begin(i); e < s.neighbors.begin(i + 1); ++e)
+      if (owner(s.neighbors.entries()[e].j) != owner(i)) expected.insert(e);
+  std::set<int> outgoing, incoming, seam;
+  for (int k = 0; k < kThreads; ++k) {
+    int last_entry = -1;
+    std::vector<int> firsts;
+    for (const BoundaryPair& p : shares[k].outgoing) {
+      EXPECT_EQ(owner(p.first), k);
+      EXPECT_GT(p.entry, last_entry) << "by entry";
+      last_entry = p.entry;
+      EXPECT_EQ(s.neighbors.entries()[p.entry].j, p.second);
+      outgoing.insert(p.entry);
+      if (firsts.empty() || firsts.back() != p.first) firsts.push_back(p.first);
+      if (std::abs(s.x[p.first].z() - s.x[p.second].z()) > 0.5 * 0.1) seam.insert(p.entry);
+    }
+    ASSERT_EQ(shares[k].deferred.size(), firsts.size()) << "a deferred body for each body with outgoing pairs";
+    for (std::size_t d = 0; d < firsts.size(); ++d) EXPECT_EQ(shares[k].deferred[d].body, firsts[d]);
+    std::pair<int, int> last{-1, -1};
+    for (const int q : shares[k].incoming) {
+      const BoundaryPair& p = s.team.pair(q);
+      EXPECT_EQ(owner(p.second), k);
+      EXPECT_LT(last, std::pair(p.second, p.entry)) << "by second body, then entry";
+      last = {p.second, p.entry};
+      incoming.insert(p.entry);
+    }
+  }
+  EXPECT_EQ(outgoing, expected);
+  EXPECT_EQ(incoming, expected);
+  EXPECT_FALSE(seam.empty()) << "pairs across the periodic seam, from the first thread to the last";
+  EXPECT_GT(expected.size(), seam.size()) << "and pairs across the splits between threads";
+
+  // The next build, or another number of threads, needs a new plan.
+  s.threads = 2;
+  EXPECT_TRUE(s.team.stale(s));
+}
+
+TEST(TeamPlan, SplitsTheWorkEvenlyToAChunk) {
+  SimulationState s = lattice_state(2);
+  // Twice the work in the first half of the pipe: beads listed by its bodies.
+  for (std::size_t i = 0; i < s.x.size() / 2; ++i) s.bead_lists[i].entries.resize(20);
+  s.team.plan(s);
+  const auto work = [&](std::size_t first_chunk, std::size_t end_chunk) {
+    double sum = 0;
+    for (int i = s.chunk_begin(first_chunk); i < s.chunk_begin(end_chunk) && i < static_cast<int>(s.x.size()); ++i)
+      sum += 2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) + static_cast<double>(s.bead_lists[i].entries.size());
+    return sum;
+  };
+  const TeamShare first = s.team.share(0), second = s.team.share(1);
+  const double chunk_work = work(0, 1);
+  EXPECT_LT(first.end_chunk, s.chunks() / 2) << "fewer, heavier chunks for the first thread";
+  EXPECT_NEAR(work(first.first_chunk, first.end_chunk), work(second.first_chunk, second.end_chunk), chunk_work);
 }
 
 TEST(Threads, FewerThanOneIsRefused) {

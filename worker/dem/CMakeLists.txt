@@ -9,6 +9,7 @@ add_library(pipeflow_dem
   placement.cpp
   derive.cpp
   simulation.cpp
+  team.cpp
   kernel_table.cpp
   run.cpp
   measurements.cpp)

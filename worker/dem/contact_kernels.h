@@ -3,7 +3,6 @@
 // body's own list. They own traversal, contact history and accumulation; the law of one contact is
 // contact_force (dem/contact_laws.h). Internal to the core.
 #include <Eigen/Core>
-#include <omp.h>
 
 #include <algorithm>
 #include <utility>
@@ -36,79 +35,97 @@ struct ContactKernel {
     s.size_scratch();
     std::fill(s.f.begin(), s.f.end(), Eigen::Vector3d::Zero());
     std::fill(s.t.begin(), s.t.end(), Eigen::Vector3d::Zero());
-    accumulate_forces<false>(s, history_dt);
-    record_largest_overlap(s);
+    accumulate_forces<false>(s, whole_run(s), history_dt);
+    record_largest_overlap(s, largest_overlap(s));
   }
 
-  // The contact forces at the current positions into s.f and s.t, and each chunk's largest overlaps: a
-  // sweep over the pairs, then over the bodies for their wall and bead contacts. Called by every thread
-  // of a team (Team, dem/integration.h) or by one thread alone. One thread adds each pair's force to
-  // both bodies as it goes, into forces that are zero (the time loop clears them as it drifts). A team
-  // keeps each pair's force with the pair; then each body sums its own in the order the sweep adds them
-  // (first the pairs listing it second, by their first body, then its own by their second), so that the
-  // result is the same to the bit for any number of threads.
+  // A thread's share of the contact forces at the current positions, added to s.f and s.t (zero before),
+  // and its chunks' largest overlaps: first the boundary pairs it evaluates for an earlier thread, then
+  // its own pairs, each force added to both bodies, then its bodies' wall and bead contacts. Those of a
+  // body with boundary pairs of its own wait in the share for add_boundary_forces() (dem/team.h). Called
+  // by every thread of a team (Team) or by one thread alone, on the whole run.
   template <bool Team>
-  static void accumulate_forces(SimulationState& s, double history_dt) {
+  static void accumulate_forces(SimulationState& s, const TeamShare& share, double history_dt) {
     const Geometry g = s.geometry;
     const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
-    if constexpr (Team) {
-      for_each_chunk<Team>(s.chunks(), [&](std::size_t chunk) {
-        LargestOverlap& largest = s.chunk_overlaps[chunk].pairs = {};
-        for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
-          const Eigen::Vector3d position = s.x[i];
-          for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k)
-            pair_contact(s, i, position, s.neighbors.entries()[k], g, pp, history_dt, largest, s.pair_forces[k]);
-        }
-      });
-    } else {
-      for (ChunkOverlaps& c : s.chunk_overlaps) c.pairs = {};
-      sweep_pairs(s, g, pp, history_dt, s.chunk_overlaps[0].pairs);
+    auto& entries = s.neighbors.entries();
+    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) s.chunk_overlaps[chunk] = {};
+    for (const int q : share.incoming) {
+      BoundaryPair& p = s.team.pair(q);
+      LargestOverlap& largest = s.chunk_overlaps[p.second / kChunkBodies].pairs;
+      if (!pair_contact(s, p.first, s.x[p.first], entries[p.entry], g, pp, history_dt, largest, p.force)) continue;
+      s.f[p.second] -= p.force.force;
+      if constexpr (Tangential::enabled) s.t[p.second] += p.force.torque;
     }
-    for_each_chunk<Team>(s.chunks(), [&](std::size_t chunk) {
-      LargestOverlap& largest = s.chunk_overlaps[chunk].fixed = {};
-      std::vector<NeighborList::Entry>& scratch = s.bead_scratch[Team ? omp_get_thread_num() : 0];
+    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
+      LargestOverlap& largest = s.chunk_overlaps[chunk].pairs;
       for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
-        if constexpr (Team) {
-          Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-          add_pair_forces(s, i, f, t);
-          fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
-          s.f[i] = f;
-          s.t[i] = t;
-        } else {
-          fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, s.f[i], s.t[i]);
+        const Eigen::Vector3d position = s.x[i];
+        for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k) {
+          NeighborList::Entry& e = entries[k];
+          if constexpr (Team)
+            if (e.j >= share.end_body) break;  // the rest (by j) are boundary pairs, the next thread's
+          PairForce c;
+          if (!pair_contact(s, i, position, e, g, pp, history_dt, largest, c)) continue;
+          s.f[i] += c.force;
+          s.f[e.j] -= c.force;
+          if constexpr (Tangential::enabled) {
+            s.t[i] += c.torque;
+            s.t[e.j] += c.torque;
+          }
         }
       }
-    });
+    }
+    // Every pair is in but the boundary pairs of the deferred bodies. The wall and the beads are summed
+    // apart and then added, so that a deferred body adds them as every other does.
+    std::vector<NeighborList::Entry>& scratch = s.bead_scratch[thread_number<Team>()];
+    DeferredBody* deferred = share.deferred.data();
+    DeferredBody* const deferred_end = deferred + share.deferred.size();
+    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
+      LargestOverlap& largest = s.chunk_overlaps[chunk].fixed;
+      for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
+        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+        fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
+        if (deferred != deferred_end && deferred->body == i) {
+          deferred->force = f;
+          deferred->torque = t;
+          ++deferred;
+        } else {
+          s.f[i] += f;
+          if constexpr (Tangential::enabled) s.t[i] += t;
+        }
+      }
+    }
   }
 
-  // The first largest overlap of the evaluation into s.max_xi, pairs before the wall and the beads, as a
-  // sweep finds it: by one thread, once the team's forces are all in.
-  static void record_largest_overlap(SimulationState& s) {
+  // Once the team has met after accumulate_forces(): the boundary pairs of the share's bodies, in the
+  // order of their entries, and then their waiting wall and bead forces.
+  static void add_boundary_forces(SimulationState& s, const TeamShare& share) {
+    const auto& entries = s.neighbors.entries();
+    auto pair = share.outgoing.begin();
+    for (const DeferredBody& d : share.deferred) {
+      for (; pair != share.outgoing.end() && pair->first == d.body; ++pair) {
+        if (!entries[pair->entry].touching) continue;
+        s.f[d.body] += pair->force.force;
+        if constexpr (Tangential::enabled) s.t[d.body] += pair->force.torque;
+      }
+      s.f[d.body] += d.force;
+      if constexpr (Tangential::enabled) s.t[d.body] += d.torque;
+    }
+  }
+
+  // The largest overlap of the last evaluation, over every chunk.
+  static LargestOverlap largest_overlap(const SimulationState& s) {
     LargestOverlap largest;
-    for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.pairs.body, c.pairs.xi);
-    for (const ChunkOverlaps& c : s.chunk_overlaps) largest.add(c.fixed.body, c.fixed.xi);
+    for (const ChunkOverlaps& c : s.chunk_overlaps) {
+      largest.add(c.pairs.body, c.pairs.xi);
+      largest.add(c.fixed.body, c.fixed.xi);
+    }
+    return largest;
+  }
+  static void record_largest_overlap(SimulationState& s, const LargestOverlap& largest) {
     s.max_xi = largest.xi;
     s.max_xi_body = largest.body;
-  }
-
-  // One thread's pair loop, each pair's force added to both bodies.
-  static void sweep_pairs(SimulationState& s, const Geometry& g, const ContactParams& pp, double history_dt,
-                          LargestOverlap& largest) {
-    auto& entries = s.neighbors.entries();
-    for (int i = 0, n = static_cast<int>(s.x.size()); i < n; ++i) {
-      const Eigen::Vector3d position = s.x[i];
-      for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
-        NeighborList::Entry& e = entries[k];
-        PairForce c;
-        if (!pair_contact(s, i, position, e, g, pp, history_dt, largest, c)) continue;
-        s.f[i] += c.force;
-        s.f[e.j] -= c.force;
-        if constexpr (Tangential::enabled) {
-          s.t[i] += c.torque;
-          s.t[e.j] += c.torque;
-        }
-      }
-    }
   }
 
   // The contact of pair e of body i (at `position`) into `out` (the force on i, the torque on each), or
@@ -132,23 +149,6 @@ struct ContactKernel {
     out.force = c.total;
     if constexpr (Tangential::enabled) out.torque = -lever * n.cross(c.tangential);
     return true;
-  }
-
-  // A team's sum of the kept pair forces on body i, in the sweep's order.
-  static void add_pair_forces(const SimulationState& s, int i, Eigen::Vector3d& f, Eigen::Vector3d& t) {
-    const auto& entries = s.neighbors.entries();
-    const auto& partners = s.neighbors.partner_entries();
-    for (int p = s.neighbors.partner_begin(i), end = s.neighbors.partner_begin(i + 1); p < end; ++p) {
-      const int k = partners[p];
-      if (!entries[k].touching) continue;
-      f -= s.pair_forces[k].force;
-      if constexpr (Tangential::enabled) t += s.pair_forces[k].torque;
-    }
-    for (int k = s.neighbors.begin(i), end = s.neighbors.begin(i + 1); k < end; ++k) {
-      if (!entries[k].touching) continue;
-      f += s.pair_forces[k].force;
-      if constexpr (Tangential::enabled) t += s.pair_forces[k].torque;
-    }
   }
 
   // Body i's contacts with the wall and the beads, added to f and t.
@@ -202,9 +202,12 @@ struct ContactKernel {
     if constexpr (Tangential::enabled) t -= lever * n.cross(c.tangential);
   }
 
-  static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
-                            std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest, Eigen::Vector3d& f,
-                            Eigen::Vector3d& t) {
+  // Inlined into the loop over bodies, so that f and t, locals there, stay in registers (2.5 ns per
+  // particle-step in the helix state otherwise).
+  [[gnu::always_inline]] static void bead_contacts(SimulationState& s, int i, const Geometry& g,
+                                                   const ContactParams& pb, double history_dt,
+                                                   std::vector<NeighborList::Entry>& scratch,
+                                                   LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
     const Eigen::Vector3d p = s.x[i];
     BeadList& list = s.bead_lists[i];
     if (!near_beads(p, g)) {

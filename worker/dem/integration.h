@@ -14,6 +14,26 @@
 
 namespace pipeflow::dem {
 
+// A team's meetings. One thread alone meets no one and runs no OpenMP construct at all, so that a
+// caller's own parallel region (one simulation per thread, say) never binds it.
+template <bool Team>
+void meet() {
+  if constexpr (Team) {
+#pragma omp barrier
+  }
+}
+
+// work() on one thread of the team while the others wait for it.
+template <bool Team, class Work>
+void on_one_thread(Work work) {
+  if constexpr (Team) {
+#pragma omp single
+    work();
+  } else {
+    work();
+  }
+}
+
 template <class M>
 struct VelocityVerlet {
   using Forces = ContactKernel<M>;
@@ -22,11 +42,12 @@ struct VelocityVerlet {
   // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
   // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
   // evaluation, with the second half kick left to the next call (or to synchronise()).
-  // With s.threads > 1 one team runs the whole call: the loops share their bodies out by chunks, and
-  // what is done once per step (the checks, a neighbour rebuild) one thread does while the rest wait.
+  // With s.threads > 1 one team runs the whole call, each thread on its share of the bodies
+  // (dem/team.h); a neighbour rebuild one thread does while the rest wait.
   static void advance(SimulationState& s, std::int64_t steps) {
     if (steps <= 0) return;
     s.size_scratch();
+    if (s.threads > 1 && s.team.stale(s)) s.team.plan(s);
     const double first_kick = s.half_step ? s.dt : 0.5 * s.dt;
     s.half_step = true;
     s.changed();
@@ -40,18 +61,19 @@ struct VelocityVerlet {
     if (failure) std::rethrow_exception(failure);
   }
 
-  // advance()'s steps, run by every thread of a team (Team) or by one thread alone. An overlap beyond
-  // the limit stops the run before the drift that would follow it.
+  // advance()'s steps, run by every thread of a team (Team) or by one thread alone. After each force
+  // evaluation and each drift every thread reaches the same verdict from the chunks' sums; an overlap
+  // beyond the limit stops the run before the drift that would follow it.
   template <bool Team>
   static void run_steps(SimulationState& s, std::int64_t steps, double first_kick, std::exception_ptr& failure) {
-    drift<Team>(s, first_kick, failure);
-    for (std::int64_t step = 0; step < steps && !failure; ++step) {
-      Forces::template accumulate_forces<Team>(s, s.dt);
-      once<Team>(failure, [&] {
-        Forces::record_largest_overlap(s);
-        check_overlap(s);
-      });
-      if (!failure && step + 1 < steps) drift<Team>(s, s.dt, failure);
+    if (!drift<Team>(s, first_kick, failure)) return;
+    for (std::int64_t step = 0; step < steps; ++step) {
+      const TeamShare share = share_of<Team>(s);  // after the drift: a rebuild plans again
+      Forces::template accumulate_forces<Team>(s, share, s.dt);
+      meet<Team>();
+      if constexpr (Team) Forces::add_boundary_forces(s, share);
+      if (!overlap_within_limit<Team>(s, failure)) return;
+      if (step + 1 < steps && !drift<Team>(s, s.dt, failure)) return;
     }
   }
 
@@ -96,26 +118,63 @@ struct VelocityVerlet {
     for (std::size_t i = 0; i < s.x.size(); ++i) kick_body(k, s.f[i], s.t[i], s.v[i], s.w[i]);
   }
 
-  // What one thread does for the team, with its exception kept for after the team's end.
-  template <bool Team, class Work>
+  template <bool Team>
+  static TeamShare share_of(SimulationState& s) {
+    if constexpr (Team) return s.team.share(thread_number<Team>());
+    return whole_run(s);
+  }
+
+  // work() on thread 0 alone, or on one thread with the others waiting for it (Wait), its exception kept
+  // for after the team's end.
+  template <bool Team, bool Wait, class Work>
   static void once(std::exception_ptr& failure, Work work) {
-    on_one_thread<Team>([&] {
+    auto guarded = [&] {
       try {
         work();
       } catch (...) {
         failure = std::current_exception();
       }
-    });
+    };
+    if constexpr (Wait) {
+      on_one_thread<Team>(guarded);
+    } else if (thread_number<Team>() == 0) {
+      guarded();
+    }
   }
 
-  // Kicks every body by tau, moves it one step and clears its forces, chunk by chunk; then one thread
-  // sums the chunks' drift checks and rebuilds the neighbour list if it must.
+  // Every thread, after a force evaluation: whether the largest overlap is within the limit. Thread 0
+  // records it (nothing reads it before the team ends) and throws for the team.
   template <bool Team>
-  static void drift(SimulationState& s, double tau, std::exception_ptr& failure) {
+  static bool overlap_within_limit(SimulationState& s, std::exception_ptr& failure) {
+    const LargestOverlap largest = Forces::largest_overlap(s);
+    const bool within = !(largest.xi > s.overlap_limit);
+    once<Team, false>(failure, [&] {
+      Forces::record_largest_overlap(s, largest);
+      check_overlap(s);
+    });
+    return within;
+  }
+
+  // Kicks every body by tau, moves it one step and clears its forces, each thread its own chunks; then
+  // every thread sums the chunks' drift checks. A rebuild or a failure one thread handles while the
+  // others wait; else thread 0 counts the step while the others go on, since what it writes is read only
+  // after the team's next meeting. False when the run must stop.
+  template <bool Team>
+  static bool drift(SimulationState& s, double tau, std::exception_ptr& failure) {
     const Kick k(s, tau);
     const NeighborList::DriftCheck start = s.neighbors.start();
-    for_each_chunk<Team>(s.chunks(), [&](std::size_t chunk) { kick_and_drift(s, chunk, k, start); });
-    once<Team>(failure, [&] { finish_drift(s); });
+    const TeamShare share = share_of<Team>(s);
+    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) kick_and_drift(s, chunk, k, start);
+    meet<Team>();
+    NeighborList::DriftCheck drift_check = s.chunk_drift[0];
+    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
+    const bool finite = drift_check.finite();
+    if (!finite || s.neighbors.exceeds_skin(drift_check)) {
+      once<Team, true>(failure, [&] { finish_drift(s, drift_check); });
+    } else {
+      once<Team, false>(failure, [&] { finish_drift(s, drift_check); });
+    }
+    return finite;
   }
 
   // Kicks the chunk's bodies by k, moves them one step, clears their forces for the next evaluation and
@@ -152,11 +211,9 @@ struct VelocityVerlet {
     if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
   }
 
-  // After every chunk has drifted, on one thread: the chunks' checks summed in order, the step counted,
-  // and the neighbour list rebuilt if it must be.
-  static void finish_drift(SimulationState& s) {
-    NeighborList::DriftCheck drift_check = s.chunk_drift[0];
-    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
+  // After every chunk has drifted, on one thread: gravity's work, the step counted, and the neighbour
+  // list rebuilt if it must be.
+  static void finish_drift(SimulationState& s, const NeighborList::DriftCheck& drift_check) {
     if constexpr (M::gravity) {
       Eigen::Vector3d sum_v = s.chunk_velocity[0];
       for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_velocity[chunk];

@@ -32,18 +32,6 @@ void NeighborList::restore(State state) {
   drift_ = state.drift;
   drift_step_ = state.drift_step;
   builds_ = state.builds;
-  index_partners();
-}
-
-void NeighborList::index_partners() {
-  const std::size_t n = size();
-  partner_offsets_.assign(n + 1, 0);
-  for (const Entry& e : entries_) ++partner_offsets_[e.j + 1];
-  for (std::size_t j = 0; j < n; ++j) partner_offsets_[j + 1] += partner_offsets_[j];
-  partner_entries_.resize(entries_.size());
-  std::vector<int> next(partner_offsets_.begin(), partner_offsets_.end() - 1);
-  // Entries are in order of their first body, so each body's partners come in that order too.
-  for (std::size_t k = 0; k < entries_.size(); ++k) partner_entries_[next[entries_[k].j]++] = static_cast<int>(k);
 }
 
 std::array<int, 3> NeighborList::cell_coordinates(const Eigen::Vector3d& p) const {
@@ -76,7 +64,7 @@ bool NeighborList::needs_rebuild(const DriftCheck& check) {
     drift_step_ = mean - drift_;
     drift_ = mean;
   }
-  return check.max_deviation_sq_ > skin_half_sq_;
+  return exceeds_skin(check);
 }
 
 std::vector<int> NeighborList::spatial_order(const std::vector<Eigen::Vector3d>& x) {
@@ -176,7 +164,6 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
   entries_ = std::move(new_entries);
   reference_ = x;
   for (std::size_t i = 0; i < n; ++i) reference_[i].z() += images[i] * length_;
-  index_partners();
   drift_.setZero();
   drift_step_.setZero();
   ++builds_;

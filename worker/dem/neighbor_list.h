@@ -1,7 +1,6 @@
 #pragma once
 // Verlet neighbour list with a skin, built through a cell grid, periodic in z. Each pair is listed
 // once (j > i) and carries its tangential history, which survives rebuilds while the pair stays listed.
-// Each body also knows the entries that list it as j, so that it can sum its own forces (threads).
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -79,16 +78,14 @@ class NeighborList {
   }
   // The verdict; the mean displacement becomes the next drift point.
   bool needs_rebuild(const DriftCheck& check);
+  // The same verdict without moving the drift point, which every thread of a team can reach on its own.
+  bool exceeds_skin(const DriftCheck& check) const { return check.max_deviation_sq_ > skin_half_sq_; }
 
   std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
   // Entries of body i are entries()[begin(i) .. begin(i + 1)).
   int begin(std::size_t i) const { return offsets_[i]; }
   std::vector<Entry>& entries() { return entries_; }
   const std::vector<Entry>& entries() const { return entries_; }
-  // Indices into entries() of the pairs that list body j as their j, by ascending first body:
-  // partner_entries()[partner_begin(j) .. partner_begin(j + 1)).
-  int partner_begin(std::size_t j) const { return partner_offsets_[j]; }
-  const std::vector<int>& partner_entries() const { return partner_entries_; }
   std::int64_t builds() const { return builds_; }
   // Cells of the grid of the last build: bounded by the bodies (dem/cell_grid.h), not the pipe's volume.
   std::size_t cells() const { return static_cast<std::size_t>(nxy_) * nxy_ * nz_; }
@@ -110,8 +107,6 @@ class NeighborList {
   // Cells at least the cutoff wide, as many as `bodies` bodies need.
   void size_cells(std::size_t bodies);
   std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
-  // partner_offsets_ and partner_entries_ from entries_.
-  void index_partners();
   std::size_t cell_index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z) * nxy_ + y) * nxy_ + x;
   }
@@ -122,7 +117,6 @@ class NeighborList {
   std::vector<int> z_offsets_;  // distinct neighbouring z layers (fewer than 3 when the pipe is short)
   std::vector<int> offsets_;
   std::vector<Entry> entries_;
-  std::vector<int> partner_offsets_, partner_entries_;
   std::vector<Eigen::Vector3d> reference_;  // unwrapped positions at the last build
   Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();       // mean displacement at the last check
   Eigen::Vector3d drift_step_ = Eigen::Vector3d::Zero();  // its change over the last check

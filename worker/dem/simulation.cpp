@@ -206,11 +206,11 @@ void SimulationState::sort_bodies() {
 void SimulationState::build_neighbors() {
   sort_bodies();
   neighbors.build(x, image);
-  size_scratch();  // the entries changed in number
+  size_scratch();
+  if (threads > 1) team.plan(*this);
 }
 
 void SimulationState::size_scratch() {
-  pair_forces.resize(threads > 1 ? neighbors.entries().size() : 0);
   chunk_overlaps.resize(chunks());
   chunk_drift.resize(chunks());
   chunk_velocity.resize(chunks());

@@ -12,6 +12,7 @@
 #include "dem/neighbor_list.h"
 #include "dem/saved_state.h"
 #include "dem/simulation.h"
+#include "dem/team.h"
 #include "dem/texture.h"
 
 namespace pipeflow::dem {
@@ -26,15 +27,16 @@ struct Geometry {
 
 // Bodies are handed to threads in chunks of this many. Sums over bodies (the neighbour list's drift,
 // gravity's work) are summed within each chunk and then chunk by chunk, so that the number of threads
-// changes no bit of a run.
+// changes no bit of a run (dem/team.h).
 inline constexpr std::size_t kChunkBodies = 64;
 
-// The largest overlap seen and its body: the first of equals.
+// The largest overlap seen and its body; of equal overlaps the lowest body, so that the order in which
+// a team's threads see them does not matter.
 struct LargestOverlap {
   double xi = 0;  // m
   long body = -1;
   void add(long i, double overlap) {
-    if (overlap > xi) {
+    if (overlap > xi || (overlap == xi && i < body)) {
       xi = overlap;
       body = i;
     }
@@ -44,12 +46,6 @@ struct LargestOverlap {
 // A chunk's largest overlaps: of its pairs, and of its bodies with the wall and the beads.
 struct ChunkOverlaps {
   LargestOverlap pairs, fixed;
-};
-
-// A contact's force on the first body of its pair and the torque on each, from the pair loop to the
-// bodies' own sums.
-struct PairForce {
-  Eigen::Vector3d force, torque;
 };
 
 // A copy of per-body values in the scene's order of the bodies, made when asked for and kept until the
@@ -101,7 +97,7 @@ struct SimulationState {
   // Per thread: the bead list being replaced, reused between rebuilds.
   std::vector<std::vector<NeighborList::Entry>> bead_scratch;
   int threads = 1;
-  std::vector<PairForce> pair_forces;  // one per neighbour-list entry, for a team (none for one thread)
+  TeamPlan team;  // for more than one thread
   std::vector<ChunkOverlaps> chunk_overlaps;
   std::vector<NeighborList::DriftCheck> chunk_drift;
   std::vector<Eigen::Vector3d> chunk_velocity;  // each chunk's sum of v, for gravity's work
@@ -117,8 +113,8 @@ struct SimulationState {
   // The bodies of a chunk: chunk_begin(chunk) .. chunk_end(chunk) - 1.
   int chunk_begin(std::size_t chunk) const { return static_cast<int>(chunk * kChunkBodies); }
   int chunk_end(std::size_t chunk) const { return static_cast<int>(std::min(x.size(), (chunk + 1) * kChunkBodies)); }
-  // Sorts the bodies in space and rebuilds the neighbour list; size_scratch() sizes what the loops keep
-  // per entry, chunk and thread.
+  // Sorts the bodies in space and rebuilds the neighbour list, and a team's plan with it; size_scratch()
+  // sizes what the loops keep per chunk and thread.
   void build_neighbors();
   void sort_bodies();
   // The scene's number of the body in place k, or -1 for none (k < 0).

@@ -1,34 +1,91 @@
 #pragma once
-// The two ways the core's loops run: shared out among a team of OpenMP threads, which meet at a barrier
-// after each loop, or on one thread with no OpenMP construct at all, so that a caller's own parallel
-// region (one simulation per thread, say) never binds them. Internal to the core.
+// How the core's time loop runs on a team of OpenMP threads, or on one thread
+// with no OpenMP construct at all, so that a caller's own parallel region (one
+// simulation per thread, say) never binds it. Internal to the core.
+//
+// Each thread owns one contiguous run of chunks of bodies (bodies near in
+// space, since they are sorted) and evaluates the pairs of its bodies, adding
+// each force to both bodies at once as one thread alone does. A pair whose
+// second body another thread owns (a boundary pair: at the split between two
+// threads' runs, or across the periodic seam) is evaluated by that second
+// body's thread, before any other force on that body, and its force is kept;
+// the first body's thread adds it after the team has met, and the wall and bead
+// forces of that body wait with it. So every body sums its forces in the order
+// one thread does (its pairs by first body, then its own by second, then the
+// wall and the beads) for any number of threads and any split, and the team
+// meets twice a step: after the forces and after the drift.
+#include <omp.h>
+
+#include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
 
 namespace pipeflow::dem {
 
-// body(chunk) for every chunk; a team shares the chunks out and waits for all of them at the end.
-// Static: each thread takes one contiguous run of chunks, bodies near in space since they are sorted,
-// with no shared counter to fight over (dynamic sharing, one atomic per chunk, ran two threads at
-// 0.58 times one; static at 1.24, bench_core's threads case).
-template <bool Team, class Body>
-void for_each_chunk(std::size_t chunks, Body body) {
-  if constexpr (Team) {
-#pragma omp for schedule(static)
-    for (std::size_t chunk = 0; chunk < chunks; ++chunk) body(chunk);
-  } else {
-    for (std::size_t chunk = 0; chunk < chunks; ++chunk) body(chunk);
-  }
-}
+struct SimulationState;
 
-// work() on one thread of the team while the others wait for it.
-template <bool Team, class Work>
-void on_one_thread(Work work) {
-  if constexpr (Team) {
-#pragma omp single
-    work();
-  } else {
-    work();
-  }
+// A contact's force on the first body of its pair and the torque on each.
+struct PairForce {
+  Eigen::Vector3d force, torque;
+};
+
+// A listed pair whose two bodies two threads own.
+struct BoundaryPair {
+  int entry;          // in the neighbour list
+  int first, second;  // its bodies
+  PairForce force;    // valid while the entry is touching
+};
+
+// A body with boundary pairs of its own: its wall and bead forces, kept until
+// those pairs are added.
+struct DeferredBody {
+  int body;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+};
+
+// One thread's part of a force evaluation and a drift.
+struct TeamShare {
+  std::size_t first_chunk = 0, end_chunk = 0;
+  int end_body = 0;                  // the first body of the next thread's run
+  std::span<BoundaryPair> outgoing;  // the boundary pairs of its bodies, by entry
+  std::span<const int> incoming;     // into TeamPlan::pairs: those it evaluates, by
+                                     // second body and entry
+  std::span<DeferredBody> deferred;  // its bodies with outgoing pairs, in order
+};
+
+// The team's split of the bodies and its boundary pairs, made again at every
+// neighbour-list build.
+class TeamPlan {
+ public:
+  // Whether plan() must run again before the team advances s.
+  bool stale(const SimulationState &s) const;
+  // Runs of chunks of about equal work (bodies, listed pairs and listed beads),
+  // and the boundary pairs.
+  void plan(const SimulationState &s);
+  TeamShare share(int thread);
+  BoundaryPair &pair(int q) { return pairs_[q]; }
+
+ private:
+  std::vector<std::size_t> split_;  // thread k owns chunks split_[k] .. split_[k + 1] - 1
+  std::vector<int> end_body_;
+  std::vector<BoundaryPair> pairs_;
+  std::vector<int> outgoing_begin_, incoming_, incoming_begin_, deferred_begin_;
+  std::vector<DeferredBody> deferred_;
+  std::int64_t builds_ = -1;
+  int threads_ = 0;
+  std::size_t bodies_ = 0;
+};
+
+// The whole run as one thread's share: no boundary pairs.
+TeamShare whole_run(const SimulationState &s);
+
+// The calling thread's number in its team (0 for one thread).
+template <bool Team>
+int thread_number() {
+  if constexpr (Team) return omp_get_thread_num();
+  return 0;
 }
 
 }  // namespace pipeflow::dem

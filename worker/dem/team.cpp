@@ -1,0 +1,94 @@
+#include "dem/team.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "dem/simulation_state.h"
+
+namespace pipeflow::dem {
+
+bool TeamPlan::stale(const SimulationState &s) const {
+  return builds_ != s.neighbors.builds() || threads_ != s.threads || bodies_ != s.x.size();
+}
+
+void TeamPlan::plan(const SimulationState &s) {
+  const std::size_t chunks = s.chunks(), threads = static_cast<std::size_t>(s.threads);
+  const auto &entries = s.neighbors.entries();
+  // The work of a chunk, in tests: each body's own drift and wall test, its
+  // listed pairs and beads.
+  std::vector<double> work(chunks + 1, 0);
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    double sum = 0;
+    for (int i = s.chunk_begin(chunk); i < s.chunk_end(chunk); ++i)
+      sum +=
+          2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) + static_cast<double>(s.bead_lists[i].entries.size());
+    work[chunk + 1] = work[chunk] + sum;
+  }
+  split_.assign(threads + 1, chunks);
+  split_[0] = 0;
+  for (std::size_t k = 1; k < threads; ++k) {
+    const double target = work[chunks] * static_cast<double>(k) / static_cast<double>(threads);
+    const std::size_t at = static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
+    split_[k] = std::clamp(at, split_[k - 1], chunks);
+  }
+  end_body_.resize(threads);
+  for (std::size_t k = 0; k < threads; ++k)
+    end_body_[k] = split_[k + 1] == chunks ? static_cast<int>(s.x.size()) : s.chunk_begin(split_[k + 1]);
+
+  // Listed pairs are in order of their first body, so each thread's own
+  // boundary pairs come together.
+  pairs_.clear();
+  deferred_.clear();
+  outgoing_begin_.assign(threads + 1, 0);
+  deferred_begin_.assign(threads + 1, 0);
+  for (std::size_t k = 0; k < threads; ++k) {
+    outgoing_begin_[k] = static_cast<int>(pairs_.size());
+    deferred_begin_[k] = static_cast<int>(deferred_.size());
+    const int begin_body = k == 0 ? 0 : end_body_[k - 1];
+    for (int i = begin_body; i < end_body_[k]; ++i) {
+      const std::size_t before = pairs_.size();
+      for (int e = s.neighbors.begin(i); e < s.neighbors.begin(i + 1); ++e)
+        if (entries[e].j >= end_body_[k])
+          pairs_.push_back({e, i, entries[e].j, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}});
+      if (pairs_.size() > before) deferred_.push_back({i});
+    }
+  }
+  outgoing_begin_[threads] = static_cast<int>(pairs_.size());
+  deferred_begin_[threads] = static_cast<int>(deferred_.size());
+
+  // Each thread's incoming pairs by second body; the stable sort keeps them by
+  // entry within a body.
+  incoming_begin_.assign(threads + 1, 0);
+  const auto owner = [&](int body) {
+    return static_cast<std::size_t>(std::upper_bound(end_body_.begin(), end_body_.end(), body) - end_body_.begin());
+  };
+  for (const BoundaryPair &p : pairs_) ++incoming_begin_[owner(p.second) + 1];
+  for (std::size_t k = 0; k < threads; ++k) incoming_begin_[k + 1] += incoming_begin_[k];
+  incoming_.resize(pairs_.size());
+  std::vector<int> next(incoming_begin_.begin(), incoming_begin_.end() - 1);
+  for (std::size_t q = 0; q < pairs_.size(); ++q) incoming_[next[owner(pairs_[q].second)]++] = static_cast<int>(q);
+  for (std::size_t k = 0; k < threads; ++k)
+    std::stable_sort(incoming_.begin() + incoming_begin_[k], incoming_.begin() + incoming_begin_[k + 1],
+                     [&](int a, int b) { return pairs_[a].second < pairs_[b].second; });
+
+  builds_ = s.neighbors.builds();
+  threads_ = s.threads;
+  bodies_ = s.x.size();
+}
+
+TeamShare TeamPlan::share(int thread) {
+  const auto k = static_cast<std::size_t>(thread);
+  auto part = [k](auto &values, const std::vector<int> &begin) {
+    return std::span(values.data() + begin[k], static_cast<std::size_t>(begin[k + 1] - begin[k]));
+  };
+  return {split_[k],
+          split_[k + 1],
+          end_body_[k],
+          part(pairs_, outgoing_begin_),
+          part(std::as_const(incoming_), incoming_begin_),
+          part(deferred_, deferred_begin_)};
+}
+
+TeamShare whole_run(const SimulationState &s) { return {0, s.chunks(), static_cast<int>(s.x.size()), {}, {}, {}}; }
+
+}  // namespace pipeflow::dem
