@@ -1,13 +1,14 @@
-// ns per particle-step of the DEM core from given states, single thread, beside what the state holds
+// ns per particle-step of the DEM core from given states, beside what the state holds
 // that the cost follows: contacts per sphere (with spheres, the wall and beads) and steps per
 // neighbour-list rebuild. For a jammed packing against a flowing one of the same scene: save each
 // state with `pipeflow-worker run SCENE --set run.duration=T --save-scene STATE` and compare
 //
-//   pipeflow_bench_states FLOWING.scene JAMMED.scene [--steps 20000] [--repeat 3]
+//   pipeflow_bench_states FLOWING.scene JAMMED.scene [--steps 20000] [--repeat 3] [--threads 1]
 //
 // Each state runs `--steps` steps after 1000 untimed ones (which start the tangential histories that a
 // saved scene does not keep), --repeat rounds of all states taking turns; the figures are medians, in
-// CPU time of this process, which a shared machine's load disturbs less than the wall clock.
+// CPU time of this process on one thread, which a shared machine's load disturbs less than the wall
+// clock, and in wall-clock time on a team of --threads.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -25,6 +26,7 @@ namespace {
 namespace dem = pipeflow::dem;
 using pipeflow::bench::cpu_seconds;
 using pipeflow::bench::median;
+using pipeflow::bench::wall_seconds;
 
 constexpr std::int64_t kSettleSteps = 1000;
 
@@ -76,9 +78,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   std::int64_t steps = 20000;
   int repeat = 3;
+  int threads = 1;
   app.add_option("states", files, "scene files, e.g. states written by pipeflow-worker --save-scene")->required();
   app.add_option("--steps", steps, "timed steps of each state per round")->check(CLI::PositiveNumber);
   app.add_option("--repeat", repeat, "rounds of all states; each figure is their median")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "threads each state runs on; more than one is timed by the wall clock")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<State> states;
@@ -88,20 +93,23 @@ int main(int argc, char** argv) {
   for (int round = 0; round < repeat; ++round)
     for (State& s : states) {
       dem::Simulation sim(s.prepared.spec, s.prepared.derived);
+      sim.set_threads(threads);
       sim.advance(kSettleSteps);
       if (round == 0) {
         s.contacts = count_contacts(sim);
         for (const Eigen::Vector3d& v : sim.velocities()) s.mean_speed += v.norm() / static_cast<double>(sim.size());
       }
       const std::int64_t rebuilds = sim.neighbor_rebuilds();
-      const double start = cpu_seconds();
+      const auto now = threads == 1 ? cpu_seconds : wall_seconds;
+      const double start = now();
       sim.advance(steps);
-      s.ns_per_particle_step.push_back(1e9 * (cpu_seconds() - start) /
+      s.ns_per_particle_step.push_back(1e9 * (now() - start) /
                                        (static_cast<double>(steps) * static_cast<double>(sim.size())));
       s.rebuilds = sim.neighbor_rebuilds() - rebuilds;
     }
 
-  std::printf("%lld steps x %d rounds (median CPU time)\n", static_cast<long long>(steps), repeat);
+  std::printf("%lld steps x %d rounds on %d thread%s (median %s time)\n", static_cast<long long>(steps), repeat,
+              threads, threads == 1 ? "" : "s", threads == 1 ? "CPU" : "wall-clock");
   std::printf("%-40s %7s %7s %10s %9s %9s %9s %9s %10s\n", "state", "spheres", "beads", "ns/p-step", "c/sphere",
               "wall c/s", "bead c/s", "listed/s", "steps/reb");
   for (const State& s : states) {
