@@ -110,7 +110,8 @@ standalone() {
   local started ended
   started="$(now)"
   # In a subshell of its own, whose `times` (a builtin, written without a fork) is then the run's alone.
-  ("$bin/pipeflow-worker" run "$1" "${overrides[@]}" --out "$out.h5" --json >"$out.json" 2>"$out.log"
+  # One thread, as a served job runs by default (--threads-per-job 1).
+  ("$bin/pipeflow-worker" run "$1" "${overrides[@]}" --threads 1 --out "$out.h5" --json >"$out.json" 2>"$out.log"
    times >"$out.times")
   ended="$(now)"
   record "$work/$case.standalone" "$(minus "$ended" "$started")" "$(json_number wall_time "$out.json")" \

@@ -56,8 +56,8 @@ struct LocalRunOptions {
   int threads = 1;  // at most, for the core (useful_threads); the result is the same for any number
 };
 
-// A team of threads waits for its slowest at a few barriers per step, microseconds each: below about this
-// many bodies per thread a thread costs more than it gains.
+// A team of threads meets twice a step, microseconds each: below about this many bodies per thread a
+// thread costs more than it gains (230 spheres: 1.8 times slower on two threads; 1352: 1.4 times faster).
 inline constexpr std::size_t kMinBodiesPerThread = 1000;
 // The threads a run of `bodies` bodies uses when `threads` are allowed.
 int useful_threads(int threads, std::size_t bodies);

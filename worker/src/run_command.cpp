@@ -9,6 +9,7 @@
 
 #include "common/command_line.h"
 #include "common/exit_codes.h"
+#include "common/usable_cores.h"
 #include "local_run.h"
 #include "pipeflow/v1/json_mapping.h"
 #include "runfile/checkpoint.h"
@@ -29,7 +30,7 @@ struct RunOptions {
   std::string save_state;  // default: the output's name with .state.h5
   std::string resume;
   std::optional<double> stop_at;
-  int threads = 1;
+  int threads = usable_cores();
 };
 
 // A run cannot be interrupted mid-step, so stops wait for the next pause point.
@@ -122,8 +123,9 @@ void add_run_command(CLI::App& app) {
                   "HDF5 output file (default: the scene's name with .h5; resuming NAME.state.h5: NAME.h5)");
   run->add_flag("--json", options->json, "Print the summary as JSON");
   run->add_option("--threads", options->threads,
-                  "Threads to run on, at most one per 1000 spheres (README Threads: where they pay); the result is "
-                  "the same to the bit for any number")
+                  "Threads to run on (default: the cores this process may use), at most one per 1000 spheres; the "
+                  "result is the same to the bit for any number. Several runs at once on one machine: give each its "
+                  "share of the cores (README Threads)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   run->add_option("--save-state", options->save_state,
