@@ -123,7 +123,7 @@ void add_run_command(CLI::App& app) {
                   "HDF5 output file (default: the scene's name with .h5; resuming NAME.state.h5: NAME.h5)");
   run->add_flag("--json", options->json, "Print the summary as JSON");
   run->add_option("--threads", options->threads,
-                  "Threads to run on (default: the cores this process may use), at most one per 1000 spheres; the "
+                  "Threads to run on (default: the cores this process may use), at most one per 500 spheres; the "
                   "result is the same to the bit for any number. Several runs at once on one machine: give each its "
                   "share of the cores (README Threads)")
       ->check(CLI::Range(1, 1024))
