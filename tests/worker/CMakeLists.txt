@@ -3,6 +3,10 @@ pipeflow_test(worker_summary_test
   SOURCES run_summary_test.cpp
   LIBS pipeflow_summary)
 
+pipeflow_test(worker_thread_chooser_test
+  SOURCES thread_chooser_test.cpp
+  LIBS pipeflow_local_run)
+
 pipeflow_test(worker_examples_test
   SOURCES examples_test.cpp
   LIBS pipeflow_local_run pipeflow_h5md)

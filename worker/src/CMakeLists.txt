@@ -4,7 +4,8 @@
 add_library(pipeflow_local_run
   local_run.cpp
   progress_bar.cpp
-  state_scene.cpp)
+  state_scene.cpp
+  thread_chooser.cpp)
 target_include_directories(pipeflow_local_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_local_run PUBLIC pipeflow_scene PRIVATE pipeflow_h5md pipeflow_code_identity pipeflow_common)
 

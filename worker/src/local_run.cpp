@@ -16,6 +16,7 @@
 #include "scene/scene_file.h"
 #include "runfile/checkpoint.h"
 #include "state_scene.h"
+#include "thread_chooser.h"
 
 namespace pipeflow::worker {
 
@@ -187,9 +188,22 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
   auto wall_time = [&] { return earlier_wall_time + seconds_since(started); };
   dem::RunControl control;
   control.resumed = resumed.has_value();
+  // Between blocks the run may go over from its team to one thread and back (thread_chooser.h).
+  ThreadChooser chooser(sim.threads());
+  Clock::time_point block_started = Clock::now();
+  double outside_before_block = outside_core;
+  std::int64_t block_first_step = sim.step();
   if (options.pauses != nullptr) {
     control.pause_every = kPauseEvery;
     control.at_pause_point = [&](const dem::Simulation& at) {
+      const Clock::time_point now = Clock::now();
+      const double core_seconds =
+          std::chrono::duration<double>(now - block_started).count() - (outside_core - outside_before_block);
+      chooser.ran(static_cast<double>(at.step() - block_first_step) * static_cast<double>(at.size()), core_seconds);
+      sim.set_threads(chooser.threads());
+      block_started = now;
+      outside_before_block = outside_core;
+      block_first_step = at.step();
       const ScopeTime pausing(outside_core);
       const RunPauses::Action action = options.pauses->at_pause_point(at);
       if (action == RunPauses::Action::go_on) return true;
@@ -229,7 +243,7 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
   s.set_simulated_time(sim.time());
   s.set_wall_time(total_wall_time);
   s.set_wall_time_outside_core(outside_core);
-  s.set_threads(static_cast<std::uint32_t>(sim.threads()));
+  s.set_threads(static_cast<std::uint32_t>(chooser.team()));
   s.set_particle_steps_per_second(total_wall_time > 0 ? static_cast<double>(s.particles()) *
                                                             static_cast<double>(s.steps()) / total_wall_time
                                                       : 0);
