@@ -1,10 +1,10 @@
 // ThreadChooser on given rates: a team that pays keeps running, with one thread tried once a while; a
 // team stalled by a busy machine gives way to one thread until it pays again.
+#include "thread_chooser.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "thread_chooser.h"
 
 namespace pipeflow::worker {
 namespace {

@@ -66,14 +66,14 @@ struct VelocityVerlet {
   // beyond the limit stops the run before the drift that would follow it.
   template <bool Team>
   static void run_steps(SimulationState& s, std::int64_t steps, double first_kick, std::exception_ptr& failure) {
-    if (!drift<Team>(s, first_kick, failure)) return;
+    if (!drift<Team>(s, share_of<Team>(s), first_kick, failure)) return;
     for (std::int64_t step = 0; step < steps; ++step) {
-      const TeamShare share = share_of<Team>(s);  // after the drift: a rebuild plans again
+      const TeamShare share = share_of<Team>(s);  // after the drift, whose rebuild plans again
       Forces::template accumulate_forces<Team>(s, share, s.dt);
       meet<Team>();
       if constexpr (Team) Forces::add_boundary_forces(s, share);
       if (!overlap_within_limit<Team>(s, failure)) return;
-      if (step + 1 < steps && !drift<Team>(s, s.dt, failure)) return;
+      if (step + 1 < steps && !drift<Team>(s, share, s.dt, failure)) return;
     }
   }
 
@@ -155,15 +155,14 @@ struct VelocityVerlet {
     return within;
   }
 
-  // Kicks every body by tau, moves it one step and clears its forces, each thread its own chunks; then
+  // Kicks every body by tau, moves it one step and clears its forces, each thread its share; then
   // every thread sums the chunks' drift checks. A rebuild or a failure one thread handles while the
   // others wait; else thread 0 counts the step while the others go on, since what it writes is read only
   // after the team's next meeting. False when the run must stop.
   template <bool Team>
-  static bool drift(SimulationState& s, double tau, std::exception_ptr& failure) {
+  static bool drift(SimulationState& s, const TeamShare& share, double tau, std::exception_ptr& failure) {
     const Kick k(s, tau);
     const NeighborList::DriftCheck start = s.neighbors.start();
-    const TeamShare share = share_of<Team>(s);
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) kick_and_drift(s, chunk, k, start);
     meet<Team>();
     NeighborList::DriftCheck drift_check = s.chunk_drift[0];

@@ -7,15 +7,14 @@
 
 namespace pipeflow::dem {
 
-bool TeamPlan::stale(const SimulationState &s) const {
+bool TeamPlan::stale(const SimulationState& s) const {
   return builds_ != s.neighbors.builds() || threads_ != s.threads || bodies_ != s.x.size();
 }
 
-void TeamPlan::plan(const SimulationState &s) {
+void TeamPlan::plan(const SimulationState& s) {
   const std::size_t chunks = s.chunks(), threads = static_cast<std::size_t>(s.threads);
-  const auto &entries = s.neighbors.entries();
-  // The work of a chunk, in tests: each body's own drift and wall test, its
-  // listed pairs and beads.
+  const auto& entries = s.neighbors.entries();
+  // The work of a chunk, in tests: each body's own drift and wall test, its listed pairs and beads.
   std::vector<double> work(chunks + 1, 0);
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     double sum = 0;
@@ -35,8 +34,7 @@ void TeamPlan::plan(const SimulationState &s) {
   for (std::size_t k = 0; k < threads; ++k)
     end_body_[k] = split_[k + 1] == chunks ? static_cast<int>(s.x.size()) : s.chunk_begin(split_[k + 1]);
 
-  // Listed pairs are in order of their first body, so each thread's own
-  // boundary pairs come together.
+  // Listed pairs are in order of their first body, so each thread's own boundary pairs come together.
   pairs_.clear();
   deferred_.clear();
   outgoing_begin_.assign(threads + 1, 0);
@@ -56,13 +54,12 @@ void TeamPlan::plan(const SimulationState &s) {
   outgoing_begin_[threads] = static_cast<int>(pairs_.size());
   deferred_begin_[threads] = static_cast<int>(deferred_.size());
 
-  // Each thread's incoming pairs by second body; the stable sort keeps them by
-  // entry within a body.
+  // Each thread's incoming pairs by second body; the stable sort keeps them by entry within a body.
   incoming_begin_.assign(threads + 1, 0);
   const auto owner = [&](int body) {
     return static_cast<std::size_t>(std::upper_bound(end_body_.begin(), end_body_.end(), body) - end_body_.begin());
   };
-  for (const BoundaryPair &p : pairs_) ++incoming_begin_[owner(p.second) + 1];
+  for (const BoundaryPair& p : pairs_) ++incoming_begin_[owner(p.second) + 1];
   for (std::size_t k = 0; k < threads; ++k) incoming_begin_[k + 1] += incoming_begin_[k];
   incoming_.resize(pairs_.size());
   std::vector<int> next(incoming_begin_.begin(), incoming_begin_.end() - 1);
@@ -78,7 +75,7 @@ void TeamPlan::plan(const SimulationState &s) {
 
 TeamShare TeamPlan::share(int thread) {
   const auto k = static_cast<std::size_t>(thread);
-  auto part = [k](auto &values, const std::vector<int> &begin) {
+  auto part = [k](auto& values, const std::vector<int>& begin) {
     return std::span(values.data() + begin[k], static_cast<std::size_t>(begin[k + 1] - begin[k]));
   };
   return {split_[k],
@@ -89,6 +86,6 @@ TeamShare TeamPlan::share(int thread) {
           part(deferred_, deferred_begin_)};
 }
 
-TeamShare whole_run(const SimulationState &s) { return {0, s.chunks(), static_cast<int>(s.x.size()), {}, {}, {}}; }
+TeamShare whole_run(const SimulationState& s) { return {0, s.chunks(), static_cast<int>(s.x.size()), {}, {}, {}}; }
 
 }  // namespace pipeflow::dem

@@ -1,19 +1,15 @@
 #pragma once
-// How the core's time loop runs on a team of OpenMP threads, or on one thread
-// with no OpenMP construct at all, so that a caller's own parallel region (one
-// simulation per thread, say) never binds it. Internal to the core.
+// How the core's time loop shares a run's bodies out among a team of OpenMP threads (dem/integration.h).
+// Internal to the core.
 //
-// Each thread owns one contiguous run of chunks of bodies (bodies near in
-// space, since they are sorted) and evaluates the pairs of its bodies, adding
-// each force to both bodies at once as one thread alone does. A pair whose
-// second body another thread owns (a boundary pair: at the split between two
-// threads' runs, or across the periodic seam) is evaluated by that second
-// body's thread, before any other force on that body, and its force is kept;
-// the first body's thread adds it after the team has met, and the wall and bead
-// forces of that body wait with it. So every body sums its forces in the order
-// one thread does (its pairs by first body, then its own by second, then the
-// wall and the beads) for any number of threads and any split, and the team
-// meets twice a step: after the forces and after the drift.
+// Each thread owns one contiguous run of chunks of bodies (bodies near in space, since they are sorted)
+// and evaluates the pairs of its bodies, adding each force to both bodies at once as one thread alone
+// does. A pair whose second body another thread owns (a boundary pair: at the split between two threads'
+// runs, or across the periodic seam) is evaluated by that second body's thread, before any other force on
+// that body, and its force is kept; the first body's thread adds it after the team has met, and the wall
+// and bead forces of that body wait with it. So every body sums its forces in the order one thread does
+// (its pairs by first body, then its own by second, then the wall and the beads) for any number of
+// threads and any split, and the team meets twice a step: after the forces and after the drift.
 #include <omp.h>
 
 #include <Eigen/Core>
@@ -38,8 +34,7 @@ struct BoundaryPair {
   PairForce force;    // valid while the entry is touching
 };
 
-// A body with boundary pairs of its own: its wall and bead forces, kept until
-// those pairs are added.
+// A body with boundary pairs of its own: its wall and bead forces, kept until those pairs are added.
 struct DeferredBody {
   int body;
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
@@ -50,22 +45,19 @@ struct TeamShare {
   std::size_t first_chunk = 0, end_chunk = 0;
   int end_body = 0;                  // the first body of the next thread's run
   std::span<BoundaryPair> outgoing;  // the boundary pairs of its bodies, by entry
-  std::span<const int> incoming;     // into TeamPlan::pairs: those it evaluates, by
-                                     // second body and entry
+  std::span<const int> incoming;     // into TeamPlan::pairs: those it evaluates, by second body and entry
   std::span<DeferredBody> deferred;  // its bodies with outgoing pairs, in order
 };
 
-// The team's split of the bodies and its boundary pairs, made again at every
-// neighbour-list build.
+// The team's split of the bodies and its boundary pairs, made again at every neighbour-list build.
 class TeamPlan {
  public:
   // Whether plan() must run again before the team advances s.
-  bool stale(const SimulationState &s) const;
-  // Runs of chunks of about equal work (bodies, listed pairs and listed beads),
-  // and the boundary pairs.
-  void plan(const SimulationState &s);
+  bool stale(const SimulationState& s) const;
+  // Runs of chunks of about equal work (bodies, listed pairs and listed beads), and the boundary pairs.
+  void plan(const SimulationState& s);
   TeamShare share(int thread);
-  BoundaryPair &pair(int q) { return pairs_[q]; }
+  BoundaryPair& pair(int q) { return pairs_[q]; }
 
  private:
   std::vector<std::size_t> split_;  // thread k owns chunks split_[k] .. split_[k + 1] - 1
@@ -79,7 +71,7 @@ class TeamPlan {
 };
 
 // The whole run as one thread's share: no boundary pairs.
-TeamShare whole_run(const SimulationState &s);
+TeamShare whole_run(const SimulationState& s);
 
 // The calling thread's number in its team (0 for one thread).
 template <bool Team>
