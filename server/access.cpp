@@ -50,6 +50,10 @@ HostAndPort split_listen_address(const std::string& listen) {
   return {host, port};
 }
 
+std::string with_bound_port(const std::string& listen, int port) {
+  return listen.substr(0, listen.rfind(':')) + ":" + std::to_string(port);
+}
+
 std::optional<int> port_number(const HostAndPort& address) {
   const std::string& text = address.port;
   int port = -1;

@@ -25,6 +25,8 @@ struct HostAndPort {
   std::string host, port;
 };
 HostAndPort split_listen_address(const std::string& listen);
+// `listen` (HOST:PORT) with the port that was bound in place of its own (0 picks one).
+std::string with_bound_port(const std::string& listen, int port);
 // The port as a number, when it is one from 0 to 65535.
 std::optional<int> port_number(const HostAndPort& address);
 // Why `listen` cannot be bound: the system's error for the first of its addresses that fails to bind

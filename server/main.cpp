@@ -188,9 +188,7 @@ int serve(const ServerOptions& options) {
     server->GetHealthCheckService()->SetServingStatus(service, true);
   // The address actually bound (port 0 picks a free one), for scripts and tests.
   const std::string address =
-      options.listen.starts_with("unix:") ? options.listen
-                                          : options.listen.substr(0, options.listen.rfind(':')) + ":" +
-                                                std::to_string(port);
+      options.listen.starts_with("unix:") ? options.listen : with_bound_port(options.listen, port);
   write_address_file(options.data_dir, "server.address", address);
   spdlog::info("serving {} on {} (pipeflow {}, code {})", options.data_dir, address, pipeflow::release_version(),
                pipeflow::code_identity());

@@ -155,8 +155,7 @@ std::unique_ptr<StatusPage> StatusPage::start(Coordinator& coordinator, const Ac
   if (!port) return nullptr;
   page->port_ = *port == 0 ? page->http_->bind_to_any_port(address.host) : *port;
   if (page->port_ <= 0 || (*port != 0 && !page->http_->bind_to_port(address.host, *port))) return nullptr;
-  page->url_ = (options.tls_cert.empty() ? "http://" : "https://") +
-               options.listen.substr(0, options.listen.rfind(':')) + ":" + std::to_string(page->port_);
+  page->url_ = (options.tls_cert.empty() ? "http://" : "https://") + with_bound_port(options.listen, page->port_);
   page->listener_ = std::thread([http = page->http_.get()] { http->listen_after_bind(); });
   // stop() only stops a server that is running: wait until it is, so that the destructor never waits forever.
   while (!page->http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
