@@ -25,6 +25,12 @@
 namespace pipeflow::server {
 namespace {
 
+// The token of the page after `filter`'s, when that page came back full (a job or sweep listing).
+template <class Filter>
+std::string next_page_token(std::size_t listed, const Filter& filter) {
+  return static_cast<std::int64_t>(listed) == filter.limit ? std::to_string(filter.offset + filter.limit) : "";
+}
+
 constexpr int kWatchEventJobs = 1000;
 constexpr auto kWatchKeepalive = std::chrono::seconds(10);
 
@@ -114,8 +120,7 @@ grpc::Status PipeflowService::ListJobs(grpc::ServerContext* context, const v1::L
   });
   if (!jobs.ok()) return to_grpc(jobs.status(), request->sweep_id());
   for (const Job& job : *jobs) *response->add_jobs() = message(job, false);
-  if (static_cast<std::int64_t>(jobs->size()) == filter.limit)
-    response->set_next_page_token(std::to_string(filter.offset + filter.limit));
+  response->set_next_page_token(next_page_token(jobs->size(), filter));
   return grpc::Status::OK;
 }
 
@@ -128,8 +133,7 @@ grpc::Status PipeflowService::ListSweeps(grpc::ServerContext* context, const v1:
   auto sweeps = coordinator_.with_store([&](JobStore& store, Timestamp) { return store.list_sweeps(filter); });
   if (!sweeps.ok()) return to_grpc(sweeps.status(), "sweeps");
   for (const Sweep& sweep : *sweeps) *response->add_sweeps() = to_message(sweep);
-  if (static_cast<std::int64_t>(sweeps->size()) == filter.limit)
-    response->set_next_page_token(std::to_string(filter.offset + filter.limit));
+  response->set_next_page_token(next_page_token(sweeps->size(), filter));
   return grpc::Status::OK;
 }
 
