@@ -10,6 +10,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "scene/scene_defaults.h"
 #include "scene/scene_preparation.h"
 
 namespace pipeflow::server {
@@ -493,13 +494,8 @@ StudyPoint describe_point(const v1::StudyRow& row, const v1::Scene& resolved) {
   if (!point.smooth)
     point.texture = v1::Texture::descriptor()->FindFieldByNumber(resolved.texture().kind_case())->name();
   if (resolved.texture().has_helix()) point.helix_wavelength = resolved.texture().helix().wavelength();
-  if (const v1::Texture& t = resolved.texture(); !point.smooth) {
-    const v1::BeadTexture& beads = t.has_helix()    ? t.helix()
-                                   : t.has_rings()  ? t.rings()
-                                   : t.has_random() ? t.random()
-                                                    : t.line();
-    point.texture_wavelength = beads.wavelength();
-  }
+  if (const v1::BeadTexture* beads = scene::selected_beads(resolved.texture()))
+    point.texture_wavelength = beads->wavelength();
   if (resolved.particles().has_fill_fraction()) point.fill_fraction = resolved.particles().fill_fraction();
   point.run_duration = resolved.run().duration();
   point.grains = {resolved.particles().diameter(), resolved.particles().density(), resolved.run().gravity()};
