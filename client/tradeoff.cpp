@@ -36,26 +36,23 @@ struct TradeoffOptions {
 // The comparison as the contract's message: what -o json prints, and what the table shows.
 v1::Tradeoff to_message(const Comparison& comparison, double tolerance) {
   v1::Tradeoff message;
-  const auto set = [](std::optional<double> value, auto setter) {
-    if (value) setter(*value);
-  };
   for (const Compared& c : comparison.settings) {
     const Measured& m = *c.measured;
     v1::TradeoffSetting& row = *message.add_settings();
     row.set_setting(m.setting.name);
     row.set_timestep(m.timestep);
-    set(c.cost, [&](double x) { row.set_cost(x); });
-    set(c.restitution, [&](double x) { row.set_restitution(x); });
-    set(c.restitution_error, [&](double x) { row.set_restitution_error(x); });
-    set(c.energy_error, [&](double x) { row.set_energy_error(x); });
+    if (c.cost) row.set_cost(*c.cost);
+    if (c.restitution) row.set_restitution(*c.restitution);
+    if (c.restitution_error) row.set_restitution_error(*c.restitution_error);
+    if (c.energy_error) row.set_energy_error(*c.energy_error);
     if (c.mass_flux) *row.mutable_mass_flux() = *c.mass_flux;
-    set(c.mass_flux_error, [&](double x) { row.set_mass_flux_error(x); });
+    if (c.mass_flux_error) row.set_mass_flux_error(*c.mass_flux_error);
     if (c.sigma) *row.mutable_sigma_mdot0() = *c.sigma;
-    set(c.sigma_error, [&](double x) { row.set_sigma_error(x); });
+    if (c.sigma_error) row.set_sigma_error(*c.sigma_error);
     row.set_failure(m.failure);
   }
-  set(comparison.mass_flux_spread, [&](double x) { message.set_mass_flux_spread(x); });
-  set(comparison.sigma_spread, [&](double x) { message.set_sigma_spread(x); });
+  if (comparison.mass_flux_spread) message.set_mass_flux_spread(*comparison.mass_flux_spread);
+  if (comparison.sigma_spread) message.set_sigma_spread(*comparison.sigma_spread);
   message.set_tolerance(tolerance);
   if (const Compared* cheapest = tradeoff::cheapest_within(comparison, tolerance))
     message.set_cheapest(cheapest->measured->setting.name);
