@@ -185,8 +185,9 @@ int culprit_line(const std::vector<pb::io::Tokenizer::Token>& tokens, const Prob
 // `content` with line `line` left out so that the parser can go on past it, every line kept in its
 // place for the positions of later errors: the line blanked when its brackets balance; with the rest of
 // its block when it opens one; down to its surplus closing brackets when it closes more than it opens.
-std::string without_line(const std::string& content, int line) {
-  const std::vector<pb::io::Tokenizer::Token> tokens = tokens_of(content);
+// `tokens` are content's (tokens_of).
+std::string without_line(const std::string& content, const std::vector<pb::io::Tokenizer::Token>& tokens,
+                         int line) {
   int balance = 0;
   std::string closings;
   for (const auto& token : tokens) {
@@ -230,12 +231,12 @@ void parse_text_listing_every_error(const std::string& content, const std::strin
   std::vector<SceneProblem> problems;
   std::string text = content;
   std::optional<ProblemCollector::Position> last;
-  std::unique_ptr<pb::Message> scratch(message.New());  // what the parses after the first fill
   while (true) {
     ProblemCollector collector(origin, text, *message.GetDescriptor());
     pb::TextFormat::Parser parser;
     parser.RecordErrorsTo(&collector);
-    if (parser.ParseFromString(text, last ? scratch.get() : &message)) break;
+    // Once one parse failed the call throws, whatever the later parses leave in `message`.
+    if (parser.ParseFromString(text, &message)) break;
     const auto& errors = collector.errors();
     if (errors.empty() && problems.empty()) problems.push_back({origin, "does not parse"});
     // An error where the last one was: leaving out lines does not get the parser past it.
@@ -249,7 +250,8 @@ void parse_text_listing_every_error(const std::string& content, const std::strin
     for (SceneProblem& problem : collector.take()) problems.push_back(std::move(problem));
     last = errors.front();
     if (last->line < 0) break;
-    text = without_line(text, culprit_line(tokens_of(text), *last));
+    const std::vector<pb::io::Tokenizer::Token> tokens = tokens_of(text);
+    text = without_line(text, tokens, culprit_line(tokens, *last));
   }
   if (!problems.empty()) throw SceneError(std::move(problems));
 }
