@@ -695,7 +695,7 @@ TEST(ServiceCli, ClientTokenOpensThePipeflowServiceAndWorkerTokenOnlyTheWorkerSe
   EXPECT_TRUE(contains(anonymous.err, "UNAUTHENTICATED")) << anonymous.err;
 
   // ping waits for a server that cannot be reached, not for one that refuses the token.
-  const CommandResult anonymous_ping = pipeflow({"ping", "--wait", "600"});
+  const CommandResult anonymous_ping = pipeflow({"ping", "--wait", "20"});
   EXPECT_EQ(anonymous_ping.exit_code, 6) << anonymous_ping.err;
   EXPECT_EQ(pipeflow({"--token-file", client_token, "ping"}).exit_code, 0);
 
