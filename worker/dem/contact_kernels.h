@@ -44,8 +44,11 @@ struct ContactKernel {
   // its own pairs, each force added to both bodies, then its bodies' wall and bead contacts. Those of a
   // body with boundary pairs of its own wait in the share for add_boundary_forces() (dem/team.h). Called
   // by every thread of a team (Team) or by one thread alone, on the whole run.
+  // Flattened: everything it calls is inlined. Left to itself GCC keeps some of Eigen's small-vector
+  // operators out of line in a function this large (12 % of the helix state's time), and the wall and
+  // bead sums stay in registers only when their loops are inlined.
   template <bool Team>
-  static void accumulate_forces(SimulationState& s, const TeamShare& share, double history_dt) {
+  [[gnu::flatten]] static void accumulate_forces(SimulationState& s, const TeamShare& share, double history_dt) {
     const Geometry g = s.geometry;
     const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
     auto& entries = s.neighbors.entries();
@@ -131,9 +134,9 @@ struct ContactKernel {
   // The contact of pair e of body i (at `position`) into `out` (the force on i, the torque on each), or
   // false when they do not touch, and then its history goes. The position and the constants are the
   // caller's copies, so that stores to forces (doubles too) do not make the compiler reload them.
-  [[gnu::always_inline]] static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position,
-                                                  NeighborList::Entry& e, const Geometry& g, const ContactParams& pp,
-                                                  double history_dt, LargestOverlap& largest, PairForce& out) {
+  static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position, NeighborList::Entry& e,
+                           const Geometry& g, const ContactParams& pp, double history_dt, LargestOverlap& largest,
+                           PairForce& out) {
     double xi;
     Eigen::Vector3d n;
     if (!sphere_overlap(position, s.x[e.j], 2.0 * g.radius, g.length, xi, n)) {
@@ -153,10 +156,9 @@ struct ContactKernel {
 
   // Body i's contacts with the wall and the beads, added to f and t.
   // `scratch` is the calling thread's, for a bead list being rebuilt.
-  [[gnu::always_inline]] static void fixed_contacts(SimulationState& s, int i, const Geometry& g,
-                                                    const ContactParams& pw, const ContactParams& pb, double history_dt,
-                                                    std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest,
-                                                    Eigen::Vector3d& f, Eigen::Vector3d& t) {
+  static void fixed_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pw,
+                             const ContactParams& pb, double history_dt, std::vector<NeighborList::Entry>& scratch,
+                             LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
     double xi;
     Eigen::Vector3d n;
     WallContact& wall = s.wall_contacts[i];
@@ -190,10 +192,9 @@ struct ContactKernel {
 
   // A contact with a partner of infinite mass at rest (the wall or a bead).
   // Adds its force and torque on body i to f and t.
-  [[gnu::always_inline]] static void apply_fixed_partner(const SimulationState& s, int i, const Geometry& g,
-                                                         const ContactParams& p, double xi, const Eigen::Vector3d& n,
-                                                         Eigen::Vector3d& shear, double history_dt, Eigen::Vector3d& f,
-                                                         Eigen::Vector3d& t) {
+  static void apply_fixed_partner(const SimulationState& s, int i, const Geometry& g, const ContactParams& p,
+                                  double xi, const Eigen::Vector3d& n, Eigen::Vector3d& shear, double history_dt,
+                                  Eigen::Vector3d& f, Eigen::Vector3d& t) {
     const double lever = g.radius - 0.5 * xi;
     Eigen::Vector3d spin = Eigen::Vector3d::Zero();
     if constexpr (Tangential::enabled) spin = lever * s.w[i];
@@ -202,12 +203,9 @@ struct ContactKernel {
     if constexpr (Tangential::enabled) t -= lever * n.cross(c.tangential);
   }
 
-  // Inlined into the loop over bodies, so that f and t, locals there, stay in registers (2.5 ns per
-  // particle-step in the helix state otherwise).
-  [[gnu::always_inline]] static void bead_contacts(SimulationState& s, int i, const Geometry& g,
-                                                   const ContactParams& pb, double history_dt,
-                                                   std::vector<NeighborList::Entry>& scratch,
-                                                   LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+  static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
+                            std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest, Eigen::Vector3d& f,
+                            Eigen::Vector3d& t) {
     const Eigen::Vector3d p = s.x[i];
     BeadList& list = s.bead_lists[i];
     if (!near_beads(p, g)) {
