@@ -191,20 +191,25 @@ struct VelocityVerlet {
     NeighborList::DriftCheck drift_check = start;
     Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
     for (std::size_t i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
-      kick_body(k, f[i], t[i], v[i], w[i]);
-      x[i] += dt * v[i];
-      if constexpr (M::gravity) sum_v += v[i];
-      if (x[i].z() >= length) {
-        x[i].z() -= length;
+      // In locals, each body's values are loaded once and stored once.
+      Eigen::Vector3d vi = v[i], wi = w[i];
+      kick_body(k, f[i], t[i], vi, wi);
+      Eigen::Vector3d xi = x[i] + dt * vi;
+      if constexpr (M::gravity) sum_v += vi;
+      if (xi.z() >= length) {
+        xi.z() -= length;
         ++image[i];
-      } else if (x[i].z() < 0) {
-        x[i].z() += length;
-        if (x[i].z() >= length) x[i].z() = 0;  // -tiny + L rounds to L
+      } else if (xi.z() < 0) {
+        xi.z() += length;
+        if (xi.z() >= length) xi.z() = 0;  // -tiny + L rounds to L
         --image[i];
       }
+      x[i] = xi;
+      v[i] = vi;
+      if constexpr (kRotation) w[i] = wi;
       f[i].setZero();  // one thread's force evaluation adds to them; a team's sets them
       if constexpr (kRotation) t[i].setZero();
-      drift_check.add(s.neighbors.displacement(i, x[i], image[i]));
+      drift_check.add(s.neighbors.displacement(i, xi, image[i]));
     }
     s.chunk_drift[chunk] = drift_check;
     if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
