@@ -192,24 +192,24 @@ struct VelocityVerlet {
     Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
     for (std::size_t i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
       // In locals, each body's values are loaded once and stored once.
-      Eigen::Vector3d vi = v[i], wi = w[i];
-      kick_body(k, f[i], t[i], vi, wi);
-      Eigen::Vector3d xi = x[i] + dt * vi;
-      if constexpr (M::gravity) sum_v += vi;
-      if (xi.z() >= length) {
-        xi.z() -= length;
+      Eigen::Vector3d position = x[i], velocity = v[i], angular_velocity = w[i];
+      kick_body(k, f[i], t[i], velocity, angular_velocity);
+      position += dt * velocity;
+      if constexpr (M::gravity) sum_v += velocity;
+      if (position.z() >= length) {
+        position.z() -= length;
         ++image[i];
-      } else if (xi.z() < 0) {
-        xi.z() += length;
-        if (xi.z() >= length) xi.z() = 0;  // -tiny + L rounds to L
+      } else if (position.z() < 0) {
+        position.z() += length;
+        if (position.z() >= length) position.z() = 0;  // -tiny + L rounds to L
         --image[i];
       }
-      x[i] = xi;
-      v[i] = vi;
-      if constexpr (kRotation) w[i] = wi;
+      x[i] = position;
+      v[i] = velocity;
+      if constexpr (kRotation) w[i] = angular_velocity;
       f[i].setZero();  // one thread's force evaluation adds to them; a team's sets them
       if constexpr (kRotation) t[i].setZero();
-      drift_check.add(s.neighbors.displacement(i, xi, image[i]));
+      drift_check.add(s.neighbors.displacement(i, position, image[i]));
     }
     s.chunk_drift[chunk] = drift_check;
     if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
