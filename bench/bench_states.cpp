@@ -3,12 +3,13 @@
 // neighbour-list rebuild. For a jammed packing against a flowing one of the same scene: save each
 // state with `pipeflow-worker run SCENE --set run.duration=T --save-scene STATE` and compare
 //
-//   pipeflow_bench_states FLOWING.scene JAMMED.scene [--steps 20000] [--repeat 3] [--threads 1]
+//   pipeflow_bench_states FLOWING.scene JAMMED.scene [--steps 20000] [--repeat 3] [--threads 1] [--wall-clock]
 //
 // Each state runs `--steps` steps after 1000 untimed ones (which start the tangential histories that a
 // saved scene does not keep), --repeat rounds of all states taking turns; the figures are medians, in
 // CPU time of this process on one thread, which a shared machine's load disturbs less than the wall
-// clock, and in wall-clock time on a team of --threads.
+// clock, and in wall-clock time on a team of --threads (or always, with --wall-clock: for the ratio of
+// a team to one thread, both on the same clock).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -79,12 +80,15 @@ int main(int argc, char** argv) {
   std::int64_t steps = 20000;
   int repeat = 3;
   int threads = 1;
+  bool wall_clock = false;
   app.add_option("states", files, "scene files, e.g. states written by pipeflow-worker --save-scene")->required();
   app.add_option("--steps", steps, "timed steps of each state per round")->check(CLI::PositiveNumber);
   app.add_option("--repeat", repeat, "rounds of all states; each figure is their median")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "threads each state runs on; more than one is timed by the wall clock")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--wall-clock", wall_clock, "time one thread by the wall clock too, as a team is");
   CLI11_PARSE(app, argc, argv);
+  const bool by_wall_clock = wall_clock || threads > 1;
 
   std::vector<State> states;
   for (const std::string& file : files)
@@ -100,7 +104,7 @@ int main(int argc, char** argv) {
         for (const Eigen::Vector3d& v : sim.velocities()) s.mean_speed += v.norm() / static_cast<double>(sim.size());
       }
       const std::int64_t rebuilds = sim.neighbor_rebuilds();
-      const auto now = threads == 1 ? cpu_seconds : wall_seconds;
+      const auto now = by_wall_clock ? wall_seconds : cpu_seconds;
       const double start = now();
       sim.advance(steps);
       s.ns_per_particle_step.push_back(1e9 * (now() - start) /
@@ -109,7 +113,7 @@ int main(int argc, char** argv) {
     }
 
   std::printf("%lld steps x %d rounds on %d thread%s (median %s time)\n", static_cast<long long>(steps), repeat,
-              threads, threads == 1 ? "" : "s", threads == 1 ? "CPU" : "wall-clock");
+              threads, threads == 1 ? "" : "s", by_wall_clock ? "wall-clock" : "CPU");
   std::printf("%-40s %7s %7s %10s %9s %9s %9s %9s %10s\n", "state", "spheres", "beads", "ns/p-step", "c/sphere",
               "wall c/s", "bead c/s", "listed/s", "steps/reb");
   for (const State& s : states) {
