@@ -14,4 +14,4 @@ add_library(pipeflow_scene
   scene_validation.cpp
   scene_preparation.cpp
   derived_values.cpp)
-target_link_libraries(pipeflow_scene PUBLIC pipeflow_scene_file pipeflow_dem)
+target_link_libraries(pipeflow_scene PUBLIC pipeflow_scene_file pipeflow_dem PRIVATE pipeflow_common)

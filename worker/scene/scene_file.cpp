@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/six_digits.h"
 #include "common/text_file.h"
 
 namespace pipeflow::scene {
@@ -431,13 +432,6 @@ bool overrides_field(std::string_view assignment, std::string_view field) {
   const std::string_view path = trim(assignment.substr(0, assignment.find('=')));
   return field == path || (field.starts_with(path) && field[path.size()] == '.');
 }
-
-// To 6 significant digits, as a person writes a value.
-std::string formatted_g6(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", value);
-  return text;
-}
 }  // namespace
 
 std::vector<std::string> apply_overrides(v1::Scene& scene, const std::vector<std::string>& assignments) {
@@ -456,10 +450,10 @@ std::vector<std::string> apply_overrides(v1::Scene& scene, const std::vector<std
   const double share = duration / *duration_before;
   std::vector<std::string> notes;
   const auto shorten = [&](const char* field, double value, auto&& set) {
-    const double scaled = std::stod(formatted_g6(value * share));
+    const double scaled = std::stod(six_digits(value * share));
     set(scaled);
-    notes.push_back(std::string(field) + " = " + formatted_g6(value) + " s does not fit in run.duration = " +
-                    formatted_g6(duration) + " s: scaled with it to " + formatted_g6(scaled) + " s (--set " + field +
+    notes.push_back(std::string(field) + " = " + six_digits(value) + " s does not fit in run.duration = " +
+                    six_digits(duration) + " s: scaled with it to " + six_digits(scaled) + " s (--set " + field +
                     "=... to choose)");
   };
   v1::Run& run = *scene.mutable_run();

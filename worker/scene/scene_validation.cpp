@@ -11,6 +11,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "common/six_digits.h"
 #include "dem/limits.h"
 #include "dem/restitution.h"
 #include "scene/scene_defaults.h"
@@ -43,9 +44,7 @@ std::string with_unit(double value, std::string_view unit) {
 
 // A computed value (a distance, an overlap), to six digits: free of rounding noise.
 std::string approx(double value, std::string_view unit = "") {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  return unit.empty() ? buffer : std::string(buffer) + " " + std::string(unit);
+  return unit.empty() ? six_digits(value) : six_digits(value) + " " + std::string(unit);
 }
 
 // Collects problems; each range check names the field, its value and what is allowed. Non-finite
