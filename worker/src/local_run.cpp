@@ -188,7 +188,7 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
   auto wall_time = [&] { return earlier_wall_time + seconds_since(started); };
   dem::RunControl control;
   control.resumed = resumed.has_value();
-  // Between blocks the run may go over from its team to one thread and back (thread_chooser.h).
+  // Between blocks the run may go over from its team to a smaller one and back (thread_chooser.h).
   ThreadChooser chooser(sim.threads());
   Clock::time_point block_started = Clock::now();
   double outside_before_block = outside_core;
