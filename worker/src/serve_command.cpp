@@ -36,8 +36,7 @@ struct ServeOptions {
   double checkpoint_interval = 300;      // s
   pid_t parent = 0;  // exit with this process (a server's local worker)
   std::string log_level = logging::kDefaultLevel;
-  std::optional<std::filesystem::path> log_file;  // default: stderr
-  logging::RotatingFile log_rotation;
+  logging::RotatingFile log_file;  // no path: stderr
 };
 
 constexpr std::string_view kWorkDirPrefix = "pipeflow-worker-";
@@ -166,12 +165,8 @@ void run_jobs(ServiceConnection& connection, const std::string& id, const std::f
 
 void serve(const ServeOptions& options) {
   const std::string id = worker_id();
-  std::optional<logging::RotatingFile> log_file;
-  if (options.log_file) {
-    log_file = options.log_rotation;
-    log_file->path = *options.log_file;
-  }
-  logging::setup_logging("pipeflow-worker " + id, options.log_level, log_file);
+  logging::setup_logging("pipeflow-worker " + id, options.log_level,
+                         options.log_file.path.empty() ? std::nullopt : std::optional(options.log_file));
   if (options.parent != 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != options.parent) return;  // the parent is already gone
@@ -260,14 +255,14 @@ void add_serve_command(CLI::App& app) {
   serve_command->add_option("--log-level", options->log_level, "Lines to log, this level and above")
       ->check(CLI::IsMember(logging::kLevelNames))
       ->capture_default_str();
-  serve_command->add_option("--log-file", options->log_file,
+  serve_command->add_option("--log-file", options->log_file.path,
                             "Log to this file, rotated by size, instead of stderr (a server's local worker)");
-  serve_command->add_option("--log-file-size", options->log_rotation.max_bytes,
+  serve_command->add_option("--log-file-size", options->log_file.max_bytes,
                             "Bytes the log file may reach before it rotates (suffixes: KiB, MiB)")
       ->transform(CLI::AsSizeValue(false))
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 40))
       ->capture_default_str();
-  serve_command->add_option("--log-files", options->log_rotation.max_files,
+  serve_command->add_option("--log-files", options->log_file.max_files,
                             "Files of the log kept, the current one among them: FILE, then FILE.1 ... (before "
                             "the extension: worker-1.1.log)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000}))
