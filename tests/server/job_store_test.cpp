@@ -703,6 +703,12 @@ class JobStoreFileTest : public ::testing::Test {
  protected:
   void TearDown() override { expect_intact(path_); }
   JobStore open_store() { return value_of(JobStore::open(path_, {})); }
+  // The database file as `sql` leaves it, a schema of some earlier version, say.
+  void write_database(const char* sql) {
+    auto db = value_of(sqlite::Database::open(path_, {}));
+    const Status written = db.execute(sql);
+    ASSERT_TRUE(written.ok()) << written.message();
+  }
   ScratchDir scratch_;
   std::filesystem::path path_ = scratch_ / "jobs.db";
 };
@@ -740,10 +746,7 @@ TEST_F(JobStoreFileTest, ReopeningTheFileKeepsEverything) {
 
 TEST_F(JobStoreFileTest, ANewerSchemaVersionIsRefused) {
   open_store();
-  {
-    auto db = value_of(sqlite::Database::open(path_, {}));
-    ASSERT_TRUE(db.execute("PRAGMA user_version = 6").ok());
-  }
+  ASSERT_NO_FATAL_FAILURE(write_database("PRAGMA user_version = 6"));
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
   EXPECT_NE(refused.message().find("schema version 6"), std::string::npos) << refused.message();
@@ -793,11 +796,7 @@ PRAGMA user_version = 2;
 )sql";
 
 TEST_F(JobStoreFileTest, AVersion2DatabaseIsUpgradedInPlaceWithItsJobsOfTheLegacyCode) {
-  {
-    auto db = value_of(sqlite::Database::open(path_, {}));
-    const Status created = db.execute(kVersion2Database);
-    ASSERT_TRUE(created.ok()) << created.message();
-  }
+  ASSERT_NO_FATAL_FAILURE(write_database(kVersion2Database));
   {
     JobStore store = open_store();
     for (const Job& job : value_of(store.list({}))) EXPECT_EQ(job.code_version, JobStore::kLegacyCodeVersion);
@@ -867,11 +866,7 @@ PRAGMA user_version = 1;
 )sql";
 
 TEST_F(JobStoreFileTest, AVersion1DatabaseIsUpgradedInPlace) {
-  {
-    auto db = value_of(sqlite::Database::open(path_, {}));
-    const Status created = db.execute(kVersion1Database);
-    ASSERT_TRUE(created.ok()) << created.message();
-  }
+  ASSERT_NO_FATAL_FAILURE(write_database(kVersion1Database));
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
   EXPECT_NE(refused.message().find("schema version 1"), std::string::npos) << refused.message();
@@ -909,11 +904,7 @@ TEST_F(JobStoreFileTest, AVersion1DatabaseIsUpgradedInPlace) {
 }
 
 TEST_F(JobStoreFileTest, AnUpgradeThatFailsLeavesVersion1Untouched) {
-  {
-    auto db = value_of(sqlite::Database::open(path_, {}));
-    const Status created = db.execute(kVersion1Database);
-    ASSERT_TRUE(created.ok()) << created.message();
-  }
+  ASSERT_NO_FATAL_FAILURE(write_database(kVersion1Database));
   JobStore::Options options;
   options.upgrade_version1 = [](const JobStore::Version1Job&) -> Result<SceneToRun> {
     return Status(StatusCode::failed_precondition, "the stored scene no longer loads");
@@ -967,11 +958,7 @@ PRAGMA user_version = 4;
 )sql";
 
 TEST_F(JobStoreFileTest, AVersion4DatabaseIsUpgradedInPlaceToNamesAndLabels) {
-  {
-    auto db = value_of(sqlite::Database::open(path_, {}));
-    const Status created = db.execute(kVersion4Database);
-    ASSERT_TRUE(created.ok()) << created.message();
-  }
+  ASSERT_NO_FATAL_FAILURE(write_database(kVersion4Database));
   {
     JobStore store = open_store();
     const auto jobs = value_of(store.list({}));
@@ -1008,10 +995,7 @@ TEST_F(JobStoreFileTest, AVersion4DatabaseIsUpgradedInPlaceToNamesAndLabels) {
 }
 
 TEST_F(JobStoreFileTest, ADatabaseOfSomethingElseIsRefused) {
-  {
-    auto db = value_of(sqlite::Database::open(path_, {}));
-    ASSERT_TRUE(db.execute("CREATE TABLE notes (text TEXT)").ok());
-  }
+  ASSERT_NO_FATAL_FAILURE(write_database("CREATE TABLE notes (text TEXT)"));
   const Status refused = JobStore::open(path_, {}).status();
   expect_code(refused, StatusCode::failed_precondition);
   EXPECT_NE(refused.message().find("not a pipeflow database"), std::string::npos) << refused.message();
