@@ -353,6 +353,39 @@ Result<Job> read_job(const Statement& row) {
   return job;
 }
 
+const std::string kSelectSweep = "SELECT s.id, s.spec_text, s.created_at, s.name, " +
+                                 labels_query("sweep_labels", "sweep_id", "s.id") + " FROM sweeps s";
+
+// One row of kSelectSweep, without its job counts (add_job_counts).
+Sweep read_sweep(const Statement& row) {
+  return Sweep{.id = SweepId{row.column<std::int64_t>(0)},
+               .spec_text = row.column<std::string>(1),
+               .created_at = timestamp(row.column<std::int64_t>(2)),
+               .name = row.column<std::optional<std::string>>(3),
+               .labels = parse_labels(row.column<std::optional<std::string>>(4))};
+}
+
+// Each sweep's jobs counted by state, in one query for all of them: `sweeps` in ascending order of id,
+// as a page of them is.
+Status add_job_counts(sqlite::Database& db, std::vector<Sweep>& sweeps) {
+  if (sweeps.empty()) return Status();
+  PIPEFLOW_ASSIGN_OR_RETURN(auto counts, db.prepare(R"sql(
+      SELECT sweep_id, state, count(*) FROM jobs WHERE sweep_id BETWEEN :first AND :last
+      GROUP BY sweep_id, state)sql"));
+  counts.bind(":first", sweeps.front().id.value).bind(":last", sweeps.back().id.value);
+  for (;;) {
+    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, counts.step());
+    if (!has_row) return Status();
+    // Of a filtered page, the range also holds sweeps not on it.
+    const std::int64_t id = counts.column<std::int64_t>(0);
+    const auto sweep = std::lower_bound(sweeps.begin(), sweeps.end(), id,
+                                        [](const Sweep& s, std::int64_t value) { return s.id.value < value; });
+    const auto state = std::find(kStateNames.begin(), kStateNames.end(), counts.column<std::string>(1));
+    if (sweep == sweeps.end() || sweep->id.value != id || state == kStateNames.end()) continue;
+    sweep->job_counts[state - kStateNames.begin()] = counts.column<std::int64_t>(2);
+  }
+}
+
 struct StoredResult {
   JobId job;
   std::string result_path;
@@ -674,7 +707,8 @@ Result<Submitted> JobStore::submit(const SceneToRun& scene, std::optional<SweepI
     PIPEFLOW_ASSIGN_OR_RETURN(id, inserter.insert(scene, sweep, std::nullopt, now, naming));
   }
   if (!request_id.empty()) {
-    PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, {.job = id, .reused = stored.has_value()}, now));
+    const EarlierRequest request{.job = id, .sweep = std::nullopt, .reused = stored.has_value()};
+    PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, request, now));
   }
   PIPEFLOW_ASSIGN_OR_RETURN(auto job, get(id));
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
@@ -716,7 +750,10 @@ Result<Sweep> JobStore::create_sweep(std::string_view spec_text, std::span<const
     }
     PIPEFLOW_RETURN_IF_ERROR(inserter.insert(scene, sweep, stored, now, job_naming));
   }
-  if (!request_id.empty()) PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, {.sweep = sweep}, now));
+  if (!request_id.empty()) {
+    const EarlierRequest request{.job = std::nullopt, .sweep = sweep, .reused = false};
+    PIPEFLOW_RETURN_IF_ERROR(record_request(db_, request_id, request, now));
+  }
   PIPEFLOW_ASSIGN_OR_RETURN(auto created, get(sweep));
   PIPEFLOW_RETURN_IF_ERROR(transaction.commit());
   return created;
@@ -976,27 +1013,12 @@ Result<Job> JobStore::get(JobId job) {
 }
 
 Result<Sweep> JobStore::get(SweepId sweep) {
-  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare("SELECT spec_text, created_at, name, " +
-                                                     labels_query("sweep_labels", "sweep_id", "id") +
-                                                     " FROM sweeps WHERE id = :sweep"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto query, db_.prepare(kSelectSweep + " WHERE s.id = :sweep"));
   PIPEFLOW_ASSIGN_OR_RETURN(const bool found, query.bind(":sweep", sweep.value).step());
   if (!found) return Status(StatusCode::not_found, "no " + sweep_name(sweep));
-  Sweep result{.id = sweep,
-               .spec_text = query.column<std::string>(0),
-               .created_at = timestamp(query.column<std::int64_t>(1)),
-               .name = query.column<std::optional<std::string>>(2),
-               .labels = parse_labels(query.column<std::optional<std::string>>(3))};
-
-  PIPEFLOW_ASSIGN_OR_RETURN(auto counts,
-                            db_.prepare("SELECT state, count(*) FROM jobs WHERE sweep_id = :sweep GROUP BY state"));
-  counts.bind(":sweep", sweep.value);
-  for (;;) {
-    PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, counts.step());
-    if (!has_row) break;
-    const auto state = std::find(kStateNames.begin(), kStateNames.end(), counts.column<std::string>(0));
-    if (state != kStateNames.end()) result.job_counts[state - kStateNames.begin()] = counts.column<std::int64_t>(1);
-  }
-  return result;
+  std::vector<Sweep> one{read_sweep(query)};
+  PIPEFLOW_RETURN_IF_ERROR(add_job_counts(db_, one));
+  return std::move(one.front());
 }
 
 Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
@@ -1023,22 +1045,18 @@ Result<std::vector<Job>> JobStore::list(const JobFilter& filter) {
 Result<std::vector<Sweep>> JobStore::list_sweeps(const SweepFilter& filter) {
   if (filter.limit < 0 || filter.offset < 0) return invalid_argument("limit and offset must not be negative");
   PIPEFLOW_ASSIGN_OR_RETURN(auto query,
-                            db_.prepare("SELECT s.id FROM sweeps s WHERE (:name IS NULL OR s.name = :name)" +
+                            db_.prepare(kSelectSweep + " WHERE (:name IS NULL OR s.name = :name)" +
                                         label_filter(filter.labels, "sweep_labels", "sweep_id", "s.id") +
                                         " ORDER BY s.id LIMIT :limit OFFSET :offset"));
   query.bind(":name", filter.name).bind(":limit", filter.limit).bind(":offset", filter.offset);
   bind_label_filter(query, filter.labels);
-  std::vector<SweepId> ids;
+  std::vector<Sweep> sweeps;
   for (;;) {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, query.step());
     if (!has_row) break;
-    ids.push_back(SweepId{query.column<std::int64_t>(0)});
+    sweeps.push_back(read_sweep(query));
   }
-  std::vector<Sweep> sweeps;
-  for (const SweepId id : ids) {
-    PIPEFLOW_ASSIGN_OR_RETURN(auto sweep, get(id));
-    sweeps.push_back(std::move(sweep));
-  }
+  PIPEFLOW_RETURN_IF_ERROR(add_job_counts(db_, sweeps));
   return sweeps;
 }
 

@@ -486,6 +486,39 @@ TEST_P(JobStoreTest, SweepCancelAndRetry) {
   expect_code(store().retry(sweep, kStart + 4s).status(), StatusCode::failed_precondition);
 }
 
+// A page of sweeps is counted in one query over the range of its ids: each sweep gets its own jobs'
+// states, also where the filter leaves out a sweep inside that range.
+TEST_P(JobStoreTest, APageOfSweepsCountsEachSweepsOwnJobs) {
+  const Labels page = {{"page", "yes"}};
+  const SweepId first =
+      value_of(store().create_sweep("a", std::vector{scene(1), scene(2)}, false, kStart, {}, {.labels = page})).id;
+  const Claim done = claim();
+  value_of(store().complete(done.job.id, done.token, "r.h5", "{}", kStart));
+  const SweepId left_out =
+      value_of(store().create_sweep("b", std::vector{scene(3), scene(4), scene(5)}, false, kStart)).id;
+  value_of(store().cancel(left_out, kStart + 1s));
+  const SweepId last =
+      value_of(store().create_sweep("c", std::vector{scene(6)}, false, kStart, {}, {.labels = page})).id;
+
+  const std::vector<Sweep> listed = value_of(store().list_sweeps({.labels = page}));
+  ASSERT_EQ(listed.size(), 2u);
+  EXPECT_EQ(listed[0].id, first);
+  EXPECT_EQ(listed[0].jobs_in(JobState::succeeded), 1);
+  EXPECT_EQ(listed[0].jobs_in(JobState::queued), 1);
+  EXPECT_EQ(listed[0].job_count(), 2);
+  EXPECT_EQ(listed[1].id, last);
+  EXPECT_EQ(listed[1].jobs_in(JobState::queued), 1);
+  EXPECT_EQ(listed[1].job_count(), 1) << "none of the left-out sweep's cancelled jobs";
+  const std::vector<Sweep> all = value_of(store().list_sweeps({}));
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[1].jobs_in(JobState::cancelled), 3);
+  EXPECT_EQ(all[1].job_count(), 3);
+  for (const Sweep& sweep : all) {
+    const Sweep alone = value_of(store().get(sweep.id));
+    EXPECT_EQ(alone.job_counts, sweep.job_counts) << "a sweep got alone is counted as on a page";
+  }
+}
+
 // A client's retry (the same request id) gets what its first submission made, for a day.
 TEST_P(JobStoreTest, ARepeatedRequestIdReturnsWhatTheFirstSubmissionMade) {
   const JobId job = value_of(store().submit(scene(1), std::nullopt, true, kStart, "job-request")).job.id;
