@@ -17,6 +17,15 @@ std::string state_name(v1::JobState state) {
   return name;
 }
 
+std::string counts_text(const v1::SweepCounts& counts, bool omit_empty) {
+  std::string text;
+  for (const auto& [count, state] : {std::pair{counts.queued(), "queued"}, std::pair{counts.running(), "running"},
+                                     std::pair{counts.succeeded(), "succeeded"}, std::pair{counts.failed(), "failed"},
+                                     std::pair{counts.cancelled(), "cancelled"}})
+    if (count > 0 || !omit_empty) text += (text.empty() ? "" : ", ") + std::to_string(count) + " " + state;
+  return text;
+}
+
 std::vector<std::pair<std::string, v1::JobState>> named_states() {
   std::vector<std::pair<std::string, v1::JobState>> states;
   const google::protobuf::EnumDescriptor& type = *v1::JobState_descriptor();

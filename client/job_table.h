@@ -20,6 +20,10 @@ std::string state_name(v1::JobState state);
 // Every state a job can be in, by name (for --state).
 std::vector<std::pair<std::string, v1::JobState>> named_states();
 
+// A sweep's jobs by state: "3 queued, 0 running, 1 succeeded, 0 failed, 0 cancelled", or without the
+// states no job is in ("3 queued, 1 succeeded") when `omit_empty`.
+std::string counts_text(const v1::SweepCounts& counts, bool omit_empty);
+
 // "pipe.diameter_ratio=4, seed=2".
 std::string point_text(const google::protobuf::RepeatedPtrField<v1::AxisValue>& values);
 // How far a job got, in percent; none without a step count.

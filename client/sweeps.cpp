@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "connection.h"
+#include "job_table.h"
 #include "naming.h"
 #include "output.h"
 
@@ -16,16 +17,6 @@ struct SweepsOptions {
   NamingOptions filter;
   OutputFormat format = OutputFormat::table;
 };
-
-// "3 succeeded, 1 running": the states its jobs are in, those with none left out.
-std::string states_text(const v1::SweepCounts& counts) {
-  std::string text;
-  for (const auto& [count, state] : {std::pair{counts.queued(), "queued"}, std::pair{counts.running(), "running"},
-                                     std::pair{counts.succeeded(), "succeeded"}, std::pair{counts.failed(), "failed"},
-                                     std::pair{counts.cancelled(), "cancelled"}})
-    if (count > 0) text += (text.empty() ? "" : ", ") + std::to_string(count) + " " + state;
-  return text;
-}
 
 void run_sweeps(const ClientOptions& client, const SweepsOptions& options) {
   v1::ListSweepsRequest request;
@@ -40,7 +31,8 @@ void run_sweeps(const ClientOptions& client, const SweepsOptions& options) {
   }
   Table table{{{"id"}, {"name"}, {"points"}, {"states"}, {"created"}, {"labels"}}, {}};
   for (const v1::SweepSummary& sweep : sweeps)
-    table.rows.push_back({sweep.id(), sweep.name(), std::uint64_t{sweep.points()}, states_text(sweep.counts()),
+    table.rows.push_back({sweep.id(), sweep.name(), std::uint64_t{sweep.points()},
+                          counts_text(sweep.counts(), /*omit_empty=*/true),
                           google::protobuf::util::TimeUtil::ToString(sweep.created_at()), labels_text(sweep.labels())});
   print_table(std::cout, table, options.format);
 }

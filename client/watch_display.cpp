@@ -16,12 +16,6 @@ constexpr auto kLogInterval = std::chrono::seconds(5);
 constexpr int kBarWidth = 12;
 constexpr std::size_t kMostLines = 20;  // running jobs beyond are counted, not drawn, to fit a screen
 
-std::string counts_text(const v1::SweepCounts& c) {
-  return std::to_string(c.queued()) + " queued, " + std::to_string(c.running()) + " running, " +
-         std::to_string(c.succeeded()) + " succeeded, " + std::to_string(c.failed()) + " failed, " +
-         std::to_string(c.cancelled()) + " cancelled";
-}
-
 // A running job's progress, and its time left once watch has seen the rate.
 std::string running_text(const v1::Job& job, const WatchedJobs& watched) {
   std::string text = progress_text(job.progress());
@@ -140,7 +134,7 @@ void WatchDisplay::redraw() {
   // A sweep: its counts and its running jobs. One job: its line, with a bar while it runs.
   const auto& counts = watched_.counts();
   std::vector<std::string> lines;
-  if (counts) lines.push_back(counts_text(*counts));
+  if (counts) lines.push_back(counts_text(*counts, /*omit_empty=*/false));
   std::size_t bars_left_out = 0;
   for (const v1::Job& job : watched_.jobs()) {
     if (job.state() != v1::RUNNING) {
@@ -166,8 +160,8 @@ void WatchDisplay::erase() {
 
 void WatchDisplay::log_changes() {
   const auto& counts = watched_.counts();
-  if (counts && counts_text(*counts) != counts_logged_) {
-    counts_logged_ = counts_text(*counts);
+  if (counts && counts_text(*counts, /*omit_empty=*/false) != counts_logged_) {
+    counts_logged_ = counts_text(*counts, /*omit_empty=*/false);
     out_ << counts_logged_ << '\n';
   }
   for (const v1::Job& job : watched_.jobs()) {
