@@ -20,10 +20,7 @@ void run_cancel(const ClientOptions& client, const CancelOptions& options) {
   Connection connection(client);
   request.set_id(id_or_sweep_name(connection, options.id));
   const auto response = connection.call(&v1::Pipeflow::StubInterface::Cancel, request);
-  if (options.format == OutputFormat::json)
-    print_json(std::cout, response);
-  else
-    print_record(std::cout, {{"id"}, {"cancelled"}}, {request.id(), std::uint64_t{response.cancelled()}},
+  print_response(std::cout, response, {{"id"}, {"cancelled"}}, {request.id(), std::uint64_t{response.cancelled()}},
                  options.format);
 }
 }  // namespace

@@ -193,6 +193,14 @@ void print_record(std::ostream& out, const std::vector<Column>& columns, const s
   }
 }
 
+void print_response(std::ostream& out, const google::protobuf::Message& response, const std::vector<Column>& columns,
+                    const std::vector<Cell>& values, OutputFormat format) {
+  if (format == OutputFormat::json)
+    print_json(out, response);
+  else
+    print_record(out, columns, values, format);
+}
+
 std::vector<std::string> wrapped(std::string_view text, std::size_t width) {
   width = std::max<std::size_t>(width, 1);  // so that a cut always takes something
   std::vector<std::string> lines{""};

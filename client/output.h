@@ -65,6 +65,9 @@ void print_record(std::ostream& out, const std::vector<Column>& columns, const s
 
 // The message on one line, in protobuf's JSON mapping (pipeflow::to_json).
 void print_json(std::ostream& out, const google::protobuf::Message& message);
+// A command's answer: the response message in JSON, otherwise the record of `columns` and `values`.
+void print_response(std::ostream& out, const google::protobuf::Message& response, const std::vector<Column>& columns,
+                    const std::vector<Cell>& values, OutputFormat format);
 // The messages as a JSON array, one a line ("[]" when there are none).
 template <class Message>
 void print_json_array(std::ostream& out, const std::vector<Message>& messages) {

@@ -20,10 +20,7 @@ void run_retry(const ClientOptions& client, const RetryOptions& options) {
   Connection connection(client);
   request.set_id(id_or_sweep_name(connection, options.id));
   const auto response = connection.call(&v1::Pipeflow::StubInterface::Retry, request);
-  if (options.format == OutputFormat::json)
-    print_json(std::cout, response);
-  else
-    print_record(std::cout, {{"id"}, {"requeued"}}, {request.id(), std::uint64_t{response.requeued()}},
+  print_response(std::cout, response, {{"id"}, {"requeued"}}, {request.id(), std::uint64_t{response.requeued()}},
                  options.format);
 }
 }  // namespace

@@ -38,11 +38,9 @@ void run_submit(const ClientOptions& client, const SubmitOptions& options) {
     std::cerr << job.id() << ": the stored result of an identical scene is reused (--force runs it again)\n";
   if (options.format == OutputFormat::table)
     std::cout << job.id() << '\n';
-  else if (options.format == OutputFormat::json)
-    print_json(std::cout, response);
   else
-    print_record(std::cout, {{"id"}, {"state"}, {"reused"}},
-                 {job.id(), state_name(job.state()), response.reused()}, options.format);
+    print_response(std::cout, response, {{"id"}, {"state"}, {"reused"}},
+                   {job.id(), state_name(job.state()), response.reused()}, options.format);
 }
 }  // namespace
 

@@ -31,12 +31,10 @@ void run_sweep(const ClientOptions& client, const SweepOptions& options) {
   std::cerr << response.jobs() << " jobs, " << response.reused() << " reused\n";
   if (options.format == OutputFormat::table)
     std::cout << response.sweep_id() << '\n';
-  else if (options.format == OutputFormat::json)
-    print_json(std::cout, response);
   else
-    print_record(std::cout, {{"id"}, {"jobs"}, {"reused"}},
-                 {response.sweep_id(), std::uint64_t{response.jobs()}, std::uint64_t{response.reused()}},
-                 options.format);
+    print_response(std::cout, response, {{"id"}, {"jobs"}, {"reused"}},
+                   {response.sweep_id(), std::uint64_t{response.jobs()}, std::uint64_t{response.reused()}},
+                   options.format);
 }
 }  // namespace
 
