@@ -1,7 +1,6 @@
 #include "naming.h"
 
-#include <regex>
-
+#include "common/id_text.h"
 #include "errors.h"
 
 namespace pipeflow::client {
@@ -30,8 +29,7 @@ std::string labels_text(const google::protobuf::RepeatedPtrField<v1::Label>& lab
 }
 
 std::string id_or_sweep_name(Connection& connection, const std::string& text) {
-  static const std::regex id("[js][1-9][0-9]*");
-  if (std::regex_match(text, id)) return text;
+  if (id_number(text, 'j') || id_number(text, 's')) return text;
   v1::ListSweepsRequest request;
   request.set_name(text);
   const v1::ListSweepsResponse found = connection.call(&v1::Pipeflow::StubInterface::ListSweeps, request);

@@ -1,8 +1,9 @@
 #include "job_store.h"
 
 #include <algorithm>
-#include <charconv>
 #include <numeric>
+
+#include "common/id_text.h"
 
 namespace pipeflow::server {
 namespace {
@@ -138,15 +139,6 @@ std::optional<std::int64_t> id_or_null(const std::optional<Id>& id) {
 
 std::string job_name(JobId job) { return "job " + to_string(job); }
 std::string sweep_name(SweepId sweep) { return "sweep " + to_string(sweep); }
-
-// The positive number after `letter`, written without sign or leading zeros.
-std::optional<std::int64_t> parse_id(std::string_view text, char letter) {
-  if (text.size() < 2 || text.size() > 19 || text[0] != letter || text[1] < '1' || text[1] > '9') return std::nullopt;
-  std::int64_t value = 0;
-  const auto [end, error] = std::from_chars(text.data() + 1, text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
-  return value;
-}
 
 // 128 bits from SQLite's generator (seeded by the operating system), in hex.
 std::string random_token() {
@@ -631,11 +623,11 @@ Status record_request(sqlite::Database& db, std::string_view request_id, const E
 std::string to_string(JobId job) { return std::to_string(job.value).insert(0, 1, 'j'); }
 std::string to_string(SweepId sweep) { return std::to_string(sweep.value).insert(0, 1, 's'); }
 std::optional<JobId> parse_job_id(std::string_view text) {
-  const auto value = parse_id(text, 'j');
+  const auto value = id_number(text, 'j');
   return value ? std::optional(JobId{*value}) : std::nullopt;
 }
 std::optional<SweepId> parse_sweep_id(std::string_view text) {
-  const auto value = parse_id(text, 's');
+  const auto value = id_number(text, 's');
   return value ? std::optional(SweepId{*value}) : std::nullopt;
 }
 

@@ -451,6 +451,8 @@ TEST_P(JobStoreTest, SweepJobsKeepTheirPointAndValues) {
   EXPECT_EQ(parse_sweep_id(to_string(sweep.id)), sweep.id);
   for (const char* bad : {"", "j", "j0", "j01", "s1x", "j-1", "1", "x1", "j99999999999999999999"})
     EXPECT_FALSE(parse_job_id(bad)) << bad;
+  EXPECT_EQ(parse_job_id("j123456789012345678"), JobId{123456789012345678}) << "18 digits, the most";
+  EXPECT_FALSE(parse_job_id("j1234567890123456789")) << "19 digits: a name, which the client reads as one too";
   EXPECT_FALSE(parse_sweep_id("j1"));
 }
 
