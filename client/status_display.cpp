@@ -1,6 +1,8 @@
 #include "status_display.h"
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
@@ -99,12 +101,6 @@ std::string_view code_name(grpc::StatusCode code) {
     default:
       return "UNKNOWN_CODE";
   }
-}
-
-std::vector<std::string> detail_lines(const std::string& error_details) {
-  std::vector<std::string> lines;
-  for (const DetailLine& detail : decoded_details(error_details)) lines.push_back(detail.text());
-  return lines;
 }
 
 void print_status(std::ostream& out, const grpc::Status& status) {

@@ -6,6 +6,8 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "exit_codes.h"
 #include "google/rpc/error_details.pb.h"
@@ -262,6 +264,20 @@ std::string serialized(const google::rpc::Status& status) {
   std::string bytes;
   status.SerializeToString(&bytes);
   return bytes;
+}
+
+// The lines print_status writes under its first for a call that failed with these details and a message
+// that says none of them.
+std::vector<std::string> detail_lines(const std::string& error_details) {
+  std::ostringstream out;
+  print_status(out, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "call failed", error_details));
+  std::istringstream printed(out.str());
+  std::string line;
+  std::getline(printed, line);
+  EXPECT_EQ(line, "pipeflow: INVALID_ARGUMENT: call failed");
+  std::vector<std::string> lines;
+  while (std::getline(printed, line)) lines.push_back(line);
+  return lines;
 }
 
 TEST(ClientErrorDetails, ListsEveryViolationOnItsOwnLine) {
