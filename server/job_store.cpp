@@ -518,15 +518,17 @@ Result<int> retry_selected(sqlite::Database& db, std::optional<JobId> job, std::
 // their attempts, labels and request ids; returns them with the files that no remaining job names.
 Result<Erased> erase_selected(sqlite::Database& db, std::optional<JobId> job, std::optional<SweepId> sweep, bool force,
                               Timestamp now) {
-  const std::string selected = "SELECT id FROM jobs WHERE id = :job OR sweep_id = :sweep";
+  // The jobs' own table tests the predicate; the tables that name jobs take their ids.
+  const std::string is_selected = "(id = :job OR sweep_id = :sweep)";
+  const std::string selected = "SELECT id FROM jobs WHERE " + is_selected;
   const auto prepare = [&](const std::string& sql) -> Result<Statement> {
     PIPEFLOW_ASSIGN_OR_RETURN(auto statement, db.prepare(sql));
     statement.bind(":job", id_or_null(job)).bind(":sweep", id_or_null(sweep));
     return statement;
   };
   PIPEFLOW_ASSIGN_OR_RETURN(auto unfinished,
-                            prepare("SELECT count(*) FROM jobs WHERE id IN (" + selected +
-                                    ") AND state IN ('queued', 'running')"));
+                            prepare("SELECT count(*) FROM jobs WHERE " + is_selected +
+                                    " AND state IN ('queued', 'running')"));
   PIPEFLOW_RETURN_IF_ERROR(unfinished.step());
   if (const auto count = unfinished.column<std::int64_t>(0); count > 0) {
     if (!force) {
@@ -539,8 +541,8 @@ Result<Erased> erase_selected(sqlite::Database& db, std::optional<JobId> job, st
 
   Erased erased;
   std::vector<std::string> results;
-  PIPEFLOW_ASSIGN_OR_RETURN(auto files, prepare("SELECT id, result_path, checkpoint_path FROM jobs WHERE id IN (" +
-                                                selected + ") ORDER BY id"));
+  PIPEFLOW_ASSIGN_OR_RETURN(auto files, prepare("SELECT id, result_path, checkpoint_path FROM jobs WHERE " +
+                                                is_selected + " ORDER BY id"));
   for (;;) {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, files.step());
     if (!has_row) break;
@@ -550,11 +552,11 @@ Result<Erased> erase_selected(sqlite::Database& db, std::optional<JobId> job, st
   }
   // Jobs and attempts name each other: the jobs let go of their attempts before the attempts go.
   for (const std::string& sql : {"UPDATE jobs SET result_of = NULL WHERE result_of IN (" + selected + ")",
-                                 "UPDATE jobs SET latest_attempt = NULL WHERE id IN (" + selected + ")",
+                                 "UPDATE jobs SET latest_attempt = NULL WHERE " + is_selected,
                                  "DELETE FROM attempts WHERE job_id IN (" + selected + ")",
                                  "DELETE FROM job_labels WHERE job_id IN (" + selected + ")",
                                  "DELETE FROM submit_requests WHERE job_id IN (" + selected + ")",
-                                 "DELETE FROM jobs WHERE id IN (" + selected + ")"}) {
+                                 "DELETE FROM jobs WHERE " + is_selected}) {
     PIPEFLOW_ASSIGN_OR_RETURN(auto statement, prepare(sql));
     PIPEFLOW_RETURN_IF_ERROR(statement.run());
   }
