@@ -19,11 +19,30 @@ namespace pipeflow::client {
 // A new request id for a submission: 128 random bits in hex.
 std::string new_request_id();
 
+// Whether a call failed for want of an answer (the server could not be reached, or did not answer in
+// time), which trying again may mend, rather than by the server's refusal.
+inline bool unanswered(const grpc::Status& status) {
+  return status.error_code() == grpc::StatusCode::UNAVAILABLE ||
+         status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
+}
+
 class Connection {
  public:
   // Reads the CA and token files; throws ClientError (bad input) when one cannot be read or is empty, or
   // the token file is open to others than its owner.
   explicit Connection(const ClientOptions& options);
+
+  // One try of a unary call with the token, answering by `deadline`: its status, and its response in
+  // `response`.
+  template <class Request, class Response>
+  grpc::Status try_call(grpc::Status (v1::Pipeflow::StubInterface::*method)(grpc::ClientContext*, const Request&,
+                                                                            Response*),
+                        const Request& request, Response& response, std::chrono::system_clock::time_point deadline) {
+    grpc::ClientContext context;
+    authorize(context);
+    context.set_deadline(deadline);
+    return (stub_.get()->*method)(&context, request, &response);
+  }
 
   // A unary call, e.g. call(&v1::Pipeflow::StubInterface::GetJob, request), with the token and the
   // unary deadline. Throws RpcError unless it succeeds.
@@ -31,11 +50,8 @@ class Connection {
   Response call(grpc::Status (v1::Pipeflow::StubInterface::*method)(grpc::ClientContext*, const Request&,
                                                                     Response*),
                 const Request& request) {
-    grpc::ClientContext context;
-    authorize(context);
-    context.set_deadline(std::chrono::system_clock::now() + timeout_);
     Response response;
-    throw_if_error((stub_.get()->*method)(&context, request, &response));
+    throw_if_error(try_call(method, request, response, std::chrono::system_clock::now() + timeout_));
     return response;
   }
 
@@ -62,14 +78,9 @@ class Connection {
                                                                                  const Request&, Response*),
                              const Request& request) {
     for (int attempt = 1;; ++attempt) {
-      grpc::ClientContext context;
-      authorize(context);
-      context.set_deadline(std::chrono::system_clock::now() + timeout_);
       Response response;
-      const grpc::Status status = (stub_.get()->*method)(&context, request, &response);
-      const bool unanswered = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
-                              status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
-      if (!unanswered || attempt == 3) {
+      const grpc::Status status = try_call(method, request, response, std::chrono::system_clock::now() + timeout_);
+      if (!unanswered(status) || attempt == 3) {
         throw_if_error(status);
         return response;
       }

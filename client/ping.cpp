@@ -24,11 +24,8 @@ struct PingOptions {
 grpc::Status ping_once(Connection& connection, Clock::time_point deadline) {
   v1::ListJobsRequest request;
   request.set_page_size(1);
-  grpc::ClientContext context;
-  connection.authorize(context);
-  context.set_deadline(deadline);
   v1::ListJobsResponse response;
-  return connection.stub().ListJobs(&context, request, &response);
+  return connection.try_call(&v1::Pipeflow::StubInterface::ListJobs, request, response, deadline);
 }
 
 void run_ping(const ClientOptions& client, const PingOptions& options) {
@@ -42,10 +39,8 @@ void run_ping(const ClientOptions& client, const PingOptions& options) {
       return;
     }
     // Only a server not (yet) there is waited for; one that refuses this client says so at once.
-    const bool unanswered = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
-                            status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
-    if (!unanswered || Clock::now() + kRetryPause >= until) {
-      if (!unanswered || options.wait == 0) throw RpcError(status);
+    if (!unanswered(status) || Clock::now() + kRetryPause >= until) {
+      if (!unanswered(status) || options.wait == 0) throw RpcError(status);
       throw ClientError(ExitCode::unreachable,
                         formatted("no answer from %s within --wait %g s (is pipeflow-server running there? --server or "
                                   "PIPEFLOW_SERVER); the last try: %s: %s",
