@@ -357,18 +357,20 @@ Sweep read_sweep(const Statement& row) {
                .labels = parse_labels(row.column<std::optional<std::string>>(4))};
 }
 
-// Each sweep's jobs counted by state, in one query for all of them: `sweeps` in ascending order of id,
-// as a page of them is.
+// Each sweep's jobs counted by state, in one query for all of them, by the index on the jobs' sweep:
+// `sweeps` in ascending order of id, as a page of them is. Their ids go in as one JSON array, so that a
+// filtered page whose sweeps lie far apart reads only their jobs, not those of every sweep in between.
 Status add_job_counts(sqlite::Database& db, std::vector<Sweep>& sweeps) {
   if (sweeps.empty()) return Status();
   PIPEFLOW_ASSIGN_OR_RETURN(auto counts, db.prepare(R"sql(
-      SELECT sweep_id, state, count(*) FROM jobs WHERE sweep_id BETWEEN :first AND :last
+      SELECT sweep_id, state, count(*) FROM jobs WHERE sweep_id IN (SELECT value FROM json_each(:ids))
       GROUP BY sweep_id, state)sql"));
-  counts.bind(":first", sweeps.front().id.value).bind(":last", sweeps.back().id.value);
+  std::string ids;
+  for (const Sweep& sweep : sweeps) ids += (ids.empty() ? "[" : ",") + std::to_string(sweep.id.value);
+  counts.bind(":ids", ids + "]");
   for (;;) {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, counts.step());
     if (!has_row) return Status();
-    // Of a filtered page, the range also holds sweeps not on it.
     const std::int64_t id = counts.column<std::int64_t>(0);
     const auto sweep = std::lower_bound(sweeps.begin(), sweeps.end(), id,
                                         [](const Sweep& s, std::int64_t value) { return s.id.value < value; });

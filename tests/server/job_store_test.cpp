@@ -488,8 +488,8 @@ TEST_P(JobStoreTest, SweepCancelAndRetry) {
   expect_code(store().retry(sweep, kStart + 4s).status(), StatusCode::failed_precondition);
 }
 
-// A page of sweeps is counted in one query over the range of its ids: each sweep gets its own jobs'
-// states, also where the filter leaves out a sweep inside that range.
+// A page of sweeps is counted in one query for all its ids: each sweep gets its own jobs' states, also
+// where the filter leaves out a sweep between two of the page's.
 TEST_P(JobStoreTest, APageOfSweepsCountsEachSweepsOwnJobs) {
   const Labels page = {{"page", "yes"}};
   const SweepId first =
