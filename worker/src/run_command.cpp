@@ -124,8 +124,9 @@ void add_run_command(CLI::App& app) {
   run->add_flag("--json", options->json, "Print the summary as JSON");
   run->add_option("--threads", options->threads,
                   "Threads to run on (default: the cores this process may use), at most one per 500 spheres; the "
-                  "result is the same to the bit for any number, and a team stalled by other work gives way to one "
-                  "thread. Several runs at once on one machine: give each its share of the cores (README Threads)")
+                  "result is the same to the bit for any number, and a team stalled by other work gives way to a "
+                  "smaller one or to one thread. Several runs at once on one machine: give each its share of the "
+                  "cores (README Threads)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   run->add_option("--save-state", options->save_state,
