@@ -88,12 +88,12 @@ struct ContactKernel {
       LargestOverlap& largest = s.chunk_overlaps[chunk].fixed;
       for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
         Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-        fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
+        const bool touched = fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
         if (deferred != deferred_end && deferred->body == i) {
           deferred->force = f;
           deferred->torque = t;
           ++deferred;
-        } else {
+        } else if (touched) {  // most touch nothing fixed; adding +0 to a sum, never -0, changes no bit
           s.f[i] += f;
           if constexpr (Tangential::enabled) s.t[i] += t;
         }
@@ -154,21 +154,23 @@ struct ContactKernel {
     return true;
   }
 
-  // Body i's contacts with the wall and the beads, added to f and t.
+  // Body i's contacts with the wall and the beads, added to f and t; whether it touches any.
   // `scratch` is the calling thread's, for a bead list being rebuilt.
-  static void fixed_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pw,
+  static bool fixed_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pw,
                              const ContactParams& pb, double history_dt, std::vector<NeighborList::Entry>& scratch,
                              LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
     double xi;
     Eigen::Vector3d n;
     WallContact& wall = s.wall_contacts[i];
-    if (wall_overlap(s.x[i], g, xi, n)) {
+    const bool on_wall = wall_overlap(s.x[i], g, xi, n);
+    if (on_wall) {
       largest.add(i, xi);
       apply_fixed_partner(s, i, g, pw, xi, n, current_history(wall.touching, wall.shear), history_dt, f, t);
     } else if (wall.touching) {
       wall.touching = false;
     }
-    if constexpr (M::beads) bead_contacts(s, i, g, pb, history_dt, scratch, largest, f, t);
+    if constexpr (M::beads) return bead_contacts(s, i, g, pb, history_dt, scratch, largest, f, t) || on_wall;
+    return on_wall;
   }
 
   // The elastic energy of every contact at the current positions, J.
@@ -203,14 +205,15 @@ struct ContactKernel {
     if constexpr (Tangential::enabled) t -= lever * n.cross(c.tangential);
   }
 
-  static void bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
+  // Whether body i touches a bead; their forces added to f and t.
+  static bool bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
                             std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest, Eigen::Vector3d& f,
                             Eigen::Vector3d& t) {
     const Eigen::Vector3d p = s.x[i];
     BeadList& list = s.bead_lists[i];
     if (!near_beads(p, g)) {
       if (list.touching) forget_contacts(list);  // it just left its beads
-      return;
+      return false;
     }
     // Beads are fixed: the list holds every bead within reach until the body has moved a whole skin.
     Eigen::Vector3d moved = p - list.reference;
@@ -228,6 +231,7 @@ struct ContactKernel {
       list.touching = true;
       apply_fixed_partner(s, i, g, pb, xi, n, current_history(e.touching, e.shear), history_dt, f, t);
     }
+    return list.touching;
   }
 
   static void forget_contacts(BeadList& list) {
