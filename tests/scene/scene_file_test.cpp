@@ -2,7 +2,11 @@
 #include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
+#include <google/protobuf/text_format.h>
 #include <sys/stat.h>
+#include <cmath>
+#include <limits>
+#include <random>
 
 #include "common/text_file.h"
 
@@ -236,6 +240,42 @@ TEST(SceneFile, PrintedSceneReadsBackEqual) {
   const v1::Scene back = parse_scene(text, "printed", false);
   EXPECT_EQ(back.SerializeAsString(), scene.SerializeAsString()) << text;
   EXPECT_NE(text.find("bodies {"), std::string::npos);
+}
+
+// print_scene writes doubles by std::to_chars, not protobuf's printf: the text must stay protobuf's to
+// the byte, since stored scenes are compared as text (a checkpoint's, the queue's).
+TEST(SceneFile, PrintsDoublesAsProtobufDoes) {
+  const double awkward[] = {0.1,     1.0 / 3,  -0.1234567890123456789, 1e8,     123456789012345678.0,
+                            6e-07,   5e-324,   2.2250738585072014e-308, 1.7976931348623157e308,
+                            -0.0,    0.0,      0.30000000000000004,     1e15,    1e16,  1e-5,  9.999999999999999e22,
+                            0.023,   2.5,      std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::quiet_NaN()};
+  v1::Scene scene;
+  std::mt19937_64 random(12);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  auto add_body = [&](double a, double b, double c) {
+    auto* body = scene.mutable_particles()->add_bodies();
+    body->mutable_position()->set_x(a);
+    body->mutable_velocity()->set_y(b);
+    body->mutable_angular_velocity()->set_z(c);
+  };
+  for (const double value : awkward) add_body(value, -value, value * 1e-3);
+  for (int i = 0; i < 500; ++i) add_body(uniform(random), uniform(random) * 1e-9, std::ldexp(uniform(random), i - 250));
+  scene.mutable_material()->set_young_modulus(1e8);
+  scene.mutable_run()->set_timestep(6e-07);
+
+  google::protobuf::TextFormat::Printer protobufs;
+  protobufs.SetSingleLineMode(true);  // as print_scene prints each body
+  std::string expected;
+  for (const v1::Body& body : scene.particles().bodies()) {
+    std::string line;
+    protobufs.PrintToString(body, &line);
+    expected += "  bodies {\n    " + line + "}\n";  // the line ends in a space
+  }
+  const std::string text = print_scene(scene);
+  EXPECT_NE(text.find("particles {\n" + expected + "}\n"), std::string::npos) << text.substr(0, 2000);
+  EXPECT_NE(text.find("young_modulus: 100000000\n"), std::string::npos) << text.substr(0, 2000);
+  EXPECT_NE(text.find("timestep: 6e-07\n"), std::string::npos) << text.substr(0, 2000);
 }
 
 TEST(Override, SetsNumbersEnumsAndSeed) {

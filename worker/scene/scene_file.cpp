@@ -6,6 +6,8 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -267,16 +269,41 @@ std::string field_names(const pb::Descriptor& type) {
   return names;
 }
 
-// Prints a message on one line (a state holds thousands of bodies).
+// Doubles in protobuf's own text, %.15g or else %.17g where that does not read back the same, but by
+// std::to_chars and std::from_chars: through glibc's printf and strtod, storing a state of 2,300 bodies
+// took longer than reading it.
+class DoublePrinter : public pb::TextFormat::FastFieldValuePrinter {
+ public:
+  void PrintDouble(double value, pb::TextFormat::BaseTextGenerator* generator) const override {
+    if (!std::isfinite(value)) return FastFieldValuePrinter::PrintDouble(value, generator);
+    char text[32];
+    for (const int precision : {15, 17}) {
+      const char* end = std::to_chars(text, text + sizeof text, value, std::chars_format::general, precision).ptr;
+      double read = 0;
+      std::from_chars(text, end, read);
+      if (read == value || precision == 17) return generator->Print(text, end - text);
+    }
+  }
+};
+
+// Scene text's printer: one that prints each body on one line (a state holds thousands) is the inner.
+pb::TextFormat::Printer scene_printer(bool single_line) {
+  pb::TextFormat::Printer printer;
+  printer.SetSingleLineMode(single_line);
+  printer.SetDefaultFieldValuePrinter(new DoublePrinter);  // the printer owns it
+  return printer;
+}
+
 class SingleLinePrinter : public pb::TextFormat::MessagePrinter {
  public:
   void Print(const pb::Message& message, bool, pb::TextFormat::BaseTextGenerator* generator) const override {
-    pb::TextFormat::Printer printer;
-    printer.SetSingleLineMode(true);
     std::string line;
-    printer.PrintToString(message, &line);
+    printer_.PrintToString(message, &line);
     generator->PrintString(line);
   }
+
+ private:
+  const pb::TextFormat::Printer printer_ = scene_printer(true);
 };
 
 // One step of an override path: a field name with an optional [index] for a repeated field.
@@ -364,7 +391,7 @@ std::string value_names(const pb::EnumDescriptor& type) {
 }
 
 std::string print_scene(const v1::Scene& scene) {
-  pb::TextFormat::Printer printer;
+  pb::TextFormat::Printer printer = scene_printer(false);
   printer.RegisterMessagePrinter(v1::Body::descriptor(), new SingleLinePrinter);  // the printer owns it
   std::string text;
   printer.PrintToString(scene, &text);
