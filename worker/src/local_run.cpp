@@ -1,5 +1,6 @@
 #include "local_run.h"
 
+#include <google/protobuf/util/message_differencer.h>
 #include <pwd.h>
 #include <unistd.h>
 
@@ -90,8 +91,10 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   d.author = run_author();
   if (const char* email = std::getenv("PIPEFLOW_AUTHOR_EMAIL"); email != nullptr) d.author_email = email;
   d.code_identity = code_identity();
-  d.scene_given = scene::print_scene(scene.given);
   d.scene_resolved = scene::print_scene(scene.resolved);
+  // A scene that gives every value, as a saved state does, prints the same twice; 2,300 bodies take 10 ms.
+  const bool defaults_applied = !google::protobuf::util::MessageDifferencer::Equals(scene.given, scene.resolved);
+  d.scene_given = defaults_applied ? scene::print_scene(scene.given) : d.scene_resolved;
   d.scene_json = scene::print_scene_json(scene.resolved);
   d.derived = scene::derived_values(scene.derived);
   d.effects = dem::Effects::for_scene(scene.spec, scene.derived.wall).names();
