@@ -67,21 +67,26 @@ bool NeighborList::needs_rebuild(const DriftCheck& check) {
   return exceeds_skin(check);
 }
 
-std::vector<int> NeighborList::spatial_order(const std::vector<Eigen::Vector3d>& x) {
+void NeighborList::sort_by_cell(const std::vector<Eigen::Vector3d>& x) {
   const std::size_t n = x.size();
   size_cells(n);
-  // A counting sort by cell: stable, so that the bodies of a cell keep their order.
-  std::vector<int> start(cells() + 1, 0);
-  std::vector<int> cell(n);
+  // A counting sort: stable, so that the bodies of a cell keep their order.
+  cell_start_.assign(cells() + 1, 0);
+  body_cell_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto [cx, cy, cz] = cell_coordinates(x[i]);
-    cell[i] = static_cast<int>(cell_index(cx, cy, cz));
-    ++start[cell[i] + 1];
+    body_cell_[i] = static_cast<int>(cell_index(cx, cy, cz));
+    ++cell_start_[body_cell_[i] + 1];
   }
-  for (std::size_t c = 0; c < cells(); ++c) start[c + 1] += start[c];
-  std::vector<int> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[start[cell[i]]++] = static_cast<int>(i);
-  return order;
+  for (std::size_t c = 0; c < cells(); ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_bodies_.resize(n);
+  std::vector<int> next(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_bodies_[next[body_cell_[i]]++] = static_cast<int>(i);
+}
+
+std::vector<int> NeighborList::spatial_order(const std::vector<Eigen::Vector3d>& x) {
+  sort_by_cell(x);
+  return cell_bodies_;
 }
 
 void NeighborList::reorder(const std::vector<int>& order) {
@@ -117,15 +122,9 @@ void NeighborList::reorder(const std::vector<int>& order) {
 
 void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
   const std::size_t n = x.size();
-  size_cells(n);
-  cell_head_.assign(cells(), -1);
-  cell_next_.resize(n);
-  for (std::size_t i = n; i-- > 0;) {
-    const auto [cx, cy, cz] = cell_coordinates(x[i]);
-    const std::size_t c = cell_index(cx, cy, cz);
-    cell_next_[i] = cell_head_[c];
-    cell_head_[c] = static_cast<int>(i);
-  }
+  // Each cell's bodies in one run of cell_bodies_, not a linked list: the bodies are in the grid's order
+  // (SimulationState::sort_bodies), so the run is read in sequence, as are the bodies it names.
+  sort_by_cell(x);
 
   std::vector<int> new_offsets(n + 1, 0);
   std::vector<Entry> new_entries;
@@ -135,17 +134,23 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
   for (std::size_t i = 0; i < n; ++i) {
     new_offsets[i] = static_cast<int>(new_entries.size());
     const int first = static_cast<int>(new_entries.size());
-    const auto [cx, cy, cz] = cell_coordinates(x[i]);
+    const int cell = body_cell_[i];
+    const int cx = cell % nxy_, cy = cell / nxy_ % nxy_, cz = cell / (nxy_ * nxy_);
+    // The neighbouring cells of a row are one run of cell_bodies_: with a few bodies each, they cost less
+    // read as one run than cell by cell.
+    const int x_first = std::max(0, cx - 1), x_last = std::min(nxy_ - 1, cx + 1);
     for (int dz : z_offsets_) {
       const int iz = (cz + dz + nz_) % nz_;
-      for (int iy = std::max(0, cy - 1); iy <= std::min(nxy_ - 1, cy + 1); ++iy)
-        for (int ix = std::max(0, cx - 1); ix <= std::min(nxy_ - 1, cx + 1); ++ix)
-          for (int j = cell_head_[cell_index(ix, iy, iz)]; j >= 0; j = cell_next_[j]) {
-            if (j <= static_cast<int>(i)) continue;
-            Eigen::Vector3d d = x[i] - x[j];
-            d.z() = wrap_axial(d.z(), length_);
-            if (d.squaredNorm() < cutoff_sq) new_entries.push_back({j, false, Eigen::Vector3d::Zero()});
-          }
+      for (int iy = std::max(0, cy - 1); iy <= std::min(nxy_ - 1, cy + 1); ++iy) {
+        const int run_end = cell_start_[cell_index(x_last, iy, iz) + 1];
+        for (int k = cell_start_[cell_index(x_first, iy, iz)]; k < run_end; ++k) {
+          const int j = cell_bodies_[k];
+          if (j <= static_cast<int>(i)) continue;  // each pair once
+          Eigen::Vector3d d = x[i] - x[j];
+          d.z() = wrap_axial(d.z(), length_);
+          if (d.squaredNorm() < cutoff_sq) new_entries.push_back({j, false, Eigen::Vector3d::Zero()});
+        }
+      }
     }
     std::sort(new_entries.begin() + first, new_entries.end(),
               [](const Entry& a, const Entry& b) { return a.j < b.j; });

@@ -107,6 +107,8 @@ class NeighborList {
   // Cells at least the cutoff wide, as many as `bodies` bodies need.
   void size_cells(std::size_t bodies);
   std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
+  // Sizes the cells for x and sorts the bodies by cell, into the scratch below.
+  void sort_by_cell(const std::vector<Eigen::Vector3d>& x);
   std::size_t cell_index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z) * nxy_ + y) * nxy_ + x;
   }
@@ -120,7 +122,8 @@ class NeighborList {
   std::vector<Eigen::Vector3d> reference_;  // unwrapped positions at the last build
   Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();       // mean displacement at the last check
   Eigen::Vector3d drift_step_ = Eigen::Vector3d::Zero();  // its change over the last check
-  std::vector<int> cell_head_, cell_next_;
+  // Scratch of sort_by_cell: the bodies of cell c are cell_bodies_[cell_start_[c] .. cell_start_[c + 1]).
+  std::vector<int> cell_start_, cell_bodies_, body_cell_;
   std::int64_t builds_ = 0;
 };
 
