@@ -12,6 +12,9 @@ add_library(pipeflow_client
   status_display.cpp
   study_output.cpp
   watch_display.cpp)
+# GCC 12 warns of an overlapping memcpy in std::string's replace, inlined into CLI11's header-only
+# Formatter where output.cpp compiles it: a false positive (GCC bug 105329).
+set_source_files_properties(output.cpp PROPERTIES COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 target_include_directories(pipeflow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipeflow_client PUBLIC pipeflow_proto pipeflow_scene_file pipeflow_run_file pipeflow_common
                                              gRPC::grpc++ CLI11::CLI11 PRIVATE PkgConfig::PLPLOT)

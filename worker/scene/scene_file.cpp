@@ -462,19 +462,17 @@ bool overrides_field(std::string_view assignment, std::string_view field) {
 }  // namespace
 
 std::vector<std::string> apply_overrides(v1::Scene& scene, const std::vector<std::string>& assignments) {
-  const std::optional<double> duration_before =
-      scene.run().has_duration() ? std::optional(scene.run().duration()) : std::nullopt;
+  const double duration_before = scene.run().has_duration() ? scene.run().duration() : 0;  // 0: not given
   for (const std::string& assignment : assignments) apply_override(scene, assignment);
   const auto overridden = [&](std::string_view field) {
     return std::any_of(assignments.begin(), assignments.end(),
                        [&](const std::string& assignment) { return overrides_field(assignment, field); });
   };
   const double duration = scene.run().duration();
-  if (!duration_before || !(*duration_before > 0) || !overridden("run.duration") || !(duration > 0) ||
-      !(duration < *duration_before))
+  if (!(duration_before > 0) || !overridden("run.duration") || !(duration > 0) || !(duration < duration_before))
     return {};
   // Each phase that no longer fits keeps its share of the run, rounded as a person would write it.
-  const double share = duration / *duration_before;
+  const double share = duration / duration_before;
   std::vector<std::string> notes;
   const auto shorten = [&](const char* field, double value, auto&& set) {
     const double scaled = std::stod(six_digits(value * share));
