@@ -131,6 +131,7 @@ SimulationState lattice_state(int threads) {
   for (const int k : s.neighbors.spatial_order(x)) s.x.push_back(x[k]);
   s.image.assign(s.x.size(), 0);
   s.bead_lists.assign(s.x.size(), BeadList{});
+  s.wall_contacts.assign(s.x.size(), WallContact{});
   s.neighbors.build(s.x, s.image);
   s.threads = threads;
   return s;
@@ -200,21 +201,49 @@ TEST(TeamPlan, SharesTheChunksOutInRunsAndFindsEveryBoundaryPair) {
   EXPECT_TRUE(s.team.stale(s));
 }
 
-TEST(TeamPlan, SplitsTheWorkEvenlyToAChunk) {
-  SimulationState s = lattice_state(2);
-  // Twice the work in the first half of the pipe: beads listed by its bodies.
-  for (std::size_t i = 0; i < s.x.size() / 2; ++i) s.bead_lists[i].entries.resize(20);
+// The work of bodies first .. end - 1 as the plan counts it (team.h).
+double team_work(const SimulationState& s, int first, int end) {
+  double sum = 0;
+  for (int i = first; i < std::min(end, static_cast<int>(s.x.size())); ++i) {
+    int touching = s.wall_contacts[i].touching;
+    for (const NeighborList::Entry& bead : s.bead_lists[i].entries) touching += bead.touching;
+    for (int e = s.neighbors.begin(i); e < s.neighbors.begin(i + 1); ++e) touching += s.neighbors.entries()[e].touching;
+    sum += 2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) + static_cast<double>(s.bead_lists[i].entries.size()) +
+           TeamPlan::kContactWork * touching;
+  }
+  return sum;
+}
+
+// The runs' work is equal to within a chunk's, however it is made: the two shares of the lattice when its
+// first half lists more beads, or its last half has its contacts touching.
+void expect_even_split(SimulationState& s, bool heavy_first_half) {
   s.team.plan(s);
-  const auto work = [&](std::size_t first_chunk, std::size_t end_chunk) {
-    double sum = 0;
-    for (int i = s.chunk_begin(first_chunk); i < s.chunk_begin(end_chunk) && i < static_cast<int>(s.x.size()); ++i)
-      sum += 2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) + static_cast<double>(s.bead_lists[i].entries.size());
-    return sum;
-  };
   const TeamShare first = s.team.share(0), second = s.team.share(1);
-  const double chunk_work = work(0, 1);
-  EXPECT_LT(first.end_chunk, s.chunks() / 2) << "fewer, heavier chunks for the first thread";
-  EXPECT_NEAR(work(first.first_chunk, first.end_chunk), work(second.first_chunk, second.end_chunk), chunk_work);
+  const auto work = [&](const TeamShare& share) {
+    return team_work(s, s.chunk_begin(share.first_chunk), s.chunk_begin(share.end_chunk));
+  };
+  if (heavy_first_half)
+    EXPECT_LT(first.end_chunk, s.chunks() / 2) << "fewer, heavier chunks for the first thread";
+  else
+    EXPECT_GT(first.end_chunk, (s.chunks() + 1) / 2) << "more, lighter chunks for the first thread";
+  double heaviest_chunk = 0;
+  for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk)
+    heaviest_chunk = std::max(heaviest_chunk, team_work(s, s.chunk_begin(chunk), s.chunk_begin(chunk + 1)));
+  EXPECT_NEAR(work(first), work(second), heaviest_chunk);
+}
+
+TEST(TeamPlan, SplitsTheWorkEvenlyToAChunk) {
+  SimulationState listed = lattice_state(2);
+  for (std::size_t i = 0; i < listed.x.size() / 2; ++i) listed.bead_lists[i].entries.resize(20);
+  expect_even_split(listed, true);
+
+  SimulationState touching = lattice_state(2);
+  for (std::size_t i = touching.x.size() / 2; i < touching.x.size(); ++i) {
+    touching.wall_contacts[i].touching = true;
+    for (int e = touching.neighbors.begin(i); e < touching.neighbors.begin(i + 1); ++e)
+      touching.neighbors.entries()[e].touching = true;
+  }
+  expect_even_split(touching, false);
 }
 
 TEST(Threads, FewerThanOneIsRefused) {

@@ -14,13 +14,16 @@ bool TeamPlan::stale(const SimulationState& s) const {
 void TeamPlan::plan(const SimulationState& s) {
   const std::size_t chunks = s.chunks(), threads = static_cast<std::size_t>(s.threads);
   const auto& entries = s.neighbors.entries();
-  // The work of a chunk, in tests: each body's own drift and wall test, its listed pairs and beads.
   std::vector<double> work(chunks + 1, 0);
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     double sum = 0;
-    for (int i = s.chunk_begin(chunk); i < s.chunk_end(chunk); ++i)
-      sum +=
-          2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) + static_cast<double>(s.bead_lists[i].entries.size());
+    for (int i = s.chunk_begin(chunk); i < s.chunk_end(chunk); ++i) {
+      int touching = s.wall_contacts[i].touching;
+      for (int e = s.neighbors.begin(i); e < s.neighbors.begin(i + 1); ++e) touching += entries[e].touching;
+      for (const NeighborList::Entry& bead : s.bead_lists[i].entries) touching += bead.touching;
+      sum += 2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) +
+             static_cast<double>(s.bead_lists[i].entries.size()) + kContactWork * touching;
+    }
     work[chunk + 1] = work[chunk] + sum;
   }
   split_.assign(threads + 1, chunks);

@@ -54,7 +54,11 @@ class TeamPlan {
  public:
   // Whether plan() must run again before the team advances s.
   bool stale(const SimulationState& s) const;
-  // Runs of chunks of about equal work (bodies, listed pairs and listed beads), and the boundary pairs.
+  // Runs of chunks of about equal work, and the boundary pairs. A body's work is counted in tests: 2 for
+  // its drift and wall test, 1 per listed pair and bead, and kContactWork per contact touching at the
+  // last evaluation, for its law (wall, pairs and beads: which touch is known at a plan, the list's
+  // rebuild, and changes little before the next).
+  static constexpr double kContactWork = 10;
   void plan(const SimulationState& s);
   TeamShare share(int thread);
   BoundaryPair& pair(int q) { return pairs_[q]; }
