@@ -83,6 +83,39 @@ TEST(NeighborList, ListsExactlyThePairsWithinTheCutoff) {
   EXPECT_GT(across_seam, 5);  // the case really crosses the seam
 }
 
+// A team builds the list in parts (dem/integration.h): any cut of the bodies gives the same list, histories
+// included, as one build; parts of no body too.
+TEST(NeighborList, ABuildInPartsIsTheWholeBuild) {
+  const std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 1));
+  const std::vector<int> images(x.size(), 0);
+  NeighborList whole, in_parts;
+  for (NeighborList* list : {&whole, &in_parts}) {
+    list->configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
+    list->build(x, images);
+    for (int k = 0; k < static_cast<int>(list->entries().size()); k += 3) list->entries()[k].touching = true;
+    for (int k = 0; k < static_cast<int>(list->entries().size()); ++k) list->entries()[k].shear.x() = k;
+  }
+  std::vector<Eigen::Vector3d> moved = x;
+  for (std::size_t i = 0; i < moved.size(); ++i) moved[i].x() += (i % 5) * 0.05 * kSkin;
+  whole.build(moved, images);
+  const std::size_t n = moved.size(), cuts[] = {0, 0, 17, n / 2, n};
+  in_parts.begin_build(moved, 4);
+  for (std::size_t part = 0; part < 4; ++part) in_parts.build_part(moved, part, cuts[part], cuts[part + 1]);
+  in_parts.end_build(moved, images);
+  ASSERT_EQ(in_parts.entries().size(), whole.entries().size());
+  EXPECT_EQ(in_parts.builds(), whole.builds());
+  int kept = 0;
+  for (std::size_t i = 0; i <= n; ++i) ASSERT_EQ(in_parts.begin(i), whole.begin(i)) << "body " << i;
+  for (std::size_t k = 0; k < whole.entries().size(); ++k) {
+    const NeighborList::Entry &a = in_parts.entries()[k], &b = whole.entries()[k];
+    ASSERT_EQ(a.j, b.j) << "entry " << k;
+    ASSERT_EQ(a.touching, b.touching) << "entry " << k;
+    ASSERT_EQ(a.shear, b.shear) << "entry " << k;
+    kept += a.touching;
+  }
+  EXPECT_GT(kept, 10);  // histories were carried over, in both
+}
+
 TEST(NeighborList, ABodyFlungFarAwayBelongsToTheOutermostCell) {
   // Its cell index does not fit an int: clamped before the conversion (UBSan: float-cast-overflow).
   std::vector<Eigen::Vector3d> x = {{0, 0, 0.005}, {kRadius, 0, 0.005}, {1e30, -1e30, 1e30}};

@@ -168,12 +168,46 @@ struct VelocityVerlet {
     NeighborList::DriftCheck drift_check = s.chunk_drift[0];
     for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
     const bool finite = drift_check.finite();
-    if (!finite || s.neighbors.exceeds_skin(drift_check)) {
+    const bool rebuild = finite && s.neighbors.exceeds_skin(drift_check);
+    if (!finite || rebuild) {
       once<Team, true>(failure, [&] { finish_drift(s, drift_check); });
-    } else {
-      once<Team, false>(failure, [&] { finish_drift(s, drift_check); });
+      if (rebuild) rebuild_neighbors<Team>(s, failure);
+      return finite && !failure;  // after the team's meeting, so every thread reads the same
     }
-    return finite;
+    once<Team, false>(failure, [&] { finish_drift(s, drift_check); });
+    return true;
+  }
+
+  // The neighbour list rebuilt, and a team's plan with it. A team sorts the bodies and joins the parts of
+  // the list on one thread while the others wait, and shares out the bodies whose pairs it lists (the
+  // same list for any number of threads). Built by one thread alone, the list kept the other waiting for
+  // 3-4 % of the time in the benchmark states on two, and would by the same count for a third of it on 16.
+  template <bool Team>
+  static void rebuild_neighbors(SimulationState& s, std::exception_ptr& failure) {
+    if constexpr (!Team) {
+      once<Team, true>(failure, [&] { s.build_neighbors(); });
+    } else {
+      const std::size_t threads = static_cast<std::size_t>(s.threads), bodies = s.x.size();
+      once<Team, true>(failure, [&] {
+        s.sort_bodies();
+        s.neighbors.begin_build(s.x, threads);
+      });
+      if (failure) return;
+      const std::size_t part = static_cast<std::size_t>(thread_number<Team>());
+      try {
+        s.neighbors.build_part(s.x, part, bodies * part / threads, bodies * (part + 1) / threads);
+      } catch (...) {
+#pragma omp critical(pipeflow_team_failure)
+        failure = std::current_exception();
+      }
+      meet<Team>();
+      if (failure) return;
+      once<Team, true>(failure, [&] {
+        s.neighbors.end_build(s.x, s.image);
+        s.size_scratch();
+        s.team.plan(s);
+      });
+    }
   }
 
   // Kicks the chunk's bodies by k, moves them one step, clears their forces for the next evaluation and
@@ -216,7 +250,7 @@ struct VelocityVerlet {
   }
 
   // After every chunk has drifted, on one thread: gravity's work, the step counted, and the neighbour
-  // list rebuilt if it must be.
+  // list's drift point moved.
   static void finish_drift(SimulationState& s, const NeighborList::DriftCheck& drift_check) {
     if constexpr (M::gravity) {
       Eigen::Vector3d sum_v = s.chunk_velocity[0];
@@ -225,7 +259,7 @@ struct VelocityVerlet {
     }
     ++s.step;
     check_positions(s, drift_check);
-    if (s.neighbors.needs_rebuild(drift_check)) s.build_neighbors();
+    s.neighbors.move_drift_point(drift_check);
   }
 };
 

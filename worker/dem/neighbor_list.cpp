@@ -59,12 +59,15 @@ NeighborList::Check NeighborList::check(const std::vector<Eigen::Vector3d>& x, c
 }
 
 bool NeighborList::needs_rebuild(const DriftCheck& check) {
-  if (check.count_ > 0) {
-    const Eigen::Vector3d mean = check.sum_ / static_cast<double>(check.count_);
-    drift_step_ = mean - drift_;
-    drift_ = mean;
-  }
+  move_drift_point(check);
   return exceeds_skin(check);
+}
+
+void NeighborList::move_drift_point(const DriftCheck& check) {
+  if (check.count_ == 0) return;
+  const Eigen::Vector3d mean = check.sum_ / static_cast<double>(check.count_);
+  drift_step_ = mean - drift_;
+  drift_ = mean;
 }
 
 void NeighborList::sort_by_cell(const std::vector<Eigen::Vector3d>& x) {
@@ -121,19 +124,29 @@ void NeighborList::reorder(const std::vector<int>& order) {
 }
 
 void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
-  const std::size_t n = x.size();
+  begin_build(x, 1);
+  build_part(x, 0, 0, x.size());
+  end_build(x, images);
+}
+
+void NeighborList::begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts) {
   // Each cell's bodies in one run of cell_bodies_, not a linked list: the bodies are in the grid's order
   // (SimulationState::sort_bodies), so the run is read in sequence, as are the bodies it names.
   sort_by_cell(x);
+  parts_.resize(parts);
+}
 
-  std::vector<int> new_offsets(n + 1, 0);
-  std::vector<Entry> new_entries;
-  new_entries.reserve(entries_.size() + n);
+void NeighborList::build_part(const std::vector<Eigen::Vector3d>& x, std::size_t part, std::size_t first,
+                              std::size_t end) {
   const double cutoff_sq = cutoff_ * cutoff_;
-  const bool keep_history = offsets_.size() == n + 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    new_offsets[i] = static_cast<int>(new_entries.size());
-    const int first = static_cast<int>(new_entries.size());
+  const bool keep_history = offsets_.size() == x.size() + 1;
+  Part& out = parts_[part];
+  out.first = first;
+  out.offsets.assign(end - first + 1, 0);
+  out.entries.clear();
+  for (std::size_t i = first; i < end; ++i) {
+    const int begin = static_cast<int>(out.entries.size());
+    out.offsets[i - first] = begin;
     const int cell = body_cell_[i];
     const int cx = cell % nxy_, cy = cell / nxy_ % nxy_, cz = cell / (nxy_ * nxy_);
     // The neighbouring cells of a row are one run of cell_bodies_: with a few bodies each, they cost less
@@ -148,25 +161,43 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
           if (j <= static_cast<int>(i)) continue;  // each pair once
           Eigen::Vector3d d = x[i] - x[j];
           d.z() = wrap_axial(d.z(), length_);
-          if (d.squaredNorm() < cutoff_sq) new_entries.push_back({j, false, Eigen::Vector3d::Zero()});
+          if (d.squaredNorm() < cutoff_sq) out.entries.push_back({j, false, Eigen::Vector3d::Zero()});
         }
       }
     }
-    std::sort(new_entries.begin() + first, new_entries.end(),
-              [](const Entry& a, const Entry& b) { return a.j < b.j; });
+    std::sort(out.entries.begin() + begin, out.entries.end(), [](const Entry& a, const Entry& b) { return a.j < b.j; });
     if (keep_history) {
       // Both lists of i are sorted by j: carry the contact state of pairs that stay listed.
       auto old_it = entries_.begin() + offsets_[i];
       const auto old_end = entries_.begin() + offsets_[i + 1];
-      for (auto it = new_entries.begin() + first; it != new_entries.end() && old_it != old_end; ++it) {
+      for (auto it = out.entries.begin() + begin; it != out.entries.end() && old_it != old_end; ++it) {
         while (old_it != old_end && old_it->j < it->j) ++old_it;
         if (old_it != old_end && old_it->j == it->j) *it = *old_it;
       }
     }
   }
-  new_offsets[n] = static_cast<int>(new_entries.size());
-  offsets_ = std::move(new_offsets);
-  entries_ = std::move(new_entries);
+  out.offsets[end - first] = static_cast<int>(out.entries.size());
+}
+
+void NeighborList::end_build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images) {
+  const std::size_t n = x.size();
+  if (parts_.size() == 1) {  // one part is the whole list
+    std::swap(offsets_, parts_[0].offsets);
+    std::swap(entries_, parts_[0].entries);
+  } else {
+    offsets_.resize(n + 1);
+    std::size_t total = 0;
+    for (const Part& part : parts_) total += part.entries.size();
+    entries_.resize(total);
+    int base = 0;
+    for (const Part& part : parts_) {
+      const std::size_t bodies = part.offsets.size() - 1;
+      for (std::size_t k = 0; k < bodies; ++k) offsets_[part.first + k] = base + part.offsets[k];
+      std::copy(part.entries.begin(), part.entries.end(), entries_.begin() + base);
+      base += static_cast<int>(part.entries.size());
+    }
+  }
+  offsets_[n] = static_cast<int>(entries_.size());
   reference_ = x;
   for (std::size_t i = 0; i < n; ++i) reference_[i].z() += images[i] * length_;
   drift_.setZero();

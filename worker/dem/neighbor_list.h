@@ -31,6 +31,11 @@ class NeighborList {
   // images counts each body's crossings of the periodic seam, so that any distance travelled counts.
   Check check(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
+  // build() in parts, for a team: begin_build on one thread; build_part of each part, which lists bodies
+  // first .. end - 1, on any thread, each part's bodies after the part before; end_build on one thread.
+  void begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts);
+  void build_part(const std::vector<Eigen::Vector3d>& x, std::size_t part, std::size_t first, std::size_t end);
+  void end_build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
 
   // The bodies in the order of the cells of the grid the next build() uses (z, then y, then x; in a
   // cell by index): order[k] is the body that becomes body k. Bodies near in space then lie near in
@@ -78,8 +83,10 @@ class NeighborList {
   }
   // The verdict; the mean displacement becomes the next drift point.
   bool needs_rebuild(const DriftCheck& check);
-  // The same verdict without moving the drift point, which every thread of a team can reach on its own.
+  // The two halves of needs_rebuild(): the verdict, which every thread of a team can reach on its own,
+  // and the move of the drift point, which one thread makes.
   bool exceeds_skin(const DriftCheck& check) const { return check.max_deviation_sq_ > skin_half_sq_; }
+  void move_drift_point(const DriftCheck& check);
 
   std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
   // Entries of body i are entries()[begin(i) .. begin(i + 1)).
@@ -124,6 +131,13 @@ class NeighborList {
   Eigen::Vector3d drift_step_ = Eigen::Vector3d::Zero();  // its change over the last check
   // Scratch of sort_by_cell: the bodies of cell c are cell_bodies_[cell_start_[c] .. cell_start_[c + 1]).
   std::vector<int> cell_start_, cell_bodies_, body_cell_;
+  // A build's parts: the entries of bodies first .. first + offsets.size() - 2, offsets from the part's start.
+  struct Part {
+    std::size_t first = 0;
+    std::vector<int> offsets;
+    std::vector<Entry> entries;
+  };
+  std::vector<Part> parts_;
   std::int64_t builds_ = 0;
 };
 
