@@ -198,6 +198,7 @@ void NeighborList::end_build(const std::vector<Eigen::Vector3d>& x, const std::v
     }
   }
   offsets_[n] = static_cast<int>(entries_.size());
+  parts_.clear();  // with the old list, in one part: a run holds one list, and the second only while building
   reference_ = x;
   for (std::size_t i = 0; i < n; ++i) reference_[i].z() += images[i] * length_;
   drift_.setZero();
