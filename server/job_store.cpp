@@ -365,8 +365,11 @@ Status add_job_counts(sqlite::Database& db, std::vector<Sweep>& sweeps) {
   PIPEFLOW_ASSIGN_OR_RETURN(auto counts, db.prepare(R"sql(
       SELECT sweep_id, state, count(*) FROM jobs WHERE sweep_id IN (SELECT value FROM json_each(:ids))
       GROUP BY sweep_id, state)sql"));
-  std::string ids;
-  for (const Sweep& sweep : sweeps) ids += (ids.empty() ? "[" : ",") + std::to_string(sweep.id.value);
+  std::string ids = "[";
+  for (const Sweep& sweep : sweeps) {
+    if (ids.size() > 1) ids += ',';
+    ids += std::to_string(sweep.id.value);
+  }
   counts.bind(":ids", ids + "]");
   for (;;) {
     PIPEFLOW_ASSIGN_OR_RETURN(const bool has_row, counts.step());
