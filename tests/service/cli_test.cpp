@@ -21,23 +21,6 @@ namespace {
 using testing::kTinyFlowScene;
 using testing::ScratchDir;
 
-// The pipeflow command against one server, given as PIPEFLOW_SERVER; each call's output is kept in the
-// scratch directory (pipeflow-N.stdout, pipeflow-N.stderr).
-class Cli {
- public:
-  Cli(const ScratchDir& dir, std::string server) : dir_(dir), server_(std::move(server)) {}
-
-  CommandResult operator()(std::vector<std::string> arguments) {
-    arguments.insert(arguments.begin(), PIPEFLOW_CLIENT);
-    return run_command(arguments, dir_ / ("pipeflow-" + std::to_string(++calls_)), {"PIPEFLOW_SERVER=" + server_});
-  }
-
- private:
-  const ScratchDir& dir_;
-  std::string server_;
-  int calls_ = 0;
-};
-
 std::string trimmed(const std::string& text) {
   const auto first = text.find_first_not_of(" \n");
   return first == std::string::npos ? "" : text.substr(first, text.find_last_not_of(" \n") - first + 1);

@@ -30,13 +30,11 @@ bool is_log_line(const std::string& line, const std::string& component) {
 std::string level_of(const std::string& line) { return line.substr(25, line.find(' ', 25) - 25); }
 
 std::string run_tiny_job(const ScratchDir& dir, const Server& server) {
-  const CommandResult submitted =
-      run_command({PIPEFLOW_CLIENT, "submit", dir.write("tiny.scene", kTinyFlowScene).string()}, dir / "submit",
-                  {"PIPEFLOW_SERVER=" + server.address()});
+  Cli pipeflow(dir, server.address());
+  const CommandResult submitted = pipeflow({"submit", dir.write("tiny.scene", kTinyFlowScene).string()});
   EXPECT_EQ(submitted.exit_code, 0) << submitted.err;
   const std::string job = submitted.out.substr(0, submitted.out.find('\n'));
-  const CommandResult watched =
-      run_command({PIPEFLOW_CLIENT, "watch", job}, dir / "watch", {"PIPEFLOW_SERVER=" + server.address()});
+  const CommandResult watched = pipeflow({"watch", job});
   EXPECT_EQ(watched.exit_code, 0) << watched.err << server.log();
   return job;
 }

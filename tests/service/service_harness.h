@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "pipeflow/v1/service.grpc.pb.h"
+#include "support/test_support.h"
 
 namespace pipeflow::testing {
 
@@ -191,6 +192,23 @@ inline CommandResult run_command(const std::vector<std::string>& arguments, cons
   if (!exited) result.err += "\n(killed: still running after " + std::to_string(timeout.count()) + " s)\n";
   return result;
 }
+
+// The pipeflow command against one server, given as PIPEFLOW_SERVER; each call's output is kept in the
+// scratch directory (pipeflow-N.stdout, pipeflow-N.stderr).
+class Cli {
+ public:
+  Cli(const ScratchDir& dir, std::string server) : dir_(dir), server_(std::move(server)) {}
+
+  CommandResult operator()(std::vector<std::string> arguments) {
+    arguments.insert(arguments.begin(), PIPEFLOW_CLIENT);
+    return run_command(arguments, dir_ / ("pipeflow-" + std::to_string(++calls_)), {"PIPEFLOW_SERVER=" + server_});
+  }
+
+ private:
+  const ScratchDir& dir_;
+  std::string server_;
+  int calls_ = 0;
+};
 
 // A context with a deadline, for unary calls.
 inline std::unique_ptr<grpc::ClientContext> context(std::chrono::seconds timeout = std::chrono::seconds(20)) {
