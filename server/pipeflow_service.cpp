@@ -68,9 +68,8 @@ grpc::Status PipeflowService::Submit(grpc::ServerContext* context, const v1::Sub
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   auto checked = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
-  const scene::PreparedScene& prepared = std::get<scene::PreparedScene>(checked);
+  const auto& [prepared, naming] = std::get<Submission<scene::PreparedScene>>(checked);
   const SceneToRun scene = scene_to_run(request->scene(), prepared.resolved, coordinator_.options().code_version);
-  const Naming naming = std::get<Naming>(check_naming(request->name(), request->labels()));
   auto submitted = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.submit(scene, std::nullopt, request->force(), now, request->request_id(), naming);
   });
@@ -86,7 +85,7 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
   PIPEFLOW_RETURN_IF_DENIED(access_, context, ServiceName::pipeflow);
   auto checked = check_request(*request);
   if (const auto* error = std::get_if<grpc::Status>(&checked)) return *error;
-  const std::vector<SweepPoint>& points = std::get<std::vector<SweepPoint>>(checked);
+  const auto& [points, naming] = std::get<Submission<std::vector<SweepPoint>>>(checked);
   const std::string& code_version = coordinator_.options().code_version;
   std::vector<SceneToRun> scenes;
   scenes.reserve(points.size());
@@ -96,7 +95,6 @@ grpc::Status PipeflowService::SubmitSweep(grpc::ServerContext* context, const v1
   }
   std::string spec_text;
   google::protobuf::TextFormat::PrintToString(request->sweep(), &spec_text);
-  const Naming naming = std::get<Naming>(check_naming(request->name(), request->labels()));
   auto created = coordinator_.with_store([&](JobStore& store, Timestamp now) {
     return store.create_sweep(spec_text, scenes, request->force(), now, request->request_id(), naming);
   });

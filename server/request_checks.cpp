@@ -115,28 +115,30 @@ Checked<Naming> check_naming(const std::string& name, const google::protobuf::Re
   return naming;
 }
 
-Checked<scene::PreparedScene> check_request(const v1::SubmitRequest& request) {
+Checked<Submission<scene::PreparedScene>> check_request(const v1::SubmitRequest& request) {
   if (!request.has_scene()) return invalid_argument("scene", "is missing");
   if (auto refused = check_request_id(request.request_id()); !refused.ok()) return refused;
-  if (auto naming = check_naming(request.name(), request.labels()); std::holds_alternative<grpc::Status>(naming))
-    return std::get<grpc::Status>(naming);
+  auto naming = check_naming(request.name(), request.labels());
+  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
   try {
-    return scene::prepare_scene(request.scene());
+    return Submission<scene::PreparedScene>{scene::prepare_scene(request.scene()), std::get<Naming>(std::move(naming))};
   } catch (const scene::SceneError& e) {
     return invalid_argument(e.problems(), "scene.");
   }
 }
 
-Checked<std::vector<SweepPoint>> check_request(const v1::SubmitSweepRequest& request, std::size_t max_points) {
+Checked<Submission<std::vector<SweepPoint>>> check_request(const v1::SubmitSweepRequest& request,
+                                                           std::size_t max_points) {
   if (!request.has_sweep()) return invalid_argument("sweep", "is missing");
   if (auto refused = check_request_id(request.request_id()); !refused.ok()) return refused;
-  if (auto naming = check_naming(request.name(), request.labels()); std::holds_alternative<grpc::Status>(naming))
-    return std::get<grpc::Status>(naming);
+  auto naming = check_naming(request.name(), request.labels());
+  if (const auto* error = std::get_if<grpc::Status>(&naming)) return *error;
   std::vector<scene::SceneProblem> oversized;
   oversized_axes(request.sweep().axes(), "sweep.", oversized);
   if (!oversized.empty()) return invalid_argument(oversized);
   try {
-    return expand_sweep(request.sweep(), max_points);
+    return Submission<std::vector<SweepPoint>>{expand_sweep(request.sweep(), max_points),
+                                               std::get<Naming>(std::move(naming))};
   } catch (const SweepTooLargeError& e) {
     return resource_exhausted("sweep points", e.what());
   } catch (const SweepError& e) {

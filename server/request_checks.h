@@ -29,11 +29,17 @@ inline constexpr std::uint32_t kMaxPageSize = 10000;
 Checked<Naming> check_naming(const std::string& name, const google::protobuf::RepeatedPtrField<v1::Label>& labels,
                              const std::string& prefix = "");
 
-// The client's calls. Submissions check their name and labels too (the handler takes them by
-// check_naming).
-Checked<scene::PreparedScene> check_request(const v1::SubmitRequest& request);
-Checked<std::vector<SweepPoint>> check_request(const v1::SubmitSweepRequest& request,
-                                               std::size_t max_points = kDefaultMaxSweepPoints);
+// A submission as checked: what it submits, with its name and labels.
+template <class T>
+struct Submission {
+  T submitted;
+  Naming naming;
+};
+
+// The client's calls.
+Checked<Submission<scene::PreparedScene>> check_request(const v1::SubmitRequest& request);
+Checked<Submission<std::vector<SweepPoint>>> check_request(const v1::SubmitSweepRequest& request,
+                                                           std::size_t max_points = kDefaultMaxSweepPoints);
 Checked<JobFilter> check_request(const v1::ListJobsRequest& request);
 Checked<SweepFilter> check_request(const v1::ListSweepsRequest& request);
 Checked<JobOrSweep> check_request(const v1::DeleteRequest& request);

@@ -75,7 +75,7 @@ TEST(RequestChecks, ASweepOverItsPointLimitIsRefusedAsExhaustedNotAsInvalid) {
   diameters.add_values(3.5);
   diameters.add_values(4);
   ASSERT_EQ(refused_field(check_request(request, 6)), "(accepted)");
-  EXPECT_EQ(std::get<std::vector<SweepPoint>>(check_request(request, 6)).size(), 6u);
+  EXPECT_EQ(std::get<Submission<std::vector<SweepPoint>>>(check_request(request, 6)).submitted.size(), 6u);
   const auto refused = check_request(request, 5);
   ASSERT_TRUE(std::holds_alternative<grpc::Status>(refused));
   EXPECT_EQ(std::get<grpc::Status>(refused).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
