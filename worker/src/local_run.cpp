@@ -1,6 +1,5 @@
 #include "local_run.h"
 
-#include <google/protobuf/util/message_differencer.h>
 #include <pwd.h>
 #include <unistd.h>
 
@@ -93,7 +92,8 @@ runfile::RunDescription describe(const scene::PreparedScene& scene) {
   d.code_identity = code_identity();
   d.scene_resolved = scene::print_scene(scene.resolved);
   // A scene that gives every value, as a saved state does, prints the same twice; 2,300 bodies take 10 ms.
-  const bool defaults_applied = !google::protobuf::util::MessageDifferencer::Equals(scene.given, scene.resolved);
+  // Compared as bytes: MessageDifferencer took 6 ms of it back.
+  const bool defaults_applied = scene.given.SerializeAsString() != scene.resolved.SerializeAsString();
   d.scene_given = defaults_applied ? scene::print_scene(scene.given) : d.scene_resolved;
   d.scene_json = scene::print_scene_json(scene.resolved);
   d.derived = scene::derived_values(scene.derived);
