@@ -277,12 +277,14 @@ class DoublePrinter : public pb::TextFormat::FastFieldValuePrinter {
   void PrintDouble(double value, pb::TextFormat::BaseTextGenerator* generator) const override {
     if (!std::isfinite(value)) return FastFieldValuePrinter::PrintDouble(value, generator);
     char text[32];
-    for (const int precision : {15, 17}) {
-      const char* end = std::to_chars(text, text + sizeof text, value, std::chars_format::general, precision).ptr;
-      double read = 0;
-      std::from_chars(text, end, read);
-      if (read == value || precision == 17) return generator->Print(text, end - text);
-    }
+    const auto written = [&](int precision) {
+      return std::to_chars(text, text + sizeof text, value, std::chars_format::general, precision).ptr;
+    };
+    const char* end = written(15);
+    double read = 0;
+    std::from_chars(text, end, read);
+    if (read != value) end = written(17);
+    generator->Print(text, end - text);
   }
 };
 
