@@ -204,13 +204,7 @@ TEST(TeamPlan, SharesTheChunksOutInRunsAndFindsEveryBoundaryPair) {
 // The work of bodies first .. end - 1 as the plan counts it (team.h).
 double team_work(const SimulationState& s, int first, int end) {
   double sum = 0;
-  for (int i = first; i < std::min(end, static_cast<int>(s.x.size())); ++i) {
-    int touching = s.wall_contacts[i].touching;
-    for (const NeighborList::Entry& bead : s.bead_lists[i].entries) touching += bead.touching;
-    for (int e = s.neighbors.begin(i); e < s.neighbors.begin(i + 1); ++e) touching += s.neighbors.entries()[e].touching;
-    sum += 2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) + static_cast<double>(s.bead_lists[i].entries.size()) +
-           TeamPlan::kContactWork * touching;
-  }
+  for (int i = first; i < std::min(end, static_cast<int>(s.x.size())); ++i) sum += TeamPlan::body_work(s, i);
   return sum;
 }
 

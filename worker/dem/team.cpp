@@ -11,19 +11,23 @@ bool TeamPlan::stale(const SimulationState& s) const {
   return builds_ != s.neighbors.builds() || threads_ != s.threads || bodies_ != s.x.size();
 }
 
+double TeamPlan::body_work(const SimulationState& s, int body) {
+  const auto& entries = s.neighbors.entries();
+  const auto& beads = s.bead_lists[body].entries;
+  const int first = s.neighbors.begin(body), end = s.neighbors.begin(body + 1);
+  int touching = s.wall_contacts[body].touching;
+  for (int e = first; e < end; ++e) touching += entries[e].touching;
+  for (const NeighborList::Entry& bead : beads) touching += bead.touching;
+  return 2 + (end - first) + static_cast<double>(beads.size()) + kContactWork * touching;
+}
+
 void TeamPlan::plan(const SimulationState& s) {
   const std::size_t chunks = s.chunks(), threads = static_cast<std::size_t>(s.threads);
   const auto& entries = s.neighbors.entries();
   std::vector<double> work(chunks + 1, 0);
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     double sum = 0;
-    for (int i = s.chunk_begin(chunk); i < s.chunk_end(chunk); ++i) {
-      int touching = s.wall_contacts[i].touching;
-      for (int e = s.neighbors.begin(i); e < s.neighbors.begin(i + 1); ++e) touching += entries[e].touching;
-      for (const NeighborList::Entry& bead : s.bead_lists[i].entries) touching += bead.touching;
-      sum += 2 + (s.neighbors.begin(i + 1) - s.neighbors.begin(i)) +
-             static_cast<double>(s.bead_lists[i].entries.size()) + kContactWork * touching;
-    }
+    for (int i = s.chunk_begin(chunk); i < s.chunk_end(chunk); ++i) sum += body_work(s, i);
     work[chunk + 1] = work[chunk] + sum;
   }
   split_.assign(threads + 1, chunks);

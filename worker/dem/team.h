@@ -59,6 +59,7 @@ class TeamPlan {
   // last evaluation, for its law (wall, pairs and beads: which touch is known at a plan, the list's
   // rebuild, and changes little before the next).
   static constexpr double kContactWork = 10;
+  static double body_work(const SimulationState& s, int body);
   void plan(const SimulationState& s);
   TeamShare share(int thread);
   BoundaryPair& pair(int q) { return pairs_[q]; }
