@@ -204,8 +204,7 @@ struct VelocityVerlet {
       if (failure) return;
       once<Team, true>(failure, [&] {
         s.neighbors.end_build(s.x, s.image);
-        s.size_scratch();
-        s.team.plan(s);
+        s.list_built();
       });
     }
   }

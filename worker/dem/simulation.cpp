@@ -206,6 +206,10 @@ void SimulationState::sort_bodies() {
 void SimulationState::build_neighbors() {
   sort_bodies();
   neighbors.build(x, image);
+  list_built();
+}
+
+void SimulationState::list_built() {
   size_scratch();
   if (threads > 1) team.plan(*this);
 }
