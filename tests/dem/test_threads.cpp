@@ -2,6 +2,7 @@
 // thread evaluates them, and sums over bodies are taken chunk by chunk (dem/team.h). Run with more
 // threads than the machine has cores, which changes nothing either.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -94,6 +95,30 @@ TEST(Threads, AnInstabilityStopsTheRunAtTheSameStepAndBodyOnAnyNumberOfThreads) 
     EXPECT_GE(serial.first, 0) << "the run must fail";
     EXPECT_EQ(failure(3), serial);
   }
+}
+
+// Inside a caller's parallel region OpenMP gives a team one thread (nested regions are off here): the
+// run goes on as one thread, with the same trajectory, rather than waiting for threads that never come.
+TEST(Threads, ATeamGivenFewerThreadsRunsAsOneThread) {
+  const SceneSpec scene = dense_helix_packing();
+  Simulation reference(scene);
+  reference.advance(1500);
+  Simulation first(scene), second(scene);
+  first.set_threads(2);
+  second.set_threads(2);
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  int outer_threads = 0;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    outer_threads = omp_get_num_threads();
+    (omp_get_thread_num() == 0 ? first : second).advance(1500);
+  }
+  omp_set_max_active_levels(levels);
+  ASSERT_EQ(outer_threads, 2) << "two simulations at once, each asking for a team inside the region";
+  expect_same_state(reference, first);
+  expect_same_state(reference, second);
 }
 
 // A run stopped by an overlap keeps the state of the evaluation that found it, not one drift later: the

@@ -14,13 +14,11 @@
 
 namespace pipeflow::dem {
 
-// A team's meetings. One thread alone meets no one and runs no OpenMP construct at all, so that a
-// caller's own parallel region (one simulation per thread, say) never binds it.
+// A team's meetings (dem/team.h). One thread alone meets no one and runs no OpenMP construct at all, so
+// that a caller's own parallel region (one simulation per thread, say) never binds it.
 template <bool Team>
-void meet() {
-  if constexpr (Team) {
-#pragma omp barrier
-  }
+void meet(SimulationState& s) {
+  if constexpr (Team) s.meeting.wait();
 }
 
 // work() on one thread of the team while the others wait for it.
@@ -43,7 +41,7 @@ struct VelocityVerlet {
   // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
   // evaluation, with the second half kick left to the next call (or to synchronise()).
   // With s.threads > 1 one team runs the whole call, each thread on its share of the bodies
-  // (dem/team.h); a neighbour rebuild one thread does while the rest wait.
+  // (dem/team.h), meeting twice a step (Meeting).
   static void advance(SimulationState& s, std::int64_t steps) {
     if (steps <= 0) return;
     s.size_scratch();
@@ -52,12 +50,20 @@ struct VelocityVerlet {
     s.half_step = true;
     s.changed();
     std::exception_ptr failure;  // an exception may not leave its thread's part of the team
-    if (s.threads == 1) {
-      run_steps<false>(s, steps, first_kick, failure);
-    } else {
+    bool alone = s.threads == 1;
+    if (!alone) {
+      s.meeting.set_threads(s.threads);
 #pragma omp parallel num_threads(s.threads)
-      run_steps<true>(s, steps, first_kick, failure);
+      {
+        // OpenMP gives fewer threads inside a caller's parallel region: then the whole run is one thread's.
+        if (omp_get_num_threads() == s.threads) {
+          run_steps<true>(s, steps, first_kick, failure);
+        } else if (omp_get_thread_num() == 0) {
+          alone = true;
+        }
+      }
     }
+    if (alone) run_steps<false>(s, steps, first_kick, failure);
     if (failure) std::rethrow_exception(failure);
   }
 
@@ -70,7 +76,7 @@ struct VelocityVerlet {
     for (std::int64_t step = 0; step < steps; ++step) {
       const TeamShare share = share_of<Team>(s);  // after the drift, whose rebuild plans again
       Forces::template accumulate_forces<Team>(s, share, s.dt);
-      meet<Team>();
+      meet<Team>(s);
       if constexpr (Team) Forces::add_boundary_forces(s, share);
       if (!overlap_within_limit<Team>(s, failure)) return;
       if (step + 1 < steps && !drift<Team>(s, share, s.dt, failure)) return;
@@ -164,7 +170,7 @@ struct VelocityVerlet {
     const Kick k(s, tau);
     const NeighborList::DriftCheck start = s.neighbors.start();
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) kick_and_drift(s, chunk, k, start);
-    meet<Team>();
+    meet<Team>(s);
     NeighborList::DriftCheck drift_check = s.chunk_drift[0];
     for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
     const bool finite = drift_check.finite();
@@ -200,7 +206,7 @@ struct VelocityVerlet {
 #pragma omp critical(pipeflow_team_failure)
         failure = std::current_exception();
       }
-      meet<Team>();
+      meet<Team>(s);
       if (failure) return;
       once<Team, true>(failure, [&] {
         s.neighbors.end_build(s.x, s.image);

@@ -98,6 +98,7 @@ struct SimulationState {
   std::vector<std::vector<NeighborList::Entry>> bead_scratch;
   int threads = 1;
   TeamPlan team;  // for more than one thread
+  Meeting meeting;
   std::vector<ChunkOverlaps> chunk_overlaps;
   std::vector<NeighborList::DriftCheck> chunk_drift;
   std::vector<Eigen::Vector3d> chunk_velocity;  // each chunk's sum of v, for gravity's work

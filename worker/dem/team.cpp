@@ -2,10 +2,40 @@
 
 #include <algorithm>
 #include <utility>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 #include "dem/simulation_state.h"
 
 namespace pipeflow::dem {
+
+namespace {
+
+// A spinning thread's hint to the core that it waits (x86's pause; elsewhere nothing).
+void pause_while_spinning() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
+}  // namespace
+
+void Meeting::wait() {
+  const unsigned round = round_.load(std::memory_order_acquire);
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads_) {
+    // The last to arrive: the others read the new round only after the count is back to zero.
+    arrived_.store(0, std::memory_order_relaxed);
+    round_.store(round + 1, std::memory_order_release);
+    round_.notify_all();  // no system call while nobody sleeps
+    return;
+  }
+  for (int spin = 0; spin < kSpins; ++spin) {
+    if (round_.load(std::memory_order_acquire) != round) return;
+    pause_while_spinning();
+  }
+  while (round_.load(std::memory_order_acquire) == round) round_.wait(round, std::memory_order_acquire);
+}
 
 bool TeamPlan::stale(const SimulationState& s) const {
   return builds_ != s.neighbors.builds() || threads_ != s.threads || bodies_ != s.x.size();

@@ -13,6 +13,7 @@
 #include <omp.h>
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -73,6 +74,30 @@ class TeamPlan {
   std::int64_t builds_ = -1;
   int threads_ = 0;
   std::size_t bodies_ = 0;
+};
+
+// Where a team's threads wait for each other, twice a step. libgomp's barrier took 1.5-1.6 us a meeting
+// on two idle cores, this count of arrivals 0.3-0.4 us, and with both cores busy 0.6-1.8 ms against 10-100
+// us (README Threads): a waiting thread spins a little, then sleeps until the last one arrives.
+class Meeting {
+ public:
+  Meeting() = default;
+  // Between runs nobody waits: a copy is a meeting of as many threads.
+  Meeting(const Meeting& other) : threads_(other.threads_) {}
+  Meeting& operator=(const Meeting& other) {
+    threads_ = other.threads_;
+    return *this;
+  }
+  // Before the team starts: the number of threads that meet.
+  void set_threads(int threads) { threads_ = static_cast<unsigned>(threads); }
+  // Returns once every thread of the team has called it, each seeing what the others wrote before.
+  void wait();
+
+ private:
+  static constexpr int kSpins = 4000;  // pauses of about 20 ns before sleeping: some 80 us
+  unsigned threads_ = 1;
+  alignas(64) std::atomic<unsigned> arrived_{0};
+  alignas(64) std::atomic<unsigned> round_{0};
 };
 
 // The whole run as one thread's share: no boundary pairs.
