@@ -51,25 +51,29 @@ struct ContactKernel {
   [[gnu::flatten]] static void accumulate_forces(SimulationState& s, const TeamShare& share, double history_dt) {
     const Geometry g = s.geometry;
     const ContactParams pp = s.pp, pw = s.pw, pb = s.pb;
-    auto& entries = s.neighbors.entries();
+    // In locals: a store to a contact's flag, a bool, may alias anything, and made GCC reload the arrays'
+    // addresses for every listed pair.
+    NeighborList::Entry* const entries = s.neighbors.entries().data();
+    const Eigen::Vector3d* const x = s.x.data();
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) s.chunk_overlaps[chunk] = {};
     for (const int q : share.incoming) {
       BoundaryPair& p = s.team.pair(q);
       LargestOverlap& largest = s.chunk_overlaps[p.second / kChunkBodies].pairs;
-      if (!pair_contact(s, p.first, s.x[p.first], entries[p.entry], g, pp, history_dt, largest, p.force)) continue;
+      NeighborList::Entry& e = entries[p.entry];
+      if (!pair_contact(s, p.first, x[p.first], x[e.j], e, g, pp, history_dt, largest, p.force)) continue;
       s.f[p.second] -= p.force.force;
       if constexpr (Tangential::enabled) s.t[p.second] += p.force.torque;
     }
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
       LargestOverlap& largest = s.chunk_overlaps[chunk].pairs;
       for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
-        const Eigen::Vector3d position = s.x[i];
+        const Eigen::Vector3d position = x[i];
         for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k) {
           NeighborList::Entry& e = entries[k];
           if constexpr (Team)
             if (e.j >= share.end_body) break;  // the rest (by j) are boundary pairs, the next thread's
           PairForce c;
-          if (!pair_contact(s, i, position, e, g, pp, history_dt, largest, c)) continue;
+          if (!pair_contact(s, i, position, x[e.j], e, g, pp, history_dt, largest, c)) continue;
           s.f[i] += c.force;
           s.f[e.j] -= c.force;
           if constexpr (Tangential::enabled) {
@@ -131,15 +135,16 @@ struct ContactKernel {
     s.max_xi_body = largest.body;
   }
 
-  // The contact of pair e of body i (at `position`) into `out` (the force on i, the torque on each), or
-  // false when they do not touch, and then its history goes. The position and the constants are the
-  // caller's copies, so that stores to forces (doubles too) do not make the compiler reload them.
-  static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position, NeighborList::Entry& e,
-                           const Geometry& g, const ContactParams& pp, double history_dt, LargestOverlap& largest,
-                           PairForce& out) {
+  // The contact of pair e of body i (at `position`, its partner at `partner`) into `out` (the force on i,
+  // the torque on each), or false when they do not touch, and then its history goes. The position and the
+  // constants are the caller's copies, so that stores to forces (doubles too) do not make the compiler
+  // reload them.
+  static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position, const Eigen::Vector3d& partner,
+                           NeighborList::Entry& e, const Geometry& g, const ContactParams& pp, double history_dt,
+                           LargestOverlap& largest, PairForce& out) {
     double xi;
     Eigen::Vector3d n;
-    if (!sphere_overlap(position, s.x[e.j], 2.0 * g.radius, g.length, xi, n)) {
+    if (!sphere_overlap(position, partner, 2.0 * g.radius, g.length, xi, n)) {
       if (e.touching) e.touching = false;
       return false;
     }
