@@ -8,7 +8,7 @@ target_link_libraries(pipeflow_state_to_liggghts PRIVATE pipeflow_scene CLI11::C
 # The DEM core through its own API (Google Benchmark).
 find_package(benchmark CONFIG REQUIRED)
 add_executable(pipeflow_bench_core bench_core.cpp)
-target_link_libraries(pipeflow_bench_core PRIVATE pipeflow_dem pipeflow_common benchmark::benchmark)
+target_link_libraries(pipeflow_bench_core PRIVATE pipeflow_dem pipeflow_common benchmark::benchmark OpenMP::OpenMP_CXX)
 
 # A quick check that converter, worker and the LIGGGHTS and LAMMPS inputs fit together: pipeflow's half
 # always; each peer's half is skipped (exit 77) where that peer is not installed, as it is only with

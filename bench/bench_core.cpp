@@ -5,6 +5,7 @@
 // LIGGGHTS model that bench/compare_liggghts.sh compares against.
 //
 //   pipeflow_bench_core [--benchmark_filter=helix] [--benchmark_min_time=2] [--benchmark_repetitions=5]
+//   pipeflow_bench_core --benchmark_filter=Meeting   what a team's meeting costs, against libgomp's barrier
 //
 // Each case starts from the random filling (v_z = 0), runs `kWarmup` steps untimed (the first
 // neighbour build and the start of the fall), then times blocks of `kBlock` steps. The flow is still
@@ -19,6 +20,7 @@
 #include "bench_scene.h"
 #include "common/usable_cores.h"
 #include "dem/simulation.h"
+#include "dem/team.h"
 
 namespace {
 
@@ -81,6 +83,27 @@ void BM_IndependentRuns(benchmark::State& state) {
   state.counters["particle_steps/s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
 }
 
+// What one meeting of a team costs: state.range(0) threads meeting with nothing in between, at a
+// dem::Meeting, as a team does twice a step, or at libgomp's barrier, the reference. Seconds per meeting.
+void BM_Meeting(benchmark::State& state, bool omp_barrier) {
+  const int threads = static_cast<int>(state.range(0));
+  dem::Meeting meeting;
+  meeting.set_threads(threads);
+  constexpr int kMeetings = 20000;
+  for (auto _ : state) {
+#pragma omp parallel num_threads(threads)
+    for (int k = 0; k < kMeetings; ++k) {
+      if (omp_barrier) {
+#pragma omp barrier
+      } else {
+        meeting.wait();
+      }
+    }
+  }
+  state.counters["per_meeting"] =
+      benchmark::Counter(kMeetings, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 BENCHMARK_CAPTURE(BM_Steps, no_texture/liggghts_model, false, Model::liggghts)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Steps, helix/liggghts_model, true, Model::liggghts)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Steps, no_texture/paper_model, false, Model::paper)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -91,6 +114,8 @@ BENCHMARK_CAPTURE(BM_Steps, threads/helix/paper_model, true, Model::paper)
     ->DenseRange(1, pipeflow::usable_cores())
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Meeting, threads/meeting, false)->DenseRange(2, pipeflow::usable_cores())->UseRealTime();
+BENCHMARK_CAPTURE(BM_Meeting, threads/omp_barrier, true)->DenseRange(2, pipeflow::usable_cores())->UseRealTime();
 BENCHMARK(BM_IndependentRuns)
     ->Name("BM_IndependentRuns/threads/helix/paper_model")
     ->DenseRange(1, pipeflow::usable_cores())

@@ -56,8 +56,9 @@ struct LocalRunOptions {
   int threads = 1;  // at most, for the core (useful_threads); the result is the same for any number
 };
 
-// A team of threads meets twice a step, microseconds each: with fewer bodies per thread a thread gains
-// little or costs more (on two threads: 230 spheres 1.8 times slower, 689 1.27 times faster, 1148 1.43).
+// A team of threads meets twice a step, a few tenths of a microsecond each: with fewer bodies per thread a
+// thread gains little or costs more (on two threads, README Threads: 230 spheres 1.4 times slower, 459
+// 1.05 times slower, 689 1.05-1.1 times faster, 1148 1.06-1.3).
 inline constexpr std::size_t kMinBodiesPerThread = 500;
 // The threads a run of `bodies` bodies uses when `threads` are allowed.
 int useful_threads(int threads, std::size_t bodies);
