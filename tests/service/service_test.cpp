@@ -270,12 +270,12 @@ TEST(Service, KilledWorkersJobIsRequeuedAndStoredOnce) {
   expect_database_intact(server.data_dir());
 }
 
-// The paper's model through a helical startup into the smooth pipe, a few seconds of work: long enough to
-// stop its worker mid-run.
-v1::Scene helix_startup_scene() {
+// The paper's model through a helical startup into the smooth pipe, 1.5 s of work per 0.45 s of `duration`
+// on this machine (2026-12-18): long enough to stop its worker mid-run.
+v1::Scene helix_startup_scene(double duration = 0.45) {
   v1::Scene scene = scene::read_scene_file(std::filesystem::path(PIPEFLOW_EXAMPLES_DIR) / "df2.5-jamming-short.scene");
-  for (const char* o : {"run.duration=0.45", "measure.snapshot_interval=0.05", "measure.settle_time=0.35"})
-    scene::apply_override(scene, o);
+  for (const char* o : {"measure.snapshot_interval=0.05", "measure.settle_time=0.35"}) scene::apply_override(scene, o);
+  scene::apply_override(scene, "run.duration=" + std::to_string(duration));
   return scene;
 }
 
@@ -338,7 +338,10 @@ TEST(Service, KilledWorkersJobResumesFromItsPeriodicCheckpoint) {
   Server server(dir / "data", {"--lease", "3"});
   auto stub = server.client();
   auto doomed = start_worker(server.address(), dir / "doomed.log", {"--checkpoint-interval", "1"});
-  const std::string job = submit(*stub, helix_startup_scene());
+  // The first checkpoint, after 1 s, reaches the server with the next heartbeat, up to 0.75 s later: the
+  // run must outlast that by far (at 0.45 s of duration, 1.5 s of work, it often ended first).
+  const v1::Scene scene = helix_startup_scene(1.5);
+  const std::string job = submit(*stub, scene);
   ASSERT_TRUE(wait_for_job(*stub, job, [](const v1::Job& j) { return j.has_checkpoint_step(); }))
       << read_text(dir / "doomed.log");
   doomed->kill(SIGKILL);
@@ -348,7 +351,7 @@ TEST(Service, KilledWorkersJobResumesFromItsPeriodicCheckpoint) {
   ASSERT_EQ(get_job(*stub, job).state(), v1::SUCCEEDED);
   EXPECT_NE(read_text(dir / "rescuer.log").find("resuming from the checkpoint"), std::string::npos)
       << read_text(dir / "rescuer.log");
-  expect_same_datasets(run_locally(dir, helix_startup_scene()), save_result(*stub, job, dir / "service.h5"));
+  expect_same_datasets(run_locally(dir, scene), save_result(*stub, job, dir / "service.h5"));
 }
 
 // The work directory of a worker killed before its exit (its run file, partial files) is removed by the
