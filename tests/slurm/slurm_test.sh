@@ -79,7 +79,9 @@ for name in munged slurmctld slurmd; do daemon_pids+=("$(cat "$slurm_dir/run/$na
 log "private Slurm up in $slurm_dir"
 
 mkdir -p "$tmp/data"
-"$server_program" --data "$tmp/data" --listen 127.0.0.1:0 2>"$tmp/server.log" &
+# A lease of 6 s: the workers report progress every 1.5 s (a quarter of it), so the long job is seen a
+# quarter done, and preempted, well before its end (at the default 20 s the first report came after 5 s).
+"$server_program" --data "$tmp/data" --listen 127.0.0.1:0 --lease 6 2>"$tmp/server.log" &
 server_pid=$!
 wait_for 20 "server.address from pipeflow-server" test -s "$tmp/data/server.address"
 PIPEFLOW_SERVER="$(cat "$tmp/data/server.address")"
