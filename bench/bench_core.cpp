@@ -88,7 +88,6 @@ void BM_IndependentRuns(benchmark::State& state) {
 void BM_Meeting(benchmark::State& state, bool omp_barrier) {
   const int threads = static_cast<int>(state.range(0));
   dem::Meeting meeting;
-  meeting.set_threads(threads);
   constexpr int kMeetings = 20000;
   for (auto _ : state) {
 #pragma omp parallel num_threads(threads)
@@ -96,7 +95,7 @@ void BM_Meeting(benchmark::State& state, bool omp_barrier) {
       if (omp_barrier) {
 #pragma omp barrier
       } else {
-        meeting.wait();
+        meeting.wait(threads);
       }
     }
   }

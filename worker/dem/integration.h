@@ -18,7 +18,7 @@ namespace pipeflow::dem {
 // that a caller's own parallel region (one simulation per thread, say) never binds it.
 template <bool Team>
 void meet(SimulationState& s) {
-  if constexpr (Team) s.meeting.wait();
+  if constexpr (Team) s.meeting.wait(s.threads);
 }
 
 // work() on one thread of the team while the others wait for it.
@@ -52,7 +52,6 @@ struct VelocityVerlet {
     std::exception_ptr failure;  // an exception may not leave its thread's part of the team
     bool alone = s.threads == 1;
     if (!alone) {
-      s.meeting.set_threads(s.threads);
 #pragma omp parallel num_threads(s.threads)
       {
         // OpenMP gives fewer threads inside a caller's parallel region: then the whole run is one thread's.

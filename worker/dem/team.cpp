@@ -21,9 +21,9 @@ void pause_while_spinning() {
 
 }  // namespace
 
-void Meeting::wait() {
+void Meeting::wait(int threads) {
   const unsigned round = round_.load(std::memory_order_acquire);
-  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads_) {
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == static_cast<unsigned>(threads)) {
     // The last to arrive: the others read the new round only after the count is back to zero.
     arrived_.store(0, std::memory_order_relaxed);
     round_.store(round + 1, std::memory_order_release);

@@ -82,20 +82,14 @@ class TeamPlan {
 class Meeting {
  public:
   Meeting() = default;
-  // Between runs nobody waits: a copy is a meeting of as many threads.
-  Meeting(const Meeting& other) : threads_(other.threads_) {}
-  Meeting& operator=(const Meeting& other) {
-    threads_ = other.threads_;
-    return *this;
-  }
-  // Before the team starts: the number of threads that meet.
-  void set_threads(int threads) { threads_ = static_cast<unsigned>(threads); }
-  // Returns once every thread of the team has called it, each seeing what the others wrote before.
-  void wait();
+  // Between runs nobody waits: a copy is a fresh meeting.
+  Meeting(const Meeting&) {}
+  Meeting& operator=(const Meeting&) { return *this; }
+  // Returns once all `threads` threads of the team have called it, each seeing what the others wrote before.
+  void wait(int threads);
 
  private:
   static constexpr int kSpins = 4000;  // pauses of about 20 ns before sleeping: some 80 us
-  unsigned threads_ = 1;
   alignas(64) std::atomic<unsigned> arrived_{0};
   alignas(64) std::atomic<unsigned> round_{0};
 };
