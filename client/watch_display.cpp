@@ -160,9 +160,12 @@ void WatchDisplay::erase() {
 
 void WatchDisplay::log_changes() {
   const auto& counts = watched_.counts();
-  if (std::string line = counts ? counts_text(*counts, /*omit_empty=*/false) : counts_logged_; line != counts_logged_) {
-    out_ << line << '\n';
-    counts_logged_ = std::move(line);
+  if (counts) {
+    std::string line = counts_text(*counts, /*omit_empty=*/false);
+    if (line != counts_logged_) {
+      out_ << line << '\n';
+      counts_logged_ = std::move(line);
+    }
   }
   for (const v1::Job& job : watched_.jobs()) {
     if (counts && job.state() == v1::QUEUED) continue;  // a sweep's queued jobs are in its counts
