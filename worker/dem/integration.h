@@ -168,10 +168,20 @@ struct VelocityVerlet {
   static bool drift(SimulationState& s, const TeamShare& share, double tau, std::exception_ptr& failure) {
     const Kick k(s, tau);
     const NeighborList::DriftCheck start = s.neighbors.start();
-    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) kick_and_drift(s, chunk, k, start);
+    // The chunks' results go out in batches. Every thread reads them all after the meeting, so the
+    // owner's next store to each misses on a line the other core holds, and x86 commits stores in
+    // order: one such store per chunk, spread through the loop, made a team's drift half as slow again
+    // (README Threads).
+    constexpr std::size_t kBatch = 32;
+    for (std::size_t first = share.first_chunk; first < share.end_chunk; first += kBatch) {
+      const std::size_t end = std::min(first + kBatch, share.end_chunk);
+      ChunkDrift batch[kBatch];
+      for (std::size_t chunk = first; chunk < end; ++chunk) batch[chunk - first] = kick_and_drift(s, chunk, k, start);
+      std::copy(batch, batch + (end - first), s.chunk_drift.begin() + static_cast<std::ptrdiff_t>(first));
+    }
     meet<Team>(s);
-    NeighborList::DriftCheck drift_check = s.chunk_drift[0];
-    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk]);
+    NeighborList::DriftCheck drift_check = s.chunk_drift[0].check;
+    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk].check);
     const bool finite = drift_check.finite();
     const bool rebuild = finite && s.neighbors.exceeds_skin(drift_check);
     if (!finite || rebuild) {
@@ -216,7 +226,8 @@ struct VelocityVerlet {
 
   // Kicks the chunk's bodies by k, moves them one step, clears their forces for the next evaluation and
   // checks their displacements for the neighbour list.
-  static void kick_and_drift(SimulationState& s, std::size_t chunk, const Kick& k, const NeighborList::DriftCheck& start) {
+  static ChunkDrift kick_and_drift(SimulationState& s, std::size_t chunk, const Kick& k,
+                                   const NeighborList::DriftCheck& start) {
     const double dt = s.dt, length = s.geometry.length;
     // Through pointers marked __restrict: else every store of an Eigen packet, which may alias
     // anything, made GCC reload the arrays' addresses and keep the sums on the stack.
@@ -249,16 +260,15 @@ struct VelocityVerlet {
       if constexpr (kRotation) t[i].setZero();
       drift_check.add(s.neighbors.displacement(i, position, image[i]));
     }
-    s.chunk_drift[chunk] = drift_check;
-    if constexpr (M::gravity) s.chunk_velocity[chunk] = sum_v;
+    return {drift_check, sum_v};
   }
 
   // After every chunk has drifted, on one thread: gravity's work, the step counted, and the neighbour
   // list's drift point moved.
   static void finish_drift(SimulationState& s, const NeighborList::DriftCheck& drift_check) {
     if constexpr (M::gravity) {
-      Eigen::Vector3d sum_v = s.chunk_velocity[0];
-      for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_velocity[chunk];
+      Eigen::Vector3d sum_v = s.chunk_drift[0].velocity;
+      for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_drift[chunk].velocity;
       s.gravity_displacement += s.gravity.dot(sum_v) * s.dt;
     }
     ++s.step;

@@ -217,7 +217,6 @@ void SimulationState::list_built() {
 void SimulationState::size_scratch() {
   chunk_overlaps.resize(chunks());
   chunk_drift.resize(chunks());
-  chunk_velocity.resize(chunks());
   bead_scratch.resize(threads);
 }
 

@@ -48,6 +48,13 @@ struct ChunkOverlaps {
   LargestOverlap pairs, fixed;
 };
 
+// A chunk's part of a drift: its bodies' displacements checked for the neighbour list, and their sum of
+// v, for gravity's work.
+struct ChunkDrift {
+  NeighborList::DriftCheck check;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+};
+
 // A copy of per-body values in the scene's order of the bodies, made when asked for and kept until the
 // state changes, for the accessors.
 template <class T>
@@ -100,8 +107,7 @@ struct SimulationState {
   TeamPlan team;  // for more than one thread
   Meeting meeting;
   std::vector<ChunkOverlaps> chunk_overlaps;
-  std::vector<NeighborList::DriftCheck> chunk_drift;
-  std::vector<Eigen::Vector3d> chunk_velocity;  // each chunk's sum of v, for gravity's work
+  std::vector<ChunkDrift> chunk_drift;
   Effects effects;
   std::unique_ptr<Kernel> kernel;
   std::int64_t step = 0;
