@@ -265,6 +265,52 @@ TEST(TeamPlan, SplitsTheWorkEvenlyToAChunk) {
   expect_even_split(touching, false);
 }
 
+// Thread 0 timed at `slower` times thread 1's seconds per unit of counted work, each long enough to measure.
+void time_threads(TeamPlan& plan, const SimulationState& s, double slower) {
+  const TeamShare first = plan.share(0), second = plan.share(1);
+  const double unit = 1e-8;  // s per unit of work
+  for (int evaluation = 0; evaluation < 50; ++evaluation) {
+    plan.add_work_time(0, slower * unit * team_work(s, s.chunk_begin(first.first_chunk), s.chunk_begin(first.end_chunk)));
+    plan.add_work_time(1, unit * team_work(s, s.chunk_begin(second.first_chunk), s.chunk_begin(second.end_chunk)));
+  }
+}
+
+// A thread measured slower per unit of work, as on a slower or busier core, gets less work at the next
+// plan, and keeps its pace until it is measured again; a new team starts even.
+TEST(TeamPlan, GivesAThreadMeasuredSlowerLessWork) {
+  SimulationState s = lattice_state(2);
+  s.team.plan(s);
+  const double total = team_work(s, 0, static_cast<int>(s.x.size()));
+  double heaviest_chunk = 0;
+  for (std::size_t chunk = 0; chunk < s.chunks(); ++chunk)
+    heaviest_chunk = std::max(heaviest_chunk, team_work(s, s.chunk_begin(chunk), s.chunk_begin(chunk + 1)));
+  const auto first_work = [&] { return team_work(s, 0, s.team.share(0).end_body); };
+  ASSERT_NEAR(first_work(), total / 2, heaviest_chunk);
+  ASSERT_LT(4 * heaviest_chunk, total) << "chunks fine enough to see the split move";
+
+  // Each measure moves the paces half way (geometrically), so twelve make them 3:1 to 0.03 %.
+  for (int measure = 0; measure < 12; ++measure) {
+    time_threads(s.team, s, 3);
+    s.team.plan(s);
+  }
+  EXPECT_NEAR(s.team.pace(0) / s.team.pace(1), 3, 1e-3);
+  EXPECT_NEAR(first_work(), total / 4, heaviest_chunk) << "3 w0 = w1";
+  s.team.plan(s);  // not timed since: the same paces
+  EXPECT_NEAR(first_work(), total / 4, heaviest_chunk);
+
+  // Even a thread timed 100 times slower again and again, descheduled say, keeps some work.
+  for (int measure = 0; measure < 10; ++measure) {
+    time_threads(s.team, s, 100);
+    s.team.plan(s);
+  }
+  EXPECT_GE(s.team.share(0).end_chunk, 1u);
+  EXPECT_EQ(s.team.pace(1), 0.25);
+
+  s.threads = 3;
+  s.team.plan(s);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(s.team.pace(k), 1) << "thread " << k;
+}
+
 TEST(Threads, FewerThanOneIsRefused) {
   Simulation sim(dense_helix_packing());
   EXPECT_THROW(sim.set_threads(0), ConfigError);

@@ -36,6 +36,7 @@ template <class M>
 struct VelocityVerlet {
   using Forces = ContactKernel<M>;
   static constexpr bool kRotation = M::Tangential::enabled;
+  static constexpr std::int64_t kTimedEvery = 4;  // steps
 
   // Velocity Verlet as leapfrog: the half kicks around a step's force evaluation merge into one
   // full kick, fused with the next drift into one pass over the bodies. A call ends after a force
@@ -74,11 +75,18 @@ struct VelocityVerlet {
     if (!drift<Team>(s, share_of<Team>(s), first_kick, failure)) return;
     for (std::int64_t step = 0; step < steps; ++step) {
       const TeamShare share = share_of<Team>(s);  // after the drift, whose rebuild plans again
+      const bool last = step + 1 == steps;
+      // A team times one step in kTimedEvery, for the plan's paces: a clock read costs some 30 ns.
+      WorkClock clock(Team && !last && step % kTimedEvery == 0);
       Forces::template accumulate_forces<Team>(s, share, s.dt);
+      clock.pause();
       meet<Team>(s);
+      clock.resume();
       if constexpr (Team) Forces::add_boundary_forces(s, share);
-      if (!overlap_within_limit<Team>(s, failure)) return;
-      if (step + 1 < steps && !drift<Team>(s, share, s.dt, failure)) return;
+      if (!overlap_within_limit<Team>(s, failure) || last) return;
+      move_bodies(s, share, s.dt);
+      clock.record(s.team, thread_number<Team>());
+      if (!end_drift<Team>(s, failure)) return;
     }
   }
 
@@ -166,6 +174,12 @@ struct VelocityVerlet {
   // after the team's next meeting. False when the run must stop.
   template <bool Team>
   static bool drift(SimulationState& s, const TeamShare& share, double tau, std::exception_ptr& failure) {
+    move_bodies(s, share, tau);
+    return end_drift<Team>(s, failure);
+  }
+
+  // drift()'s work on the share's bodies.
+  static void move_bodies(SimulationState& s, const TeamShare& share, double tau) {
     const Kick k(s, tau);
     const NeighborList::DriftCheck start = s.neighbors.start();
     // The chunks' results go out in batches. Every thread reads them all after the meeting, so the
@@ -179,6 +193,11 @@ struct VelocityVerlet {
       for (std::size_t chunk = first; chunk < end; ++chunk) batch[chunk - first] = kick_and_drift(s, chunk, k, start);
       std::copy(batch, batch + (end - first), s.chunk_drift.begin() + static_cast<std::ptrdiff_t>(first));
     }
+  }
+
+  // drift()'s meeting and verdict.
+  template <bool Team>
+  static bool end_drift(SimulationState& s, std::exception_ptr& failure) {
     meet<Team>(s);
     NeighborList::DriftCheck drift_check = s.chunk_drift[0].check;
     for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk].check);

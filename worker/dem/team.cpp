@@ -1,6 +1,7 @@
 #include "dem/team.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -51,22 +52,55 @@ double TeamPlan::body_work(const SimulationState& s, int body) {
   return 2 + (end - first) + static_cast<double>(beads.size()) + kContactWork * touching;
 }
 
+void TeamPlan::measure_paces() {
+  double sum = 0;
+  int measured = 0;
+  for (const Timing& t : timing_) {
+    if (t.share_work == 0) continue;  // a thread without chunks
+    if (t.seconds < kMinTimed || t.work == 0) return;
+    sum += t.seconds / t.work;
+    ++measured;
+  }
+  if (measured == 0) return;
+  const double mean = sum / measured;
+  for (Timing& t : timing_) {
+    // Half way to the measure, geometrically: a measure of a millisecond is noisy, and a cut moved by
+    // all of it swung the next measure as far the other way. Within 4 times the mean either way, so that
+    // one descheduled interval leaves every thread some work.
+    if (t.work > 0) t.pace = std::clamp(std::sqrt(t.pace * (t.seconds / t.work / mean)), 0.25, 4.0);
+    t.seconds = t.work = 0;
+  }
+}
+
 void TeamPlan::plan(const SimulationState& s) {
   const std::size_t chunks = s.chunks(), threads = static_cast<std::size_t>(s.threads);
   const auto& entries = s.neighbors.entries();
+  if (threads_ == s.threads && timing_.size() == threads) {
+    measure_paces();
+  } else {
+    timing_.assign(threads, {});
+  }
   std::vector<double> work(chunks + 1, 0);
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     double sum = 0;
     for (int i = s.chunk_begin(chunk); i < s.chunk_end(chunk); ++i) sum += body_work(s, i);
     work[chunk + 1] = work[chunk] + sum;
   }
+  // Each thread's part of the counted work in inverse proportion to its pace.
+  double speed = 0;
+  for (const Timing& t : timing_) speed += 1 / t.pace;
   split_.assign(threads + 1, chunks);
   split_[0] = 0;
+  double before = 0;
   for (std::size_t k = 1; k < threads; ++k) {
-    const double target = work[chunks] * static_cast<double>(k) / static_cast<double>(threads);
-    const std::size_t at = static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
+    before += 1 / timing_[k - 1].pace;
+    // At the chunk's edge nearest the target: a chunk is some 3 % of the work of 2,300 bodies.
+    const double target = work[chunks] * before / speed;
+    std::size_t at = static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
+    if (at > 0 && (at > chunks || target - work[at - 1] < work[at] - target)) --at;
     split_[k] = std::clamp(at, split_[k - 1], chunks);
   }
+  for (std::size_t k = 0; k < threads; ++k) timing_[k].share_work = work[split_[k + 1]] - work[split_[k]];
   end_body_.resize(threads);
   for (std::size_t k = 0; k < threads; ++k)
     end_body_[k] = split_[k + 1] == chunks ? static_cast<int>(s.x.size()) : s.chunk_begin(split_[k + 1]);

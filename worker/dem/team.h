@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -55,22 +56,45 @@ class TeamPlan {
  public:
   // Whether plan() must run again before the team advances s.
   bool stale(const SimulationState& s) const;
-  // Runs of chunks of about equal work, and the boundary pairs. A body's work is counted in tests: 2 for
-  // its drift and wall test, 1 per listed pair and bead, and kContactWork per contact touching at the
-  // last evaluation, for its law (wall, pairs and beads: which touch is known at a plan, the list's
-  // rebuild, and changes little before the next).
+  // Runs of chunks that take about equal time, and the boundary pairs. A body's work is counted in
+  // tests: 2 for its drift and wall test, 1 per listed pair and bead, and kContactWork per contact
+  // touching at the last evaluation, for its law (wall, pairs and beads: which touch is known at a plan,
+  // the list's rebuild, and changes little before the next). Once every thread has timed its steps'
+  // work (add_work_time) for kMinTimed seconds since the last measure, each thread's pace, seconds per
+  // unit of counted work, is measured again, and the next plans give each thread counted work in
+  // inverse proportion to its pace: a thread on a slower or a busier core, or whose bodies the count
+  // misjudges, gets less. Any split gives the same bits.
   static constexpr double kContactWork = 10;
+  static constexpr double kMinTimed = 2e-4;  // s
   static double body_work(const SimulationState& s, int body);
   void plan(const SimulationState& s);
   TeamShare share(int thread);
   BoundaryPair& pair(int q) { return pairs_[q]; }
+  // One step's work on the thread's share, its force evaluation and its drift, took `seconds`.
+  void add_work_time(int thread, double seconds) {
+    Timing& t = timing_[static_cast<std::size_t>(thread)];
+    t.seconds += seconds;
+    t.work += t.share_work;
+  }
+  // The thread's pace, about 1 for the team's mean (1 until measured).
+  double pace(int thread) const { return timing_[static_cast<std::size_t>(thread)].pace; }
 
  private:
+  // Written by its thread alone at every timed step: a cache line each.
+  struct alignas(64) Timing {
+    double seconds = 0, work = 0;  // timed since the last measure of the pace
+    double share_work = 0;         // the counted work of the thread's share in this plan
+    double pace = 1;
+  };
+  // The paces measured again, where every thread with work has been timed long enough.
+  void measure_paces();
+
   std::vector<std::size_t> split_;  // thread k owns chunks split_[k] .. split_[k + 1] - 1
   std::vector<int> end_body_;
   std::vector<BoundaryPair> pairs_;
   std::vector<int> outgoing_begin_, incoming_, incoming_begin_, deferred_begin_;
   std::vector<DeferredBody> deferred_;
+  std::vector<Timing> timing_;
   std::int64_t builds_ = -1;
   int threads_ = 0;
   std::size_t bodies_ = 0;
@@ -92,6 +116,28 @@ class Meeting {
   static constexpr int kSpins = 4000;  // pauses of about 20 ns before sleeping: some 80 us
   alignas(64) std::atomic<unsigned> arrived_{0};
   alignas(64) std::atomic<unsigned> round_{0};
+};
+
+// A thread's time at work in one step, its waits at the meetings left out, for TeamPlan::add_work_time;
+// when off it reads no clock.
+class WorkClock {
+ public:
+  explicit WorkClock(bool on) : on_(on) { resume(); }
+  void pause() {
+    if (on_) seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  }
+  void resume() {
+    if (on_) started_ = std::chrono::steady_clock::now();
+  }
+  void record(TeamPlan& plan, int thread) {
+    pause();
+    if (on_) plan.add_work_time(thread, seconds_);
+  }
+
+ private:
+  bool on_;
+  double seconds_ = 0;
+  std::chrono::steady_clock::time_point started_;
 };
 
 // The whole run as one thread's share: no boundary pairs.
