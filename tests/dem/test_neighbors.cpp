@@ -71,16 +71,22 @@ std::set<std::pair<int, int>> listed_pairs(const NeighborList& list) {
 
 constexpr double kSkin = 0.3 * 2 * kRadius;
 
+// In any order of the bodies, and in the grid's order, where the build skips the candidates before each body.
 TEST(NeighborList, ListsExactlyThePairsWithinTheCutoff) {
-  const std::vector<Eigen::Vector3d> x = positions(crowded_bodies(120, 1));
+  const std::vector<Eigen::Vector3d> unsorted = positions(crowded_bodies(120, 1));
   NeighborList list;
   list.configure(kPipeRadius, kLength, 2 * kRadius, kSkin);
-  list.build(x, std::vector<int>(x.size(), 0));
-  const auto expected = brute_force_pairs(x, 2 * kRadius + kSkin);
-  EXPECT_EQ(listed_pairs(list), expected);
-  int across_seam = 0;
-  for (auto [i, j] : expected) across_seam += std::abs(x[i].z() - x[j].z()) > 0.5 * kLength;
-  EXPECT_GT(across_seam, 5);  // the case really crosses the seam
+  std::vector<Eigen::Vector3d> sorted;
+  for (const int k : list.spatial_order(unsorted)) sorted.push_back(unsorted[k]);
+  ASSERT_NE(sorted, unsorted);
+  for (const auto& x : {unsorted, sorted}) {
+    list.build(x, std::vector<int>(x.size(), 0));
+    const auto expected = brute_force_pairs(x, 2 * kRadius + kSkin);
+    EXPECT_EQ(listed_pairs(list), expected);
+    int across_seam = 0;
+    for (auto [i, j] : expected) across_seam += std::abs(x[i].z() - x[j].z()) > 0.5 * kLength;
+    EXPECT_GT(across_seam, 5);  // the case really crosses the seam
+  }
 }
 
 // A team builds the list in parts (dem/integration.h): any cut of the bodies gives the same list, histories

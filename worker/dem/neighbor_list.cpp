@@ -133,6 +133,9 @@ void NeighborList::begin_build(const std::vector<Eigen::Vector3d>& x, std::size_
   // Each cell's bodies in one run of cell_bodies_, not a linked list: the bodies are in the grid's order
   // (SimulationState::sort_bodies), so the run is read in sequence, as are the bodies it names.
   sort_by_cell(x);
+  in_cell_order_ = true;
+  for (std::size_t k = 0; k < cell_bodies_.size() && in_cell_order_; ++k)
+    in_cell_order_ = cell_bodies_[k] == static_cast<int>(k);
   parts_.resize(parts);
 }
 
@@ -156,9 +159,13 @@ void NeighborList::build_part(const std::vector<Eigen::Vector3d>& x, std::size_t
       const int iz = (cz + dz + nz_) % nz_;
       for (int iy = std::max(0, cy - 1); iy <= std::min(nxy_ - 1, cy + 1); ++iy) {
         const int run_end = cell_start_[cell_index(x_last, iy, iz) + 1];
-        for (int k = cell_start_[cell_index(x_first, iy, iz)]; k < run_end; ++k) {
+        int run_begin = cell_start_[cell_index(x_first, iy, iz)];
+        // Each pair once, j > i: bodies in the grid's order are their own places in the runs, so a run's
+        // bodies up to i need not be looked at (half the candidates).
+        if (in_cell_order_) run_begin = std::max(run_begin, static_cast<int>(i) + 1);
+        for (int k = run_begin; k < run_end; ++k) {
           const int j = cell_bodies_[k];
-          if (j <= static_cast<int>(i)) continue;  // each pair once
+          if (j <= static_cast<int>(i)) continue;
           Eigen::Vector3d d = x[i] - x[j];
           d.z() = wrap_axial(d.z(), length_);
           if (d.squaredNorm() < cutoff_sq) out.entries.push_back({j, false, Eigen::Vector3d::Zero()});

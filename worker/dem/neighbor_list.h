@@ -131,6 +131,7 @@ class NeighborList {
   Eigen::Vector3d drift_step_ = Eigen::Vector3d::Zero();  // its change over the last check
   // Scratch of sort_by_cell: the bodies of cell c are cell_bodies_[cell_start_[c] .. cell_start_[c + 1]).
   std::vector<int> cell_start_, cell_bodies_, body_cell_;
+  bool in_cell_order_ = false;  // cell_bodies_ is 0, 1, 2, ...: the bodies are in the grid's order
   // A build's parts: the entries of bodies first .. first + offsets.size() - 2, offsets from the part's start.
   struct Part {
     std::size_t first = 0;
