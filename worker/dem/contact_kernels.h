@@ -36,14 +36,14 @@ struct ContactKernel {
     std::fill(s.f.begin(), s.f.end(), Eigen::Vector3d::Zero());
     std::fill(s.t.begin(), s.t.end(), Eigen::Vector3d::Zero());
     accumulate_forces<false>(s, whole_run(s), history_dt);
-    record_largest_overlap(s, largest_overlap(s));
+    record_largest_overlap(s, largest_overlap<false>(s));
   }
 
   // A thread's share of the contact forces at the current positions, added to s.f and s.t (zero before),
-  // and its chunks' largest overlaps: first the boundary pairs it evaluates for an earlier thread, then
-  // its own pairs, each force added to both bodies, then its bodies' wall and bead contacts. Those of a
-  // body with boundary pairs of its own wait in the share for add_boundary_forces() (dem/team.h). Called
-  // by every thread of a team (Team) or by one thread alone, on the whole run.
+  // and its largest overlap (s.thread_overlaps): first the boundary pairs it evaluates for an earlier
+  // thread, then its own pairs, each force added to both bodies, then its bodies' wall and bead contacts.
+  // Those of a body with boundary pairs of its own wait in the share for add_boundary_forces()
+  // (dem/team.h). Called by every thread of a team (Team) or by one thread alone, on the whole run.
   // Flattened: everything it calls is inlined. Left to itself GCC keeps some of Eigen's small-vector
   // operators out of line in a function this large (12 % of the helix state's time), and the wall and
   // bead sums stay in registers only when their loops are inlined.
@@ -55,17 +55,15 @@ struct ContactKernel {
     // addresses for every listed pair.
     NeighborList::Entry* const entries = s.neighbors.entries().data();
     const Eigen::Vector3d* const x = s.x.data();
-    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) s.chunk_overlaps[chunk] = {};
+    LargestOverlap largest;  // a local, which no store to a force may alias
     for (const int q : share.incoming) {
       BoundaryPair& p = s.team.pair(q);
-      LargestOverlap& largest = s.chunk_overlaps[p.second / kChunkBodies].pairs;
       NeighborList::Entry& e = entries[p.entry];
       if (!pair_contact(s, p.first, x[p.first], x[e.j], e, g, pp, history_dt, largest, p.force)) continue;
       s.f[p.second] -= p.force.force;
       if constexpr (Tangential::enabled) s.t[p.second] += p.force.torque;
     }
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
-      LargestOverlap& largest = s.chunk_overlaps[chunk].pairs;
       for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
         const Eigen::Vector3d position = x[i];
         for (int k = s.neighbors.begin(i), k_end = s.neighbors.begin(i + 1); k < k_end; ++k) {
@@ -89,7 +87,6 @@ struct ContactKernel {
     DeferredBody* deferred = share.deferred.data();
     DeferredBody* const deferred_end = deferred + share.deferred.size();
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
-      LargestOverlap& largest = s.chunk_overlaps[chunk].fixed;
       for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
         Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
         const bool touched = fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
@@ -103,6 +100,7 @@ struct ContactKernel {
         }
       }
     }
+    s.thread_overlaps[thread_number<Team>()].largest = largest;
   }
 
   // Once the team has met after accumulate_forces(): the boundary pairs of the share's bodies, in the
@@ -121,12 +119,15 @@ struct ContactKernel {
     }
   }
 
-  // The largest overlap of the last evaluation, over every chunk.
+  // The largest overlap of the last evaluation: of a team's threads, or of one thread alone (whose
+  // evaluation was thread 0's).
+  template <bool Team>
   static LargestOverlap largest_overlap(const SimulationState& s) {
     LargestOverlap largest;
-    for (const ChunkOverlaps& c : s.chunk_overlaps) {
-      largest.add(c.pairs.body, c.pairs.xi);
-      largest.add(c.fixed.body, c.fixed.xi);
+    const std::size_t threads = Team ? static_cast<std::size_t>(s.threads) : 1;
+    for (std::size_t k = 0; k < threads; ++k) {
+      const LargestOverlap& thread = s.thread_overlaps[k].largest;
+      largest.add(thread.body, thread.xi);
     }
     return largest;
   }

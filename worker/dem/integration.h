@@ -159,7 +159,7 @@ struct VelocityVerlet {
   // records it (nothing reads it before the team ends) and throws for the team.
   template <bool Team>
   static bool overlap_within_limit(SimulationState& s, std::exception_ptr& failure) {
-    const LargestOverlap largest = Forces::largest_overlap(s);
+    const LargestOverlap largest = Forces::template largest_overlap<Team>(s);
     const bool within = !(largest.xi > s.overlap_limit);
     once<Team, false>(failure, [&] {
       Forces::record_largest_overlap(s, largest);

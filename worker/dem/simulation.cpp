@@ -215,7 +215,7 @@ void SimulationState::list_built() {
 }
 
 void SimulationState::size_scratch() {
-  chunk_overlaps.resize(chunks());
+  thread_overlaps.resize(static_cast<std::size_t>(threads));
   chunk_drift.resize(chunks());
   bead_scratch.resize(threads);
 }

@@ -43,9 +43,10 @@ struct LargestOverlap {
   }
 };
 
-// A chunk's largest overlaps: of its pairs, and of its bodies with the wall and the beads.
-struct ChunkOverlaps {
-  LargestOverlap pairs, fixed;
+// The largest overlap of one thread's contacts at a force evaluation, on a cache line of its own. Since
+// LargestOverlap's verdict depends on no order, the team's is the largest of its threads'.
+struct alignas(64) ThreadOverlap {
+  LargestOverlap largest;
 };
 
 // A chunk's part of a drift: its bodies' displacements checked for the neighbour list, and their sum of
@@ -106,7 +107,7 @@ struct SimulationState {
   int threads = 1;
   TeamPlan team;  // for more than one thread
   Meeting meeting;
-  std::vector<ChunkOverlaps> chunk_overlaps;
+  std::vector<ThreadOverlap> thread_overlaps;  // per thread
   std::vector<ChunkDrift> chunk_drift;
   Effects effects;
   std::unique_ptr<Kernel> kernel;
