@@ -21,17 +21,6 @@ void meet(SimulationState& s) {
   if constexpr (Team) s.meeting.wait(s.threads);
 }
 
-// work() on one thread of the team while the others wait for it.
-template <bool Team, class Work>
-void on_one_thread(Work work) {
-  if constexpr (Team) {
-#pragma omp single
-    work();
-  } else {
-    work();
-  }
-}
-
 template <class M>
 struct VelocityVerlet {
   using Forces = ContactKernel<M>;
@@ -137,22 +126,18 @@ struct VelocityVerlet {
     return whole_run(s);
   }
 
-  // work() on thread 0 alone, or on one thread with the others waiting for it (Wait), its exception kept
-  // for after the team's end.
+  // work() on thread 0 alone, the others going on or, with Wait, meeting it after (at the team's Meeting,
+  // as every wait of a team is), its exception kept for after the team's end.
   template <bool Team, bool Wait, class Work>
-  static void once(std::exception_ptr& failure, Work work) {
-    auto guarded = [&] {
+  static void once(SimulationState& s, std::exception_ptr& failure, Work work) {
+    if (thread_number<Team>() == 0) {
       try {
         work();
       } catch (...) {
         failure = std::current_exception();
       }
-    };
-    if constexpr (Wait) {
-      on_one_thread<Team>(guarded);
-    } else if (thread_number<Team>() == 0) {
-      guarded();
     }
+    if constexpr (Wait) meet<Team>(s);
   }
 
   // Every thread, after a force evaluation: whether the largest overlap is within the limit. Thread 0
@@ -161,7 +146,7 @@ struct VelocityVerlet {
   static bool overlap_within_limit(SimulationState& s, std::exception_ptr& failure) {
     const LargestOverlap largest = Forces::template largest_overlap<Team>(s);
     const bool within = !(largest.xi > s.overlap_limit);
-    once<Team, false>(failure, [&] {
+    once<Team, false>(s, failure, [&] {
       Forces::record_largest_overlap(s, largest);
       check_overlap(s);
     });
@@ -204,11 +189,11 @@ struct VelocityVerlet {
     const bool finite = drift_check.finite();
     const bool rebuild = finite && s.neighbors.exceeds_skin(drift_check);
     if (!finite || rebuild) {
-      once<Team, true>(failure, [&] { finish_drift(s, drift_check); });
+      once<Team, true>(s, failure, [&] { finish_drift(s, drift_check); });
       if (rebuild) rebuild_neighbors<Team>(s, failure);
       return finite && !failure;  // after the team's meeting, so every thread reads the same
     }
-    once<Team, false>(failure, [&] { finish_drift(s, drift_check); });
+    once<Team, false>(s, failure, [&] { finish_drift(s, drift_check); });
     return true;
   }
 
@@ -219,10 +204,10 @@ struct VelocityVerlet {
   template <bool Team>
   static void rebuild_neighbors(SimulationState& s, std::exception_ptr& failure) {
     if constexpr (!Team) {
-      once<Team, true>(failure, [&] { s.build_neighbors(); });
+      once<Team, true>(s, failure, [&] { s.build_neighbors(); });
     } else {
       const std::size_t threads = static_cast<std::size_t>(s.threads), bodies = s.x.size();
-      once<Team, true>(failure, [&] {
+      once<Team, true>(s, failure, [&] {
         s.sort_bodies();
         s.neighbors.begin_build(s.x, threads);
       });
@@ -236,7 +221,7 @@ struct VelocityVerlet {
       }
       meet<Team>(s);
       if (failure) return;
-      once<Team, true>(failure, [&] {
+      once<Team, true>(s, failure, [&] {
         s.neighbors.end_build(s.x, s.image);
         s.list_built();
       });
@@ -275,7 +260,7 @@ struct VelocityVerlet {
       x[i] = position;
       v[i] = velocity;
       if constexpr (kRotation) w[i] = angular_velocity;
-      f[i].setZero();  // one thread's force evaluation adds to them; a team's sets them
+      f[i].setZero();  // the next force evaluation adds to them
       if constexpr (kRotation) t[i].setZero();
       drift_check.add(s.neighbors.displacement(i, position, image[i]));
     }

@@ -100,9 +100,10 @@ class TeamPlan {
   std::size_t bodies_ = 0;
 };
 
-// Where a team's threads wait for each other, twice a step. libgomp's barrier took 1.5-1.6 us a meeting
-// on two idle cores, this count of arrivals 0.3-0.4 us, and with both cores busy 0.6-1.8 ms against 10-100
-// us (README Threads): a waiting thread spins a little, then sleeps until the last one arrives.
+// Where a team's threads wait for each other: twice a step, and after the one-thread parts of a list
+// rebuild (VelocityVerlet::once). libgomp's barrier took 1.5-1.6 us a meeting on two idle cores, this
+// count of arrivals 0.3-0.4 us, and with both cores busy 0.6-1.8 ms against 10-100 us (README Threads): a
+// waiting thread spins a little, then sleeps until the last one arrives.
 class Meeting {
  public:
   Meeting() = default;
