@@ -56,8 +56,8 @@ void TeamPlan::measure_paces() {
   double sum = 0;
   int measured = 0;
   for (const Timing& t : timing_) {
-    if (t.share_work == 0) continue;  // a thread without chunks
-    if (t.seconds < kMinTimed || t.work == 0) return;
+    if (t.work == 0) continue;  // a thread timed without work: no chunks
+    if (t.seconds < kMinTimed) return;
     sum += t.seconds / t.work;
     ++measured;
   }
