@@ -57,8 +57,8 @@ struct LocalRunOptions {
 };
 
 // A team of threads meets twice a step, a few tenths of a microsecond each: with fewer bodies per thread a
-// thread gains little or costs more (on two threads, README Threads: 230 spheres 1.4 times slower, 459
-// 1.05 times slower, 689 1.05-1.1 times faster, 1148 1.06-1.3).
+// thread gains little or costs more (on two threads, README Threads, 2026-12-18 at two hours: 230 spheres
+// 1.4-1.8 times slower, 459 1.05-1.35 times slower, 689 0.95-1.1 times as fast, 1148 1.06-1.3 faster).
 inline constexpr std::size_t kMinBodiesPerThread = 500;
 // The threads a run of `bodies` bodies uses when `threads` are allowed.
 int useful_threads(int threads, std::size_t bodies);
