@@ -19,7 +19,7 @@ install(TARGETS pipeflow_dem EXPORT pipeflowTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pipeflow)
 set(dem_public_headers
-    scene_spec.h contact_params.h restitution.h limits.h simulation.h saved_state.h contact_laws.h
+    scene_spec.h contact_params.h restitution.h limits.h simulation.h saved_state.h contact_laws.h lanes.h
     observer.h measurements.h texture.h placement.h neighbor_list.h bead_grid.h cell_grid.h errors.h
     random.h)
 list(TRANSFORM dem_public_headers PREPEND ${PROJECT_SOURCE_DIR}/worker/dem/)

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -128,6 +131,63 @@ TEST(TangentialSpring, SlidesOnTheCapWithTheSpringThatGivesItTogetherWithTheDamp
   // The reset history with the damping gives the capped force (eqn 4), so the next step sticks at the cap.
   const Eigen::Vector3d resumed = -c.kt * shear - c.gamma_t * c.vt;
   EXPECT_NEAR((resumed - f.tangential).norm(), 0, 1e-6 * c.cap);
+}
+
+// The kernels compute contacts two at a time (dem/lanes.h): each lane must give its contact the bits it
+// has alone, whatever the other lane holds, as the runs' bit-for-bit reproducibility rests on it.
+std::uint64_t bits(double value) { return std::bit_cast<std::uint64_t>(value); }
+
+void expect_same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(bits(a[k]), bits(b[k])) << "component " << k << ": " << a[k] << " " << b[k];
+}
+
+template <class Damping, class Tangential, class Clip>
+void expect_lanes_independent() {
+  const Material m;
+  const ContactParams p = make_contact_params(m, kR, sphere_mass(), kR, sphere_mass());
+  // One contact slides (a long history), the other sticks (a short one); each beside the other and alone.
+  const Eigen::Vector3d n_a = Eigen::Vector3d(1, 2, 3).normalized(), n_b = Eigen::Vector3d(-2, 0.5, 1).normalized();
+  const double xi_a = 1e-6, xi_b = 3e-7;
+  const Eigen::Vector3d v_a(-3e-3, -1e-3, -2e-3), v_b(2e-3, -4e-3, -0.5e-3), spin_a(1e-4, 0, 2e-4), spin_b(0, -3e-4, 1e-4);
+  const Eigen::Vector3d shear_a(0, 1e-5, -2e-5), shear_b(1e-9, 0, 2e-9);
+  const double dt = 6e-7;  // both approach, slowly enough for b to stay below its cap
+  Lanes3 shear = lanes(shear_a, shear_b);
+  const LaneContact both = contact_force<Damping, Tangential, HertzNormal, Clip>(
+      p, lanes(n_a, n_b), Lanes{xi_a, xi_b}, lanes(v_a, v_b), lanes(spin_a, spin_b), shear, dt);
+  Eigen::Vector3d alone_shear_a = shear_a, alone_shear_b = shear_b;
+  const ContactForce alone_a = contact_force<Damping, Tangential, HertzNormal, Clip>(p, n_a, xi_a, v_a, spin_a,
+                                                                                    alone_shear_a, dt);
+  const ContactForce alone_b = contact_force<Damping, Tangential, HertzNormal, Clip>(p, n_b, xi_b, v_b, spin_b,
+                                                                                    alone_shear_b, dt);
+  expect_same_bits(lane(both.total, 0), alone_a.total);
+  expect_same_bits(lane(both.total, 1), alone_b.total);
+  expect_same_bits(lane(shear, 0), alone_shear_a);
+  expect_same_bits(lane(shear, 1), alone_shear_b);
+  // The two took different branches of the cap: the history of the sliding one was reset, the other's kept
+  // apart from its step along the tangent plane.
+  EXPECT_LT(alone_shear_a.norm(), 0.5 * shear_a.norm());
+  EXPECT_GT(alone_shear_b.norm(), 0.5 * shear_b.norm());
+}
+
+TEST(ContactLanes, EachLaneGivesItsContactTheBitsItHasAlone) {
+  {
+    SCOPED_TRACE("the paper's model");
+    expect_lanes_independent<ViscoelasticDamping, CapOnTotal, ClipAtZero>();
+  }
+  SCOPED_TRACE("LIGGGHTS' model");
+  expect_lanes_independent<ConstantRestitutionDamping, CapOnSpring, NoClip>();
+}
+
+TEST(ContactLanes, TheClipAndTheMagnitudeRoundAsStdMaxAndStdAbs) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  for (const double value : {-1.5, -0.0, 0.0, 2.5e-300, kNaN, -std::numeric_limits<double>::infinity()}) {
+    const Lanes clipped = positive_part(Lanes{value, 1.0});
+    EXPECT_EQ(bits(clipped[0]), bits(std::max(0.0, value))) << value;
+    EXPECT_EQ(clipped[1], 1.0);
+    const Lanes size = magnitude(Lanes{2.0, value});
+    EXPECT_EQ(bits(size[1]), bits(std::abs(value))) << value;
+    EXPECT_EQ(size[0], 2.0);
+  }
 }
 
 }  // namespace

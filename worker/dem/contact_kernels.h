@@ -1,7 +1,10 @@
 #pragma once
 // The contact loops of a kernel: pairs from the neighbour list, the wall, and the beads through each
-// body's own list. They own traversal, contact history and accumulation; the law of one contact is
-// contact_force (dem/contact_laws.h). Internal to the core.
+// body's own list. They own traversal, contact history and accumulation; the law is contact_force
+// (dem/contact_laws.h). A contact found touching waits in a batch, and the batch's laws are computed two
+// at a time (dem/lanes.h), since one contact's law is a chain of square roots and divisions that leaves
+// the core mostly waiting; the forces are then added in the order the contacts were found, so that every
+// sum has the bits it had with one contact at a time. Internal to the core.
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -23,6 +26,25 @@ inline Eigen::Vector3d& current_history(bool& touching, Eigen::Vector3d& shear) 
   }
   return shear;
 }
+
+// A touching pair whose law waits in a PairBatch, to be computed beside another (dem/lanes.h).
+struct TouchingPair {
+  int i, j;  // the force is on i, its opposite on j
+  Eigen::Vector3d* shear;
+  double xi;
+  Eigen::Vector3d n;
+  int source;  // the caller's
+};
+
+// Touching pairs in the order they were found, and their forces once computed.
+struct PairBatch {
+  static constexpr int kSize = 16;
+  TouchingPair pairs[kSize];
+  PairForce forces[kSize];
+  int count = 0;
+  void add(const TouchingPair& p) { pairs[count++] = p; }
+  bool full() const { return count == kSize; }
+};
 
 template <class M>
 struct ContactKernel {
@@ -56,13 +78,14 @@ struct ContactKernel {
     NeighborList::Entry* const entries = s.neighbors.entries().data();
     const Eigen::Vector3d* const x = s.x.data();
     LargestOverlap largest;  // a local, which no store to a force may alias
+    PairBatch batch;
     for (const int q : share.incoming) {
       BoundaryPair& p = s.team.pair(q);
       NeighborList::Entry& e = entries[p.entry];
-      if (!pair_contact(s, p.first, x[p.first], x[e.j], e, g, pp, history_dt, largest, p.force)) continue;
-      s.f[p.second] -= p.force.force;
-      if constexpr (Tangential::enabled) s.t[p.second] += p.force.torque;
+      if (!touching_pair(p.first, x[p.first], x[e.j], e, g, largest, batch, q)) continue;
+      if (batch.full()) evaluate_incoming(s, g, pp, history_dt, batch);
     }
+    evaluate_incoming(s, g, pp, history_dt, batch);
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
       for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
         const Eigen::Vector3d position = x[i];
@@ -70,31 +93,41 @@ struct ContactKernel {
           NeighborList::Entry& e = entries[k];
           if constexpr (Team)
             if (e.j >= share.end_body) break;  // the rest (by j) are boundary pairs, the next thread's
-          PairForce c;
-          if (!pair_contact(s, i, position, x[e.j], e, g, pp, history_dt, largest, c)) continue;
-          s.f[i] += c.force;
-          s.f[e.j] -= c.force;
-          if constexpr (Tangential::enabled) {
-            s.t[i] += c.torque;
-            s.t[e.j] += c.torque;
-          }
+          if (!touching_pair(i, position, x[e.j], e, g, largest, batch, 0)) continue;
+          if (batch.full()) evaluate_own(s, g, pp, history_dt, batch);
         }
       }
     }
+    evaluate_own(s, g, pp, history_dt, batch);
     // Every pair is in but the boundary pairs of the deferred bodies. The wall and the beads are summed
     // apart and then added, so that a deferred body adds them as every other does.
-    std::vector<NeighborList::Entry>& scratch = s.bead_scratch[thread_number<Team>()];
+    const std::size_t thread = static_cast<std::size_t>(thread_number<Team>());
+    std::vector<NeighborList::Entry>& scratch = s.bead_scratch[thread];
+    FixedBatch& wall = s.wall_batches[thread];
+    FixedBatch& beads = s.bead_batches[thread];
+    for (DeferredBody& d : share.deferred) d.force = d.torque = Eigen::Vector3d::Zero();  // for those touching nothing
     DeferredBody* deferred = share.deferred.data();
     DeferredBody* const deferred_end = deferred + share.deferred.size();
     for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
-      for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i) {
-        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-        const bool touched = fixed_contacts(s, i, g, pw, pb, history_dt, scratch, largest, f, t);
+      // The chunk's contacts found, then their laws computed, then added body by body.
+      wall.clear();
+      beads.clear();
+      for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i)
+        find_fixed_contacts(s, i, g, scratch, largest, wall, beads);
+      evaluate_fixed(s, g, pw, history_dt, wall);
+      if constexpr (M::beads) evaluate_fixed(s, g, pb, history_dt, beads);
+      const std::size_t walls = wall.contacts.size(), bead_contacts = beads.contacts.size();
+      for (std::size_t w = 0, b = 0; w < walls || b < bead_contacts;) {
+        const bool wall_first = b == bead_contacts || (w < walls && wall.contacts[w].body <= beads.contacts[b].body);
+        const int i = wall_first ? wall.contacts[w].body : beads.contacts[b].body;
+        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();  // its wall contact, then its beads
+        for (; w < walls && wall.contacts[w].body == i; ++w) add(wall.forces[w], f, t);
+        for (; b < bead_contacts && beads.contacts[b].body == i; ++b) add(beads.forces[b], f, t);
+        while (deferred != deferred_end && deferred->body < i) ++deferred;
         if (deferred != deferred_end && deferred->body == i) {
           deferred->force = f;
           deferred->torque = t;
-          ++deferred;
-        } else if (touched) {  // most touch nothing fixed; adding +0 to a sum, never -0, changes no bit
+        } else {
           s.f[i] += f;
           if constexpr (Tangential::enabled) s.t[i] += t;
         }
@@ -136,13 +169,12 @@ struct ContactKernel {
     s.max_xi_body = largest.body;
   }
 
-  // The contact of pair e of body i (at `position`, its partner at `partner`) into `out` (the force on i,
-  // the torque on each), or false when they do not touch, and then its history goes. The position and the
-  // constants are the caller's copies, so that stores to forces (doubles too) do not make the compiler
-  // reload them.
-  static bool pair_contact(SimulationState& s, int i, const Eigen::Vector3d& position, const Eigen::Vector3d& partner,
-                           NeighborList::Entry& e, const Geometry& g, const ContactParams& pp, double history_dt,
-                           LargestOverlap& largest, PairForce& out) {
+  // Whether pair e of body i (at `position`, its partner at `partner`) touches: if so it waits in the
+  // batch for its law, with `source` for the caller, else its history goes. The position and the constants
+  // are the caller's copies, so that stores to forces (doubles too) do not make the compiler reload them.
+  static bool touching_pair(int i, const Eigen::Vector3d& position, const Eigen::Vector3d& partner,
+                            NeighborList::Entry& e, const Geometry& g, LargestOverlap& largest, PairBatch& batch,
+                            int source) {
     double xi;
     Eigen::Vector3d n;
     if (!sphere_overlap(position, partner, 2.0 * g.radius, g.length, xi, n)) {
@@ -150,33 +182,119 @@ struct ContactKernel {
       return false;
     }
     largest.add(i, xi);
-    const double lever = g.radius - 0.5 * xi;
-    Eigen::Vector3d spin = Eigen::Vector3d::Zero();
-    if constexpr (Tangential::enabled) spin = lever * (s.w[i] + s.w[e.j]);
-    const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(
-        pp, n, xi, s.v[i] - s.v[e.j], spin, current_history(e.touching, e.shear), history_dt);
-    out.force = c.total;
-    if constexpr (Tangential::enabled) out.torque = -lever * n.cross(c.tangential);
+    current_history(e.touching, e.shear);
+    batch.add({i, e.j, &e.shear, xi, n, source});
     return true;
   }
 
-  // Body i's contacts with the wall and the beads, added to f and t; whether it touches any.
-  // `scratch` is the calling thread's, for a bead list being rebuilt.
-  static bool fixed_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pw,
-                             const ContactParams& pb, double history_dt, std::vector<NeighborList::Entry>& scratch,
-                             LargestOverlap& largest, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+  // The laws of the batch's pairs, two at a time, into batch.forces: the force on the first body and the
+  // torque on each.
+  static void evaluate_pairs(const SimulationState& s, const Geometry& g, const ContactParams& pp, double history_dt,
+                             PairBatch& batch) {
+    for (int k = 0; k < batch.count; k += 2) {
+      const TouchingPair& a = batch.pairs[k];
+      const TouchingPair& b = batch.pairs[std::min(k + 1, batch.count - 1)];  // a lone pair fills both lanes
+      Lanes3 spin_sum{};
+      if constexpr (Tangential::enabled) spin_sum = lanes(s.w[a.i], s.w[b.i]) + lanes(s.w[a.j], s.w[b.j]);
+      two_contacts(pp, g, history_dt, Lanes{a.xi, b.xi}, lanes(a.n, b.n),
+                   lanes(s.v[a.i], s.v[b.i]) - lanes(s.v[a.j], s.v[b.j]), spin_sum, a.shear, b.shear,
+                   batch.forces + k, std::min(2, batch.count - k));
+    }
+  }
+
+  // Two contacts' laws, one in each lane, into out[0 .. used - 1] (the second lane's only when used is 2):
+  // the force on the body and the torque on it (on each of a pair). spin_sum is w_i + w_j of a pair, w_i
+  // of a contact with a partner at rest.
+  [[gnu::always_inline]] static void two_contacts(const ContactParams& p, const Geometry& g, double history_dt,
+                                                  Lanes xi, const Lanes3& n, const Lanes3& v_rel,
+                                                  const Lanes3& spin_sum, Eigen::Vector3d* shear_a,
+                                                  Eigen::Vector3d* shear_b, PairForce* out, int used) {
+    const Lanes lever = g.radius - 0.5 * xi;
+    Lanes3 spin{}, shear{};
+    if constexpr (Tangential::enabled) {
+      spin = lever * spin_sum;
+      shear = lanes(*shear_a, *shear_b);
+    }
+    const LaneContact c = contact_force<Damping, Tangential, Normal, Clip>(p, n, xi, v_rel, spin, shear, history_dt);
+    const Lanes3 torque = -lever * cross(n, c.tangential);
+    Eigen::Vector3d* const history[2] = {shear_a, shear_b};
+    for (int l = 0; l < used; ++l) {
+      out[l].force = lane(c.total, l);
+      if constexpr (Tangential::enabled) {
+        *history[l] = lane(shear, l);
+        out[l].torque = lane(torque, l);
+      }
+    }
+  }
+
+  // The batch's pairs of the thread's own bodies, each force added to both, in the order they were found.
+  static void evaluate_own(SimulationState& s, const Geometry& g, const ContactParams& pp, double history_dt,
+                           PairBatch& batch) {
+    evaluate_pairs(s, g, pp, history_dt, batch);
+    for (int k = 0; k < batch.count; ++k) {
+      const TouchingPair& p = batch.pairs[k];
+      const PairForce& c = batch.forces[k];
+      s.f[p.i] += c.force;
+      s.f[p.j] -= c.force;
+      if constexpr (Tangential::enabled) {
+        s.t[p.i] += c.torque;
+        s.t[p.j] += c.torque;
+      }
+    }
+    batch.count = 0;
+  }
+
+  // The batch's boundary pairs an earlier thread's first body waits for (source: the pair's number in the
+  // plan): the force kept for that thread, and added to the thread's own second body.
+  static void evaluate_incoming(SimulationState& s, const Geometry& g, const ContactParams& pp, double history_dt,
+                                PairBatch& batch) {
+    evaluate_pairs(s, g, pp, history_dt, batch);
+    for (int k = 0; k < batch.count; ++k) {
+      BoundaryPair& p = s.team.pair(batch.pairs[k].source);
+      p.force = batch.forces[k];
+      s.f[p.second] -= p.force.force;
+      if constexpr (Tangential::enabled) s.t[p.second] += p.force.torque;
+    }
+    batch.count = 0;
+  }
+
+  // Body i's contacts with the wall and the beads, into the two batches. `scratch` is the calling thread's,
+  // for a bead list being rebuilt.
+  static void find_fixed_contacts(SimulationState& s, int i, const Geometry& g,
+                                  std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest,
+                                  FixedBatch& wall, FixedBatch& beads) {
     double xi;
     Eigen::Vector3d n;
-    WallContact& wall = s.wall_contacts[i];
-    const bool on_wall = wall_overlap(s.x[i], g, xi, n);
-    if (on_wall) {
+    WallContact& contact = s.wall_contacts[i];
+    if (wall_overlap(s.x[i], g, xi, n)) {
       largest.add(i, xi);
-      apply_fixed_partner(s, i, g, pw, xi, n, current_history(wall.touching, wall.shear), history_dt, f, t);
-    } else if (wall.touching) {
-      wall.touching = false;
+      wall.contacts.push_back({i, &current_history(contact.touching, contact.shear), xi, n});
+    } else if (contact.touching) {
+      contact.touching = false;
     }
-    if constexpr (M::beads) return bead_contacts(s, i, g, pb, history_dt, scratch, largest, f, t) || on_wall;
-    return on_wall;
+    if constexpr (M::beads) find_bead_contacts(s, i, g, scratch, largest, beads);
+  }
+
+  // The laws of the batch's contacts with a partner of infinite mass at rest (the wall or a bead), two at a
+  // time, into batch.forces.
+  static void evaluate_fixed(const SimulationState& s, const Geometry& g, const ContactParams& p, double history_dt,
+                             FixedBatch& batch) {
+    const int count = static_cast<int>(batch.contacts.size());
+    batch.forces.resize(batch.contacts.size());
+    for (int k = 0; k < count; k += 2) {
+      const FixedContact& a = batch.contacts[k];
+      const FixedContact& b = batch.contacts[std::min(k + 1, count - 1)];  // a lone contact fills both lanes
+      Lanes3 spin_sum{};
+      if constexpr (Tangential::enabled) spin_sum = lanes(s.w[a.body], s.w[b.body]);
+      two_contacts(p, g, history_dt, Lanes{a.xi, b.xi}, lanes(a.n, b.n), lanes(s.v[a.body], s.v[b.body]), spin_sum,
+                   a.shear, b.shear, batch.forces.data() + k, std::min(2, count - k));
+    }
+  }
+
+  // Adds a fixed contact's force to a body's sums f and t.
+  static void add(const PairForce& c, Eigen::Vector3d& f, Eigen::Vector3d& t) {
+    f += c.force;
+    if constexpr (Tangential::enabled) t += c.torque;
   }
 
   // The elastic energy of every contact at the current positions, J.
@@ -198,28 +316,15 @@ struct ContactKernel {
     return sum;
   }
 
-  // A contact with a partner of infinite mass at rest (the wall or a bead).
-  // Adds its force and torque on body i to f and t.
-  static void apply_fixed_partner(const SimulationState& s, int i, const Geometry& g, const ContactParams& p,
-                                  double xi, const Eigen::Vector3d& n, Eigen::Vector3d& shear, double history_dt,
-                                  Eigen::Vector3d& f, Eigen::Vector3d& t) {
-    const double lever = g.radius - 0.5 * xi;
-    Eigen::Vector3d spin = Eigen::Vector3d::Zero();
-    if constexpr (Tangential::enabled) spin = lever * s.w[i];
-    const ContactForce c = contact_force<Damping, Tangential, Normal, Clip>(p, n, xi, s.v[i], spin, shear, history_dt);
-    f += c.total;
-    if constexpr (Tangential::enabled) t -= lever * n.cross(c.tangential);
-  }
-
-  // Whether body i touches a bead; their forces added to f and t.
-  static bool bead_contacts(SimulationState& s, int i, const Geometry& g, const ContactParams& pb, double history_dt,
-                            std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest, Eigen::Vector3d& f,
-                            Eigen::Vector3d& t) {
+  // Body i's contacts with the beads, into the batch.
+  static void find_bead_contacts(SimulationState& s, int i, const Geometry& g,
+                                 std::vector<NeighborList::Entry>& scratch, LargestOverlap& largest,
+                                 FixedBatch& beads) {
     const Eigen::Vector3d p = s.x[i];
     BeadList& list = s.bead_lists[i];
     if (!near_beads(p, g)) {
       if (list.touching) forget_contacts(list);  // it just left its beads
-      return false;
+      return;
     }
     // Beads are fixed: the list holds every bead within reach until the body has moved a whole skin.
     Eigen::Vector3d moved = p - list.reference;
@@ -235,9 +340,8 @@ struct ContactKernel {
       }
       largest.add(i, xi);
       list.touching = true;
-      apply_fixed_partner(s, i, g, pb, xi, n, current_history(e.touching, e.shear), history_dt, f, t);
+      beads.contacts.push_back({i, &current_history(e.touching, e.shear), xi, n});
     }
-    return list.touching;
   }
 
   static void forget_contacts(BeadList& list) {

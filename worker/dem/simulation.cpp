@@ -218,6 +218,8 @@ void SimulationState::size_scratch() {
   thread_overlaps.resize(static_cast<std::size_t>(threads));
   chunk_drift.resize(chunks());
   bead_scratch.resize(threads);
+  wall_batches.resize(threads);
+  bead_batches.resize(threads);
 }
 
 void Simulation::set_threads(int threads) {

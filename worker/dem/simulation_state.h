@@ -56,6 +56,23 @@ struct ChunkDrift {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
 };
 
+// A body's contact with the wall or a bead whose law waits in a FixedBatch, to be computed beside
+// another (dem/lanes.h).
+struct FixedContact {
+  int body;
+  Eigen::Vector3d* shear;
+  double xi;
+  Eigen::Vector3d n;
+};
+
+// A chunk's contacts of one kind with fixed partners, in the order of their bodies, and their forces
+// (the force and the torque on the body) once computed.
+struct FixedBatch {
+  std::vector<FixedContact> contacts;
+  std::vector<PairForce> forces;
+  void clear() { contacts.clear(); }
+};
+
 // A copy of per-body values in the scene's order of the bodies, made when asked for and kept until the
 // state changes, for the accessors.
 template <class T>
@@ -104,6 +121,7 @@ struct SimulationState {
   std::vector<BeadList> bead_lists;
   // Per thread: the bead list being replaced, reused between rebuilds.
   std::vector<std::vector<NeighborList::Entry>> bead_scratch;
+  std::vector<FixedBatch> wall_batches, bead_batches;  // per thread
   int threads = 1;
   TeamPlan team;  // for more than one thread
   Meeting meeting;
