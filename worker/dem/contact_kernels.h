@@ -46,6 +46,11 @@ struct PairBatch {
   bool full() const { return count == kSize; }
 };
 
+// The wall and bead contacts are found, computed and added this many chunks at a time: enough contacts
+// that few lanes stay empty (a chunk has ~5 wall contacts in the benchmark states; 1-4 % faster than one
+// chunk at a time), few enough bodies (1024) that they are still in cache when their forces are added.
+inline constexpr std::size_t kFixedChunks = 16;
+
 template <class M>
 struct ContactKernel {
   using Normal = typename M::Normal;
@@ -108,12 +113,12 @@ struct ContactKernel {
     for (DeferredBody& d : share.deferred) d.force = d.torque = Eigen::Vector3d::Zero();  // for those touching nothing
     DeferredBody* deferred = share.deferred.data();
     DeferredBody* const deferred_end = deferred + share.deferred.size();
-    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; ++chunk) {
-      // The chunk's contacts found, then their laws computed, then added body by body.
+    for (std::size_t chunk = share.first_chunk; chunk < share.end_chunk; chunk += kFixedChunks) {
+      // The chunks' contacts found, then their laws computed, then added body by body.
       wall.clear();
       beads.clear();
-      for (int i = s.chunk_begin(chunk), end = s.chunk_end(chunk); i < end; ++i)
-        find_fixed_contacts(s, i, g, scratch, largest, wall, beads);
+      const int end = s.chunk_end(std::min(chunk + kFixedChunks, share.end_chunk) - 1);
+      for (int i = s.chunk_begin(chunk); i < end; ++i) find_fixed_contacts(s, i, g, scratch, largest, wall, beads);
       evaluate_fixed(s, g, pw, history_dt, wall);
       if constexpr (M::beads) evaluate_fixed(s, g, pb, history_dt, beads);
       const std::size_t walls = wall.contacts.size(), bead_contacts = beads.contacts.size();

@@ -65,7 +65,7 @@ struct FixedContact {
   Eigen::Vector3d n;
 };
 
-// A chunk's contacts of one kind with fixed partners, in the order of their bodies, and their forces
+// The contacts of one kind with fixed partners of a few chunks' bodies, in the order of the bodies, and their forces
 // (the force and the torque on the body) once computed.
 struct FixedBatch {
   std::vector<FixedContact> contacts;
