@@ -65,9 +65,10 @@ struct FixedContact {
   Eigen::Vector3d n;
 };
 
-// The contacts of one kind with fixed partners of a few chunks' bodies, in the order of the bodies, and their forces
-// (the force and the torque on the body) once computed.
-struct FixedBatch {
+// The contacts of one kind with fixed partners of a few chunks' bodies, in the order of the bodies, and
+// their forces (the force and the torque on the body) once computed. A thread's own, on cache lines of
+// its own: its vectors' ends change with every contact.
+struct alignas(64) FixedBatch {
   std::vector<FixedContact> contacts;
   std::vector<PairForce> forces;
   void clear() { contacts.clear(); }
