@@ -148,7 +148,8 @@ void expect_lanes_independent() {
   // One contact slides (a long history), the other sticks (a short one); each beside the other and alone.
   const Eigen::Vector3d n_a = Eigen::Vector3d(1, 2, 3).normalized(), n_b = Eigen::Vector3d(-2, 0.5, 1).normalized();
   const double xi_a = 1e-6, xi_b = 3e-7;
-  const Eigen::Vector3d v_a(-3e-3, -1e-3, -2e-3), v_b(2e-3, -4e-3, -0.5e-3), spin_a(1e-4, 0, 2e-4), spin_b(0, -3e-4, 1e-4);
+  const Eigen::Vector3d v_a(-3e-3, -1e-3, -2e-3), v_b(2e-3, -4e-3, -0.5e-3);
+  const Eigen::Vector3d spin_a(1e-4, 0, 2e-4), spin_b(0, -3e-4, 1e-4);
   const Eigen::Vector3d shear_a(0, 1e-5, -2e-5), shear_b(1e-9, 0, 2e-9);
   const double dt = 6e-7;  // both approach, slowly enough for b to stay below its cap
   Lanes3 shear = lanes(shear_a, shear_b);

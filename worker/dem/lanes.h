@@ -3,7 +3,7 @@
 // law is one long chain of square roots and divisions (some 40 ns), so two independent chains sharing
 // each instruction take little longer than one. On x86-64 a pair is SSE2's packed double. Each lane
 // rounds as the same operation on one double does, so a contact has the same bits in either lane, beside
-// any other. Internal to the core.
+// any other. Public, as contact_laws.h is, which runs on it.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -27,13 +27,11 @@ using LaneBits = std::int64_t __attribute__((vector_size(2 * sizeof(std::int64_t
 
 // where(mask, a, b): a in the lanes where mask is set, else b.
 [[gnu::always_inline]] inline Lanes where(LaneBits mask, Lanes a, Lanes b) { return mask ? a : b; }
-[[gnu::always_inline]] inline double where(bool mask, double a, double b) { return mask ? a : b; }
 
 // |a| with the sign bit cleared, as std::abs does (also of -0).
 [[gnu::always_inline]] inline Lanes magnitude(Lanes a) {
   return reinterpret_cast<Lanes>(reinterpret_cast<LaneBits>(a) & ~reinterpret_cast<LaneBits>(Lanes{-0.0, -0.0}));
 }
-[[gnu::always_inline]] inline double magnitude(double a) { return std::abs(a); }
 
 // std::max(0.0, a): a where 0 < a, else +0 (also for -0 and NaN).
 [[gnu::always_inline]] inline Lanes positive_part(Lanes a) { return where(Lanes{} < a, a, Lanes{}); }
