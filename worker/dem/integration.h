@@ -207,10 +207,7 @@ struct VelocityVerlet {
       once<Team, true>(s, failure, [&] { s.build_neighbors(); });
     } else {
       const std::size_t threads = static_cast<std::size_t>(s.threads), bodies = s.x.size();
-      once<Team, true>(s, failure, [&] {
-        s.sort_bodies();
-        s.neighbors.begin_build(s.x, threads);
-      });
+      once<Team, true>(s, failure, [&] { s.begin_neighbor_build(threads); });
       if (failure) return;
       const std::size_t part = static_cast<std::size_t>(thread_number<Team>());
       try {

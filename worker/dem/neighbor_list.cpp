@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "dem/cell_grid.h"
 
@@ -94,7 +95,17 @@ std::vector<int> NeighborList::spatial_order(const std::vector<Eigen::Vector3d>&
 
 void NeighborList::reorder(const std::vector<int>& order) {
   const std::size_t n = order.size();
-  if (offsets_.size() != n + 1) return;  // never built: no history to keep
+  if (offsets_.size() == n + 1) renumber_pairs(order);  // else never built: no history to keep
+  // Body k of the new numbering is the k-th of the grid's runs.
+  std::vector<int> cells(n);
+  for (std::size_t k = 0; k < n; ++k) cells[k] = body_cell_[order[k]];
+  body_cell_.swap(cells);
+  std::iota(cell_bodies_.begin(), cell_bodies_.end(), 0);
+  in_cell_order_ = true;
+}
+
+void NeighborList::renumber_pairs(const std::vector<int>& order) {
+  const std::size_t n = order.size();
   std::vector<int> renumbered(n);
   for (std::size_t k = 0; k < n; ++k) renumbered[order[k]] = static_cast<int>(k);
   // Each touching pair under its lower new number; only touching pairs carry a history, the others
@@ -129,14 +140,15 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
   end_build(x, images);
 }
 
-void NeighborList::begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts) {
+std::vector<int> NeighborList::begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts) {
   // Each cell's bodies in one run of cell_bodies_, not a linked list: the bodies are in the grid's order
-  // (SimulationState::sort_bodies), so the run is read in sequence, as are the bodies it names.
+  // (SimulationState::begin_neighbor_build), so the run is read in sequence, as are the bodies it names.
   sort_by_cell(x);
   in_cell_order_ = true;
   for (std::size_t k = 0; k < cell_bodies_.size() && in_cell_order_; ++k)
     in_cell_order_ = cell_bodies_[k] == static_cast<int>(k);
   parts_.resize(parts);
+  return cell_bodies_;
 }
 
 void NeighborList::build_part(const std::vector<Eigen::Vector3d>& x, std::size_t part, std::size_t first,

@@ -33,7 +33,9 @@ class NeighborList {
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
   // build() in parts, for a team: begin_build on one thread; build_part of each part, which lists bodies
   // first .. end - 1, on any thread, each part's bodies after the part before; end_build on one thread.
-  void begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts);
+  // begin_build sorts the bodies into the grid's cells and returns their spatial_order(); a caller that
+  // renumbers its bodies by it calls reorder() before the parts, which then read the renumbered x.
+  std::vector<int> begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts);
   void build_part(const std::vector<Eigen::Vector3d>& x, std::size_t part, std::size_t first, std::size_t end);
   void end_build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
 
@@ -41,8 +43,9 @@ class NeighborList {
   // cell by index): order[k] is the body that becomes body k. Bodies near in space then lie near in
   // memory, so that a pair's two bodies share cache lines and a thread's chunk touches few others.
   std::vector<int> spatial_order(const std::vector<Eigen::Vector3d>& x);
-  // Renumbers the listed pairs after the bodies were reordered by `order` (as spatial_order() gives
-  // it), so that the next build() keeps the histories of the touching ones.
+  // Renumbers the listed pairs after the bodies were reordered by `order`, the spatial_order() of the
+  // grid last sorted, so that the next build keeps the histories of the touching ones; and the grid,
+  // so that parts begun by begin_build() need not sort it again.
   void reorder(const std::vector<int>& order);
 
   // check() body by body, for a caller that visits every body anyway (the time loop folds it into
@@ -114,6 +117,8 @@ class NeighborList {
   // Cells at least the cutoff wide, as many as `bodies` bodies need.
   void size_cells(std::size_t bodies);
   std::array<int, 3> cell_coordinates(const Eigen::Vector3d& p) const;
+  // reorder()'s renumbering of the list's pairs.
+  void renumber_pairs(const std::vector<int>& order);
   // Sizes the cells for x and sorts the bodies by cell, into the scratch below.
   void sort_by_cell(const std::vector<Eigen::Vector3d>& x);
   std::size_t cell_index(int x, int y, int z) const {

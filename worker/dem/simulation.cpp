@@ -185,8 +185,8 @@ void permute(std::vector<T>& values, const std::vector<int>& order, std::vector<
 }
 }  // namespace
 
-void SimulationState::sort_bodies() {
-  const std::vector<int> order = neighbors.spatial_order(x);
+void SimulationState::begin_neighbor_build(std::size_t parts) {
+  const std::vector<int> order = neighbors.begin_build(x, parts);
   bool sorted = true;
   for (std::size_t k = 0; k < order.size() && sorted; ++k) sorted = order[k] == static_cast<int>(k);
   if (sorted) return;
@@ -204,8 +204,9 @@ void SimulationState::sort_bodies() {
 }
 
 void SimulationState::build_neighbors() {
-  sort_bodies();
-  neighbors.build(x, image);
+  begin_neighbor_build(1);
+  neighbors.build_part(x, 0, 0, x.size());
+  neighbors.end_build(x, image);
   list_built();
 }
 

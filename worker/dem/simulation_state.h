@@ -142,9 +142,10 @@ struct SimulationState {
   int chunk_end(std::size_t chunk) const { return static_cast<int>(std::min(x.size(), (chunk + 1) * kChunkBodies)); }
   // Sorts the bodies in space and rebuilds the neighbour list, and a team's plan with it; size_scratch()
   // sizes what the loops keep per chunk and thread. A team builds in parts (dem/integration.h), between
-  // sort_bodies() and list_built(), which follows every build: the scratch sized, a team's plan made.
+  // begin_neighbor_build(), which sorts the bodies into the grid's order once for the build, and
+  // list_built(), which follows every build: the scratch sized, a team's plan made.
   void build_neighbors();
-  void sort_bodies();
+  void begin_neighbor_build(std::size_t parts);
   void list_built();
   // The scene's number of the body in place k, or -1 for none (k < 0).
   long scene_body(long k) const { return k < 0 ? -1 : id[k]; }
