@@ -73,7 +73,7 @@ struct VelocityVerlet {
       clock.resume();
       if constexpr (Team) Forces::add_boundary_forces(s, share);
       if (!overlap_within_limit<Team>(s, failure) || last) return;
-      move_bodies(s, share, s.dt);
+      move_bodies(s, share, s.dt, s.thread_drifts[thread_number<Team>()]);
       clock.record(s.team, thread_number<Team>());
       if (!end_drift<Team>(s, failure)) return;
     }
@@ -154,46 +154,54 @@ struct VelocityVerlet {
   }
 
   // Kicks every body by tau, moves it one step and clears its forces, each thread its share; then
-  // every thread sums the chunks' drift checks. A rebuild or a failure one thread handles while the
-  // others wait; else thread 0 counts the step while the others go on, since what it writes is read only
-  // after the team's next meeting. False when the run must stop.
+  // every thread reaches the verdict from the threads' verdicts on their chunks. A rebuild or a failure
+  // one thread handles while the others wait; else thread 0 sums the chunks' checks and counts the step
+  // while the others go on, since what it writes is read only after the team's next meeting. False when
+  // the run must stop.
   template <bool Team>
   static bool drift(SimulationState& s, const TeamShare& share, double tau, std::exception_ptr& failure) {
-    move_bodies(s, share, tau);
+    move_bodies(s, share, tau, s.thread_drifts[thread_number<Team>()]);
     return end_drift<Team>(s, failure);
   }
 
-  // drift()'s work on the share's bodies.
-  static void move_bodies(SimulationState& s, const TeamShare& share, double tau) {
+  // drift()'s work on the share's bodies, and the thread's verdict on them into `mine`.
+  static void move_bodies(SimulationState& s, const TeamShare& share, double tau, ThreadDrift& mine) {
     const Kick k(s, tau);
     const NeighborList::DriftCheck start = s.neighbors.start();
-    // The chunks' results go out in batches. Every thread reads them all after the meeting, so the
-    // owner's next store to each misses on a line the other core holds, and x86 commits stores in
+    // The chunks' results go out in batches. Thread 0 reads them all after the meeting, so the
+    // owner's next store to each misses on a line another core holds, and x86 commits stores in
     // order: one such store per chunk, spread through the loop, made a team's drift half as slow again
     // (README Threads).
     constexpr std::size_t kBatch = 32;
+    NeighborList::DriftVerdict verdict;
     for (std::size_t first = share.first_chunk; first < share.end_chunk; first += kBatch) {
       const std::size_t end = std::min(first + kBatch, share.end_chunk);
       ChunkDrift batch[kBatch];
-      for (std::size_t chunk = first; chunk < end; ++chunk) batch[chunk - first] = kick_and_drift(s, chunk, k, start);
+      for (std::size_t chunk = first; chunk < end; ++chunk) {
+        batch[chunk - first] = kick_and_drift(s, chunk, k, start);
+        verdict.add(batch[chunk - first].check);
+      }
       std::copy(batch, batch + (end - first), s.chunk_drift.begin() + static_cast<std::ptrdiff_t>(first));
     }
+    mine.verdict = verdict;
   }
 
-  // drift()'s meeting and verdict.
+  // drift()'s meeting and verdict. Where one chunk's sum of displacements is not finite, the sum of all
+  // is not either; where every chunk's is and the sum of all is not, the deviations are huge (a rebuild)
+  // and finish_drift() stops the run on that sum, as it would have without the verdict.
   template <bool Team>
   static bool end_drift(SimulationState& s, std::exception_ptr& failure) {
     meet<Team>(s);
-    NeighborList::DriftCheck drift_check = s.chunk_drift[0].check;
-    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk].check);
-    const bool finite = drift_check.finite();
-    const bool rebuild = finite && s.neighbors.exceeds_skin(drift_check);
+    NeighborList::DriftVerdict verdict;
+    for (const ThreadDrift& thread : s.thread_drifts) verdict.add(thread.verdict);
+    const bool finite = verdict.finite();
+    const bool rebuild = finite && s.neighbors.exceeds_skin(verdict);
     if (!finite || rebuild) {
-      once<Team, true>(s, failure, [&] { finish_drift(s, drift_check); });
-      if (rebuild) rebuild_neighbors<Team>(s, failure);
+      once<Team, true>(s, failure, [&] { finish_drift(s); });
+      if (rebuild && !failure) rebuild_neighbors<Team>(s, failure);
       return finite && !failure;  // after the team's meeting, so every thread reads the same
     }
-    once<Team, false>(s, failure, [&] { finish_drift(s, drift_check); });
+    once<Team, false>(s, failure, [&] { finish_drift(s); });
     return true;
   }
 
@@ -264,9 +272,11 @@ struct VelocityVerlet {
     return {drift_check, sum_v};
   }
 
-  // After every chunk has drifted, on one thread: gravity's work, the step counted, and the neighbour
-  // list's drift point moved.
-  static void finish_drift(SimulationState& s, const NeighborList::DriftCheck& drift_check) {
+  // After every chunk has drifted, on one thread: the chunks' checks summed in their order, gravity's
+  // work, the step counted, and the neighbour list's drift point moved.
+  static void finish_drift(SimulationState& s) {
+    NeighborList::DriftCheck drift_check = s.chunk_drift[0].check;
+    for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) drift_check.merge(s.chunk_drift[chunk].check);
     if constexpr (M::gravity) {
       Eigen::Vector3d sum_v = s.chunk_drift[0].velocity;
       for (std::size_t chunk = 1; chunk < s.chunks(); ++chunk) sum_v += s.chunk_drift[chunk].velocity;

@@ -70,10 +70,31 @@ class NeighborList {
 
    private:
     friend class NeighborList;
+    friend class DriftVerdict;
     explicit DriftCheck(const Eigen::Vector3d& centre) : centre_(centre) {}
     Eigen::Vector3d centre_ = Eigen::Vector3d::Zero(), sum_ = Eigen::Vector3d::Zero();
     double max_deviation_sq_ = 0;
     std::size_t count_ = 0;
+  };
+  // The verdict of many checks without their sums: the largest deviation, and whether every sum is
+  // finite. Exact in any order, so that a team's threads take in their own chunks' checks and then one
+  // another's (dem/integration.h), and any split of the bodies gives the same verdict.
+  class DriftVerdict {
+   public:
+    void add(const DriftCheck& check) {
+      max_deviation_sq_ = std::max(max_deviation_sq_, check.max_deviation_sq_);
+      finite_ = finite_ && check.finite();
+    }
+    void add(const DriftVerdict& other) {
+      max_deviation_sq_ = std::max(max_deviation_sq_, other.max_deviation_sq_);
+      finite_ = finite_ && other.finite_;
+    }
+    bool finite() const { return finite_; }
+
+   private:
+    friend class NeighborList;
+    double max_deviation_sq_ = 0;
+    bool finite_ = true;
   };
   // Deviations are measured from the drift point: any point gives a valid bound; this one
   // extrapolates the mean displacement of the last two checks, so a steady drift costs no skin.
@@ -89,6 +110,7 @@ class NeighborList {
   // The two halves of needs_rebuild(): the verdict, which every thread of a team can reach on its own,
   // and the move of the drift point, which one thread makes.
   bool exceeds_skin(const DriftCheck& check) const { return check.max_deviation_sq_ > skin_half_sq_; }
+  bool exceeds_skin(const DriftVerdict& verdict) const { return verdict.max_deviation_sq_ > skin_half_sq_; }
   void move_drift_point(const DriftCheck& check);
 
   std::size_t size() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }

@@ -218,6 +218,7 @@ void SimulationState::list_built() {
 void SimulationState::size_scratch() {
   thread_overlaps.resize(static_cast<std::size_t>(threads));
   chunk_drift.resize(chunks());
+  thread_drifts.resize(static_cast<std::size_t>(threads));
   bead_scratch.resize(threads);
   wall_batches.resize(threads);
   bead_batches.resize(threads);

@@ -56,6 +56,12 @@ struct ChunkDrift {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
 };
 
+// One thread's part of a drift's verdict, on a cache line of its own: after the drift every thread reads
+// the threads' lines, not every chunk's check (README Threads).
+struct alignas(64) ThreadDrift {
+  NeighborList::DriftVerdict verdict;
+};
+
 // A body's contact with the wall or a bead whose law waits in a FixedBatch, to be computed beside
 // another (dem/lanes.h).
 struct FixedContact {
@@ -128,6 +134,7 @@ struct SimulationState {
   Meeting meeting;
   std::vector<ThreadOverlap> thread_overlaps;  // per thread
   std::vector<ChunkDrift> chunk_drift;
+  std::vector<ThreadDrift> thread_drifts;  // per thread
   Effects effects;
   std::unique_ptr<Kernel> kernel;
   std::int64_t step = 0;
