@@ -205,25 +205,43 @@ struct VelocityVerlet {
     return true;
   }
 
-  // The neighbour list rebuilt, and a team's plan with it. A team sorts the bodies and joins the parts of
-  // the list on one thread while the others wait, and shares out the bodies whose pairs it lists (the
-  // same list for any number of threads). Built by one thread alone, the list kept the other waiting for
-  // 3-4 % of the time in the benchmark states on two, and would by the same count for a third of it on 16.
+  // work() on every thread of a team, its exception kept for after the team's end.
+  template <class Work>
+  static void on_each_thread(std::exception_ptr& failure, Work work) {
+    try {
+      work();
+    } catch (...) {
+#pragma omp critical(pipeflow_team_failure)
+      failure = std::current_exception();
+    }
+  }
+
+  // The neighbour list rebuilt, and a team's plan with it. A team sorts the bodies into cells on one
+  // thread; renumbers the bodies' arrays on one and the listed pairs on another at once (the team's
+  // rebuild of the smooth bench state: 771-793k -> 665-682k cycles); shares out the bodies whose pairs it
+  // lists (the same list for any number of threads); and joins the parts of the list on one thread while
+  // the others wait. Built by one thread alone, the list kept the other waiting for 3-4 % of the time in
+  // the benchmark states on two, and would by the same count for a third of it on 16.
   template <bool Team>
   static void rebuild_neighbors(SimulationState& s, std::exception_ptr& failure) {
     if constexpr (!Team) {
       once<Team, true>(s, failure, [&] { s.build_neighbors(); });
     } else {
       const std::size_t threads = static_cast<std::size_t>(s.threads), bodies = s.x.size();
-      once<Team, true>(s, failure, [&] { s.begin_neighbor_build(threads); });
+      once<Team, true>(s, failure, [&] { s.sort_for_build(threads); });
       if (failure) return;
-      const std::size_t part = static_cast<std::size_t>(thread_number<Team>());
-      try {
-        s.neighbors.build_part(s.x, part, bodies * part / threads, bodies * (part + 1) / threads);
-      } catch (...) {
-#pragma omp critical(pipeflow_team_failure)
-        failure = std::current_exception();
+      const int thread = thread_number<Team>();
+      if (s.renumbering()) {
+        on_each_thread(failure, [&] {
+          if (thread == 0) s.renumber_bodies();
+          if (thread == 1) s.neighbors.reorder(s.build_order);
+        });
+        meet<Team>(s);
+        if (failure) return;
       }
+      const std::size_t part = static_cast<std::size_t>(thread);
+      on_each_thread(failure,
+                     [&] { s.neighbors.build_part(s.x, part, bodies * part / threads, bodies * (part + 1) / threads); });
       meet<Team>(s);
       if (failure) return;
       once<Team, true>(s, failure, [&] {

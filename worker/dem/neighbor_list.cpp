@@ -142,7 +142,7 @@ void NeighborList::build(const std::vector<Eigen::Vector3d>& x, const std::vecto
 
 std::vector<int> NeighborList::begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts) {
   // Each cell's bodies in one run of cell_bodies_, not a linked list: the bodies are in the grid's order
-  // (SimulationState::begin_neighbor_build), so the run is read in sequence, as are the bodies it names.
+  // (SimulationState::renumber_bodies), so the run is read in sequence, as are the bodies it names.
   sort_by_cell(x);
   in_cell_order_ = true;
   for (std::size_t k = 0; k < cell_bodies_.size() && in_cell_order_; ++k)

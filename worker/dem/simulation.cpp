@@ -185,11 +185,15 @@ void permute(std::vector<T>& values, const std::vector<int>& order, std::vector<
 }
 }  // namespace
 
-void SimulationState::begin_neighbor_build(std::size_t parts) {
-  const std::vector<int> order = neighbors.begin_build(x, parts);
+void SimulationState::sort_for_build(std::size_t parts) {
+  build_order = neighbors.begin_build(x, parts);
   bool sorted = true;
-  for (std::size_t k = 0; k < order.size() && sorted; ++k) sorted = order[k] == static_cast<int>(k);
-  if (sorted) return;
+  for (std::size_t k = 0; k < build_order.size() && sorted; ++k) sorted = build_order[k] == static_cast<int>(k);
+  if (sorted) build_order.clear();
+}
+
+void SimulationState::renumber_bodies() {
+  const std::vector<int>& order = build_order;
   std::vector<Vector3d> vectors;
   for (std::vector<Vector3d>* values : {&x, &v, &w, &f, &t}) permute(*values, order, vectors);
   std::vector<int> ints;
@@ -199,12 +203,15 @@ void SimulationState::begin_neighbor_build(std::size_t parts) {
   permute(wall_contacts, order, walls);
   std::vector<BeadList> lists;
   permute(bead_lists, order, lists);
-  neighbors.reorder(order);
   changed();
 }
 
 void SimulationState::build_neighbors() {
-  begin_neighbor_build(1);
+  sort_for_build(1);
+  if (renumbering()) {
+    renumber_bodies();
+    neighbors.reorder(build_order);
+  }
   neighbors.build_part(x, 0, 0, x.size());
   neighbors.end_build(x, image);
   list_built();

@@ -124,6 +124,8 @@ struct SimulationState {
   WallGeometry wall;
   BeadGrid beads;
   NeighborList neighbors;
+  // Of the build under way: body build_order[k] becomes body k; empty where the bodies keep their places.
+  std::vector<int> build_order;
   std::vector<WallContact> wall_contacts;
   std::vector<BeadList> bead_lists;
   // Per thread: the bead list being replaced, reused between rebuilds.
@@ -148,11 +150,15 @@ struct SimulationState {
   int chunk_begin(std::size_t chunk) const { return static_cast<int>(chunk * kChunkBodies); }
   int chunk_end(std::size_t chunk) const { return static_cast<int>(std::min(x.size(), (chunk + 1) * kChunkBodies)); }
   // Sorts the bodies in space and rebuilds the neighbour list, and a team's plan with it; size_scratch()
-  // sizes what the loops keep per chunk and thread. A team builds in parts (dem/integration.h), between
-  // begin_neighbor_build(), which sorts the bodies into the grid's order once for the build, and
-  // list_built(), which follows every build: the scratch sized, a team's plan made.
+  // sizes what the loops keep per chunk and thread. A team builds in parts (dem/integration.h): it
+  // begins with sort_for_build(), which sorts the bodies into the grid's cells once for the build into
+  // build_order; where that order is new (renumbering()), renumber_bodies() on one thread while another
+  // renumbers the list's pairs (NeighborList::reorder); then the parts, and list_built(), which follows
+  // every build: the scratch sized, a team's plan made.
   void build_neighbors();
-  void begin_neighbor_build(std::size_t parts);
+  void sort_for_build(std::size_t parts);
+  bool renumbering() const { return !build_order.empty(); }
+  void renumber_bodies();
   void list_built();
   // The scene's number of the body in place k, or -1 for none (k < 0).
   long scene_body(long k) const { return k < 0 ? -1 : id[k]; }
