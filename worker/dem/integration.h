@@ -172,16 +172,16 @@ struct VelocityVerlet {
     // owner's next store to each misses on a line another core holds, and x86 commits stores in
     // order: one such store per chunk, spread through the loop, made a team's drift half as slow again
     // (README Threads).
-    constexpr std::size_t kBatch = 32;
     NeighborList::DriftVerdict verdict;
-    for (std::size_t first = share.first_chunk; first < share.end_chunk; first += kBatch) {
-      const std::size_t end = std::min(first + kBatch, share.end_chunk);
-      ChunkDrift batch[kBatch];
+    for (std::size_t first = share.first_chunk; first < share.end_chunk; first += ThreadDrift::kBatch) {
+      const std::size_t end = std::min(first + ThreadDrift::kBatch, share.end_chunk);
       for (std::size_t chunk = first; chunk < end; ++chunk) {
-        batch[chunk - first] = kick_and_drift(s, chunk, k, start);
-        verdict.add(batch[chunk - first].check);
+        ChunkDrift& result = mine.batch[chunk - first];
+        result = kick_and_drift(s, chunk, k, start);
+        verdict.add(result.check);
       }
-      std::copy(batch, batch + (end - first), s.chunk_drift.begin() + static_cast<std::ptrdiff_t>(first));
+      std::copy(mine.batch.begin(), mine.batch.begin() + static_cast<std::ptrdiff_t>(end - first),
+                s.chunk_drift.begin() + static_cast<std::ptrdiff_t>(first));
     }
     mine.verdict = verdict;
   }

@@ -3,6 +3,7 @@
 // Internal to the core; the kernels (dem/contact_kernels.h, dem/integration.h) work on it.
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -56,10 +57,14 @@ struct ChunkDrift {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
 };
 
-// One thread's part of a drift's verdict, on a cache line of its own: after the drift every thread reads
-// the threads' lines, not every chunk's check (README Threads).
+// One thread's part of a drift: its verdict, on a cache line of its own, since after the drift every
+// thread reads the threads' verdicts rather than every chunk's check (README Threads); and its chunks'
+// results on their way out to SimulationState::chunk_drift (dem/integration.h), kept from step to step:
+// constructed on the stack at every drift, the batch took 4 % of a 230-sphere run.
 struct alignas(64) ThreadDrift {
+  static constexpr std::size_t kBatch = 32;  // chunks
   NeighborList::DriftVerdict verdict;
+  alignas(64) std::array<ChunkDrift, kBatch> batch;
 };
 
 // A body's contact with the wall or a bead whose law waits in a FixedBatch, to be computed beside
