@@ -8,4 +8,6 @@ pipeflow_test(test_dem_texture SOURCES test_texture.cpp LIBS pipeflow_dem)
 pipeflow_test(test_dem_kernels SOURCES test_kernels.cpp LIBS pipeflow_dem)
 pipeflow_test(test_dem_stability SOURCES test_stability.cpp LIBS pipeflow_dem)
 pipeflow_test(test_dem_measurements SOURCES test_measurements.cpp LIBS pipeflow_dem)
-pipeflow_test(test_dem_threads SOURCES test_threads.cpp LIBS pipeflow_dem OpenMP::OpenMP_CXX)
+# A team that waits for a thread that never comes hangs (Threads.ATeamGivenFewerThreadsRunsAsOneThread):
+# each of these tests takes under 2 s.
+pipeflow_test(test_dem_threads SOURCES test_threads.cpp LIBS pipeflow_dem OpenMP::OpenMP_CXX TIMEOUT 60)
