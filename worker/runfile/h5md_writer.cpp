@@ -16,7 +16,9 @@ using h5::check;
 
 static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "positions are written as [N,3] doubles");
 
-// Chunks of about this size: small enough for one snapshot or a few hundred samples per chunk.
+// Chunks of about this size: small enough for one snapshot or a few hundred samples per chunk; and no
+// more rows than the run will write, since HDF5 fills a new chunk's buffer at its first write: 64 KB
+// chunks for the 13 samples of a 230-sphere benchmark run cost 233 page faults and 2.9 ms of its 48.
 constexpr std::size_t kChunkBytes = 64 * 1024;
 // Chunks are compressed: shuffle, then deflate at this level. The slab fields, most of a run file,
 // shrink to 25-85 % (packing fraction the most); levels above 4 gain under 1 % more, the shuffle 0.1 %
@@ -110,17 +112,19 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<Eige
   write_attribute(dataset.get(), kUnitAttribute, unit);
 }
 
-// A chunked dataset that grows along its first axis by one row of row_shape values per append.
+// A chunked dataset that grows along its first axis by one row of row_shape values per append, about
+// `rows` rows in all.
 class GrowingDataset {
  public:
-  GrowingDataset(hid_t parent, const std::string& name, hid_t type, const std::vector<hsize_t>& row_shape)
+  GrowingDataset(hid_t parent, const std::string& name, hid_t type, const std::vector<hsize_t>& row_shape,
+                 hsize_t rows)
       : name_(name), type_(type), dims_{0} {
     dims_.insert(dims_.end(), row_shape.begin(), row_shape.end());
     std::vector<hsize_t> max_dims = dims_, chunk = dims_;
     max_dims[0] = H5S_UNLIMITED;
     std::size_t row_bytes = H5Tget_size(type);
     for (hsize_t n : row_shape) row_bytes *= n;
-    chunk[0] = std::max<hsize_t>(1, kChunkBytes / std::max<std::size_t>(1, row_bytes));
+    chunk[0] = std::clamp<hsize_t>(kChunkBytes / std::max<std::size_t>(1, row_bytes), 1, std::max<hsize_t>(1, rows));
     const h5::Dataspace space(H5Screate_simple(rank(), dims_.data(), max_dims.data()), "create a dataspace");
     const h5::PropertyList properties(H5Pcreate(H5P_DATASET_CREATE), "create dataset properties");
     check(H5Pset_chunk(properties.get(), rank(), chunk.data()), "set the chunks of " + name);
@@ -166,17 +170,17 @@ class GrowingDataset {
 };
 
 // H5MD time-dependent elements sampled together, each a group {step, time, value}: the first element
-// holds step and time, the others hard-link to them (as H5MD allows).
+// holds step and time, the others hard-link to them (as H5MD allows). About `rows` samples in all.
 class ElementGroup {
  public:
-  explicit ElementGroup(hid_t parent) : parent_(parent) {}
+  ElementGroup(hid_t parent, hsize_t rows) : parent_(parent), rows_(rows) {}
 
   GrowingDataset& add(const std::string& name, hid_t type, const std::vector<hsize_t>& row_shape,
                       const std::string& unit) {
     const h5::Group& group = groups_.emplace_back(create_group(parent_, name));
     if (!step_) {
-      step_.emplace(group.get(), kStep, H5T_NATIVE_INT64, std::vector<hsize_t>{});
-      time_.emplace(group.get(), kTime, H5T_NATIVE_DOUBLE, std::vector<hsize_t>{});
+      step_.emplace(group.get(), kStep, H5T_NATIVE_INT64, std::vector<hsize_t>{}, rows_);
+      time_.emplace(group.get(), kTime, H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, rows_);
       write_attribute(time_->id(), kUnitAttribute, "s");
     } else {
       check(H5Lcreate_hard(step_->id(), ".", group.get(), kStep, H5P_DEFAULT, H5P_DEFAULT),
@@ -184,7 +188,7 @@ class ElementGroup {
       check(H5Lcreate_hard(time_->id(), ".", group.get(), kTime, H5P_DEFAULT, H5P_DEFAULT),
             "link " + path_in(name, kTime));
     }
-    GrowingDataset& value = values_.emplace_back(group.get(), kValue, type, row_shape);
+    GrowingDataset& value = values_.emplace_back(group.get(), kValue, type, row_shape, rows_);
     if (!unit.empty()) write_attribute(value.id(), kUnitAttribute, unit);
     return value;
   }
@@ -207,6 +211,7 @@ class ElementGroup {
 
  private:
   hid_t parent_;
+  hsize_t rows_ = 0;  // of a new element; an element opened keeps its chunks
   std::deque<h5::Group> groups_;
   std::optional<GrowingDataset> step_, time_;
   std::deque<GrowingDataset> values_;  // a deque: references handed out stay valid
@@ -306,6 +311,13 @@ void write_parameters(hid_t file, const RunDescription& description) {
     }
   }
 }
+
+// How many times a run of `steps` steps is observed every `every` steps: at the start, at every
+// multiple and at the end (0: at the end only).
+hsize_t observations(std::int64_t steps, std::int64_t every) {
+  return every > 0 ? static_cast<hsize_t>(steps / every + 2) : 1;
+}
+
 }  // namespace
 
 struct H5mdWriter::File {
@@ -317,14 +329,15 @@ struct H5mdWriter::File {
   std::size_t slabs;
   std::chrono::steady_clock::time_point last_flush = std::chrono::steady_clock::now();
 
-  // A new file.
-  File(const std::filesystem::path& path, const dem::Simulation& sim, const RunDescription& description)
+  // A new file, for a run of sim.derived().total_steps steps, snapshots and samples every so many.
+  File(const std::filesystem::path& path, const dem::Simulation& sim, const RunDescription& description,
+       std::int64_t snapshot_steps, std::int64_t sample_steps)
       : file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string()),
         particles(create_group(file.get(), kParticles)),
         grains(create_group(file.get(), kGrains)),
         observables(create_group(file.get(), kObservables)),
-        snapshots(grains.get()),
-        samples(observables.get()),
+        snapshots(grains.get(), observations(sim.derived().total_steps, snapshot_steps)),
+        samples(observables.get(), observations(sim.derived().total_steps, sample_steps)),
         slabs(static_cast<std::size_t>(sim.derived().slabs)) {
     write_attribute(file.get(), kFormatVersionAttribute, kRunFileFormatVersion);
     write_attribute(file.get(), kCodeIdentityAttribute, description.code_identity);
@@ -358,8 +371,8 @@ struct H5mdWriter::File {
         particles(H5Gopen2(file.get(), kParticles, H5P_DEFAULT), std::string("open group ") + kParticles),
         grains(H5Gopen2(file.get(), kGrains, H5P_DEFAULT), std::string("open group ") + kGrains),
         observables(H5Gopen2(file.get(), kObservables, H5P_DEFAULT), std::string("open group ") + kObservables),
-        snapshots(grains.get()),
-        samples(observables.get()),
+        snapshots(grains.get(), 0),
+        samples(observables.get(), 0),
         slabs(static_cast<std::size_t>(sim.derived().slabs)) {
     position = &snapshots.open(kPosition, H5T_NATIVE_DOUBLE);
     velocity = &snapshots.open(kVelocity, H5T_NATIVE_DOUBLE);
@@ -373,11 +386,11 @@ struct H5mdWriter::File {
 };
 
 H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim,
-                       const RunDescription& description, std::int64_t snapshot_steps)
+                       const RunDescription& description, std::int64_t snapshot_steps, std::int64_t sample_steps)
     : path_(std::move(path)), partial_path_(partial_path_for(path_)), snapshot_steps_(snapshot_steps) {
   // The exceptions name the failed call; HDF5's own error stack on stderr would only bury that message.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  file_ = std::make_unique<File>(partial_path_, sim, description);
+  file_ = std::make_unique<File>(partial_path_, sim, description, snapshot_steps, sample_steps);
 }
 
 H5mdWriter::H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, std::int64_t snapshot_steps,

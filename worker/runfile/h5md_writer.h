@@ -31,9 +31,10 @@ struct RunDescription {
 class H5mdWriter : public dem::Observer, public dem::SampleSink {
  public:
   // Creates the file under a temporary name (partial_path()); commit() gives it its final name.
-  // Snapshots are taken every snapshot_steps steps (0: the final state only).
+  // Snapshots are taken every snapshot_steps steps (0: the final state only); samples come every
+  // sample_steps steps (the FlowSampler's interval), which sizes their datasets' chunks.
   H5mdWriter(std::filesystem::path path, const dem::Simulation& sim, const RunDescription& description,
-             std::int64_t snapshot_steps);
+             std::int64_t snapshot_steps, std::int64_t sample_steps);
   // What the writer's next calls depend on, for an exact restart.
   struct State {
     std::int64_t last_snapshot_step = -1;

@@ -163,16 +163,17 @@ std::optional<v1::RunSummary> run_local(const scene::PreparedScene& scene, const
   const runfile::RunDescription description = describe(scene);
 
   const std::int64_t snapshot_steps = steps_between(scene.spec.snapshot_interval, derived.timestep);
+  const std::int64_t sample_steps = steps_between(scene.spec.sample_interval, derived.timestep);
   std::optional<runfile::H5mdWriter> opened;
   if (resumed) opened.emplace(options.output, sim, snapshot_steps, resumed->writer);
-  else opened.emplace(options.output, sim, description, snapshot_steps);
+  else opened.emplace(options.output, sim, description, snapshot_steps, sample_steps);
   runfile::H5mdWriter& writer = *opened;
   // Without gravity nothing drives a flow, so a still packing is not a jam.
   dem::FlowStatistics statistics(derived.settle_time, scene.spec.jam, /*detect_jams=*/scene.spec.gravity != 0);
   dem::EnergyGuard energy_guard;
   MonitorSink monitor(options.monitor, statistics, resumed ? resumed->samples : 0);
   // The writer first, so that the file holds the sample on which the energy guard stops a run.
-  dem::FlowSampler sampler(steps_between(scene.spec.sample_interval, derived.timestep), derived.slabs,
+  dem::FlowSampler sampler(sample_steps, derived.slabs,
                            {&writer, &energy_guard, &statistics, &monitor});
   if (resumed) {
     statistics.restore(resumed->statistics);
