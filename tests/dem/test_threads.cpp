@@ -121,6 +121,31 @@ TEST(Threads, ATeamGivenFewerThreadsRunsAsOneThread) {
   expect_same_state(reference, second);
 }
 
+// A run that goes on as one thread inside a caller's parallel region after steps as a real team: the
+// team's last drift left each thread's verdict, and a rebuild's largest deviation, on its line; the lone
+// thread's verdicts must be its own alone, or it would rebuild at every step and leave the trajectory
+// of one thread.
+TEST(Threads, ALoneThreadAfterATeamTakesOnlyItsOwnDriftVerdict) {
+  const SceneSpec scene = dense_helix_packing();
+  Simulation sim(scene);
+  sim.set_threads(2);
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  int rounds = 0;
+  for (; rounds < 4 && sim.step() < 4000; ++rounds) {
+    const std::int64_t builds = sim.neighbor_rebuilds();
+    while (sim.neighbor_rebuilds() == builds && sim.step() < 4000) sim.advance(1);  // the team, up to a rebuild
+#pragma omp parallel num_threads(2)
+    if (omp_get_thread_num() == 0) sim.advance(200);  // alone
+  }
+  omp_set_max_active_levels(levels);
+  ASSERT_EQ(rounds, 4) << "too few rebuilds: the case checks little";
+  Simulation reference(scene);
+  reference.advance(sim.step());
+  EXPECT_EQ(sim.neighbor_rebuilds(), reference.neighbor_rebuilds());
+  expect_same_state(reference, sim);
+}
+
 // A run stopped by an overlap keeps the state of the evaluation that found it, not one drift later: the
 // overlap of its bodies as they stand is the one reported.
 TEST(Threads, AnOverlapFailureLeavesTheStateThatFailed) {
