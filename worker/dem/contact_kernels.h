@@ -162,11 +162,8 @@ struct ContactKernel {
   template <bool Team>
   static LargestOverlap largest_overlap(const SimulationState& s) {
     LargestOverlap largest;
-    const std::size_t threads = Team ? static_cast<std::size_t>(s.threads) : 1;
-    for (std::size_t k = 0; k < threads; ++k) {
-      const LargestOverlap& thread = s.thread_overlaps[k].largest;
-      largest.add(thread.body, thread.xi);
-    }
+    for (const ThreadOverlap& thread : lines_written<Team>(s.thread_overlaps, s.threads))
+      largest.add(thread.largest.body, thread.largest.xi);
     return largest;
   }
   static void record_largest_overlap(SimulationState& s, const LargestOverlap& largest) {

@@ -192,11 +192,8 @@ struct VelocityVerlet {
   template <bool Team>
   static bool end_drift(SimulationState& s, std::exception_ptr& failure) {
     meet<Team>(s);
-    // Of a team's threads, or of one thread alone, whose drift was thread 0's (the others' lines may
-    // hold a team's verdicts of an earlier call).
     NeighborList::DriftVerdict verdict;
-    const std::size_t threads = Team ? static_cast<std::size_t>(s.threads) : 1;
-    for (std::size_t k = 0; k < threads; ++k) verdict.add(s.thread_drifts[k].verdict);
+    for (const ThreadDrift& thread : lines_written<Team>(s.thread_drifts, s.threads)) verdict.add(thread.verdict);
     const bool finite = verdict.finite();
     const bool rebuild = finite && s.neighbors.exceeds_skin(verdict);
     if (!finite || rebuild) {

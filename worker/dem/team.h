@@ -151,4 +151,11 @@ int thread_number() {
   return 0;
 }
 
+// The per-thread lines of `lines` this call's threads wrote: all `threads` of a team's, or one thread
+// alone's first, whose work was thread 0's (the others may hold a team's of an earlier call).
+template <bool Team, class Line>
+std::span<const Line> lines_written(const std::vector<Line>& lines, int threads) {
+  return std::span(lines).first(Team ? static_cast<std::size_t>(threads) : 1);
+}
+
 }  // namespace pipeflow::dem
