@@ -131,15 +131,16 @@ TEST(Threads, ALoneThreadAfterATeamTakesOnlyItsOwnDriftVerdict) {
   sim.set_threads(2);
   const int levels = omp_get_max_active_levels();
   omp_set_max_active_levels(1);
-  int rounds = 0;
+  int rounds = 0;  // each ending in a rebuild by the team
   for (; rounds < 4 && sim.step() < 4000; ++rounds) {
     const std::int64_t builds = sim.neighbor_rebuilds();
     while (sim.neighbor_rebuilds() == builds && sim.step() < 4000) sim.advance(1);  // the team, up to a rebuild
+    if (sim.neighbor_rebuilds() == builds) break;
 #pragma omp parallel num_threads(2)
     if (omp_get_thread_num() == 0) sim.advance(200);  // alone
   }
   omp_set_max_active_levels(levels);
-  ASSERT_EQ(rounds, 4) << "too few rebuilds: the case checks little";
+  ASSERT_EQ(rounds, 4) << "too few rebuilds by the team: the case checks little";
   Simulation reference(scene);
   reference.advance(sim.step());
   EXPECT_EQ(sim.neighbor_rebuilds(), reference.neighbor_rebuilds());

@@ -148,7 +148,7 @@ std::vector<int> NeighborList::begin_build(const std::vector<Eigen::Vector3d>& x
   for (std::size_t k = 0; k < cell_bodies_.size() && in_cell_order_; ++k)
     in_cell_order_ = cell_bodies_[k] == static_cast<int>(k);
   parts_.resize(parts);
-  return cell_bodies_;
+  return in_cell_order_ ? std::vector<int>{} : cell_bodies_;
 }
 
 void NeighborList::build_part(const std::vector<Eigen::Vector3d>& x, std::size_t part, std::size_t first,

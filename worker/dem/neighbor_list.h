@@ -33,8 +33,9 @@ class NeighborList {
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);
   // build() in parts, for a team: begin_build on one thread; build_part of each part, which lists bodies
   // first .. end - 1, on any thread, each part's bodies after the part before; end_build on one thread.
-  // begin_build sorts the bodies into the grid's cells and returns their spatial_order(); a caller that
-  // renumbers its bodies by it calls reorder() before the parts, which then read the renumbered x.
+  // begin_build sorts the bodies into the grid's cells and returns their spatial_order(), or nothing
+  // where the bodies are in it already; a caller that renumbers its bodies by it calls reorder() before
+  // the parts, which then read the renumbered x.
   std::vector<int> begin_build(const std::vector<Eigen::Vector3d>& x, std::size_t parts);
   void build_part(const std::vector<Eigen::Vector3d>& x, std::size_t part, std::size_t first, std::size_t end);
   void end_build(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& images);

@@ -185,12 +185,7 @@ void permute(std::vector<T>& values, const std::vector<int>& order, std::vector<
 }
 }  // namespace
 
-void SimulationState::sort_for_build(std::size_t parts) {
-  build_order = neighbors.begin_build(x, parts);
-  bool sorted = true;
-  for (std::size_t k = 0; k < build_order.size() && sorted; ++k) sorted = build_order[k] == static_cast<int>(k);
-  if (sorted) build_order.clear();
-}
+void SimulationState::sort_for_build(std::size_t parts) { build_order = neighbors.begin_build(x, parts); }
 
 void SimulationState::renumber_bodies() {
   const std::vector<int>& order = build_order;
@@ -218,6 +213,7 @@ void SimulationState::build_neighbors() {
 }
 
 void SimulationState::list_built() {
+  build_order.clear();  // renumbered; its capacity serves the next build
   size_scratch();
   if (threads > 1) team.plan(*this);
 }
